@@ -1,0 +1,1 @@
+"""The pure engine: numpy/scipy only. No Qt, no OpenGL, no files."""
