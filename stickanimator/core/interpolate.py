@@ -1,0 +1,252 @@
+"""Every frame from the keys: `spline` (through every key, lengths kept), `linear`, `bspline`.
+
+`spline` works in a rig space: each part is a root position and, per segment, an angle (taken
+the short way round between keys) and a length; each channel is interpolated with a PCHIP
+spline (Fritsch & Carlson 1980, scipy's PchipInterpolator), which passes through the keys and
+never overshoots them, so a length never leaves the range of its keys. Limb roots are kept as
+offsets from their torso joint and the head as an offset from the neck, so the figure stays
+joined while it moves. `linear` blends the points themselves; `bspline` is the original
+StickAnimator's approximating curve, kept for comparison.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from .pose import ATTACH_POINT, N_PARTS, N_POINTS, PART_INDEX, PART_NAMES, Pose
+
+MODES = ("spline", "linear", "bspline")
+
+
+@dataclass(frozen=True)
+class Frames2D:
+    """The 2D animation. parts (F, 5, 5, 2), NaN for parts no key has; head_center (F, 2);
+    head_radius (F,); eyes (F, 2); drawn (F, 5) bool."""
+
+    parts: np.ndarray
+    head_center: np.ndarray
+    head_radius: np.ndarray
+    eyes: np.ndarray
+    drawn: np.ndarray
+
+    @property
+    def frame_count(self) -> int:
+        return self.parts.shape[0]
+
+
+@dataclass(frozen=True)
+class KeyArrays:
+    """Keys stacked as arrays, in frame order: frames (K,), parts (K, 5, 5, 2), drawn (K, 5),
+    head_center (K, 2), head_radius (K,), eyes (K, 2), depth (K, 5, 4)."""
+
+    frames: np.ndarray
+    parts: np.ndarray
+    drawn: np.ndarray
+    head_center: np.ndarray
+    head_radius: np.ndarray
+    eyes: np.ndarray
+    depth: np.ndarray
+
+    @staticmethod
+    def from_keys(keys: Mapping[int, Pose]) -> KeyArrays:
+        frames = np.array(sorted(keys), dtype=int)
+        poses = [keys[int(f)] for f in frames]
+        if not poses:
+            return KeyArrays(
+                frames,
+                np.zeros((0, N_PARTS, N_POINTS, 2)),
+                np.zeros((0, N_PARTS), bool),
+                np.zeros((0, 2)),
+                np.zeros(0),
+                np.zeros((0, 2)),
+                np.zeros((0, N_PARTS, N_POINTS - 1), np.int8),
+            )
+        return KeyArrays(
+            frames,
+            np.stack([p.parts for p in poses]),
+            np.stack([p.drawn for p in poses]),
+            np.stack([p.head_center for p in poses]),
+            np.array([p.head_radius for p in poses]),
+            np.stack([p.eyes for p in poses]),
+            np.stack([p.depth for p in poses]),
+        )
+
+
+# -- one-dimensional interpolators over key frames, vectorised over channels -----------------
+def _hold_range(x: np.ndarray, frames: np.ndarray) -> np.ndarray:
+    return np.clip(frames, x[0], x[-1]).astype(float)
+
+
+def interp_linear(x: np.ndarray, y: np.ndarray, frames: np.ndarray) -> np.ndarray:
+    """Piecewise-linear through (x (K,), y (K, ...)) at frames (F,), holding outside."""
+    if len(x) == 1:
+        return np.broadcast_to(y[0], (len(frames),) + y.shape[1:]).copy()
+    f = _hold_range(x, frames)
+    i = np.clip(np.searchsorted(x, f, side="right") - 1, 0, len(x) - 2)
+    t = ((f - x[i]) / (x[i + 1] - x[i])).reshape((-1,) + (1,) * (y.ndim - 1))
+    return y[i] * (1.0 - t) + y[i + 1] * t
+
+
+def interp_pchip(x: np.ndarray, y: np.ndarray, frames: np.ndarray) -> np.ndarray:
+    """Shape-preserving cubic (PCHIP) through the keys, holding outside them."""
+    if len(x) < 3:
+        return interp_linear(x, y, frames)
+    from scipy.interpolate import PchipInterpolator
+
+    flat = y.reshape(len(x), -1)
+    out = PchipInterpolator(x, flat, axis=0, extrapolate=False)(_hold_range(x, frames))
+    return out.reshape((len(frames),) + y.shape[1:])
+
+
+def interp_bspline(x: np.ndarray, y: np.ndarray, frames: np.ndarray) -> np.ndarray:
+    """The original StickAnimator curve: a midpoint is inserted between consecutive keys and a
+    clamped cubic B-spline is run over keys and midpoints as control points. Frames map to the
+    curve's parameter piecewise-linearly through each control point's Greville abscissa, which
+    resamples the curve where keys are unevenly spaced. It approximates: it misses inner keys."""
+    if len(x) == 1:
+        return interp_linear(x, y, frames)
+    from scipy.interpolate import BSpline
+
+    mids = 0.5 * (y[:-1] + y[1:])
+    ctrl = np.empty((2 * len(x) - 1,) + y.shape[1:])
+    ctrl[0::2], ctrl[1::2] = y, mids
+    ctrl_x = np.empty(2 * len(x) - 1)
+    ctrl_x[0::2], ctrl_x[1::2] = x, 0.5 * (x[:-1] + x[1:])
+    n = len(ctrl)
+    k = min(3, n - 1)
+    inner = np.arange(1, n - k) / (n - k)
+    knots = np.concatenate([np.zeros(k + 1), inner, np.ones(k + 1)])
+    greville = np.array([knots[j + 1 : j + k + 1].mean() for j in range(n)])
+    u = np.interp(_hold_range(x, frames), ctrl_x, greville)
+    flat = ctrl.reshape(n, -1)
+    return BSpline(knots, flat, k, axis=0)(u).reshape((len(frames),) + y.shape[1:])
+
+
+_INTERPOLATORS = {"spline": interp_pchip, "linear": interp_linear, "bspline": interp_bspline}
+
+
+# -- rig space ---------------------------------------------------------------------------------
+def rig_from_points(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Segment angles and lengths of parts (..., 5, 2) -> angles (..., 4), lengths (..., 4)."""
+    seg = np.diff(points, axis=-2)
+    return np.arctan2(seg[..., 1], seg[..., 0]), np.linalg.norm(seg, axis=-1)
+
+
+def points_from_rig(root: np.ndarray, angles: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+    """Inverse of rig_from_points: root (..., 2), angles (..., 4), lengths (..., 4) -> (..., 5, 2)."""
+    seg = np.stack([np.cos(angles), np.sin(angles)], axis=-1) * lengths[..., None]
+    steps = np.concatenate([np.zeros(seg.shape[:-2] + (1, 2)), np.cumsum(seg, axis=-2)], axis=-2)
+    return root[..., None, :] + steps
+
+
+def _short_way(angles: np.ndarray) -> np.ndarray:
+    """Unwrap key angles (K, S) over time so each step between keys is at most half a turn."""
+    return np.unwrap(angles, axis=0)
+
+
+def _interp_grouped(
+    interp, x: np.ndarray, blocks: list[tuple[np.ndarray, np.ndarray]], frames: np.ndarray
+) -> list[np.ndarray]:
+    """Interpolate several channel blocks (mask (K,), values (k, C)) with one call per distinct
+    key mask: every part of complete keys shares one spline evaluation."""
+    out: list[np.ndarray | None] = [None] * len(blocks)
+    groups: dict[bytes, list[int]] = {}
+    for i, (mask, _) in enumerate(blocks):
+        groups.setdefault(mask.tobytes(), []).append(i)
+    for members in groups.values():
+        mask = blocks[members[0]][0]
+        widths = [blocks[i][1].shape[1] for i in members]
+        values = interp(x[mask], np.concatenate([blocks[i][1] for i in members], axis=1), frames)
+        for i, part in zip(members, np.split(values, np.cumsum(widths)[:-1], axis=1), strict=True):
+            out[i] = part
+    return out  # type: ignore[return-value]
+
+
+def _torso_at(ka: KeyArrays, interp, frames: np.ndarray) -> np.ndarray:
+    """The spline torso (n, 5, 2) at `frames` from the keys that have one."""
+    t = PART_INDEX["torso"]
+    have = ka.drawn[:, t]
+    tp = ka.parts[have, t]
+    ang, length = rig_from_points(tp)
+    x = ka.frames[have].astype(float)
+    rel = points_from_rig(
+        np.zeros((len(frames), 2)), interp(x, _short_way(ang), frames), interp(x, length, frames)
+    )
+    return rel - rel[:, 4:5] + interp(x, tp[:, 4], frames)[:, None, :]
+
+
+def evaluate(keys: Mapping[int, Pose] | KeyArrays, frames, mode: str = "spline") -> Frames2D:
+    """The pose at each of `frames` (F,) int. Keys are exact in `spline` and `linear`; before
+    the first key and after the last the pose holds; with no keys, the default head alone."""
+    if mode not in _INTERPOLATORS:
+        raise ValueError(f"interpolation must be one of {', '.join(MODES)}, got {mode!r}")
+    ka = keys if isinstance(keys, KeyArrays) else KeyArrays.from_keys(keys)
+    frames = np.asarray(frames, dtype=int).reshape(-1)
+    count = len(frames)
+    parts = np.full((count, N_PARTS, N_POINTS, 2), np.nan)
+    drawn = np.zeros((count, N_PARTS), bool)
+    if len(ka.frames) == 0:
+        empty = Pose()
+        return Frames2D(
+            parts,
+            np.broadcast_to(empty.head_center, (count, 2)).copy(),
+            np.full(count, empty.head_radius),
+            np.zeros((count, 2)),
+            drawn,
+        )
+    interp = _INTERPOLATORS[mode]
+    x = ka.frames.astype(float)
+    all_keys = np.ones(len(x), bool)
+    present = [p for p in range(N_PARTS) if ka.drawn[:, p].any()]
+    drawn[:, present] = True
+    t = PART_INDEX["torso"]
+    has_torso = t in present
+    blocks: list[tuple[np.ndarray, np.ndarray]] = []
+    if mode != "spline":
+        # the points themselves, each part over the keys that have it
+        for p in present:
+            have = ka.drawn[:, p]
+            blocks.append((have, ka.parts[have, p].reshape(int(have.sum()), -1)))
+        head = ka.head_center
+    else:
+        torso_k = ka.parts[:, t]
+        if has_torso and not ka.drawn[:, t].all():
+            # keys without a torso: measure their limbs and head against the spline torso
+            torso_k = np.where(
+                ka.drawn[:, t, None, None], torso_k, _torso_at(ka, interp, ka.frames)
+            )
+        for p in present:
+            have = ka.drawn[:, p]
+            pts = ka.parts[have, p]
+            ang, length = rig_from_points(pts)
+            if p == t:
+                root = pts[:, 4]
+            else:
+                anchor = torso_k[have, ATTACH_POINT[PART_NAMES[p]]] if has_torso else 0.0
+                root = pts[:, 0] - anchor
+            blocks.append((have, np.concatenate([root, _short_way(ang), length], axis=1)))
+        head = ka.head_center - torso_k[:, 0] if has_torso else ka.head_center
+    blocks.append((all_keys, np.column_stack([head, ka.head_radius, ka.eyes])))
+    values = _interp_grouped(interp, x, blocks, frames)
+    head_v = values.pop()
+    if mode != "spline":
+        for p, v in zip(present, values, strict=True):
+            parts[:, p] = v.reshape(count, N_POINTS, 2)
+        head_center = head_v[:, :2]
+    else:
+        by_part = dict(zip(present, values, strict=True))
+        if has_torso:
+            v = by_part[t]
+            rel = points_from_rig(np.zeros((count, 2)), v[:, 2:6], v[:, 6:10])
+            parts[:, t] = rel - rel[:, 4:5] + v[:, None, :2]
+        for p in present:
+            if p == t:
+                continue
+            v = by_part[p]
+            anchor = parts[:, t, ATTACH_POINT[PART_NAMES[p]]] if has_torso else 0.0
+            parts[:, p] = points_from_rig(anchor + v[:, :2], v[:, 2:6], v[:, 6:10])
+        head_center = head_v[:, :2] + (parts[:, t, 0] if has_torso else 0.0)
+    return Frames2D(parts, head_center, head_v[:, 2], np.clip(head_v[:, 3:5], -1.0, 1.0), drawn)

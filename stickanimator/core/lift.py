@@ -1,0 +1,209 @@
+"""Depth for a drawn figure from foreshortening (C. J. Taylor, "Reconstruction of articulated
+objects from point correspondences in a single uncalibrated image", CVIU 80, 2000).
+
+A bone of true length L drawn with length l has |dz| = sqrt(L² − l²) (0 where the drawing is
+longer than L). True lengths: the same character is in every frame, so a bone's longest drawn
+length bounds its true length from below; one scale for the whole animation turns the body
+proportions into lengths, fitted as the median over bones so one odd stroke, or a figure drawn
+with its own proportions, does not inflate every depth; each bone is then at least as long as
+its longest drawing, and left and right share a length.
+
+Limbs have two bones, split at the elbow or knee: where the drawn stroke bends, or, on a stroke
+drawn straight, at the proportions' ratio. Depth signs come from the keys' flags (+1: the
+segment's far end comes toward the viewer) or the original StickAnimator's assumption (torso and
+arms go into the screen, legs come out); between two keys whose signs differ, the sign changes
+where |dz| is smallest, i.e. where the bone is flattest, so depth never jumps.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .pose import N_POINTS, N_SEGMENTS
+from .proportions import BONE_NAMES, bone_ratios, upper_fraction
+
+#: Default sign of each bone's depth along its part (+1 far end toward the viewer).
+DEFAULT_SIGNS = np.array([-1, -1, -1, -1, -1, -1, 1, 1, 1, 1], dtype=np.int8)
+
+#: A limb whose points stray less than this fraction of its length from its chord is straight.
+STRAIGHT_TOLERANCE = 0.06
+
+N_BONES = len(BONE_NAMES)
+
+
+@dataclass(frozen=True)
+class Measure:
+    """The drawing measured per frame: lengths (F, 10) drawn bone lengths in BONE_NAMES order;
+    split (F, 4) the arc-length position of each limb's elbow/knee; arc (F, 5, 5) cumulative
+    arc length of each part's points."""
+
+    lengths: np.ndarray
+    split: np.ndarray
+    arc: np.ndarray
+
+
+def _point_at_arc(points: np.ndarray, arc: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Points (..., 5, 2) at arc position s (...,) along the polyline with arc (..., 5)."""
+    i = np.clip((arc < s[..., None]).sum(-1) - 1, 0, N_POINTS - 2)
+    a0 = np.take_along_axis(arc, i[..., None], -1)[..., 0]
+    a1 = np.take_along_axis(arc, (i + 1)[..., None], -1)[..., 0]
+    t = np.where(a1 > a0, (s - a0) / np.where(a1 > a0, a1 - a0, 1.0), 0.0)[..., None]
+    p0 = np.take_along_axis(points, i[..., None, None], -2)[..., 0, :]
+    p1 = np.take_along_axis(points, (i + 1)[..., None, None], -2)[..., 0, :]
+    return p0 * (1 - t) + p1 * t
+
+
+def measure(parts: np.ndarray, proportions: str = "adult") -> Measure:
+    """Measure parts (F, 5, 5, 2): drawn bone lengths and elbow/knee positions."""
+    parts = np.asarray(parts, dtype=float)
+    seg = np.linalg.norm(np.diff(parts, axis=-2), axis=-1)
+    arc = np.concatenate([np.zeros(seg.shape[:-1] + (1,)), np.cumsum(seg, -1)], -1)
+    limbs, limb_arc = parts[:, 1:], arc[:, 1:]
+    chord = limbs[..., 4, :] - limbs[..., 0, :]
+    chord_len = np.linalg.norm(chord, axis=-1)
+    rel = limbs[..., 1:4, :] - limbs[..., :1, :]
+    cross = np.abs(rel[..., 0] * chord[..., None, 1] - rel[..., 1] * chord[..., None, 0])
+    dist = cross / np.maximum(chord_len, 1e-12)[..., None]
+    bend = np.argmax(dist, axis=-1) + 1
+    total = limb_arc[..., -1]
+    bent = dist.max(axis=-1) > STRAIGHT_TOLERANCE * np.maximum(total, 1e-12)
+    split = np.where(
+        bent,
+        np.take_along_axis(limb_arc, bend[..., None], -1)[..., 0],
+        total * upper_fraction(proportions),
+    )
+    knee = _point_at_arc(limbs, limb_arc, split)
+    upper = np.linalg.norm(knee - limbs[..., 0, :], axis=-1)
+    lower = np.linalg.norm(limbs[..., 4, :] - knee, axis=-1)
+    neck = np.linalg.norm(parts[:, 0, 1] - parts[:, 0, 0], axis=-1)
+    trunk = np.linalg.norm(parts[:, 0, 4] - parts[:, 0, 1], axis=-1)
+    lengths = np.column_stack([neck, trunk, np.stack([upper, lower], -1).reshape(len(parts), 8)])
+    return Measure(lengths, split, arc)
+
+
+def true_lengths(drawn_lengths: np.ndarray, proportions: str = "adult") -> np.ndarray:
+    """(10,) true bone lengths in canvas units from drawn lengths (F, 10) (NaN where undrawn)."""
+    ratios = bone_ratios(proportions)
+    with np.errstate(all="ignore"):
+        longest = np.nanmax(np.where(np.isfinite(drawn_lengths), drawn_lengths, -np.inf), axis=0)
+    longest = np.where(np.isfinite(longest), longest, np.nan)
+    # left and right are the same person: they share the longer of their two lengths
+    pairs = longest[2:].reshape(2, 2, 2)  # (arm/leg, left/right, upper/lower)
+    with np.errstate(all="ignore"):
+        shared = np.fmax(pairs[:, :1], pairs[:, 1:])
+    longest[2:] = np.broadcast_to(shared, pairs.shape).reshape(8)
+    scale_votes = longest / ratios
+    scale_votes = scale_votes[np.isfinite(scale_votes) & (scale_votes > 0)]
+    scale = float(np.median(scale_votes)) if scale_votes.size else 1.0
+    return np.fmax(scale * ratios, longest)
+
+
+def bone_signs_at_keys(
+    key_depth: np.ndarray, key_split: np.ndarray, key_arc: np.ndarray
+) -> np.ndarray:
+    """(K, 10) sign of each bone at the keys from their per-segment flags (K, 5, 4): a bone
+    takes the sign of the flags of the segments whose middle lies in it, else the default."""
+    key_depth = np.asarray(key_depth, dtype=np.int8)
+    k = len(key_depth)
+    signs = np.broadcast_to(DEFAULT_SIGNS, (k, N_BONES)).copy()
+    # torso: segment 0 is the neck, segments 1..3 the trunk
+    neck = key_depth[:, 0, 0]
+    trunk = key_depth[:, 0, 1:].sum(-1)
+    signs[:, 0] = np.where(neck != 0, np.sign(neck), signs[:, 0])
+    signs[:, 1] = np.where(trunk != 0, np.sign(trunk), signs[:, 1])
+    mids = 0.5 * (key_arc[:, 1:, :-1] + key_arc[:, 1:, 1:])  # (K, 4 limbs, 4 segments)
+    in_upper = mids < key_split[..., None]
+    flags = key_depth[:, 1:].astype(int)
+    upper = np.where(in_upper, flags, 0).sum(-1)
+    lower = np.where(~in_upper, flags, 0).sum(-1)
+    limb = signs[:, 2:].reshape(k, 4, 2)
+    limb[..., 0] = np.where(upper != 0, np.sign(upper), limb[..., 0])
+    limb[..., 1] = np.where(lower != 0, np.sign(lower), limb[..., 1])
+    signs[:, 2:] = limb.reshape(k, 8)
+    return signs
+
+
+def signs_over_time(
+    frames: np.ndarray, key_frames: np.ndarray, key_signs: np.ndarray, abs_dz: np.ndarray
+) -> np.ndarray:
+    """(F, 10) signs at `frames` (F,) consistent between keys: where two consecutive keys agree
+    their sign holds; where they differ it changes at the frame of smallest |dz| between them.
+    `abs_dz` (F, 10) is |dz| at `frames`, which must cover every key interval they touch."""
+    if len(key_frames) == 0:
+        return np.broadcast_to(DEFAULT_SIGNS, abs_dz.shape).copy()
+    nxt = np.clip(np.searchsorted(key_frames, frames, side="left"), 0, len(key_frames) - 1)
+    prev = np.clip(np.searchsorted(key_frames, frames, side="right") - 1, 0, len(key_frames) - 1)
+    signs = np.where((frames >= key_frames[prev])[:, None], key_signs[prev], key_signs[nxt])
+    differ = np.nonzero((key_signs[:-1] != key_signs[1:]).any(axis=1))[0]
+    for j in differ:  # only intervals whose keys disagree; there are few
+        inside = np.nonzero((frames > key_frames[j]) & (frames < key_frames[j + 1]))[0]
+        if inside.size == 0:
+            continue
+        dz = np.where(np.isfinite(abs_dz[inside]), abs_dz[inside], np.inf)
+        switch = inside[np.argmin(dz, axis=0)]  # (10,) first frame on the next key's side
+        after = frames[inside][:, None] >= frames[switch][None, :]
+        signs[inside] = np.where(after, key_signs[j + 1], key_signs[j])
+    return signs
+
+
+def lift_parts(parts: np.ndarray, m: Measure, lengths: np.ndarray, signs: np.ndarray) -> np.ndarray:
+    """3D parts (F, 5, 5, 3) from 2D parts (F, 5, 5, 2), their measure, true lengths (10,) and
+    bone signs (F, 10). The pelvis is at z = 0; x and y are the drawing's."""
+    with np.errstate(invalid="ignore"):
+        dz = np.sqrt(np.maximum(lengths**2 - m.lengths**2, 0.0)) * signs
+    f = len(parts)
+    z = np.zeros(parts.shape[:-1])
+    arc = m.arc
+    # torso: neck bone over points 0..1, trunk over 1..4 (by arc length), pelvis at z = 0
+    trunk_arc = arc[:, 0] - arc[:, 0, 1:2]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        trunk_t = np.clip(trunk_arc / np.where(trunk_arc[:, 4:] > 0, trunk_arc[:, 4:], 1.0), 0, 1)
+    z_t = np.where(np.arange(N_POINTS) >= 1, dz[:, :1] + trunk_t * dz[:, 1:2], 0.0)
+    z[:, 0] = z_t - z_t[:, 4:5]
+    # limbs: piecewise linear in arc length through the elbow/knee, from the torso joint
+    la = arc[:, 1:]
+    total = la[..., -1:]
+    sp = m.split[..., None]
+    d_up, d_lo = dz[:, 2::2, None], dz[:, 3::2, None]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t_up = np.clip(la / np.where(sp > 0, sp, 1.0), 0, 1)
+        t_lo = np.clip((la - sp) / np.where(total - sp > 0, total - sp, 1.0), 0, 1)
+    attach = z[:, 0][:, [1, 1, 4, 4]]  # shoulder, shoulder, pelvis, pelvis
+    z[:, 1:] = attach[..., None] + t_up * d_up + t_lo * d_lo
+    out = np.concatenate([parts, z[..., None]], axis=-1)
+    out[~np.isfinite(parts).all(-1)] = np.nan
+    assert out.shape == (f, 5, 5, 3)
+    return out
+
+
+def segment_directions(stick3d: np.ndarray) -> np.ndarray:
+    """(..., 5, 4) int8: +1 where a segment's far end is toward the viewer, -1 away, 0 flat."""
+    dz = np.diff(stick3d[..., 2], axis=-1)
+    with np.errstate(invalid="ignore"):
+        return np.sign(np.where(np.abs(dz) > 1e-9, dz, 0.0)).astype(np.int8)
+
+
+def lift(
+    parts: np.ndarray,
+    frames: np.ndarray,
+    key_frames: np.ndarray,
+    key_depth: np.ndarray,
+    proportions: str = "adult",
+) -> np.ndarray:
+    """Every frame in 3D: parts (F, 5, 5, 2) at `frames` (F,), keys' frames (K,) and depth
+    flags (K, 5, 4). Returns (F, 5, 5, 3) in canvas units, +z toward the viewer."""
+    m = measure(parts, proportions)
+    lengths = true_lengths(m.lengths, proportions)
+    frames = np.asarray(frames)
+    key_frames = np.asarray(key_frames)
+    at = np.clip(np.searchsorted(frames, key_frames), 0, len(frames) - 1)
+    key_signs = bone_signs_at_keys(key_depth, m.split[at], m.arc[at])
+    with np.errstate(invalid="ignore"):
+        abs_dz = np.sqrt(np.maximum(lengths**2 - m.lengths**2, 0.0))
+    signs = signs_over_time(frames, key_frames, key_signs, abs_dz)
+    return lift_parts(parts, m, lengths, signs)
+
+
+assert N_SEGMENTS == 4
