@@ -1,0 +1,571 @@
+"""The `.stick` project file, version 1: read, validate, write (atomically).
+
+Reading goes text -> plain JSON -> format and version check -> schema check (jsonschema,
+the schema is `stick_schema.json` next to this module) -> the `Project` model. Every refusal
+is a `StickFileError` whose message is one sentence naming the field. The layout is described
+in docs/file-format.md.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+import secrets
+import shutil
+from functools import cache
+from pathlib import Path
+
+import numpy as np
+
+from ..core.pose import N_PARTS, N_POINTS, N_SEGMENTS, PART_INDEX, PART_NAMES, Pose
+from ..core.project import AvatarRef, Project, Settings
+
+FORMAT_NAME = "stickanimator"
+VERSION = 1
+SUFFIX = ".stick"
+BACKUP_SUFFIX = ".bak"
+
+#: A project with a key on every frame of a 10-minute animation is about 25 MB; anything
+#: far larger is not a project, and refusing it early bounds the reader's memory.
+MAX_FILE_BYTES = 256 * 1024 * 1024
+#: Unknown top-level values are kept, but no deeper than this, so writing them back cannot
+#: overflow the encoder's recursion.
+MAX_EXTRA_DEPTH = 64
+
+_KNOWN_TOP = ("format", "version", "settings", "avatar", "keyframes")
+_CHUNK_SIZE = 1 << 16
+
+
+class StickFileError(ValueError):
+    """A `.stick` file that cannot be read. `str(error)` is one sentence naming the field;
+    `field` is that field's path (e.g. ``keyframes[2].parts.left_arm``) or None; `path` is
+    the file when one was read."""
+
+    def __init__(self, message: str, field: str | None = None, path: Path | None = None):
+        super().__init__(message)
+        self.field = field
+        self.path = path
+
+
+# -- schema ---------------------------------------------------------------------------------
+SCHEMA_PATH = Path(__file__).with_name("stick_schema.json")
+
+
+@cache
+def schema() -> dict:
+    """The JSON schema (draft 2020-12) of a version-1 file, as a dict."""
+    with open(SCHEMA_PATH, encoding="utf-8") as f:
+        return json.load(f)
+
+
+@cache
+def _validator():
+    import jsonschema
+
+    cls = jsonschema.validators.validator_for(schema())
+    return cls(schema())
+
+
+# -- reading --------------------------------------------------------------------------------
+def read_project(path: str | os.PathLike) -> Project:
+    """Read a `.stick` file. Raises StickFileError (also for a file that cannot be read)."""
+    path = Path(path)
+    try:
+        with open(path, "rb") as f:
+            data = f.read(MAX_FILE_BYTES + 1)
+    except OSError as error:
+        reason = error.strerror or str(error)
+        raise StickFileError(f"the file could not be read ({reason})", path=path) from error
+    try:
+        return loads_project(data, base_dir=path.parent)
+    except StickFileError as error:
+        error.path = path
+        raise
+
+
+def loads_project(
+    data: str | bytes | bytearray, base_dir: str | os.PathLike | None = None
+) -> Project:
+    """Parse a version-1 project from text or UTF-8 bytes.
+
+    `base_dir` is the folder the text came from. Relative avatar paths are kept as written
+    (see `resolve_avatar_path`), so the argument only matters to callers that resolve them.
+    """
+    del base_dir  # the model keeps paths as written; see resolve_avatar_path
+    raw = _parse_json(data)
+    _check_header(raw)
+    error = _first_schema_error(raw)
+    if error is not None:
+        raise error
+    return _build_project(raw)
+
+
+def _parse_json(data: str | bytes | bytearray) -> object:
+    if isinstance(data, (bytes, bytearray)):
+        if len(data) > MAX_FILE_BYTES:
+            raise StickFileError(
+                f"the file is larger than {MAX_FILE_BYTES // 2**20} MB, too large for a project"
+            )
+        try:
+            text = bytes(data).decode("utf-8-sig")
+        except UnicodeDecodeError as error:
+            raise StickFileError(
+                f"the file is not UTF-8 text (byte 0x{data[error.start]:02x} at position {error.start})"
+            ) from None
+    elif isinstance(data, str):
+        text = data
+        if len(text) > MAX_FILE_BYTES:
+            raise StickFileError(
+                f"the file is larger than {MAX_FILE_BYTES // 2**20} MB, too large for a project"
+            )
+    else:
+        raise TypeError(f"loads_project takes str or bytes, not {type(data).__name__}")
+    if not text.strip():
+        raise StickFileError("the file is empty")
+    try:
+        return json.loads(
+            text,
+            parse_constant=_refuse_constant,
+            parse_float=_finite_float,
+            object_pairs_hook=_unique_keys,
+        )
+    except StickFileError:
+        raise
+    except json.JSONDecodeError as error:
+        raise StickFileError(
+            f"the file is not valid JSON ({error.msg}: line {error.lineno}, column {error.colno})"
+        ) from None
+    except RecursionError:
+        raise StickFileError("the file's JSON is nested too deeply to be a project") from None
+    except ValueError as error:  # e.g. an integer with more digits than Python converts
+        raise StickFileError(f"the file holds a number that cannot be read ({error})") from None
+
+
+def _refuse_constant(name: str):
+    raise StickFileError(f"the file contains {name}, which is not a number a project may hold")
+
+
+def _finite_float(text: str) -> float:
+    value = float(text)
+    if not math.isfinite(value):
+        raise StickFileError(f"the number {text[:40]} is too large to be a coordinate")
+    return value
+
+
+def _unique_keys(pairs: list[tuple[str, object]]) -> dict:
+    result: dict = {}
+    for key, value in pairs:
+        if key in result:
+            raise StickFileError(f"the key {_quote(key)} appears twice in one object", field=key)
+        result[key] = value
+    return result
+
+
+def _check_header(raw: object) -> None:
+    """The format name and version, before anything else, so a newer file gets the right
+    sentence rather than a schema complaint about a field it added."""
+    if not isinstance(raw, dict):
+        raise StickFileError(f"the file must hold one JSON object, found {_kind(raw)}")
+    if "format" not in raw:
+        raise StickFileError(
+            'this is not a StickAnimator project: "format" is missing', field="format"
+        )
+    if raw["format"] != FORMAT_NAME:
+        raise StickFileError(
+            f'format must be "{FORMAT_NAME}", found {_show(raw["format"])}', field="format"
+        )
+    if "version" not in raw:
+        raise StickFileError("version is missing", field="version")
+    version = raw["version"]
+    if (
+        isinstance(version, bool)
+        or not isinstance(version, (int, float))
+        or version != int(version)
+    ):
+        raise StickFileError(
+            f"version must be a whole number, found {_show(version)}", field="version"
+        )
+    version = int(version)
+    if version > VERSION:
+        raise StickFileError(
+            f"the file was written by a newer StickAnimator (version {version}); "
+            f"this one reads version {VERSION}",
+            field="version",
+        )
+    if version < 1:
+        raise StickFileError(f"version must be {VERSION}, found {version}", field="version")
+    # Older versions would be migrated to the current layout here; version 1 is the first.
+
+
+def _first_schema_error(raw: dict) -> StickFileError | None:
+    import jsonschema.exceptions
+
+    errors = list(_validator().iter_errors(raw))
+    if not errors:
+        return _semantic_error(raw)
+    best = jsonschema.exceptions.best_match(errors)
+    return StickFileError(_sentence(best), field=_field(best.absolute_path) or None)
+
+
+def _semantic_error(raw: dict) -> StickFileError | None:
+    """What a schema cannot say: frames are unique and inside the animation, the extra
+    values are not absurdly deep."""
+    duration = int(raw["settings"]["duration_frames"])
+    seen: dict[int, int] = {}
+    for i, key in enumerate(raw["keyframes"]):
+        frame = int(key["frame"])
+        name = f"keyframes[{i}].frame"
+        if frame in seen:
+            return StickFileError(
+                f"{name} is {frame}, a frame keyframes[{seen[frame]}] already uses", field=name
+            )
+        if frame >= duration:
+            return StickFileError(
+                f"{name} must be less than settings.duration_frames ({duration}), found {frame}",
+                field=name,
+            )
+        seen[frame] = i
+    for key, value in raw.items():
+        if key not in _KNOWN_TOP and _depth(value) > MAX_EXTRA_DEPTH:
+            return StickFileError(
+                f"{_field([key])} is nested more than {MAX_EXTRA_DEPTH} levels deep", field=key
+            )
+    return None
+
+
+def _depth(value: object) -> int:
+    deepest, stack = 0, [(value, 1)]
+    while stack:
+        item, level = stack.pop()
+        if isinstance(item, dict):
+            item = list(item.values())
+        if isinstance(item, list):
+            deepest = max(deepest, level)
+            stack.extend((child, level + 1) for child in item)
+    return deepest
+
+
+def _build_project(raw: dict) -> Project:
+    s = raw["settings"]
+    try:
+        settings = Settings(
+            fps=int(s["fps"]),
+            duration_frames=int(s["duration_frames"]),
+            interpolation=s["interpolation"],
+            proportions=s["proportions"],
+            root_motion=s["root_motion"],
+        )
+    except ValueError as error:
+        raise StickFileError(f"settings: {error}", field="settings") from None
+    avatar = None
+    if raw["avatar"] is not None:
+        mapping = raw["avatar"].get("mapping", {})
+        avatar = AvatarRef(
+            raw["avatar"]["path"], {role: list(names) for role, names in mapping.items()}
+        )
+    keys: dict[int, Pose] = {}
+    for i, key in enumerate(raw["keyframes"]):
+        try:
+            keys[int(key["frame"])] = _pose_from_json(key)
+        except ValueError as error:
+            raise StickFileError(f"keyframes[{i}]: {error}", field=f"keyframes[{i}]") from None
+    extra = {k: v for k, v in raw.items() if k not in _KNOWN_TOP}
+    return Project(settings=settings, avatar=avatar, keys=keys, extra=extra)
+
+
+def _pose_from_json(key: dict) -> Pose:
+    parts = np.full((N_PARTS, N_POINTS, 2), np.nan)
+    for name, points in key["parts"].items():
+        parts[PART_INDEX[name]] = points
+    depth = np.zeros((N_PARTS, N_SEGMENTS), np.int8)
+    for name, flags in key.get("depth", {}).items():
+        depth[PART_INDEX[name]] = flags
+    head = key["head"]
+    return Pose(
+        head_center=head["center"],
+        head_radius=head["radius"],
+        eyes=head.get("eyes", [0.0, 0.0]),
+        parts=parts,
+        depth=depth,
+    )
+
+
+# -- the sentences ----------------------------------------------------------------------------
+def _field(path) -> str:
+    """``keyframes[2].parts.left_arm``; a key that is not a plain name is quoted,
+    ``avatar.mapping["my role"]``, so a sentence never holds a raw newline."""
+    text = ""
+    for item in path:
+        if isinstance(item, int):
+            text += f"[{item}]"
+        elif _PLAIN_NAME.fullmatch(str(item)):
+            text += f".{item}" if text else str(item)
+        else:
+            text += f"[{_quote(str(item))}]"
+    return text
+
+
+_PLAIN_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+
+
+def _quote(text: str) -> str:
+    """Text in double quotes with control characters escaped, shortened to 40 characters."""
+    return json.dumps(_short(text), ensure_ascii=False)
+
+
+def _kind(value: object) -> str:
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)):
+        return f"the number {value!r}"
+    if isinstance(value, str):
+        return f"the text {_quote(value)}"
+    if isinstance(value, list):
+        return f"a list of {len(value)}"
+    if isinstance(value, dict):
+        return "an object"
+    return type(value).__name__
+
+
+def _short(text: str, limit: int = 40) -> str:
+    return text if len(text) <= limit else text[: limit - 1] + "…"
+
+
+def _show(value: object) -> str:
+    return _quote(value) if isinstance(value, str) else _kind(value)
+
+
+_TYPE_WORDS = {
+    "number": "a number",
+    "integer": "a whole number",
+    "string": "text",
+    "boolean": "true or false",
+    "array": "a list",
+    "object": "an object",
+    "null": "null",
+}
+
+
+def _sentence(error) -> str:
+    """One sentence for one jsonschema error, naming the field."""
+    where = _field(error.absolute_path)
+    subject = where or "the project"
+    schema = error.schema
+    noun = schema.get("x-noun", "items")
+    kind, value = error.validator, error.validator_value
+    instance = error.instance
+    if kind == "type":
+        types = [value] if isinstance(value, str) else list(value)
+        wanted = " or ".join(_TYPE_WORDS.get(t, t) for t in types)
+        return f"{subject} must be {wanted}, found {_kind(instance)}"
+    if kind in ("minItems", "maxItems"):
+        lo, hi = schema.get("minItems"), schema.get("maxItems")
+        count = (
+            f"{lo}" if lo == hi else (f"at least {lo}" if kind == "minItems" else f"at most {hi}")
+        )
+        return f"{subject} must have {count} {noun}, found {len(instance)}"
+    if kind == "required":
+        missing = [name for name in value if name not in instance]
+        return f'{subject} is missing "{missing[0]}"'
+    if kind == "additionalProperties":
+        known = set(schema.get("properties", {}))
+        unknown = sorted(k for k in instance if k not in known)
+        what = schema.get("x-unknown", "field")
+        return f"{subject} has an unknown {what} {_quote(unknown[0])}"
+    if kind == "enum":
+        choices = ", ".join(json.dumps(v) for v in value)
+        return f"{subject} must be one of {choices}, found {_show(instance)}"
+    if kind == "const":
+        return f"{subject} must be {json.dumps(value)}, found {_show(instance)}"
+    if kind == "minimum":
+        return f"{subject} must be at least {value}, found {instance!r}"
+    if kind == "maximum":
+        return f"{subject} must be at most {value}, found {instance!r}"
+    if kind == "exclusiveMinimum":
+        return f"{subject} must be more than {value}, found {instance!r}"
+    if kind == "exclusiveMaximum":
+        return f"{subject} must be less than {value}, found {instance!r}"
+    if kind == "minLength":
+        return f"{subject} must not be empty"
+    return f"{subject} is not valid ({error.message})"
+
+
+# -- writing ----------------------------------------------------------------------------------
+def dumps_project(project: Project) -> str:
+    """The file's text: stable key order, keys sorted by frame, one point per `[x, y]`, so
+    the same project always gives the same bytes."""
+    s = project.settings
+    settings = {
+        "fps": s.fps,
+        "duration_frames": s.duration_frames,
+        "interpolation": s.interpolation,
+        "proportions": s.proportions,
+        "root_motion": bool(s.root_motion),
+    }
+    avatar = None
+    if project.avatar is not None:
+        mapping = {
+            role: list(project.avatar.mapping[role]) for role in sorted(project.avatar.mapping)
+        }
+        avatar = {"path": project.avatar.path, "mapping": mapping}
+    lines = [
+        "{",
+        f'  "format": {_compact(FORMAT_NAME)},',
+        f'  "version": {VERSION},',
+        f'  "settings": {_compact(settings)},',
+        f'  "avatar": {_compact(avatar)},',
+    ]
+    frames = sorted(project.keys)
+    if frames:
+        lines.append('  "keyframes": [')
+        for n, frame in enumerate(frames):
+            lines.extend(_key_lines(int(frame), project.keys[frame], last=n == len(frames) - 1))
+        lines.append("  ]" + ("," if project.extra else ""))
+    else:
+        lines.append('  "keyframes": []' + ("," if project.extra else ""))
+    extras = list(project.extra.items())
+    for n, (key, value) in enumerate(extras):
+        if key in _KNOWN_TOP:
+            raise ValueError(f"Project.extra must not hold the known key {key!r}")
+        body = json.dumps(value, indent=2, ensure_ascii=False, allow_nan=False).replace(
+            "\n", "\n  "
+        )
+        lines.append(
+            f"  {json.dumps(key, ensure_ascii=False)}: {body}"
+            + ("," if n < len(extras) - 1 else "")
+        )
+    lines.append("}")
+    return "\n".join(lines) + "\n"
+
+
+def _compact(value: object) -> str:
+    return json.dumps(value, ensure_ascii=False, allow_nan=False, separators=(", ", ": "))
+
+
+def _key_lines(frame: int, pose: Pose, last: bool) -> list[str]:
+    head = {
+        "center": [float(v) for v in pose.head_center],
+        "radius": float(pose.head_radius),
+        "eyes": [float(v) for v in pose.eyes],
+    }
+    drawn = [name for name in PART_NAMES if pose.has(name)]
+    out = ["    {", f'      "frame": {frame},', f'      "head": {_compact(head)},']
+    if drawn:
+        out.append('      "parts": {')
+        for n, name in enumerate(drawn):
+            points = [[float(x), float(y)] for x, y in pose.part(name)]
+            comma = "," if n < len(drawn) - 1 else ""
+            out.append(f'        "{name}": {_compact(points)}{comma}')
+        out.append("      },")
+    else:
+        out.append('      "parts": {},')
+    depth = {name: [int(v) for v in pose.depth[i]] for i, name in enumerate(PART_NAMES)}
+    out.append(f'      "depth": {_compact(depth)}')
+    out.append("    }" + ("" if last else ","))
+    return out
+
+
+def backup_path(path: str | os.PathLike) -> Path:
+    """Where `write_project` keeps the previous file: ``name.stick.bak``."""
+    path = Path(path)
+    return path.with_name(path.name + BACKUP_SUFFIX)
+
+
+def write_project(project: Project, path: str | os.PathLike, backup: bool = True) -> None:
+    """Save atomically: the text goes to a temporary file in the same folder, is flushed to
+    disk, and then replaces `path` in one rename, so an interrupted save leaves the previous
+    file as it was. With `backup`, the previous file is also kept as ``name.stick.bak``.
+    Raises OSError when the folder cannot be written, ValueError for an unwritable project."""
+    data = dumps_project(project).encode("utf-8")
+    target = Path(os.path.realpath(path))  # through a symlink, replace what it points to
+    folder = target.parent
+    temp = _write_temp(folder, "." + target.name, data, _mode_like(target))
+    try:
+        if backup and target.exists():
+            _keep_backup(target)
+        os.replace(temp, target)
+    except BaseException:
+        _remove_quietly(temp)
+        raise
+    _fsync_folder(folder)
+
+
+def _mode_like(target: Path) -> int:
+    try:
+        return os.stat(target).st_mode & 0o777
+    except OSError:
+        return 0o666  # a new file: the umask applies
+
+
+def _write_temp(folder: Path, stem: str, data: bytes, mode: int) -> Path:
+    temp = folder / f"{stem}.{secrets.token_hex(4)}.tmp"
+    fd = os.open(temp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), mode)
+    try:
+        try:
+            view = memoryview(data)
+            while view:
+                written = os.write(fd, view[:_CHUNK_SIZE])
+                view = view[written:]
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+    except BaseException:
+        _remove_quietly(temp)
+        raise
+    return temp
+
+
+def _keep_backup(target: Path) -> None:
+    """Copy (or hard-link) the current file to its backup name, through a temporary name so
+    that an old backup is only replaced by a complete one."""
+    backup = backup_path(target)
+    temp = target.with_name(f".{backup.name}.{secrets.token_hex(4)}.tmp")
+    try:
+        try:
+            os.link(target, temp)
+        except OSError:  # no hard links here (FAT, some network shares): copy instead
+            shutil.copy2(target, temp)
+        os.replace(temp, backup)
+    except BaseException:
+        _remove_quietly(temp)
+        raise
+
+
+def _fsync_folder(folder: Path) -> None:
+    """Make the rename itself durable where the platform allows it (POSIX)."""
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass  # some file systems refuse fsync on a folder; the rename has happened anyway
+    try:
+        os.close(fd)
+    except OSError:
+        pass
+
+
+def _remove_quietly(path: Path) -> None:
+    try:
+        os.unlink(path)
+    except OSError:
+        pass
+
+
+def resolve_avatar_path(
+    ref: AvatarRef | None, project_path: str | os.PathLike | None
+) -> Path | None:
+    """The avatar file a reference points to: relative paths are relative to the folder of
+    the project file (or the current folder for an unsaved project)."""
+    if ref is None:
+        return None
+    path = Path(ref.path).expanduser()
+    if path.is_absolute() or project_path is None:
+        return path
+    return Path(project_path).parent / path
