@@ -2,7 +2,9 @@
 
 `Evaluator` computes all frames once, vectorised, and after an edit re-evaluates only the frames
 the changed keys can influence (PCHIP is local: a key moves the curve from two keys before it to
-two keys after), re-lifting them with the same true lengths unless those changed.
+two keys after it), and only the limb that changed when the edit touched one limb. The true bone
+lengths for lifting depend on every frame; they are kept as per-block maxima so a local edit
+updates them without a pass over the whole animation.
 """
 
 from __future__ import annotations
@@ -11,9 +13,22 @@ from collections.abc import Iterable, Mapping
 
 import numpy as np
 
-from .interpolate import Frames2D, KeyArrays, evaluate
-from .lift import Measure, bone_signs_at_keys, lift_parts, measure, signs_over_time, true_lengths
-from .pose import Pose
+from .interpolate import Frames2D, KeyArrays, evaluate, evaluate_limb
+from .lift import (
+    Measure,
+    bone_signs_at_keys,
+    lengths_from_longest,
+    lift_parts,
+    limb_depths,
+    measure,
+    measure_limbs,
+    signs_over_time,
+)
+from .pose import ATTACH_POINT, PART_NAMES, Pose
+from .proportions import upper_fraction
+
+#: Frames per block of the running maxima of drawn bone lengths.
+_BLOCK = 256
 
 
 class Evaluator:
@@ -27,13 +42,10 @@ class Evaluator:
         proportions: str = "adult",
     ) -> None:
         self._keys = dict(keys)
-        self._frame_count = int(frame_count)
+        self._frame_count = max(int(frame_count), 1)
         self._mode = mode
         self._proportions = proportions
-        self._frames2d: Frames2D | None = None
-        self._stick3d: np.ndarray | None = None
-        self._measure: Measure | None = None
-        self._lengths: np.ndarray | None = None
+        self._invalidate()
 
     # -- options -----------------------------------------------------------------------------
     @property
@@ -51,7 +63,7 @@ class Evaluator:
         proportions: str | None = None,
     ) -> None:
         if frame_count is not None:
-            self._frame_count = int(frame_count)
+            self._frame_count = max(int(frame_count), 1)
         if mode is not None:
             self._mode = mode
         if proportions is not None:
@@ -59,7 +71,14 @@ class Evaluator:
         self._invalidate()
 
     def _invalidate(self) -> None:
-        self._frames2d = self._stick3d = self._measure = self._lengths = None
+        self._frames2d: Frames2D | None = None
+        self._invalidate_3d()
+
+    def _invalidate_3d(self) -> None:
+        self._stick3d: np.ndarray | None = None
+        self._measure: Measure | None = None
+        self._lengths: np.ndarray | None = None
+        self._block_max: np.ndarray | None = None
 
     def set_keys(
         self, keys: Mapping[int, Pose], changed_frames: Iterable[int] | None = None
@@ -72,47 +91,116 @@ class Evaluator:
             # the B-spline is global in its control points: recompute it all
             self._invalidate()
             return
-        changed = sorted(set(int(f) for f in changed_frames))
+        changed = sorted({int(f) for f in changed_frames})
         if not changed:
             return
         all_frames = sorted(set(old) | set(self._keys))
         lo, hi = self._influence(all_frames, changed)
-        self._update_range(lo, hi, self._window(all_frames, lo, hi))
+        if hi <= lo:
+            return
+        window = self._window(lo, hi)
+        limb = self._single_changed_limb(old, changed)
+        if limb is not None and window is not None:
+            self._update_limb(limb, lo, hi, window)
+        else:
+            self._update_range(
+                lo, hi, window if window is not None else KeyArrays.from_keys(self._keys)
+            )
 
     def _influence(self, all_frames: list[int], changed: list[int]) -> tuple[int, int]:
         """[lo, hi) frames a change at `changed` can affect: two keys either side (PCHIP's
         slopes use each key's neighbours), or the whole held start/end."""
-        idx = np.searchsorted(all_frames, changed)
-        lo_i, hi_i = int(idx.min()) - 2, int(np.searchsorted(all_frames, changed[-1])) + 2
+        lo_i = int(np.searchsorted(all_frames, changed[0])) - 2
+        hi_i = int(np.searchsorted(all_frames, changed[-1])) + 2
         lo = all_frames[lo_i] if lo_i >= 0 else 0
         hi = all_frames[hi_i] + 1 if hi_i < len(all_frames) else self._frame_count
         return max(lo, 0), min(hi, self._frame_count)
 
-    def _window(self, all_frames: list[int], lo: int, hi: int) -> KeyArrays:
-        """The keys that decide frames [lo, hi): those inside plus one either side (PCHIP's
-        slope at a key uses its two neighbours). Only when every key is complete; a part
-        missing from some keys has its own key sequence, so then all keys are used."""
+    def _window(self, lo: int, hi: int) -> KeyArrays | None:
+        """The keys that decide frames [lo, hi): those inside plus two either side. Only when
+        every key is complete (a part missing from some keys has its own key sequence)."""
         if not all(p.is_complete for p in self._keys.values()):
-            return self._key_arrays()
-        frames = [f for f in self._keys]
-        frames.sort()
+            return None
+        frames = sorted(self._keys)
         a = max(int(np.searchsorted(frames, lo, side="right")) - 2, 0)
         b = int(np.searchsorted(frames, hi - 1, side="left")) + 2
         return KeyArrays.from_keys({f: self._keys[f] for f in frames[a : b + 1]})
 
-    # -- evaluation --------------------------------------------------------------------------
-    def _key_arrays(self) -> KeyArrays:
-        return KeyArrays.from_keys(self._keys)
+    def _single_changed_limb(self, old: Mapping[int, Pose], changed: list[int]) -> int | None:
+        """The one limb index that differs between old and new keys at `changed`, if the edit
+        touched only that limb's points (no key added or removed, head and depth flags equal)."""
+        found: set[int] = set()
+        for f in changed:
+            a, b = old.get(f), self._keys.get(f)
+            if a is None or b is None:
+                return None
+            if not (
+                np.array_equal(a.head_center, b.head_center)
+                and a.head_radius == b.head_radius
+                and np.array_equal(a.eyes, b.eyes)
+                and np.array_equal(a.depth, b.depth)
+            ):
+                return None
+            diff = ~np.all(a.parts == b.parts, axis=(1, 2))
+            found.update(np.nonzero(diff)[0].tolist())
+        if len(found) != 1 or 0 in found:
+            return None
+        return found.pop()
 
+    # -- evaluation --------------------------------------------------------------------------
     @property
     def frames2d(self) -> Frames2D:
         if self._frames2d is None:
-            self._frames2d = evaluate(self._key_arrays(), np.arange(self._frame_count), self._mode)
+            self._frames2d = evaluate(
+                KeyArrays.from_keys(self._keys), np.arange(self._frame_count), self._mode
+            )
         return self._frames2d
 
+    @property
+    def stick3d(self) -> np.ndarray:
+        """(F, 5, 5, 3) every frame lifted to 3D, canvas units, +z toward the viewer."""
+        if self._stick3d is None:
+            f2d = self.frames2d
+            self._measure = measure(f2d.parts, self._proportions)
+            self._lengths = self._lengths_from_blocks(full=True)
+            frames = np.arange(self._frame_count)
+            self._stick3d = self._lift(
+                f2d.parts, frames, self._measure, KeyArrays.from_keys(self._keys)
+            )
+        return self._stick3d
+
+    @property
+    def true_lengths(self) -> np.ndarray:
+        """(10,) the bone lengths used for lifting, in canvas units (proportions.BONE_NAMES)."""
+        self.stick3d  # noqa: B018  (computes the lengths)
+        assert self._lengths is not None
+        return self._lengths
+
+    def _lengths_from_blocks(self, full: bool = False, lo: int = 0, hi: int = 0) -> np.ndarray:
+        """True lengths from running maxima per block of frames; `full` rebuilds every block,
+        else only the blocks overlapping [lo, hi)."""
+        assert self._measure is not None
+        lengths = self._measure.lengths
+        n_blocks = -(-self._frame_count // _BLOCK)
+        if full or self._block_max is None:
+            padded = np.full((n_blocks * _BLOCK, lengths.shape[1]), np.nan)
+            padded[: len(lengths)] = lengths
+            self._block_max = np.fmax.reduce(padded.reshape(n_blocks, _BLOCK, -1), axis=1)
+        else:
+            for b in range(lo // _BLOCK, -(-hi // _BLOCK)):
+                self._block_max[b] = np.fmax.reduce(lengths[b * _BLOCK : (b + 1) * _BLOCK], axis=0)
+        return lengths_from_longest(np.fmax.reduce(self._block_max, axis=0), self._proportions)
+
+    def _lengths_moved(self, lo: int, hi: int) -> bool:
+        """Update the true lengths after frames [lo, hi) were re-measured; True if they
+        changed (then every depth changes and 3D is recomputed on demand)."""
+        lengths = self._lengths_from_blocks(lo=lo, hi=hi)
+        if np.allclose(lengths, self._lengths, rtol=1e-12, atol=1e-12, equal_nan=True):
+            return False
+        self._invalidate_3d()
+        return True
+
     def _update_range(self, lo: int, hi: int, ka: KeyArrays) -> None:
-        if hi <= lo:
-            return
         frames = np.arange(lo, hi)
         new = evaluate(ka, frames, self._mode)
         f2d = self.frames2d
@@ -123,11 +211,40 @@ class Evaluator:
         m_new = measure(new.parts, self._proportions)
         m = self._measure
         m.lengths[lo:hi], m.split[lo:hi], m.arc[lo:hi] = m_new.lengths, m_new.split, m_new.arc
-        lengths = true_lengths(m.lengths, self._proportions)
-        if not np.allclose(lengths, self._lengths, rtol=1e-12, atol=1e-12, equal_nan=True):
-            self._stick3d = None  # the scale moved: every depth changes
+        if not self._lengths_moved(lo, hi):
+            self._stick3d[lo:hi] = self._lift(new.parts, frames, m_new, ka)
+
+    def _update_limb(self, p: int, lo: int, hi: int, ka: KeyArrays) -> None:
+        """Only limb p changed: re-evaluate, re-measure and re-lift that limb on [lo, hi)."""
+        f2d = self.frames2d
+        attach = ATTACH_POINT[PART_NAMES[p]]
+        frames = np.arange(lo, hi)
+        limb = evaluate_limb(ka, p, frames, self._mode, f2d.parts[lo:hi, 0, attach])
+        f2d.parts[lo:hi, p] = limb
+        if self._stick3d is None or self._measure is None:
             return
-        self._stick3d[lo:hi] = self._lift(new.parts, frames, m_new, ka)
+        share = upper_fraction(self._proportions)[p - 1 : p]
+        arc, split, lens = measure_limbs(limb[:, None], share)
+        m = self._measure
+        cols = slice(2 * p, 2 * p + 2)
+        m.lengths[lo:hi, cols], m.split[lo:hi, p - 1], m.arc[lo:hi, p] = (
+            lens[:, 0],
+            split[:, 0],
+            arc[:, 0],
+        )
+        if self._lengths_moved(lo, hi):
+            return
+        assert self._lengths is not None
+        at = np.clip(ka.frames, 0, self._frame_count - 1)
+        key_signs = bone_signs_at_keys(ka.depth, m.split[at], m.arc[at])[:, cols]
+        with np.errstate(invalid="ignore"):
+            abs_dz = np.sqrt(np.maximum(self._lengths[cols] ** 2 - lens[:, 0] ** 2, 0.0))
+        signs = signs_over_time(frames, ka.frames, key_signs, abs_dz, self._lengths[cols])
+        z = limb_depths(
+            arc, split, (abs_dz * signs)[:, None], self._stick3d[lo:hi, 0, attach, 2][:, None]
+        )
+        self._stick3d[lo:hi, p, :, :2] = limb
+        self._stick3d[lo:hi, p, :, 2] = z[:, 0]
 
     def _lift(self, parts: np.ndarray, frames: np.ndarray, m: Measure, ka: KeyArrays) -> np.ndarray:
         assert self._measure is not None and self._lengths is not None
@@ -136,27 +253,10 @@ class Evaluator:
         key_signs = bone_signs_at_keys(ka.depth, full.split[at], full.arc[at])
         with np.errstate(invalid="ignore"):
             abs_dz = np.sqrt(np.maximum(self._lengths**2 - m.lengths**2, 0.0))
-        signs = signs_over_time(frames, ka.frames, key_signs, abs_dz)
+        signs = signs_over_time(frames, ka.frames, key_signs, abs_dz, self._lengths)
         return lift_parts(parts, m, self._lengths, signs)
 
-    @property
-    def true_lengths(self) -> np.ndarray:
-        """(10,) the bone lengths used for lifting, in canvas units (proportions.BONE_NAMES)."""
-        self.stick3d  # noqa: B018  (computes the lengths)
-        assert self._lengths is not None
-        return self._lengths
-
-    @property
-    def stick3d(self) -> np.ndarray:
-        """(F, 5, 5, 3) every frame lifted to 3D, canvas units, +z toward the viewer."""
-        if self._stick3d is None:
-            f2d = self.frames2d
-            self._measure = measure(f2d.parts, self._proportions)
-            self._lengths = true_lengths(self._measure.lengths, self._proportions)
-            frames = np.arange(self._frame_count)
-            self._stick3d = self._lift(f2d.parts, frames, self._measure, self._key_arrays())
-        return self._stick3d
-
+    # -- single frames -------------------------------------------------------------------------
     def pose_at(self, frame: int) -> Pose:
         """The key at `frame`, else the in-between as a Pose (depth flags 0)."""
         frame = int(frame)

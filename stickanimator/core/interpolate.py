@@ -178,6 +178,42 @@ def _torso_at(ka: KeyArrays, interp, frames: np.ndarray) -> np.ndarray:
     return rel - rel[:, 4:5] + interp(x, tp[:, 4], frames)[:, None, :]
 
 
+def _spline_channels(
+    ka: KeyArrays, p: int, torso_k: np.ndarray | None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Rig-space channels of part p at the keys that have it: (mask (K,), (k, 10)) with the
+    root (the torso's pelvis, or a limb's offset from its torso joint), 4 angles, 4 lengths."""
+    have = ka.drawn[:, p]
+    pts = ka.parts[have, p]
+    ang, length = rig_from_points(pts)
+    if p == PART_INDEX["torso"]:
+        root = pts[:, 4]
+    else:
+        anchor = torso_k[have, ATTACH_POINT[PART_NAMES[p]]] if torso_k is not None else 0.0
+        root = pts[:, 0] - anchor
+    return have, np.concatenate([root, _short_way(ang), length], axis=1)
+
+
+def _limb_from_channels(v: np.ndarray, anchor) -> np.ndarray:
+    """Limb points (n, 5, 2) from interpolated channels (n, 10) and the torso joint (n, 2)."""
+    return points_from_rig(anchor + v[:, :2], v[:, 2:6], v[:, 6:10])
+
+
+def evaluate_limb(
+    ka: KeyArrays, p: int, frames: np.ndarray, mode: str, anchor: np.ndarray
+) -> np.ndarray:
+    """One limb (n, 5, 2) at `frames`, hanging from `anchor` (n, 2), the torso joint already
+    evaluated there: the fast path for an edit that touched only this limb. Every key must
+    have a torso (in `spline`) and the limb; `bspline` is global, use `evaluate`."""
+    interp = _INTERPOLATORS[mode]
+    frames = np.asarray(frames, dtype=int).reshape(-1)
+    x = ka.frames.astype(float)
+    if mode != "spline":
+        return interp(x, ka.parts[:, p], frames)
+    _, channels = _spline_channels(ka, p, ka.parts[:, PART_INDEX["torso"]])
+    return _limb_from_channels(interp(x, channels, frames), anchor)
+
+
 def evaluate(keys: Mapping[int, Pose] | KeyArrays, frames, mode: str = "spline") -> Frames2D:
     """The pose at each of `frames` (F,) int. Keys are exact in `spline` and `linear`; before
     the first key and after the last the pose holds; with no keys, the default head alone."""
@@ -219,15 +255,7 @@ def evaluate(keys: Mapping[int, Pose] | KeyArrays, frames, mode: str = "spline")
                 ka.drawn[:, t, None, None], torso_k, _torso_at(ka, interp, ka.frames)
             )
         for p in present:
-            have = ka.drawn[:, p]
-            pts = ka.parts[have, p]
-            ang, length = rig_from_points(pts)
-            if p == t:
-                root = pts[:, 4]
-            else:
-                anchor = torso_k[have, ATTACH_POINT[PART_NAMES[p]]] if has_torso else 0.0
-                root = pts[:, 0] - anchor
-            blocks.append((have, np.concatenate([root, _short_way(ang), length], axis=1)))
+            blocks.append(_spline_channels(ka, p, torso_k if has_torso else None))
         head = ka.head_center - torso_k[:, 0] if has_torso else ka.head_center
     blocks.append((all_keys, np.column_stack([head, ka.head_radius, ka.eyes])))
     values = _interp_grouped(interp, x, blocks, frames)
@@ -243,10 +271,8 @@ def evaluate(keys: Mapping[int, Pose] | KeyArrays, frames, mode: str = "spline")
             rel = points_from_rig(np.zeros((count, 2)), v[:, 2:6], v[:, 6:10])
             parts[:, t] = rel - rel[:, 4:5] + v[:, None, :2]
         for p in present:
-            if p == t:
-                continue
-            v = by_part[p]
-            anchor = parts[:, t, ATTACH_POINT[PART_NAMES[p]]] if has_torso else 0.0
-            parts[:, p] = points_from_rig(anchor + v[:, :2], v[:, 2:6], v[:, 6:10])
+            if p != t:
+                anchor = parts[:, t, ATTACH_POINT[PART_NAMES[p]]] if has_torso else 0.0
+                parts[:, p] = _limb_from_channels(by_part[p], anchor)
         head_center = head_v[:, :2] + (parts[:, t, 0] if has_torso else 0.0)
     return Frames2D(parts, head_center, head_v[:, 2], np.clip(head_v[:, 3:5], -1.0, 1.0), drawn)

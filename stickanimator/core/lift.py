@@ -55,40 +55,56 @@ def _point_at_arc(points: np.ndarray, arc: np.ndarray, s: np.ndarray) -> np.ndar
     return p0 * (1 - t) + p1 * t
 
 
-def measure(parts: np.ndarray, proportions: str = "adult") -> Measure:
-    """Measure parts (F, 5, 5, 2): drawn bone lengths and elbow/knee positions."""
-    parts = np.asarray(parts, dtype=float)
-    seg = np.linalg.norm(np.diff(parts, axis=-2), axis=-1)
+def measure_limbs(limbs: np.ndarray, upper_share: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Limbs (F, L, 5, 2) and each limb's upper-bone share (L,) -> arc (F, L, 5), split (F, L)
+    the elbow/knee's arc position, lengths (F, L, 2) drawn upper and lower bone lengths."""
+    seg = np.diff(limbs, axis=-2)
+    seg = np.sqrt(np.einsum("...i,...i->...", seg, seg))
     arc = np.concatenate([np.zeros(seg.shape[:-1] + (1,)), np.cumsum(seg, -1)], -1)
-    limbs, limb_arc = parts[:, 1:], arc[:, 1:]
     chord = limbs[..., 4, :] - limbs[..., 0, :]
-    chord_len = np.linalg.norm(chord, axis=-1)
+    chord_len = np.hypot(chord[..., 0], chord[..., 1])
     rel = limbs[..., 1:4, :] - limbs[..., :1, :]
     cross = np.abs(rel[..., 0] * chord[..., None, 1] - rel[..., 1] * chord[..., None, 0])
     dist = cross / np.maximum(chord_len, 1e-12)[..., None]
     bend = np.argmax(dist, axis=-1) + 1
-    total = limb_arc[..., -1]
+    total = arc[..., -1]
     bent = dist.max(axis=-1) > STRAIGHT_TOLERANCE * np.maximum(total, 1e-12)
     split = np.where(
-        bent,
-        np.take_along_axis(limb_arc, bend[..., None], -1)[..., 0],
-        total * upper_fraction(proportions),
+        bent, np.take_along_axis(arc, bend[..., None], -1)[..., 0], total * upper_share
     )
-    knee = _point_at_arc(limbs, limb_arc, split)
-    upper = np.linalg.norm(knee - limbs[..., 0, :], axis=-1)
-    lower = np.linalg.norm(limbs[..., 4, :] - knee, axis=-1)
-    neck = np.linalg.norm(parts[:, 0, 1] - parts[:, 0, 0], axis=-1)
-    trunk = np.linalg.norm(parts[:, 0, 4] - parts[:, 0, 1], axis=-1)
-    lengths = np.column_stack([neck, trunk, np.stack([upper, lower], -1).reshape(len(parts), 8)])
-    return Measure(lengths, split, arc)
+    knee = _point_at_arc(limbs, arc, split)
+    upper, lower = knee - limbs[..., 0, :], limbs[..., 4, :] - knee
+    lengths = np.stack(
+        [np.hypot(upper[..., 0], upper[..., 1]), np.hypot(lower[..., 0], lower[..., 1])], -1
+    )
+    return arc, split, lengths
+
+
+def measure(parts: np.ndarray, proportions: str = "adult") -> Measure:
+    """Measure parts (F, 5, 5, 2): drawn bone lengths and elbow/knee positions."""
+    parts = np.asarray(parts, dtype=float)
+    limb_arc, split, limb_lengths = measure_limbs(parts[:, 1:], upper_fraction(proportions))
+    torso = parts[:, 0]
+    seg = np.diff(torso, axis=-2)
+    seg = np.hypot(seg[..., 0], seg[..., 1])
+    torso_arc = np.concatenate([np.zeros((len(parts), 1)), np.cumsum(seg, -1)], -1)
+    trunk = torso[:, 4] - torso[:, 1]
+    lengths = np.column_stack(
+        [seg[:, 0], np.hypot(trunk[:, 0], trunk[:, 1]), limb_lengths.reshape(len(parts), 8)]
+    )
+    return Measure(lengths, split, np.concatenate([torso_arc[:, None], limb_arc], axis=1))
 
 
 def true_lengths(drawn_lengths: np.ndarray, proportions: str = "adult") -> np.ndarray:
     """(10,) true bone lengths in canvas units from drawn lengths (F, 10) (NaN where undrawn)."""
+    # NaN only where a bone is never drawn
+    return lengths_from_longest(np.fmax.reduce(drawn_lengths, axis=0), proportions)
+
+
+def lengths_from_longest(longest: np.ndarray, proportions: str = "adult") -> np.ndarray:
+    """(10,) true bone lengths from each bone's longest drawn length (10,)."""
     ratios = bone_ratios(proportions)
-    with np.errstate(all="ignore"):
-        longest = np.nanmax(np.where(np.isfinite(drawn_lengths), drawn_lengths, -np.inf), axis=0)
-    longest = np.where(np.isfinite(longest), longest, np.nan)
+    longest = np.array(longest, dtype=float)
     # left and right are the same person: they share the longer of their two lengths
     pairs = longest[2:].reshape(2, 2, 2)  # (arm/leg, left/right, upper/lower)
     with np.errstate(all="ignore"):
@@ -125,32 +141,51 @@ def bone_signs_at_keys(
     return signs
 
 
+#: Between two keys whose signs differ, a bone that comes within this fraction of its length
+#: of lying flat changes side there; one that never does turns over gradually instead.
+FLAT_FRACTION = 0.05
+
+
 def signs_over_time(
-    frames: np.ndarray, key_frames: np.ndarray, key_signs: np.ndarray, abs_dz: np.ndarray
+    frames: np.ndarray,
+    key_frames: np.ndarray,
+    key_signs: np.ndarray,
+    abs_dz: np.ndarray,
+    lengths: np.ndarray,
 ) -> np.ndarray:
-    """(F, 10) signs at `frames` (F,) consistent between keys: where two consecutive keys agree
-    their sign holds; where they differ it changes at the frame of smallest |dz| between them.
-    `abs_dz` (F, 10) is |dz| at `frames`, which must cover every key interval they touch."""
+    """(F, 10) sign factors in [-1, 1] at `frames` (F,), consistent between keys: where two
+    consecutive keys agree their sign holds; where they differ, the bone changes side at its
+    flattest frame between them when it comes near flat there (|dz| <= FLAT_FRACTION of its
+    length, so z hardly moves), and otherwise turns over linearly in time, so depth never
+    jumps. `abs_dz` (F, 10) is |dz| at `frames`, which must cover every key interval they
+    touch; `lengths` (10,) the true lengths."""
     if len(key_frames) == 0:
-        return np.broadcast_to(DEFAULT_SIGNS, abs_dz.shape).copy()
+        return np.broadcast_to(DEFAULT_SIGNS, abs_dz.shape).astype(float)
     nxt = np.clip(np.searchsorted(key_frames, frames, side="left"), 0, len(key_frames) - 1)
     prev = np.clip(np.searchsorted(key_frames, frames, side="right") - 1, 0, len(key_frames) - 1)
-    signs = np.where((frames >= key_frames[prev])[:, None], key_signs[prev], key_signs[nxt])
+    signs_f = np.where(
+        (frames >= key_frames[prev])[:, None], key_signs[prev], key_signs[nxt]
+    ).astype(float)
     differ = np.nonzero((key_signs[:-1] != key_signs[1:]).any(axis=1))[0]
     for j in differ:  # only intervals whose keys disagree; there are few
         inside = np.nonzero((frames > key_frames[j]) & (frames < key_frames[j + 1]))[0]
         if inside.size == 0:
             continue
+        sa, sb = key_signs[j].astype(float), key_signs[j + 1].astype(float)
         dz = np.where(np.isfinite(abs_dz[inside]), abs_dz[inside], np.inf)
-        switch = inside[np.argmin(dz, axis=0)]  # (10,) first frame on the next key's side
-        after = frames[inside][:, None] >= frames[switch][None, :]
-        signs[inside] = np.where(after, key_signs[j + 1], key_signs[j])
-    return signs
+        flattest = np.argmin(dz, axis=0)
+        near_flat = dz[flattest, np.arange(dz.shape[1])] <= FLAT_FRACTION * lengths
+        after = np.arange(inside.size)[:, None] >= flattest[None, :]
+        t = ((frames[inside] - key_frames[j]) / (key_frames[j + 1] - key_frames[j]))[:, None]
+        switched = np.where(after, sb, sa)
+        blended = sa + (sb - sa) * t
+        signs_f[inside] = np.where(sa == sb, sa, np.where(near_flat, switched, blended))
+    return signs_f
 
 
 def lift_parts(parts: np.ndarray, m: Measure, lengths: np.ndarray, signs: np.ndarray) -> np.ndarray:
     """3D parts (F, 5, 5, 3) from 2D parts (F, 5, 5, 2), their measure, true lengths (10,) and
-    bone signs (F, 10). The pelvis is at z = 0; x and y are the drawing's."""
+    bone sign factors (F, 10). The pelvis is at z = 0; x and y are the drawing's."""
     with np.errstate(invalid="ignore"):
         dz = np.sqrt(np.maximum(lengths**2 - m.lengths**2, 0.0)) * signs
     f = len(parts)
@@ -162,20 +197,25 @@ def lift_parts(parts: np.ndarray, m: Measure, lengths: np.ndarray, signs: np.nda
         trunk_t = np.clip(trunk_arc / np.where(trunk_arc[:, 4:] > 0, trunk_arc[:, 4:], 1.0), 0, 1)
     z_t = np.where(np.arange(N_POINTS) >= 1, dz[:, :1] + trunk_t * dz[:, 1:2], 0.0)
     z[:, 0] = z_t - z_t[:, 4:5]
-    # limbs: piecewise linear in arc length through the elbow/knee, from the torso joint
-    la = arc[:, 1:]
-    total = la[..., -1:]
-    sp = m.split[..., None]
-    d_up, d_lo = dz[:, 2::2, None], dz[:, 3::2, None]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        t_up = np.clip(la / np.where(sp > 0, sp, 1.0), 0, 1)
-        t_lo = np.clip((la - sp) / np.where(total - sp > 0, total - sp, 1.0), 0, 1)
     attach = z[:, 0][:, [1, 1, 4, 4]]  # shoulder, shoulder, pelvis, pelvis
-    z[:, 1:] = attach[..., None] + t_up * d_up + t_lo * d_lo
+    z[:, 1:] = limb_depths(arc[:, 1:], m.split, dz[:, 2:].reshape(f, 4, 2), attach)
     out = np.concatenate([parts, z[..., None]], axis=-1)
     out[~np.isfinite(parts).all(-1)] = np.nan
     assert out.shape == (f, 5, 5, 3)
     return out
+
+
+def limb_depths(
+    arc: np.ndarray, split: np.ndarray, dz: np.ndarray, attach_z: np.ndarray
+) -> np.ndarray:
+    """z of limb points (F, L, 5): piecewise linear in arc length (F, L, 5) through the elbow or
+    knee at `split` (F, L), with signed bone depths dz (F, L, 2), from the torso joint's z (F, L)."""
+    total = arc[..., -1:]
+    sp = split[..., None]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t_up = np.clip(arc / np.where(sp > 0, sp, 1.0), 0, 1)
+        t_lo = np.clip((arc - sp) / np.where(total - sp > 0, total - sp, 1.0), 0, 1)
+    return attach_z[..., None] + t_up * dz[..., :1] + t_lo * dz[..., 1:]
 
 
 def segment_directions(stick3d: np.ndarray) -> np.ndarray:
@@ -202,7 +242,7 @@ def lift(
     key_signs = bone_signs_at_keys(key_depth, m.split[at], m.arc[at])
     with np.errstate(invalid="ignore"):
         abs_dz = np.sqrt(np.maximum(lengths**2 - m.lengths**2, 0.0))
-    signs = signs_over_time(frames, key_frames, key_signs, abs_dz)
+    signs = signs_over_time(frames, key_frames, key_signs, abs_dz, lengths)
     return lift_parts(parts, m, lengths, signs)
 
 
