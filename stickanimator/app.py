@@ -1,0 +1,122 @@
+"""Start the desktop app: the window first, then the engine.
+
+The window is put on screen before scipy, the document, pyqtgraph and PyOpenGL are imported
+(together about a second here), so the user sees it at once; the document is created and
+the project opened on the next turn of the event loop.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import sys
+import time
+from pathlib import Path
+
+from PySide6.QtCore import QCoreApplication, QTimer
+from PySide6.QtGui import QSurfaceFormat
+from PySide6.QtWidgets import QApplication
+
+log = logging.getLogger("stickanimator")
+
+#: set by run_app: seconds from process start (or from run_app) to the window being shown,
+#: and to the document being ready; read by benchmarks/bench_ui.py
+TIMINGS: dict[str, float] = {}
+
+
+def _configure_logging() -> None:
+    from platformdirs import user_log_dir
+
+    folder = Path(user_log_dir("StickAnimator", appauthor=False))
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        handler: logging.Handler = logging.FileHandler(
+            folder / "stickanimator.log", encoding="utf-8"
+        )
+    except OSError:
+        handler = logging.StreamHandler()
+    handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(name)s: %(message)s"))
+    log.addHandler(handler)
+    log.setLevel(logging.INFO)
+
+
+def create_application(argv: list[str]) -> QApplication:
+    """The QApplication with the app's names (QSettings keys use them) and GL format."""
+    app = QApplication.instance()
+    if app is not None:
+        return app
+    from .ui.avatar_view import surface_format
+
+    QSurfaceFormat.setDefaultFormat(surface_format())
+    QCoreApplication.setOrganizationName("StickAnimator")
+    QCoreApplication.setOrganizationDomain("stickanimator.org")
+    QCoreApplication.setApplicationName("StickAnimator")
+    app = QApplication(list(argv))
+    app.setApplicationDisplayName("StickAnimator")
+    app.setDesktopFileName("org.stickanimator.StickAnimator")
+    return app
+
+
+def load_document(window, project_path: str | os.PathLike | None) -> None:
+    """Create the document (importing the engine), offer crash recovery, open the project."""
+    from .document import ProjectDocument
+
+    doc = ProjectDocument()
+    window.set_document(doc)
+    if project_path is None:
+        _offer_recovery(window, doc)
+    else:
+        window.open_path(Path(project_path), ask=False)
+
+
+def _offer_recovery(window, doc) -> None:
+    """If an autosave from a run that did not close properly exists, offer it."""
+    find = getattr(doc, "find_recovery", None)
+    if find is None:
+        return
+    try:
+        found = find()
+    except OSError:
+        log.exception("could not look for autosaved work")
+        return
+    if not found:
+        return
+    description = str(getattr(found, "description", found))
+    if window.ask_recover(description):
+        try:
+            doc.recover(found)
+        except Exception as exc:  # a damaged autosave must not stop the app
+            window.show_error(f"The autosaved work could not be recovered: {exc}")
+            return
+        window._after_load()
+        window.show_message("Recovered the unsaved work. Save it to keep it.")
+    elif hasattr(doc, "discard_recovery"):
+        doc.discard_recovery()
+
+
+def run_app(argv: list[str] | None = None, project_path=None) -> int:
+    """Run the desktop app until its window closes; returns the exit status."""
+    start = time.perf_counter()
+    argv = list(sys.argv if argv is None else argv)
+    app = create_application(argv)
+    _configure_logging()
+    from .ui.dialogs import ExceptionHook
+    from .ui.main_window import MainWindow
+
+    hook = ExceptionHook().install()
+    window = MainWindow()
+    window.show()
+    TIMINGS["window_shown"] = time.perf_counter() - start
+
+    def finish_loading() -> None:
+        try:
+            load_document(window, project_path)
+        except Exception:
+            hook(*sys.exc_info())
+        TIMINGS["document_ready"] = time.perf_counter() - start
+
+    QTimer.singleShot(0, finish_loading)
+    try:
+        return app.exec()
+    finally:
+        hook.uninstall()

@@ -1,0 +1,460 @@
+"""The avatar viewport: the skinned avatar, lit, on a ground grid, following the playhead.
+
+OpenGL 3.3 core profile through PyOpenGL (works on Mesa llvmpipe). Skinning runs in the vertex
+shader: the document hands over the joints' world matrices for a frame (it caches them), this
+view multiplies them by each mesh's inverse bind matrices when the frame changes, and paintGL
+only uploads and draws. PyOpenGL is imported when the first GL context exists, so the window
+opens before it loads.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import logging
+
+import numpy as np
+from PySide6.QtCore import QPointF, Qt, Signal
+from PySide6.QtGui import QSurfaceFormat
+from PySide6.QtOpenGLWidgets import QOpenGLWidget
+
+from ..resources import resource_path
+
+log = logging.getLogger(__name__)
+
+GL = None  # the OpenGL.GL module, imported in initializeGL
+
+#: skeleton overlay colours per role (RGBA 0..1): the limb a chain follows
+ROLE_COLOURS = {
+    "torso": (0.15, 0.15, 0.15, 1.0),
+    "head": (0.45, 0.2, 0.6, 1.0),
+    "left_arm": (0.9, 0.35, 0.1, 1.0),
+    "right_arm": (0.95, 0.75, 0.1, 1.0),
+    "left_leg": (0.15, 0.45, 0.9, 1.0),
+    "right_leg": (0.1, 0.7, 0.55, 1.0),
+}
+UNMAPPED = (0.6, 0.6, 0.6, 1.0)
+MAX_INFLUENCES = 4
+
+
+def surface_format() -> QSurfaceFormat:
+    """The context every GL widget of the app asks for: 3.3 core, depth, 4x multisampling."""
+    fmt = QSurfaceFormat()
+    fmt.setRenderableType(QSurfaceFormat.RenderableType.OpenGL)
+    fmt.setVersion(3, 3)
+    fmt.setProfile(QSurfaceFormat.OpenGLContextProfile.CoreProfile)
+    fmt.setDepthBufferSize(24)
+    fmt.setSamples(4)
+    return fmt
+
+
+# -- camera math (4x4, row-major, column vectors) -------------------------------------------
+def perspective(fov_y_deg: float, aspect: float, near: float, far: float) -> np.ndarray:
+    f = 1.0 / np.tan(np.radians(fov_y_deg) / 2)
+    m = np.zeros((4, 4))
+    m[0, 0], m[1, 1] = f / aspect, f
+    m[2, 2], m[2, 3] = (far + near) / (near - far), 2 * far * near / (near - far)
+    m[3, 2] = -1.0
+    return m
+
+
+def look_at(eye: np.ndarray, target: np.ndarray, up=(0.0, 1.0, 0.0)) -> np.ndarray:
+    forward = target - eye
+    forward = forward / np.linalg.norm(forward)
+    side = np.cross(forward, up)
+    side = side / np.linalg.norm(side)
+    true_up = np.cross(side, forward)
+    m = np.eye(4)
+    m[0, :3], m[1, :3], m[2, :3] = side, true_up, -forward
+    m[:3, 3] = -m[:3, :3] @ eye
+    return m
+
+
+def four_influences(joints: np.ndarray, weights: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(V, 4) joints and weights from (V, K): the K strongest four, renormalised, or padded
+    with zero weights."""
+    joints = np.asarray(joints)
+    weights = np.asarray(weights, dtype=float)
+    if joints.shape[1] > MAX_INFLUENCES:
+        order = np.argsort(-weights, axis=1)[:, :MAX_INFLUENCES]
+        joints = np.take_along_axis(joints, order, axis=1)
+        weights = np.take_along_axis(weights, order, axis=1)
+    pad = MAX_INFLUENCES - joints.shape[1]
+    if pad > 0:
+        joints = np.pad(joints, ((0, 0), (0, pad)))
+        weights = np.pad(weights, ((0, 0), (0, pad)))
+    total = weights.sum(axis=1, keepdims=True)
+    weights = np.where(total > 0, weights / np.where(total > 0, total, 1), weights)
+    return joints.astype(np.float32), weights.astype(np.float32)
+
+
+def role_of_joints(mapping, n_joints: int) -> list[str | None]:
+    """For each joint, the role (torso, left_arm, ...) whose chain holds it, from a
+    `core.mapping.Mapping` (its `chains()`) or a plain dict role -> joint indices."""
+    roles: list[str | None] = [None] * n_joints
+    if mapping is None:
+        return roles
+    chains = mapping.chains() if callable(getattr(mapping, "chains", None)) else mapping
+    if not hasattr(chains, "items"):
+        return roles
+    for role, joints in chains.items():
+        if joints is None:
+            continue
+        for j in np.atleast_1d(np.asarray(joints)).tolist():
+            if isinstance(j, int | np.integer) and 0 <= int(j) < n_joints:
+                roles[int(j)] = str(role)
+    return roles
+
+
+class _MeshBuffers:
+    """One mesh's vertex array on the GPU."""
+
+    def __init__(self, mesh) -> None:
+        joints, weights = four_influences(mesh.joints, mesh.weights)
+        self.inverse_bind = np.asarray(mesh.inverse_bind, dtype=float)
+        self.color = np.asarray(mesh.base_color, dtype=np.float32)
+        self.count = int(np.asarray(mesh.indices).size)
+        self.vao = GL.glGenVertexArrays(1)
+        GL.glBindVertexArray(self.vao)
+        self.vbos = []
+        for location, data in enumerate(
+            (
+                np.asarray(mesh.positions, np.float32),
+                np.asarray(mesh.normals, np.float32),
+                joints,
+                weights,
+            )
+        ):
+            vbo = GL.glGenBuffers(1)
+            GL.glBindBuffer(GL.GL_ARRAY_BUFFER, vbo)
+            data = np.ascontiguousarray(data)
+            GL.glBufferData(GL.GL_ARRAY_BUFFER, data.nbytes, data, GL.GL_STATIC_DRAW)
+            GL.glEnableVertexAttribArray(location)
+            GL.glVertexAttribPointer(location, data.shape[1], GL.GL_FLOAT, False, 0, None)
+            self.vbos.append(vbo)
+        self.ebo = GL.glGenBuffers(1)
+        GL.glBindBuffer(GL.GL_ELEMENT_ARRAY_BUFFER, self.ebo)
+        indices = np.ascontiguousarray(np.asarray(mesh.indices, np.uint32))
+        GL.glBufferData(GL.GL_ELEMENT_ARRAY_BUFFER, indices.nbytes, indices, GL.GL_STATIC_DRAW)
+        GL.glBindVertexArray(0)
+
+    def delete(self) -> None:
+        GL.glDeleteBuffers(len(self.vbos), self.vbos)
+        GL.glDeleteBuffers(1, [self.ebo])
+        GL.glDeleteVertexArrays(1, [self.vao])
+
+
+class _LineBuffer:
+    """A dynamic buffer of coloured vertices (position 3 + colour 4 floats)."""
+
+    def __init__(self) -> None:
+        self.vao = GL.glGenVertexArrays(1)
+        self.vbo = GL.glGenBuffers(1)
+        self.count = 0
+        GL.glBindVertexArray(self.vao)
+        GL.glBindBuffer(GL.GL_ARRAY_BUFFER, self.vbo)
+        stride = 7 * 4
+        GL.glEnableVertexAttribArray(0)
+        GL.glVertexAttribPointer(0, 3, GL.GL_FLOAT, False, stride, None)
+        GL.glEnableVertexAttribArray(1)
+        GL.glVertexAttribPointer(1, 4, GL.GL_FLOAT, False, stride, ctypes.c_void_p(12))
+        GL.glBindVertexArray(0)
+
+    def set(self, positions: np.ndarray, colours: np.ndarray) -> None:
+        data = np.ascontiguousarray(np.hstack([positions, colours]).astype(np.float32))
+        GL.glBindBuffer(GL.GL_ARRAY_BUFFER, self.vbo)
+        GL.glBufferData(GL.GL_ARRAY_BUFFER, data.nbytes, data, GL.GL_DYNAMIC_DRAW)
+        self.count = len(data)
+
+    def draw(self, mode) -> None:
+        if self.count:
+            GL.glBindVertexArray(self.vao)
+            GL.glDrawArrays(mode, 0, self.count)
+
+
+def _compile(vertex: str, fragment: str):
+    from OpenGL.GL import shaders
+
+    return shaders.compileProgram(
+        shaders.compileShader(vertex, GL.GL_VERTEX_SHADER),
+        shaders.compileShader(fragment, GL.GL_FRAGMENT_SHADER),
+        validate=False,  # validation needs a bound VAO in core profile; Mesa refuses without
+    )
+
+
+def _shader_source(name: str, defines: dict | None = None) -> str:
+    text = resource_path("shaders", name).read_text(encoding="utf-8")
+    if defines:
+        head, _, rest = text.partition("\n")  # keep #version first
+        extra = "".join(f"#define {k} {v}\n" for k, v in defines.items())
+        text = f"{head}\n{extra}{rest}"
+    return text
+
+
+class AvatarView(QOpenGLWidget):
+    """Orbit with the left button, pan with the middle button (or Shift+left), zoom with the
+    wheel; `front_view()` resets the camera."""
+
+    #: a sentence for the status bar (GL trouble, for one)
+    message = Signal(str)
+
+    def __init__(self, state, parent=None) -> None:
+        super().__init__(parent)
+        self.setFormat(surface_format())
+        self.setMinimumSize(240, 240)
+        self.setAccessibleName("Avatar view")
+        self._state = state
+        self._doc = None
+        self._gl_ready = False
+        self._avatar = None
+        self._avatar_dirty = True
+        self._meshes: list[_MeshBuffers] = []
+        self._skin: list[np.ndarray] = []  # per mesh (J, 4, 4) float32, for the current frame
+        self._joint_positions = np.zeros((0, 3))
+        self._roles: list[str | None] = []
+        self._show_skeleton = False
+        self._bounds = (np.array([0.0, 0.9, 0.0]), 1.8)  # centre, height
+        self._yaw, self._pitch, self._distance = 0.0, 8.0, 1.0
+        self._target = np.zeros(3)
+        self._mouse: QPointF | None = None
+        self.paint_count = 0
+        self.gl_error: str | None = None
+        self.front_view()
+        state.frameChanged.connect(self._on_frame)
+
+    # -- document --------------------------------------------------------------------------
+    def set_document(self, doc) -> None:
+        if self._doc is not None:
+            self._doc.changed.disconnect(self._on_changed)
+        self._doc = doc
+        doc.changed.connect(self._on_changed)
+        self._load_avatar()
+
+    def _on_changed(self, change) -> None:
+        if change is None or getattr(change, "avatar", False):
+            self._load_avatar()
+        else:
+            self._update_pose()
+
+    def _on_frame(self, _frame: int) -> None:
+        self._update_pose()
+
+    def _load_avatar(self) -> None:
+        self._avatar = self._doc.avatar
+        self._avatar_dirty = True
+        skeleton = self._avatar.skeleton
+        rest = skeleton.rest_world_positions()
+        lo, hi = rest.min(axis=0), rest.max(axis=0)
+        for mesh in self._avatar.meshes:
+            if len(mesh.positions):
+                lo = np.minimum(lo, np.min(mesh.positions, axis=0))
+                hi = np.maximum(hi, np.max(mesh.positions, axis=0))
+        height = float(max(hi[1] - lo[1], np.linalg.norm(hi - lo) * 0.5, 1e-3))
+        self._bounds = ((lo + hi) / 2, height)
+        self._roles = role_of_joints(self._doc.avatar_mapping, skeleton.n_joints)
+        self.front_view()
+        self._update_pose()
+
+    def _joint_world(self, frame: int) -> np.ndarray:
+        """(J, 4, 4) world matrices of the avatar's joints at `frame`, from the document."""
+        motion = self._doc.avatar_motion_at(frame)
+        if hasattr(motion, "world_matrices"):
+            world = np.asarray(motion.world_matrices)
+            return world[frame] if world.ndim == 4 else world
+        return np.asarray(motion)
+
+    def _update_pose(self) -> None:
+        if self._doc is None or self._avatar is None:
+            return
+        world = self._joint_world(self._state.frame)
+        self._joint_positions = world[:, :3, 3].copy()
+        self._skin = [
+            np.ascontiguousarray((world @ mesh.inverse_bind).astype(np.float32))
+            for mesh in self._avatar.meshes
+        ]
+        self.update()
+
+    # -- camera ----------------------------------------------------------------------------
+    def front_view(self) -> None:
+        centre, height = self._bounds
+        self._target = np.asarray(centre, dtype=float).copy()
+        self._yaw, self._pitch = 0.0, 8.0
+        self._distance = 2.4 * height
+        self.update()
+
+    def set_show_skeleton(self, on: bool) -> None:
+        self._show_skeleton = bool(on)
+        self.update()
+
+    def _eye(self) -> np.ndarray:
+        yaw, pitch = np.radians(self._yaw), np.radians(self._pitch)
+        direction = np.array(
+            [np.sin(yaw) * np.cos(pitch), np.sin(pitch), np.cos(yaw) * np.cos(pitch)]
+        )
+        return self._target + self._distance * direction
+
+    def _matrices(self) -> tuple[np.ndarray, np.ndarray]:
+        height = self._bounds[1]
+        aspect = max(self.width(), 1) / max(self.height(), 1)
+        projection = perspective(35.0, aspect, 0.02 * height, 60.0 * height)
+        return look_at(self._eye(), self._target), projection
+
+    def mousePressEvent(self, event) -> None:  # noqa: N802
+        self._mouse = event.position()
+
+    def mouseMoveEvent(self, event) -> None:  # noqa: N802
+        if self._mouse is None:
+            return
+        delta = event.position() - self._mouse
+        self._mouse = event.position()
+        pan = event.buttons() & Qt.MouseButton.MiddleButton or (
+            event.buttons() & Qt.MouseButton.LeftButton
+            and event.modifiers() & Qt.KeyboardModifier.ShiftModifier
+        )
+        if pan:
+            view, _ = self._matrices()
+            scale = self._distance / max(self.height(), 1) * 0.65
+            self._target -= view[0, :3] * delta.x() * scale
+            self._target += view[1, :3] * delta.y() * scale
+        elif event.buttons() & Qt.MouseButton.LeftButton:
+            self._yaw -= delta.x() * 0.4
+            self._pitch = float(np.clip(self._pitch + delta.y() * 0.3, -85, 85))
+        self.update()
+
+    def mouseReleaseEvent(self, event) -> None:  # noqa: N802
+        self._mouse = None
+
+    def wheelEvent(self, event) -> None:  # noqa: N802
+        self._distance *= 0.999 ** event.angleDelta().y()
+        height = self._bounds[1]
+        self._distance = float(np.clip(self._distance, 0.2 * height, 20 * height))
+        self.update()
+
+    # -- GL --------------------------------------------------------------------------------
+    def initializeGL(self) -> None:  # noqa: N802
+        global GL
+        try:
+            from OpenGL import GL as gl_module
+
+            GL = gl_module
+            self._line_program = _compile(_shader_source("line.vert"), _shader_source("line.frag"))
+            self._mesh_program = None
+            self._grid = _LineBuffer()
+            self._bones = _LineBuffer()
+            self._gl_ready = True
+        except Exception as exc:  # a broken driver must not take the editor down with it
+            self.gl_error = f"The 3D view cannot start OpenGL 3.3: {exc}"
+            log.exception("OpenGL initialisation failed")
+            self.message.emit(self.gl_error)
+
+    def _upload_avatar(self) -> None:
+        for buffers in self._meshes:
+            buffers.delete()
+        self._meshes = []
+        if self._mesh_program is not None:
+            GL.glDeleteProgram(self._mesh_program)
+        n_joints = max(self._avatar.skeleton.n_joints, 1)
+        self._mesh_program = _compile(
+            _shader_source("mesh.vert", {"MAX_JOINTS": n_joints}), _shader_source("mesh.frag")
+        )
+        self._meshes = [_MeshBuffers(mesh) for mesh in self._avatar.meshes]
+        self._upload_grid()
+        self._avatar_dirty = False
+
+    def _upload_grid(self) -> None:
+        centre, height = self._bounds
+        step = 10 ** np.floor(np.log10(height / 4))  # about 4 to 40 lines per avatar height
+        half = np.ceil(1.5 * height / step) * step
+        ticks = np.arange(-half, half + step / 2, step)
+        ground = 0.0 if abs(centre[1]) < height else centre[1] - height / 2
+        lines = []
+        for t in ticks:
+            lines += [
+                [t + centre[0], ground, -half + centre[2]],
+                [t + centre[0], ground, half + centre[2]],
+            ]
+            lines += [
+                [-half + centre[0], ground, t + centre[2]],
+                [half + centre[0], ground, t + centre[2]],
+            ]
+        positions = np.array(lines, dtype=float)
+        colours = np.tile([0.55, 0.57, 0.6, 1.0], (len(positions), 1))
+        axis = np.isclose(np.repeat(ticks, 4)[: len(positions)], 0.0)
+        colours[axis] = [0.35, 0.37, 0.42, 1.0]
+        self._grid.set(positions, colours)
+
+    def paintGL(self) -> None:  # noqa: N802
+        self.paint_count += 1
+        if not self._gl_ready:
+            return
+        GL.glClearColor(0.86, 0.88, 0.9, 1.0)
+        GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
+        if self._avatar is None:
+            return
+        try:
+            if self._avatar_dirty:
+                self._upload_avatar()
+            self._draw()
+        except Exception as exc:
+            self._gl_ready = False
+            self.gl_error = f"The 3D view stopped drawing: {exc}"
+            log.exception("OpenGL drawing failed")
+            self.message.emit(self.gl_error)
+
+    def _draw(self) -> None:
+        view, projection = self._matrices()
+        GL.glEnable(GL.GL_DEPTH_TEST)
+        GL.glEnable(GL.GL_BLEND)
+        GL.glBlendFunc(GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA)
+        GL.glUseProgram(self._line_program)
+        self._set_camera(self._line_program, view, projection)
+        self._grid.draw(GL.GL_LINES)
+
+        program = self._mesh_program
+        GL.glUseProgram(program)
+        self._set_camera(program, view, projection)
+        GL.glUniform3fv(
+            GL.glGetUniformLocation(program, "u_eye"), 1, self._eye().astype(np.float32)
+        )
+        joint_loc = GL.glGetUniformLocation(program, "u_joint")
+        colour_loc = GL.glGetUniformLocation(program, "u_color")
+        for buffers, skin in zip(self._meshes, self._skin, strict=False):
+            GL.glUniformMatrix4fv(joint_loc, len(skin), GL.GL_TRUE, skin)
+            GL.glUniform4fv(colour_loc, 1, buffers.color)
+            GL.glBindVertexArray(buffers.vao)
+            GL.glDrawElements(GL.GL_TRIANGLES, buffers.count, GL.GL_UNSIGNED_INT, None)
+
+        if self._show_skeleton and len(self._joint_positions):
+            self._draw_skeleton(view, projection)
+        GL.glBindVertexArray(0)
+
+    def _draw_skeleton(self, view, projection) -> None:
+        parents = self._avatar.skeleton.parents
+        children = np.flatnonzero(parents >= 0)
+        colours = np.array([ROLE_COLOURS.get(r, UNMAPPED) for r in self._roles] or [UNMAPPED])
+        segments = np.empty((2 * len(children), 3))
+        segments[0::2] = self._joint_positions[parents[children]]
+        segments[1::2] = self._joint_positions[children]
+        seg_colours = np.repeat(colours[children], 2, axis=0) if len(children) else np.zeros((0, 4))
+        GL.glDisable(GL.GL_DEPTH_TEST)  # the overlay shows through the skin
+        GL.glEnable(GL.GL_PROGRAM_POINT_SIZE)
+        GL.glUseProgram(self._line_program)
+        self._set_camera(self._line_program, view, projection)
+        self._bones.set(segments, seg_colours)
+        self._bones.draw(GL.GL_LINES)
+        GL.glUniform1f(GL.glGetUniformLocation(self._line_program, "u_point_size"), 7.0)
+        self._bones.set(self._joint_positions, colours[: len(self._joint_positions)])
+        self._bones.draw(GL.GL_POINTS)
+        GL.glUniform1f(GL.glGetUniformLocation(self._line_program, "u_point_size"), 1.0)
+        GL.glEnable(GL.GL_DEPTH_TEST)
+
+    @staticmethod
+    def _set_camera(program, view, projection) -> None:
+        GL.glUniformMatrix4fv(
+            GL.glGetUniformLocation(program, "u_view"), 1, GL.GL_TRUE, view.astype(np.float32)
+        )
+        GL.glUniformMatrix4fv(
+            GL.glGetUniformLocation(program, "u_projection"),
+            1,
+            GL.GL_TRUE,
+            projection.astype(np.float32),
+        )

@@ -1,0 +1,86 @@
+"""The curves panel: how the selected point's x and y move over time, keys marked, so a user
+sees the in-betweens. pyqtgraph is imported here only, after the window is on screen."""
+
+from __future__ import annotations
+
+import numpy as np
+import pyqtgraph as pg
+from PySide6.QtCore import Qt, QTimer
+from PySide6.QtWidgets import QLabel, QVBoxLayout, QWidget
+
+from ..core.pose import PART_NAMES
+
+
+class CurvesPanel(QWidget):
+    def __init__(self, state, parent=None) -> None:
+        super().__init__(parent)
+        self._state = state
+        self._doc = None
+        pg.setConfigOptions(antialias=True, background="w", foreground="k")
+        self.title = QLabel()
+        self.title.setContentsMargins(6, 2, 6, 0)
+        self.plot = pg.PlotWidget()
+        self.plot.setMinimumHeight(120)
+        self.plot.showGrid(x=True, y=True, alpha=0.2)
+        self.plot.setLabel("bottom", "frame")
+        self.plot.setLabel("left", "canvas units")
+        self.plot.addLegend(offset=(6, 6))
+        self.plot.setMouseEnabled(x=True, y=False)
+        self.curve_x = self.plot.plot(pen=pg.mkPen((200, 60, 40), width=2), name="x")
+        self.curve_y = self.plot.plot(pen=pg.mkPen((40, 90, 200), width=2), name="y")
+        self.keys_x = pg.ScatterPlotItem(size=8, brush=pg.mkBrush(0, 0, 0), symbol="d")
+        self.keys_y = pg.ScatterPlotItem(size=8, brush=pg.mkBrush(0, 0, 0), symbol="d")
+        self.plot.addItem(self.keys_x)
+        self.plot.addItem(self.keys_y)
+        self.playhead = pg.InfiniteLine(angle=90, pen=pg.mkPen((220, 40, 40), width=1.5))
+        self.plot.addItem(self.playhead)
+        layout = QVBoxLayout(self)
+        layout.setContentsMargins(0, 0, 0, 0)
+        layout.addWidget(self.title)
+        layout.addWidget(self.plot)
+        # a burst of document changes redraws once
+        self._pending = QTimer(self, singleShot=True, interval=0)
+        self._pending.timeout.connect(self._rebuild)
+        state.frameChanged.connect(self.playhead.setValue)
+        state.selectionChanged.connect(lambda _s: self._pending.start())
+
+    def set_document(self, doc) -> None:
+        self._doc = doc
+        doc.changed.connect(lambda _c: self._pending.start())
+        self._rebuild()
+
+    def series(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """(frames (F,), xy (F, 2)) of the selected point over the whole clip, NaN where the
+        part is not drawn; None without a selection."""
+        selection = self._state.selection
+        if self._doc is None or selection is None:
+            return None
+        name, index = selection
+        p = PART_NAMES.index(name)
+        frames = np.arange(self._doc.frame_count)
+        xy = np.array([self._doc.pose_at(int(f)).parts[p, index] for f in frames])
+        return frames, xy
+
+    def _rebuild(self) -> None:
+        self.playhead.setValue(self._state.frame)
+        data = self.series()
+        if data is None:
+            self.title.setText("Click a point in the sketch to see how it moves over time.")
+            for item in (self.curve_x, self.curve_y):
+                item.setData([], [])
+            self.keys_x.setData([], [])
+            self.keys_y.setData([], [])
+            return
+        frames, xy = data
+        name, index = self._state.selection
+        self.title.setText(f"{name.replace('_', ' ')}, point {index}: x and y over time")
+        self.curve_x.setData(frames, xy[:, 0], connect="finite")
+        self.curve_y.setData(frames, xy[:, 1], connect="finite")
+        keys = np.array(sorted(self._doc.key_frames()), dtype=int)
+        keys = keys[keys < len(frames)]
+        finite = np.isfinite(xy[keys, 0]) if len(keys) else np.zeros(0, bool)
+        self.keys_x.setData(keys[finite], xy[keys[finite], 0])
+        self.keys_y.setData(keys[finite], xy[keys[finite], 1])
+        self.plot.setXRange(0, max(len(frames) - 1, 1), padding=0.02)
+        self.plot.enableAutoRange(axis="y", enable=True)
+        self.title.setAlignment(Qt.AlignmentFlag.AlignLeft)

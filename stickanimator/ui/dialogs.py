@@ -1,0 +1,245 @@
+"""Dialogs: errors (and the exception hook that shows them), About with the licences of
+bundled assets, the avatar mapping, and the project settings."""
+
+from __future__ import annotations
+
+import html
+import logging
+import sys
+import traceback
+
+from PySide6.QtCore import Qt
+from PySide6.QtWidgets import (
+    QApplication,
+    QCheckBox,
+    QComboBox,
+    QDialog,
+    QDialogButtonBox,
+    QFormLayout,
+    QLabel,
+    QMessageBox,
+    QSpinBox,
+    QTableWidget,
+    QTableWidgetItem,
+    QTextBrowser,
+    QVBoxLayout,
+    QWidget,
+)
+
+from ..resources import resource_path
+
+log = logging.getLogger("stickanimator")
+
+#: Third-party software the app runs on, with its licence (shown in About).
+LIBRARIES = (
+    ("Qt 6 and PySide6", "LGPL-3.0"),
+    ("NumPy", "BSD-3-Clause"),
+    ("SciPy", "BSD-3-Clause"),
+    ("pyqtgraph", "MIT"),
+    ("PyOpenGL", "BSD-3-Clause"),
+    ("trimesh", "MIT"),
+    ("pygltflib", "MIT"),
+    ("jsonschema", "MIT"),
+    ("platformdirs", "MIT"),
+    ("Pillow", "MIT-CMU (HPND)"),
+)
+
+LICENCE_FILE_HINTS = ("licen", "credit", "readme", "attribution", "notice", "copying")
+
+
+def show_error(parent: QWidget | None, title: str, text: str, details: str = "") -> None:
+    """An error for the user: one clear sentence, with the technical part tucked away."""
+    box = QMessageBox(parent)
+    box.setIcon(QMessageBox.Icon.Warning)
+    box.setWindowTitle(title)
+    box.setText(text)
+    if details:
+        box.setDetailedText(details)
+    box.exec()
+
+
+class ExceptionHook:
+    """sys.excepthook for the GUI: log the traceback, show a dialog, keep running.
+
+    `show` is replaceable (tests record instead of opening a modal dialog)."""
+
+    def __init__(self) -> None:
+        self.previous = sys.excepthook
+        self.show = self._dialog
+        self._busy = False
+
+    def install(self) -> ExceptionHook:
+        sys.excepthook = self
+        return self
+
+    def uninstall(self) -> None:
+        if sys.excepthook is self:
+            sys.excepthook = self.previous
+
+    def __call__(self, kind, value, tb) -> None:
+        if issubclass(kind, KeyboardInterrupt):
+            self.previous(kind, value, tb)
+            return
+        details = "".join(traceback.format_exception(kind, value, tb))
+        log.error("Unexpected error\n%s", details)
+        if self._busy or QApplication.instance() is None:
+            return  # an error inside the dialog itself: logged, not shown twice
+        self._busy = True
+        try:
+            self.show(f"Something went wrong: {value}", details)
+        finally:
+            self._busy = False
+
+    def _dialog(self, text: str, details: str) -> None:
+        show_error(
+            QApplication.activeWindow(),
+            "StickAnimator",
+            text + "\n\nYour work is still open. If this keeps happening, save under a new name "
+            "and restart.",
+            details,
+        )
+
+
+def bundled_asset_notices() -> list[tuple[str, str]]:
+    """(file name, text) of the licence and credit files shipped in resources/."""
+    notices = []
+    root = resource_path()
+    for path in sorted(root.rglob("*")):
+        name = path.name.lower()
+        if (
+            path.is_file()
+            and any(h in name for h in LICENCE_FILE_HINTS)
+            and path.suffix
+            in (
+                "",
+                ".txt",
+                ".md",
+            )
+        ):
+            notices.append((str(path.relative_to(root)), path.read_text("utf-8", errors="replace")))
+    return notices
+
+
+def about_html(version: str) -> str:
+    rows = "".join(f"<li>{html.escape(n)}: {html.escape(lic)}</li>" for n, lic in LIBRARIES)
+    assets = (
+        "".join(
+            f"<h4>{html.escape(name)}</h4><pre style='white-space:pre-wrap'>{html.escape(text)}</pre>"
+            for name, text in bundled_asset_notices()
+        )
+        or "<p>No third-party assets are bundled.</p>"
+    )
+    return (
+        f"<h2>StickAnimator {html.escape(version)}</h2>"
+        "<p>Animate a rigged 3D character by drawing stick figures.</p>"
+        "<p>StickAnimator is free software under the MIT licence. Its icons, shaders and "
+        "example projects are part of it, under the same licence.</p>"
+        f"<h3>Built on</h3><ul>{rows}</ul><h3>Bundled assets</h3>{assets}"
+    )
+
+
+class AboutDialog(QDialog):
+    def __init__(self, version: str, parent=None) -> None:
+        super().__init__(parent)
+        self.setWindowTitle("About StickAnimator")
+        self.resize(620, 560)
+        self.browser = QTextBrowser()
+        self.browser.setOpenExternalLinks(True)
+        self.browser.setHtml(about_html(version))
+        buttons = QDialogButtonBox(QDialogButtonBox.StandardButton.Close)
+        buttons.rejected.connect(self.reject)
+        layout = QVBoxLayout(self)
+        layout.addWidget(self.browser)
+        layout.addWidget(buttons)
+
+
+def mapping_rows(avatar, mapping) -> list[tuple[str, str]]:
+    """(role, joint names) rows for the mapping table, from a role -> joint indices mapping."""
+    from .avatar_view import role_of_joints
+
+    names = list(avatar.skeleton.names)
+    roles = role_of_joints(mapping, len(names))
+    order = ("torso", "head", "left_arm", "right_arm", "left_leg", "right_leg")
+    rows = []
+    for role in order:
+        joints = [names[j] for j, r in enumerate(roles) if r == role]
+        rows.append((role.replace("_", " "), " → ".join(joints) if joints else "(not found)"))
+    return rows
+
+
+class MappingDialog(QDialog):
+    """The role -> joint chains the app found in an avatar, so the user sees what drives what."""
+
+    def __init__(self, avatar, mapping, parent=None) -> None:
+        super().__init__(parent)
+        self.setWindowTitle("Avatar Mapping")
+        self.resize(640, 320)
+        rows = mapping_rows(avatar, mapping)
+        title = getattr(avatar, "name", "") or "the avatar"
+        label = QLabel(
+            f"<b>{html.escape(str(title))}</b>: {avatar.skeleton.n_joints} joints. "
+            "Each stick part drives this chain of joints:"
+        )
+        table = QTableWidget(len(rows), 2)
+        table.setHorizontalHeaderLabels(["Stick part", "Avatar joints"])
+        table.verticalHeader().setVisible(False)
+        for r, (role, joints) in enumerate(rows):
+            for c, text in enumerate((role, joints)):
+                item = QTableWidgetItem(text)
+                item.setFlags(item.flags() & ~Qt.ItemFlag.ItemIsEditable)
+                table.setItem(r, c, item)
+        table.horizontalHeader().setStretchLastSection(True)
+        table.resizeColumnToContents(0)
+        self.table = table
+        buttons = QDialogButtonBox(QDialogButtonBox.StandardButton.Close)
+        buttons.rejected.connect(self.reject)
+        layout = QVBoxLayout(self)
+        layout.addWidget(label)
+        layout.addWidget(table)
+        layout.addWidget(buttons)
+
+
+class SettingsDialog(QDialog):
+    """Frame rate, duration, interpolation, proportions, root motion."""
+
+    def __init__(self, settings, parent=None) -> None:
+        super().__init__(parent)
+        from ..core.project import INTERPOLATIONS, PROPORTION_PRESETS
+
+        self.setWindowTitle("Project Settings")
+        self.fps = QSpinBox(minimum=1, maximum=240, value=settings.fps)
+        self.duration = QSpinBox(minimum=1, maximum=1_000_000, value=settings.duration_frames)
+        self.duration.setSuffix(" frames")
+        self.interpolation = QComboBox()
+        self.interpolation.addItems(INTERPOLATIONS)
+        self.interpolation.setCurrentText(settings.interpolation)
+        self.proportions = QComboBox()
+        self.proportions.addItems(PROPORTION_PRESETS)
+        self.proportions.setCurrentText(settings.proportions)
+        self.root_motion = QCheckBox("The avatar travels with the pelvis")
+        self.root_motion.setChecked(settings.root_motion)
+        form = QFormLayout()
+        form.addRow("Frames per second", self.fps)
+        form.addRow("Duration", self.duration)
+        form.addRow("In-betweens", self.interpolation)
+        form.addRow("Proportions", self.proportions)
+        form.addRow("Root motion", self.root_motion)
+        buttons = QDialogButtonBox(
+            QDialogButtonBox.StandardButton.Ok | QDialogButtonBox.StandardButton.Cancel
+        )
+        buttons.accepted.connect(self.accept)
+        buttons.rejected.connect(self.reject)
+        layout = QVBoxLayout(self)
+        layout.addLayout(form)
+        layout.addWidget(buttons)
+
+    def changes(self, settings) -> dict:
+        """The settings that differ from `settings`."""
+        new = {
+            "fps": self.fps.value(),
+            "duration_frames": self.duration.value(),
+            "interpolation": self.interpolation.currentText(),
+            "proportions": self.proportions.currentText(),
+            "root_motion": self.root_motion.isChecked(),
+        }
+        return {k: v for k, v in new.items() if getattr(settings, k) != v}

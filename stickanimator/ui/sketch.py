@@ -1,0 +1,470 @@
+"""The sketch editor: draw the five strokes, drag points, turn the head, set depth.
+
+The view reads the pose of the current frame from the document and draws it; edits go back
+as document calls (one undo command each). While a point or the eyes are dragged the view
+shows a preview pose of its own and sends one command on release; Escape drops the preview.
+Hit tests run in canvas coordinates (+y up) on the pose's numbers, not on Qt items.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from PySide6.QtCore import QPointF, QRectF, Qt, Signal
+from PySide6.QtGui import QAction, QActionGroup, QColor, QPainter, QPainterPath, QPen
+from PySide6.QtWidgets import (
+    QGraphicsItem,
+    QGraphicsPathItem,
+    QGraphicsScene,
+    QGraphicsView,
+    QMenu,
+)
+
+from ..core.pose import ATTACH_POINT, DEPTH_AUTO, DEPTH_AWAY, DEPTH_TOWARD, PART_NAMES, Pose
+from .geometry import (
+    canvas_from_scene,
+    distance_to_polyline,
+    eye_positions,
+    eyes_from_drag,
+    scene_from_canvas,
+    smooth_curve,
+)
+
+INK = QColor(20, 20, 20)
+INBETWEEN = QColor(175, 175, 175)
+TOWARD = QColor(226, 100, 30)  # warm: the segment's far end comes toward the viewer
+AWAY = QColor(45, 110, 214)  # cool: it goes away
+SELECTED = QColor(230, 40, 90)
+ONION_PREV = QColor(220, 80, 80, 70)
+ONION_NEXT = QColor(60, 160, 90, 70)
+RAW = QColor(90, 90, 90)
+
+DEPTH_NAMES = {DEPTH_AUTO: "Automatic", DEPTH_TOWARD: "Toward the viewer", DEPTH_AWAY: "Away"}
+#: a click on a segment cycles its depth flag in this order
+NEXT_DEPTH = {DEPTH_AUTO: DEPTH_TOWARD, DEPTH_TOWARD: DEPTH_AWAY, DEPTH_AWAY: DEPTH_AUTO}
+
+HANDLE_RADIUS = 4.5  # screen pixels
+HIT_RADIUS = 8.0  # screen pixels
+CLICK_SLOP = 4.0  # screen pixels a press may wander and still be a click
+
+
+def handle_points(pose: Pose) -> list[tuple[str, int]]:
+    """The draggable points: every torso point, and limb points 1-4 (a limb's point 0 is the
+    torso's joint and is dragged there)."""
+    out = []
+    for p, name in enumerate(PART_NAMES):
+        if pose.drawn[p]:
+            out.extend((name, i) for i in range(0 if name == "torso" else 1, 5))
+    return out
+
+
+class FigureItem(QGraphicsItem):
+    """Draws one pose. Paths are built in `set_pose`, so paint only strokes them."""
+
+    def __init__(self, *, color: QColor = INK, width: float = 3.0, handles: bool = True):
+        super().__init__()
+        self._color = QColor(color)
+        self._width = width
+        self._handles = handles
+        self._depth_colours = True
+        self._pose: Pose | None = None
+        self._segments: list[tuple[QPainterPath, QColor]] = []
+        self._points: list[tuple[QPointF, bool]] = []
+        self._head = QRectF()
+        self._eyes: list[QPointF] = []
+        self._bounds = QRectF()
+        self._selected: tuple[str, int] | None = None
+
+    def set_style(self, color: QColor, *, depth_colours: bool = True) -> None:
+        self._color = QColor(color)
+        self._depth_colours = depth_colours
+        if self._pose is not None:
+            self.set_pose(self._pose)
+
+    def set_selected_point(self, selection: tuple[str, int] | None) -> None:
+        self._selected = selection
+        if self._pose is not None:
+            self.set_pose(self._pose)
+
+    def pose(self) -> Pose | None:
+        return self._pose
+
+    def set_pose(self, pose: Pose | None) -> None:
+        self.prepareGeometryChange()
+        self._pose = pose
+        self._segments, self._points, self._eyes = [], [], []
+        if pose is None:
+            self._bounds = QRectF()
+            self.update()
+            return
+        colours = {DEPTH_TOWARD: TOWARD, DEPTH_AWAY: AWAY}
+        for p in np.flatnonzero(pose.drawn):
+            curve = smooth_curve(pose.parts[p])
+            for s, samples in enumerate(curve):
+                path = QPainterPath(scene_from_canvas(samples[0]))
+                for xy in samples[1:]:
+                    path.lineTo(scene_from_canvas(xy))
+                flag = int(pose.depth[p, s])
+                colour = colours.get(flag, self._color) if self._depth_colours else self._color
+                self._segments.append((path, colour))
+        if self._handles:
+            for name, i in handle_points(pose):
+                xy = pose.parts[PART_NAMES.index(name), i]
+                self._points.append((scene_from_canvas(xy), (name, i) == self._selected))
+        r = pose.head_radius
+        c = scene_from_canvas(pose.head_center)
+        self._head = QRectF(c.x() - r, c.y() - r, 2 * r, 2 * r)
+        self._eyes = [scene_from_canvas(e) for e in eye_positions(pose.head_center, r, pose.eyes)]
+        bounds = QRectF(self._head)
+        for path, _ in self._segments:
+            bounds = bounds.united(path.boundingRect())
+        self._bounds = bounds.adjusted(-12, -12, 12, 12)
+        self.update()
+
+    def boundingRect(self) -> QRectF:  # noqa: N802 (Qt name)
+        return self._bounds
+
+    def paint(self, painter: QPainter, option, widget=None) -> None:
+        if self._pose is None:
+            return
+        painter.setRenderHint(QPainter.RenderHint.Antialiasing)
+        pen = QPen(self._color, self._width)
+        pen.setCapStyle(Qt.PenCapStyle.RoundCap)
+        pen.setJoinStyle(Qt.PenJoinStyle.RoundJoin)
+        painter.setBrush(Qt.BrushStyle.NoBrush)
+        painter.setPen(pen)
+        painter.drawEllipse(self._head)
+        for path, colour in self._segments:
+            pen.setColor(colour)
+            painter.setPen(pen)
+            painter.drawPath(path)
+        painter.setPen(Qt.PenStyle.NoPen)
+        painter.setBrush(self._color)
+        eye_r = max(2.0, 0.09 * self._pose.head_radius)
+        for e in self._eyes:
+            painter.drawEllipse(e, eye_r, eye_r)
+        if self._points:
+            # handles keep their size on screen whatever the zoom
+            scale = painter.worldTransform().m11() or 1.0
+            r = HANDLE_RADIUS / scale
+            painter.setPen(QPen(self._color, 1.2 / scale))
+            for point, selected in self._points:
+                painter.setBrush(SELECTED if selected else QColor(255, 255, 255))
+                painter.drawEllipse(point, r, r)
+
+
+class SketchView(QGraphicsView):
+    """The drawing area. `message` carries a sentence for the status bar."""
+
+    message = Signal(str)
+    #: emitted on every preview change while dragging (for the benchmark and the views)
+    previewChanged = Signal()
+
+    def __init__(self, state, parent=None) -> None:
+        super().__init__(parent)
+        self._state = state
+        self._doc = None
+        scene = QGraphicsScene(self)
+        scene.setSceneRect(-3000, -3000, 6000, 6000)
+        scene.setBackgroundBrush(QColor(252, 252, 250))
+        self.setScene(scene)
+        self.setRenderHint(QPainter.RenderHint.Antialiasing)
+        self.setViewportUpdateMode(QGraphicsView.ViewportUpdateMode.FullViewportUpdate)
+        self.setTransformationAnchor(QGraphicsView.ViewportAnchor.AnchorUnderMouse)
+        self.setHorizontalScrollBarPolicy(Qt.ScrollBarPolicy.ScrollBarAlwaysOff)
+        self.setVerticalScrollBarPolicy(Qt.ScrollBarPolicy.ScrollBarAlwaysOff)
+        self.setFocusPolicy(Qt.FocusPolicy.StrongFocus)
+        self.setMouseTracking(True)
+        self.setAccessibleName("Sketch")
+
+        self._onion_prev = FigureItem(color=ONION_PREV, width=2.0, handles=False)
+        self._onion_next = FigureItem(color=ONION_NEXT, width=2.0, handles=False)
+        for item in (self._onion_prev, self._onion_next):
+            item.set_style(item._color, depth_colours=False)
+            item.setVisible(False)
+            scene.addItem(item)
+        self._figure = FigureItem()
+        scene.addItem(self._figure)
+        self._raw = QGraphicsPathItem()
+        pen = QPen(RAW, 2.0)
+        pen.setCapStyle(Qt.PenCapStyle.RoundCap)
+        pen.setCosmetic(True)
+        self._raw.setPen(pen)
+        scene.addItem(self._raw)
+
+        self._pose: Pose | None = None  # the pose shown (document's, or the drag preview)
+        self._is_key = False
+        self._mode: str | None = None  # "stroke", "point", "eyes", "pan", "click"
+        self._stroke: list[np.ndarray] = []
+        self._drag_target: tuple[str, int] | None = None
+        self._press_pos = QPointF()
+        self._press_segment: tuple[str, int] | None = None
+        self._pan_last = QPointF()
+        self.reset_view()
+
+        state.frameChanged.connect(self.refresh)
+        state.onionChanged.connect(lambda _on: self.refresh())
+        state.selectionChanged.connect(self._figure.set_selected_point)
+
+    # -- document --------------------------------------------------------------------------
+    def set_document(self, doc) -> None:
+        if self._doc is not None:
+            self._doc.changed.disconnect(self._on_changed)
+        self._doc = doc
+        doc.changed.connect(self._on_changed)
+        self.cancel_interaction()
+        self.refresh()
+
+    def _on_changed(self, change) -> None:
+        if self._mode in ("point", "eyes"):
+            # the document moved under a drag (an undo from the menu): drop the preview
+            self.cancel_interaction()
+        self.refresh()
+
+    @property
+    def pose(self) -> Pose | None:
+        """The pose on screen: the document's at the playhead, or the drag preview."""
+        return self._pose
+
+    @property
+    def is_key(self) -> bool:
+        return self._is_key
+
+    def refresh(self, *_args) -> None:
+        if self._doc is None or self._mode in ("point", "eyes"):
+            return
+        frame = self._state.frame
+        self._is_key = bool(self._doc.is_key(frame))
+        self._pose = self._doc.pose_at(frame)
+        self._figure.set_style(INK if self._is_key else INBETWEEN)
+        self._figure.set_pose(self._pose)
+        self._update_onion(frame)
+
+    def _update_onion(self, frame: int) -> None:
+        keys = sorted(self._doc.key_frames()) if self._state.onion else []
+        before = [k for k in keys if k < frame]
+        after = [k for k in keys if k > frame]
+        for item, frames in ((self._onion_prev, before[-1:]), (self._onion_next, after[:1])):
+            item.setVisible(bool(frames))
+            if frames:
+                item.set_pose(self._doc.key(frames[0]))
+
+    # -- view ------------------------------------------------------------------------------
+    def reset_view(self) -> None:
+        self.resetTransform()
+        self.centerOn(scene_from_canvas((0.0, 20.0)))
+
+    def zoom_by(self, factor: float) -> None:
+        current = self.transform().m11()
+        factor = min(max(current * factor, 0.1), 20.0) / current
+        self.scale(factor, factor)
+
+    def wheelEvent(self, event) -> None:  # noqa: N802
+        self.zoom_by(1.0015 ** event.angleDelta().y())
+        event.accept()
+
+    def _canvas(self, pos) -> np.ndarray:
+        return canvas_from_scene(self.mapToScene(pos.toPoint() if hasattr(pos, "toPoint") else pos))
+
+    def _pixels(self) -> float:
+        """Canvas units per screen pixel."""
+        return 1.0 / max(self.transform().m11(), 1e-6)
+
+    # -- hit tests -------------------------------------------------------------------------
+    def _hit_point(self, xy: np.ndarray) -> tuple[str, int] | None:
+        pose = self._pose
+        if pose is None:
+            return None
+        best, best_d = None, HIT_RADIUS * self._pixels()
+        for name, i in handle_points(pose):
+            d = float(np.linalg.norm(pose.parts[PART_NAMES.index(name), i] - xy))
+            if d <= best_d:
+                best, best_d = (name, i), d
+        return best
+
+    def _hit_segment(self, xy: np.ndarray) -> tuple[str, int] | None:
+        pose = self._pose
+        if pose is None:
+            return None
+        best, best_d = None, HIT_RADIUS * self._pixels()
+        for p in np.flatnonzero(pose.drawn):
+            for s, samples in enumerate(smooth_curve(pose.parts[p])):
+                d = distance_to_polyline(xy, samples)
+                if d <= best_d:
+                    best, best_d = (PART_NAMES[p], s), d
+        return best
+
+    def _hit_head(self, xy: np.ndarray) -> bool:
+        pose = self._pose
+        return pose is not None and np.linalg.norm(xy - pose.head_center) <= pose.head_radius
+
+    def _starts_stroke_at(self, target: tuple[str, int]) -> bool:
+        """A press on the shoulder or pelvis draws a limb while one hanging there is missing:
+        that is where arms and legs are drawn from."""
+        name, index = target
+        if name != "torso" or self._pose is None:
+            return False
+        return any(
+            attach == index and not self._pose.has(limb) for limb, attach in ATTACH_POINT.items()
+        )
+
+    # -- mouse -----------------------------------------------------------------------------
+    def mousePressEvent(self, event) -> None:  # noqa: N802
+        if self._doc is None:
+            return
+        if event.button() == Qt.MouseButton.MiddleButton:
+            self._mode, self._pan_last = "pan", event.position()
+            event.accept()
+            return
+        if event.button() == Qt.MouseButton.RightButton:
+            event.accept()  # the context menu comes from contextMenuEvent
+            return
+        if event.button() != Qt.MouseButton.LeftButton or self._mode is not None:
+            return
+        xy = self._canvas(event.position())
+        self._press_pos = event.position()
+        target = self._hit_point(xy)
+        if target is not None and not self._starts_stroke_at(target):
+            self._mode, self._drag_target = "point", target
+            self._state.set_selection(target)
+        elif target is None and self._hit_head(xy):
+            self._mode = "eyes"
+        else:
+            self._press_segment = self._hit_segment(xy) if target is None else None
+            self._mode = "click"
+            self._stroke = [xy]
+        event.accept()
+
+    def mouseMoveEvent(self, event) -> None:  # noqa: N802
+        if self._mode == "pan":
+            delta = event.position() - self._pan_last
+            self._pan_last = event.position()
+            bar_h, bar_v = self.horizontalScrollBar(), self.verticalScrollBar()
+            bar_h.setValue(bar_h.value() - int(delta.x()))
+            bar_v.setValue(bar_v.value() - int(delta.y()))
+            return
+        if self._mode is None:
+            return
+        xy = self._canvas(event.position())
+        if self._mode == "click":
+            moved = (event.position() - self._press_pos).manhattanLength()
+            if moved <= CLICK_SLOP:
+                return
+            if self._pose is not None and self._pose.is_complete:
+                self._mode = None
+                self.message.emit(
+                    "All five parts are drawn: drag a point to change the pose, or erase a part "
+                    "(right-click it) to draw it again."
+                )
+                return
+            self._mode = "stroke"
+        if self._mode == "stroke":
+            self._stroke.append(xy)
+            path = QPainterPath(scene_from_canvas(self._stroke[0]))
+            for p in self._stroke[1:]:
+                path.lineTo(scene_from_canvas(p))
+            self._raw.setPath(path)
+        elif self._mode == "point":
+            name, index = self._drag_target
+            self._show_preview(self._doc.pose_at(self._state.frame).with_point(name, index, xy))
+        elif self._mode == "eyes":
+            pose = self._doc.pose_at(self._state.frame)
+            centre = (eye_positions(pose.head_center, pose.head_radius, pose.eyes)).mean(axis=0)
+            start = self._canvas(self._press_pos)
+            eyes = eyes_from_drag(pose.head_center, pose.head_radius, centre + (xy - start))
+            self._show_preview(pose.with_eyes(eyes))
+
+    def _show_preview(self, pose: Pose) -> None:
+        self._pose = pose
+        self._figure.set_style(INK)
+        self._figure.set_pose(pose)
+        self.previewChanged.emit()
+
+    def mouseReleaseEvent(self, event) -> None:  # noqa: N802
+        mode, self._mode = self._mode, None
+        frame = self._state.frame
+        if mode == "stroke":
+            points = np.array(self._stroke)
+            self._stroke = []
+            self._raw.setPath(QPainterPath())
+            self._commit_stroke(frame, points)
+        elif mode == "click":
+            self._stroke = []
+            if self._press_segment is not None:
+                name, segment = self._press_segment
+                flag = int(self._pose.depth[PART_NAMES.index(name), segment])
+                self.set_depth(name, segment, NEXT_DEPTH[flag])
+            else:
+                self.message.emit("A click does not draw: press and drag to draw a part.")
+        elif mode == "point":
+            name, index = self._drag_target
+            xy = self._pose.parts[PART_NAMES.index(name), index]
+            original = self._doc.pose_at(frame).parts[PART_NAMES.index(name), index]
+            if not np.allclose(xy, original):
+                self._doc.move_point(frame, name, index, tuple(float(v) for v in xy))
+            self.refresh()
+        elif mode == "eyes":
+            eyes = self._pose.eyes
+            if not np.allclose(eyes, self._doc.pose_at(frame).eyes):
+                self._doc.set_eyes(frame, tuple(float(v) for v in eyes))
+            self.refresh()
+        event.accept()
+
+    def _commit_stroke(self, frame: int, points: np.ndarray) -> None:
+        result = self._doc.add_stroke(frame, points)
+        # the engine's reason is a sentence for the status bar, accepted or not
+        self.message.emit(result.reason)
+        self.refresh()
+
+    def cancel_interaction(self) -> None:
+        """Drop whatever the mouse is doing, leaving no trace in the document."""
+        self._mode = None
+        self._stroke = []
+        self._raw.setPath(QPainterPath())
+        self.refresh()
+
+    def keyPressEvent(self, event) -> None:  # noqa: N802
+        if event.key() == Qt.Key.Key_Escape and self._mode is not None:
+            self.cancel_interaction()
+            self.message.emit("Cancelled.")
+            event.accept()
+            return
+        super().keyPressEvent(event)
+
+    # -- edits from menus ------------------------------------------------------------------
+    def set_depth(self, name: str, segment: int, flag: int) -> None:
+        self._doc.set_depth(self._state.frame, name, segment, flag)
+        self.message.emit(
+            f"{name.replace('_', ' ').capitalize()}, segment {segment + 1}: {DEPTH_NAMES[flag].lower()}."
+        )
+
+    def erase_part(self, name: str) -> None:
+        self._doc.erase_part(self._state.frame, name)
+
+    def clear_pose(self) -> None:
+        self._doc.clear_pose(self._state.frame)
+
+    def contextMenuEvent(self, event) -> None:  # noqa: N802
+        if self._doc is None or self._pose is None:
+            return
+        xy = self._canvas(QPointF(event.pos()))
+        menu = QMenu(self)
+        segment = self._hit_segment(xy)
+        if segment is not None:
+            name, s = segment
+            label = name.replace("_", " ")
+            depth_menu = menu.addMenu(f"Depth of {label}, segment {s + 1}")
+            group = QActionGroup(depth_menu)
+            current = int(self._pose.depth[PART_NAMES.index(name), s])
+            for flag in (DEPTH_AUTO, DEPTH_TOWARD, DEPTH_AWAY):
+                action = QAction(DEPTH_NAMES[flag], depth_menu, checkable=True)
+                action.setChecked(flag == current)
+                action.triggered.connect(
+                    lambda _c=False, f=flag, n=name, seg=s: self.set_depth(n, seg, f)
+                )
+                group.addAction(action)
+                depth_menu.addAction(action)
+            menu.addAction(f"Erase {label}", lambda n=name: self.erase_part(n))
+            menu.addSeparator()
+        clear = menu.addAction("Clear Pose", self.clear_pose)
+        clear.setEnabled(bool(self._pose.drawn.any()))
+        menu.exec(event.globalPos())

@@ -1,0 +1,143 @@
+"""What belongs to the editor and not to the document: the current frame, the selected point
+and keys, view toggles, and real-time playback.
+
+Views share one `EditorState`; none of this is saved in the project or put on the undo stack.
+"""
+
+from __future__ import annotations
+
+from PySide6.QtCore import QElapsedTimer, QObject, Qt, QTimer, Signal
+
+
+class EditorState(QObject):
+    """The playhead, the selection and the view toggles, with one signal each."""
+
+    frameChanged = Signal(int)
+    #: (part name, point index) or None
+    selectionChanged = Signal(object)
+    selectedKeysChanged = Signal()
+    onionChanged = Signal(bool)
+
+    def __init__(self, parent: QObject | None = None) -> None:
+        super().__init__(parent)
+        self._frame = 0
+        self._frame_count = 1
+        self._selection: tuple[str, int] | None = None
+        self._selected_keys: frozenset[int] = frozenset()
+        self._onion = False
+
+    # -- frame -----------------------------------------------------------------------------
+    @property
+    def frame(self) -> int:
+        return self._frame
+
+    @property
+    def frame_count(self) -> int:
+        return self._frame_count
+
+    def set_frame_count(self, count: int) -> None:
+        self._frame_count = max(1, int(count))
+        if self._frame >= self._frame_count:
+            self.set_frame(self._frame_count - 1)
+
+    def set_frame(self, frame: int) -> None:
+        frame = min(max(int(frame), 0), self._frame_count - 1)
+        if frame != self._frame:
+            self._frame = frame
+            self.frameChanged.emit(frame)
+
+    # -- selection -------------------------------------------------------------------------
+    @property
+    def selection(self) -> tuple[str, int] | None:
+        return self._selection
+
+    def set_selection(self, selection: tuple[str, int] | None) -> None:
+        if selection != self._selection:
+            self._selection = selection
+            self.selectionChanged.emit(selection)
+
+    @property
+    def selected_keys(self) -> frozenset[int]:
+        return self._selected_keys
+
+    def set_selected_keys(self, frames) -> None:
+        frames = frozenset(int(f) for f in frames)
+        if frames != self._selected_keys:
+            self._selected_keys = frames
+            self.selectedKeysChanged.emit()
+
+    # -- toggles ---------------------------------------------------------------------------
+    @property
+    def onion(self) -> bool:
+        return self._onion
+
+    def set_onion(self, on: bool) -> None:
+        if bool(on) != self._onion:
+            self._onion = bool(on)
+            self.onionChanged.emit(self._onion)
+
+
+class Player(QObject):
+    """Plays the animation in real time: the frame shown is the one the wall clock says, so a
+    slow repaint drops frames instead of slowing the clip down."""
+
+    playingChanged = Signal(bool)
+
+    def __init__(self, state: EditorState, parent: QObject | None = None) -> None:
+        super().__init__(parent)
+        self._state = state
+        self._fps = 30
+        self.loop = True
+        self._timer = QTimer(self)
+        self._timer.setTimerType(Qt.TimerType.PreciseTimer)
+        self._timer.timeout.connect(self._tick)
+        self._clock = QElapsedTimer()
+        self._start_frame = 0
+        #: frames actually shown since play started (for the playback benchmark)
+        self.frames_shown = 0
+
+    @property
+    def playing(self) -> bool:
+        return self._timer.isActive()
+
+    def set_fps(self, fps: int) -> None:
+        self._fps = max(1, int(fps))
+        if self.playing:
+            self._restart_clock()
+            self._timer.setInterval(max(1, int(1000 / self._fps / 2)))
+
+    def play(self) -> None:
+        if self.playing:
+            return
+        if self._state.frame >= self._state.frame_count - 1:
+            self._state.set_frame(0)
+        self.frames_shown = 0
+        self._restart_clock()
+        # tick at twice the frame rate so a frame is never shown late by a whole period
+        self._timer.start(max(1, int(1000 / self._fps / 2)))
+        self.playingChanged.emit(True)
+
+    def pause(self) -> None:
+        if self.playing:
+            self._timer.stop()
+            self.playingChanged.emit(False)
+
+    def toggle(self) -> None:
+        self.pause() if self.playing else self.play()
+
+    def _restart_clock(self) -> None:
+        self._start_frame = self._state.frame
+        self._clock.start()
+
+    def _tick(self) -> None:
+        count = self._state.frame_count
+        frame = self._start_frame + int(self._clock.elapsed() * self._fps / 1000)
+        if frame >= count:
+            if not self.loop:
+                self._state.set_frame(count - 1)
+                self.pause()
+                return
+            frame %= count
+        if frame != self._state.frame:
+            self.frames_shown += 1
+            self._state.set_frame(frame)

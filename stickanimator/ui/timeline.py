@@ -1,0 +1,263 @@
+"""The timeline: a ruler in seconds and frames, keys as black marks, the playhead, and key
+editing by mouse (select, drag to move with one command on release, context menu), plus the
+transport bar (play/pause, loop, previous/next key, frame number).
+"""
+
+from __future__ import annotations
+
+from PySide6.QtCore import QPointF, QRectF, QSize, Qt, Signal
+from PySide6.QtGui import QColor, QFont, QPainter, QPen, QPolygonF
+from PySide6.QtWidgets import (
+    QHBoxLayout,
+    QLabel,
+    QSizePolicy,
+    QSpinBox,
+    QToolButton,
+    QVBoxLayout,
+    QWidget,
+)
+
+MARGIN = 14  # pixels left and right of frames 0 and last
+KEY_HIT = 7  # pixels
+
+
+class TimelineWidget(QWidget):
+    """Frames 0 .. frame_count - 1 along the width. Emits `message` for the status bar and
+    asks its owner for the key menu through `contextMenuRequested`."""
+
+    message = Signal(str)
+    contextMenuRequested = Signal(object, int)  # global QPoint, frame under the mouse
+
+    def __init__(self, state, parent=None) -> None:
+        super().__init__(parent)
+        self._state = state
+        self._doc = None
+        self._keys: list[int] = []
+        self._fps = 30
+        self._drag: dict | None = None
+        self.setMinimumHeight(56)
+        self.setSizePolicy(QSizePolicy.Policy.Expanding, QSizePolicy.Policy.Fixed)
+        self.setFocusPolicy(Qt.FocusPolicy.ClickFocus)
+        self.setAccessibleName("Timeline")
+        state.frameChanged.connect(self.update)
+        state.selectedKeysChanged.connect(self.update)
+
+    def sizeHint(self) -> QSize:  # noqa: N802
+        return QSize(600, 60)
+
+    def set_document(self, doc) -> None:
+        if self._doc is not None:
+            self._doc.changed.disconnect(self.refresh)
+        self._doc = doc
+        doc.changed.connect(self.refresh)
+        self.refresh()
+
+    def refresh(self, *_args) -> None:
+        self._keys = sorted(self._doc.key_frames())
+        self._fps = self._doc.settings.fps
+        self._state.set_selected_keys(set(self._state.selected_keys) & set(self._keys))
+        self.update()
+
+    # -- geometry --------------------------------------------------------------------------
+    def x_of(self, frame: float) -> float:
+        span = max(self._state.frame_count - 1, 1)
+        return MARGIN + frame * (self.width() - 2 * MARGIN) / span
+
+    def frame_at(self, x: float) -> int:
+        span = max(self._state.frame_count - 1, 1)
+        frame = round((x - MARGIN) * span / max(self.width() - 2 * MARGIN, 1))
+        return min(max(frame, 0), self._state.frame_count - 1)
+
+    def key_at(self, x: float) -> int | None:
+        near = [k for k in self._keys if abs(self.x_of(k) - x) <= KEY_HIT]
+        return min(near, key=lambda k: abs(self.x_of(k) - x)) if near else None
+
+    # -- painting --------------------------------------------------------------------------
+    def paintEvent(self, event) -> None:  # noqa: N802
+        painter = QPainter(self)
+        painter.setRenderHint(QPainter.RenderHint.Antialiasing)
+        w, h = self.width(), self.height()
+        painter.fillRect(self.rect(), QColor(246, 246, 244))
+        count = self._state.frame_count
+        fps = max(self._fps, 1)
+        small = QFont(self.font())
+        small.setPointSizeF(max(7.0, small.pointSizeF() * 0.8))
+        painter.setFont(small)
+        # ticks: every frame when there is room, every second labelled
+        px_per_frame = (w - 2 * MARGIN) / max(count - 1, 1)
+        step = 1 if px_per_frame >= 4 else (5 if px_per_frame * 5 >= 4 else fps)
+        painter.setPen(QPen(QColor(190, 190, 190), 1))
+        for f in range(0, count, step):
+            x = self.x_of(f)
+            painter.drawLine(QPointF(x, 16), QPointF(x, 21))
+        painter.setPen(QPen(QColor(90, 90, 90), 1))
+        for f in range(0, count, fps):
+            x = self.x_of(f)
+            painter.drawLine(QPointF(x, 14), QPointF(x, h - 4))
+            painter.drawText(QPointF(x + 3, 12), f"{f // fps}s · {f}")
+        # key track
+        track = QRectF(MARGIN, 28, w - 2 * MARGIN, 18)
+        painter.fillRect(track, QColor(232, 232, 228))
+        selected = self._state.selected_keys
+        moving = set(self._drag["frames"]) if self._drag and self._drag.get("delta") else set()
+        for k in self._keys:
+            if k in moving:
+                self._paint_key(painter, k, QColor(0, 0, 0, 60), False)
+                self._paint_key(painter, k + self._drag["delta"], QColor(0, 0, 0), True)
+            else:
+                self._paint_key(painter, k, QColor(0, 0, 0), k in selected)
+        # playhead
+        x = self.x_of(self._state.frame)
+        painter.setPen(QPen(QColor(220, 40, 40), 2))
+        painter.drawLine(QPointF(x, 14), QPointF(x, h))
+        painter.setBrush(QColor(220, 40, 40))
+        painter.drawPolygon(QPolygonF([QPointF(x - 5, 14), QPointF(x + 5, 14), QPointF(x, 21)]))
+
+    def _paint_key(self, painter: QPainter, frame: int, colour: QColor, selected: bool) -> None:
+        x, y = self.x_of(frame), 37
+        diamond = QPolygonF(
+            [QPointF(x, y - 7), QPointF(x + 5, y), QPointF(x, y + 7), QPointF(x - 5, y)]
+        )
+        painter.setPen(QPen(QColor(230, 120, 20) if selected else colour, 2 if selected else 1))
+        painter.setBrush(colour)
+        painter.drawPolygon(diamond)
+
+    # -- mouse -----------------------------------------------------------------------------
+    def mousePressEvent(self, event) -> None:  # noqa: N802
+        if self._doc is None:
+            return
+        x = event.position().x()
+        if event.button() == Qt.MouseButton.RightButton:
+            key = self.key_at(x)
+            if key is not None and key not in self._state.selected_keys:
+                self._state.set_selected_keys({key})
+            self.contextMenuRequested.emit(event.globalPosition().toPoint(), self.frame_at(x))
+            return
+        if event.button() != Qt.MouseButton.LeftButton:
+            return
+        key = self.key_at(x) if event.position().y() >= 24 else None
+        toggle = bool(event.modifiers() & Qt.KeyboardModifier.ControlModifier)
+        if key is not None:
+            selected = set(self._state.selected_keys)
+            if toggle:
+                selected ^= {key}
+            elif key not in selected:
+                selected = {key}
+            self._state.set_selected_keys(selected)
+            self._drag = {"start": key, "frames": sorted(selected), "delta": 0}
+            self._state.set_frame(key)
+        else:
+            if not toggle:
+                self._state.set_selected_keys(())
+            self._drag = {"scrub": True}
+            self._state.set_frame(self.frame_at(x))
+
+    def mouseMoveEvent(self, event) -> None:  # noqa: N802
+        if self._drag is None:
+            return
+        frame = self.frame_at(event.position().x())
+        if self._drag.get("scrub"):
+            self._state.set_frame(frame)
+            return
+        frames = self._drag["frames"]
+        if not frames:
+            return
+        # keep the moved keys inside the timeline
+        delta = frame - self._drag["start"]
+        delta = max(delta, -min(frames))
+        delta = min(delta, self._state.frame_count - 1 - max(frames))
+        if delta != self._drag["delta"]:
+            self._drag["delta"] = delta
+            self.update()
+
+    def mouseReleaseEvent(self, event) -> None:  # noqa: N802
+        drag, self._drag = self._drag, None
+        if not drag or drag.get("scrub") or not drag["delta"]:
+            self.update()
+            return
+        frames, delta = drag["frames"], drag["delta"]
+        others = set(self._keys) - set(frames)
+        if any(f + delta in others for f in frames):
+            self.message.emit("A key is already there: move the keys somewhere free.")
+            self.update()
+            return
+        if len(frames) == 1:
+            self._doc.move_key(frames[0], frames[0] + delta)
+        else:
+            self._doc.move_keys(frames, delta)
+        self._state.set_selected_keys({f + delta for f in frames})
+        self._state.set_frame(drag["start"] + delta)
+        self.message.emit(
+            f"Moved {len(frames)} key{'s' if len(frames) > 1 else ''} by {delta:+d} frames."
+        )
+
+    def keyPressEvent(self, event) -> None:  # noqa: N802
+        if event.key() == Qt.Key.Key_Escape and self._drag is not None:
+            self._drag = None
+            self.message.emit("Cancelled.")
+            self.update()
+            return
+        super().keyPressEvent(event)
+
+
+def tool_button(action) -> QToolButton:
+    button = QToolButton()
+    button.setDefaultAction(action)
+    button.setAutoRaise(True)
+    return button
+
+
+class TimelinePanel(QWidget):
+    """The transport bar above the timeline. Actions come from the main window, so the menu,
+    the shortcut and the button are one thing."""
+
+    def __init__(self, state, actions: dict, parent=None) -> None:
+        super().__init__(parent)
+        self._state = state
+        self._doc = None
+        self.timeline = TimelineWidget(state)
+        bar = QHBoxLayout()
+        bar.setContentsMargins(4, 2, 4, 0)
+        for name in ("first_frame", "prev_key", "play", "next_key", "last_frame", "loop"):
+            bar.addWidget(tool_button(actions[name]))
+        bar.addSpacing(12)
+        bar.addWidget(QLabel("Frame"))
+        self.frame_box = QSpinBox()
+        self.frame_box.setAccessibleName("Frame")
+        self.frame_box.setKeyboardTracking(False)
+        self.frame_box.valueChanged.connect(state.set_frame)
+        bar.addWidget(self.frame_box)
+        self.time_label = QLabel()
+        self.time_label.setMinimumWidth(150)
+        bar.addWidget(self.time_label)
+        bar.addStretch(1)
+        for name in ("add_key", "delete_keys", "onion"):
+            bar.addWidget(tool_button(actions[name]))
+        layout = QVBoxLayout(self)
+        layout.setContentsMargins(0, 0, 0, 0)
+        layout.setSpacing(0)
+        layout.addLayout(bar)
+        layout.addWidget(self.timeline)
+        state.frameChanged.connect(self._show_frame)
+
+    def set_document(self, doc) -> None:
+        self._doc = doc
+        self.timeline.set_document(doc)
+        doc.changed.connect(self._on_changed)
+        self._on_changed(None)
+
+    def _on_changed(self, _change) -> None:
+        self.frame_box.blockSignals(True)
+        self.frame_box.setRange(0, self._doc.frame_count - 1)
+        self.frame_box.blockSignals(False)
+        self._show_frame(self._state.frame)
+
+    def _show_frame(self, frame: int) -> None:
+        self.frame_box.blockSignals(True)
+        self.frame_box.setValue(frame)
+        self.frame_box.blockSignals(False)
+        if self._doc is not None:
+            fps = self._doc.settings.fps
+            total = self._doc.frame_count
+            kind = "key" if self._doc.is_key(frame) else "in-between"
+            self.time_label.setText(f"{frame / fps:5.2f} s of {total / fps:.2f} s · {kind}")

@@ -1,0 +1,138 @@
+"""GUI fixtures: a main window on a fresh document with its own settings file, and helpers
+that drive it with real mouse events on the widgets' viewports."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from PySide6.QtCore import QPoint, QSettings, Qt
+
+from stickanimator.ui.geometry import scene_from_canvas
+
+pytestmark = pytest.mark.gui
+
+
+def make_document():
+    """The real ProjectDocument when it is there, else the test stand-in."""
+    try:
+        from stickanimator.document import ProjectDocument
+    except ImportError:
+        from .fake_document import FakeDocument
+
+        return FakeDocument()
+    return ProjectDocument()
+
+
+class Answers:
+    """Answers for the window's modal questions; an unexpected question fails the test."""
+
+    def __init__(self):
+        self.save_changes = None
+        self.open_path = None
+        self.save_path = None
+        self.avatar_path = None
+        self.recover = False
+        self.errors: list[str] = []
+        self.mapping_shown = 0
+
+
+@pytest.fixture
+def answers():
+    return Answers()
+
+
+@pytest.fixture
+def settings(tmp_path):
+    return QSettings(str(tmp_path / "settings.ini"), QSettings.Format.IniFormat)
+
+
+def install_answers(window, answers: Answers) -> None:
+    def ask(name):
+        def answer(*_args):
+            value = getattr(answers, name)
+            if value is None:
+                raise AssertionError(f"unexpected question: {name}")
+            return value
+
+        return answer
+
+    window.ask_save_changes = ask("save_changes")
+    window.ask_open_path = ask("open_path")
+    window.ask_save_path = ask("save_path")
+    window.ask_avatar_path = ask("avatar_path")
+    window.ask_recover = lambda *_a: answers.recover
+    window.show_error = lambda text, details="": answers.errors.append(text)
+
+    def mapping():
+        answers.mapping_shown += 1
+
+    window.show_mapping_dialog = mapping
+
+
+@pytest.fixture
+def window(qtbot, settings, answers):
+    from stickanimator.ui.main_window import MainWindow
+
+    win = MainWindow(settings)
+    install_answers(win, answers)
+    win.resize(1400, 860)
+    win.show()
+    qtbot.waitExposed(win)
+    win.set_document(make_document())
+    qtbot.wait(50)
+    yield win
+    win.player.pause()
+    win.doc.undo_stack.setClean()  # no save prompt while the fixture closes the window
+    win.close()
+    win.deleteLater()
+    qtbot.wait(10)
+
+
+def view_pos(view, xy) -> QPoint:
+    """Viewport pixel of a canvas point (+y up)."""
+    return view.mapFromScene(scene_from_canvas(xy))
+
+
+def drag(qtbot, widget, points, *, button=Qt.MouseButton.LeftButton, steps=6, key=None):
+    """Press at points[0], move through every point with `steps` intermediate moves per leg,
+    release at the last one (unless `key` is pressed instead to cancel). Points are QPoints
+    in `widget` pixels."""
+    qtbot.mousePress(widget, button, pos=points[0])
+    last = points[0]
+    for target in points[1:]:
+        for t in np.linspace(0, 1, steps + 1)[1:]:
+            p = QPoint(
+                round(last.x() + (target.x() - last.x()) * t),
+                round(last.y() + (target.y() - last.y()) * t),
+            )
+            qtbot.mouseMove(widget, pos=p)
+        last = target
+    if key is not None:
+        qtbot.keyClick(widget.parent() if widget.parent() else widget, key)
+    qtbot.mouseRelease(widget, button, pos=last)
+
+
+def draw(qtbot, view, canvas_points, **kwargs):
+    """A stroke through canvas points on the sketch view."""
+    drag(qtbot, view.viewport(), [view_pos(view, p) for p in canvas_points], **kwargs)
+
+
+#: a standing figure in canvas units, drawn the way a user would: torso from below the head
+#: downward, arms from the shoulder outward, legs from the pelvis down
+TORSO = [(0, 92), (2, 60), (0, 20), (-1, -20)]
+LEFT_ARM = [(0, 75), (30, 60), (55, 35), (70, 10)]
+RIGHT_ARM = [(0, 75), (-30, 60), (-55, 35), (-70, 10)]
+LEFT_LEG = [(0, -20), (15, -60), (22, -100), (25, -140)]
+RIGHT_LEG = [(0, -20), (-15, -60), (-22, -100), (-25, -140)]
+FIGURE = (TORSO, LEFT_ARM, RIGHT_ARM, LEFT_LEG, RIGHT_LEG)
+
+
+def draw_figure(qtbot, window, strokes=FIGURE, offset=(0.0, 0.0)):
+    view = window.sketch
+    for stroke in strokes:
+        draw(
+            qtbot,
+            view,
+            [(x + offset[0], y + offset[1]) if i else (x, y) for i, (x, y) in enumerate(stroke)],
+        )
+        qtbot.wait(10)
