@@ -1,0 +1,490 @@
+"""Find a humanoid's torso, arms, legs and head in any skeleton.
+
+Three ways, tried in order: the file's own humanoid map (VRM), the bone names of the common
+conventions (Mixamo, Unity/VRM, Blender, MotionBuilder/CMU, 3ds Max Biped, numbered
+`arm_joint_L_1`), and the hierarchy's shape (the original StickAnimator's rule: the five
+largest unbranched chains). Names only say which chain is an arm or a leg; left and right are
+always decided by position (left = +x on an avatar facing +z), because that is what makes the
+drawing's left arm move the arm the viewer sees on the left of the screen, and because some
+files (Bob.md5mesh) label their sides mirrored. Every result passes the same plausibility
+checks, which is what refuses a quadruped whose bones happen to be called `LeftUpperArm`.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+import numpy as np
+
+from .skeleton import Avatar, Skeleton
+
+ROLES: tuple[str, ...] = ("torso", "left_arm", "right_arm", "left_leg", "right_leg", "head")
+LIMBS: tuple[str, ...] = ("left_arm", "right_arm", "left_leg", "right_leg")
+
+
+class NotHumanoidError(ValueError):
+    """The skeleton is not a humanoid. `reason` is a short clause ("found 1 leg chain")."""
+
+    def __init__(self, reason: str) -> None:
+        self.reason = reason
+        super().__init__(f"This skeleton is not a humanoid: {reason}.")
+
+
+@dataclass(frozen=True)
+class Mapping:
+    """Role -> joint indices. torso: pelvis to head; arms: upper arm to hand; legs: upper leg
+    to foot (ankle); head: one joint. `method` says how it was found."""
+
+    torso: tuple[int, ...]
+    left_arm: tuple[int, ...]
+    right_arm: tuple[int, ...]
+    left_leg: tuple[int, ...]
+    right_leg: tuple[int, ...]
+    head: tuple[int, ...]
+    method: str = "names"
+
+    def chains(self) -> dict[str, tuple[int, ...]]:
+        return {role: getattr(self, role) for role in ROLES}
+
+    def names(self, skeleton: Skeleton) -> dict[str, list[str]]:
+        """Role -> joint names, the form kept in projects and shown by `inspect`."""
+        return {role: [skeleton.names[j] for j in chain] for role, chain in self.chains().items()}
+
+
+# -- names ------------------------------------------------------------------------------------
+_TOKEN = re.compile(r"[A-Z]+(?=[A-Z][a-z])|[A-Z]?[a-z]+|[A-Z]+|\d+")
+_NOISE = {
+    "mixamorig",
+    "mixamorig1",
+    "j",
+    "bip",
+    "bip01",
+    "bip001",
+    "b",
+    "def",
+    "org",
+    "mch",
+    "jnt",
+    "joint",
+    "bone",
+    "c",
+    "sk",
+}
+_SIDES = {"l": "left", "left": "left", "r": "right", "right": "right"}
+_HELPER_WORDS = (
+    "ik",
+    "pole",
+    "target",
+    "socket",
+    "attach",
+    "prop",
+    "weapon",
+    "sword",
+    "sheath",
+    "lamp",
+    "lantern",
+    "shield",
+    "helper",
+    "ctrl",
+    "control",
+    "nub",
+    "end",
+    "null",
+    "grip",
+)
+
+#: Slot -> base names in order of preference (first match wins).
+_ARM_UPPER = ("upperarm", "uparm", "humerus", "arm")
+_ARM_LOWER = ("lowerarm", "forearm", "loarm", "elbow", "radius", "ulna")
+_ARM_END = ("hand", "wrist")
+_LEG_UPPER = ("upperleg", "upleg", "thigh", "femur", "hip")
+_LEG_LOWER = ("lowerleg", "leg", "shin", "calf", "knee", "loleg", "tibia")
+_LEG_END = ("foot", "ankle")
+_PELVIS = ("hips", "pelvis", "hip", "torso")
+_VRM_CHAINS = {
+    "arm": ("UpperArm", "LowerArm", "Hand"),
+    "leg": ("UpperLeg", "LowerLeg", "Foot"),
+}
+
+
+@dataclass(frozen=True)
+class _Name:
+    side: str | None
+    base: str
+    number: int | None
+
+
+def parse_name(name: str) -> _Name:
+    """Split a bone name into side, base word and trailing number:
+    'mixamorig:LeftUpLeg' -> (left, 'upleg'), 'arm_joint_L_1' -> (left, 'arm', 1)."""
+    tail = re.split(r"[:|]", name)[-1]
+    tokens = [t for part in re.split(r"[_.\s\-]+", tail) for t in _TOKEN.findall(part)]
+    side, words, number = None, [], None
+    for tok in tokens:
+        low = tok.lower()
+        if low in _SIDES and side is None:
+            side = _SIDES[low]
+        elif tok.isdigit():
+            number = int(tok) if number is None else number
+        elif low not in _NOISE:
+            words.append(low)
+    return _Name(side, "".join(words), number)
+
+
+def _is_helper(name: str) -> bool:
+    words = [t.lower() for t in _TOKEN.findall(name)] + [name.lower()]
+    return any(w in _HELPER_WORDS or w.startswith(("ik", "pole")) and len(w) <= 6 for w in words)
+
+
+def _ancestors(parents: np.ndarray, j: int) -> list[int]:
+    out = []
+    while j >= 0:
+        out.append(j)
+        j = int(parents[j])
+    return out
+
+
+def _path(parents: np.ndarray, top: int, bottom: int) -> list[int] | None:
+    """Joints from `top` down to `bottom`, or None when top is not an ancestor of bottom."""
+    chain = _ancestors(parents, bottom)
+    if top not in chain:
+        return None
+    return chain[: chain.index(top) + 1][::-1]
+
+
+def _depths(parents: np.ndarray) -> np.ndarray:
+    depth = np.zeros(len(parents), dtype=np.int64)
+    for j, p in enumerate(parents):
+        depth[j] = 0 if p < 0 else depth[p] + 1
+    return depth
+
+
+def _limb_by_names(parsed, parents, depth, side, stem, upper, lower, end) -> tuple[int, ...] | None:
+    def pick(bases, below=None, numbered=None):
+        for base in bases:
+            cands = [
+                j
+                for j, n in enumerate(parsed)
+                if n.side == side
+                and n.base == base
+                and (numbered is None or (n.number is not None) == numbered)
+            ]
+            if below is not None:
+                cands = [j for j in cands if j != below and _path(parents, below, j)]
+            if cands:
+                return min(cands, key=lambda j: depth[j])
+        return None
+
+    # numbered style: arm_joint_L_1, _2, _3 (upper arm, forearm, hand)
+    numbered = sorted(
+        (n.number, j)
+        for j, n in enumerate(parsed)
+        if n.side == side and n.base == stem and n.number is not None
+    )
+    if len(numbered) >= 3:
+        chain = tuple(j for _, j in numbered[:3])
+        if _path(parents, chain[0], chain[1]) and _path(parents, chain[1], chain[2]):
+            return chain
+    top = pick(upper, numbered=None)
+    if top is None:
+        return None
+    mid = pick(lower, below=top)
+    if mid is None:
+        return None
+    # of a wrist and a hand joint, the one nearer the body is where the drawn hand goes
+    tips = [t for t in (pick((base,), below=mid) for base in end) if t is not None]
+    if not tips:
+        return None
+    return (top, mid, min(tips, key=lambda j: depth[j]))
+
+
+def _clean_chain(chain: list[int], positions: np.ndarray) -> tuple[int, ...]:
+    """Drop joints that sit on their successor (zero-length bones have no direction)."""
+    out = [chain[0]]
+    scale = max(float(np.ptp(positions, axis=0).max()), 1e-9)
+    for j in chain[1:]:
+        if np.linalg.norm(positions[j] - positions[out[-1]]) > 1e-6 * scale:
+            out.append(j)
+    return tuple(out)
+
+
+def _torso_by_names(parsed, parents, depth, positions) -> tuple[tuple[int, ...], int] | None:
+    heads = [j for j, n in enumerate(parsed) if n.base == "head" and n.side is None]
+    if not heads:
+        necks = sorted(
+            (n.number or 0, j) for j, n in enumerate(parsed) if n.base == "neck" and n.side is None
+        )
+        if not necks:
+            return None
+        heads = [necks[-1][1]]
+    head = min(heads, key=lambda j: depth[j])
+    for base in _PELVIS:
+        cands = sorted(
+            (
+                (n.number or 0, depth[j], j)
+                for j, n in enumerate(parsed)
+                if n.base == base and n.side is None
+            )
+        )
+        for _, _, j in cands:
+            path = _path(parents, j, head)
+            if path and len(path) >= 2:
+                return _clean_chain(path, positions), head
+    return None
+
+
+def _by_names(skeleton: Skeleton, positions: np.ndarray) -> dict[str, tuple[int, ...]] | None:
+    parsed = [parse_name(n) for n in skeleton.names]
+    parents, depth = skeleton.parents, _depths(skeleton.parents)
+    torso = _torso_by_names(parsed, parents, depth, positions)
+    if torso is None:
+        return None
+    limbs = {}
+    for side in ("left", "right"):
+        arm = _limb_by_names(parsed, parents, depth, side, "arm", _ARM_UPPER, _ARM_LOWER, _ARM_END)
+        leg = _limb_by_names(parsed, parents, depth, side, "leg", _LEG_UPPER, _LEG_LOWER, _LEG_END)
+        if arm is None or leg is None:
+            return None
+        limbs[f"{side}_arm"], limbs[f"{side}_leg"] = arm, leg
+    return {"torso": torso[0], "head": (torso[1],), **limbs}
+
+
+def _by_vrm(
+    named: dict[str, int], skeleton: Skeleton, positions
+) -> dict[str, tuple[int, ...]] | None:
+    need = ["hips", "head"] + [
+        f"{s}{b}" for s in ("left", "right") for bs in _VRM_CHAINS.values() for b in bs
+    ]
+    if any(k not in named for k in need):
+        return None
+    torso = _path(skeleton.parents, named["hips"], named["head"])
+    if torso is None:
+        return None
+    out = {"torso": _clean_chain(torso, positions), "head": (named["head"],)}
+    for side in ("left", "right"):
+        for limb, bones in _VRM_CHAINS.items():
+            out[f"{side}_{limb}"] = tuple(named[f"{side}{b}"] for b in bones)
+    return out
+
+
+# -- hierarchy shape --------------------------------------------------------------------------
+def _relevant_tree(skeleton: Skeleton, deforming: np.ndarray | None):
+    """Parents in the tree of joints that matter (deforming, not helpers), compressed."""
+    keep = np.array([not _is_helper(n) for n in skeleton.names])
+    if deforming is not None and deforming.any():
+        keep &= deforming
+    # a helper's descendants (a sword's tip) are helpers too
+    for j, p in enumerate(skeleton.parents):
+        if p >= 0 and _is_helper(skeleton.names[p]):
+            keep[j] = False
+    rel_parent = np.full(skeleton.n_joints, -1, dtype=np.int64)
+    for j, p in enumerate(skeleton.parents):
+        while p >= 0 and not keep[p]:
+            p = skeleton.parents[p]
+        rel_parent[j] = p
+    return keep, rel_parent
+
+
+def _chains(keep: np.ndarray, rel_parent: np.ndarray) -> list[list[int]]:
+    kids: dict[int, list[int]] = {j: [] for j in np.flatnonzero(keep)}
+    for j in np.flatnonzero(keep):
+        if rel_parent[j] >= 0:
+            kids[int(rel_parent[j])].append(int(j))
+
+    def next_joint(j: int) -> int | None:
+        inner = [c for c in kids[j] if kids[c]]
+        if len(inner) == 1:
+            return inner[0]  # leaf side-branches (twist bones, eyes) do not split a chain
+        if not inner and len(kids[j]) == 1:
+            return kids[j][0]
+        return None
+
+    chains, continued = [], set()
+    for j in kids:
+        n = next_joint(j)
+        if n is not None:
+            continued.add(n)
+    for j in kids:
+        if j in continued:
+            continue
+        chain = [j]
+        while (n := next_joint(chain[-1])) is not None:
+            chain.append(n)
+        chains.append(chain)
+    return chains
+
+
+def _lca(parents: np.ndarray, a: int, b: int) -> int:
+    up = set(_ancestors(parents, a))
+    for j in _ancestors(parents, b):
+        if j in up:
+            return j
+    return -1
+
+
+def _by_shape(skeleton: Skeleton, positions: np.ndarray, deforming) -> dict[str, tuple[int, ...]]:
+    keep, rel_parent = _relevant_tree(skeleton, deforming)
+    chains = [c for c in _chains(keep, rel_parent) if len(c) >= 2]
+
+    def length(c):
+        return float(np.linalg.norm(np.diff(positions[c], axis=0), axis=1).sum())
+
+    if len(chains) < 5:
+        plural = "chain" if len(chains) == 1 else "chains"
+        raise NotHumanoidError(
+            f"found only {len(chains)} {plural} of bones, and a humanoid needs a torso, two arms and two legs"
+        )
+    chains.sort(key=length, reverse=True)
+    five = chains[:5]
+    centres = np.array([positions[c].mean(axis=0) for c in five])
+    t = int(np.argmin(np.linalg.norm(centres - centres.mean(axis=0), axis=1)))
+    others = [k for k in range(5) if k != t]
+    above = [five[k] for k in others if centres[k, 1] > centres[t, 1]]
+    below = [five[k] for k in others if centres[k, 1] <= centres[t, 1]]
+    if len(below) != 2:
+        plural = "chain" if len(below) == 1 else "chains"
+        raise NotHumanoidError(f"found {len(below)} leg {plural} below the torso")
+    if len(above) != 2:
+        plural = "chain" if len(above) == 1 else "chains"
+        raise NotHumanoidError(f"found {len(above)} arm {plural} above the hips")
+    mid_x = positions[five[t], 0].mean()
+
+    def limb(chain: list[int], arm: bool) -> tuple[int, ...]:
+        # a clavicle or a hip-offset bone starts at the midline; the limb starts after it
+        x0 = abs(positions[chain[0], 0] - mid_x)
+        ref = (
+            abs(positions[chain[-1], 0] - mid_x) * 0.15
+            if arm
+            else abs(positions[chain[1], 0] - mid_x) * 0.5
+        )
+        if len(chain) >= 4 and x0 < ref:
+            chain = chain[1:]
+        return tuple(chain[:3])  # upper, lower, hand/foot: fingers, toes and feet left out
+
+    arms = [limb(c, True) for c in above]
+    legs = [limb(c, False) for c in below]
+    parents = skeleton.parents
+    pelvis = _lca(parents, legs[0][0], legs[1][0])
+    shoulders = _lca(parents, arms[0][0], arms[1][0])
+    if pelvis < 0 or shoulders < 0:
+        raise NotHumanoidError("its arms and legs do not hang from one body")
+    # the head: the highest chain hanging from the shoulders that is not an arm
+    arm_joints = {j for a in arms for j in _path(parents, shoulders, a[0]) or []} - {shoulders}
+    tops = [
+        j for j in np.flatnonzero(keep) if j not in arm_joints and _path(parents, shoulders, int(j))
+    ]
+    head = int(max(tops, key=lambda j: positions[j, 1])) if tops else shoulders
+    torso = _path(parents, pelvis, head)
+    if torso is None or len(torso) < 2:
+        raise NotHumanoidError("found no spine between the hips and the head")
+    return {"torso": _clean_chain(torso, positions), "head": (head,), "arms": arms, "legs": legs}
+
+
+# -- assembly and checks ----------------------------------------------------------------------
+def _sided(
+    chains: list[tuple[int, ...]], positions: np.ndarray
+) -> tuple[tuple[int, ...], tuple[int, ...]]:
+    """(left, right): left is the chain further toward +x."""
+    a, b = chains
+    xa, xb = positions[list(a), 0].mean(), positions[list(b), 0].mean()
+    return (a, b) if xa >= xb else (b, a)
+
+
+def check_humanoid(mapping: Mapping, positions: np.ndarray) -> None:
+    """Raise NotHumanoidError unless the mapped chains stand like a person in the rest pose:
+    an upright spine, legs reaching down from the hips, arms hanging from above the hips."""
+    torso = positions[list(mapping.torso)]
+    pelvis, head = torso[0], torso[-1]
+    span = np.linalg.norm(head - pelvis)
+    if span == 0 or (head[1] - pelvis[1]) < 0.6 * span:
+        raise NotHumanoidError(
+            "its spine is not upright from the hips to the head (is it a quadruped?)"
+        )
+    for role in ("left_leg", "right_leg"):
+        leg = positions[list(getattr(mapping, role))]
+        leg_len = np.linalg.norm(np.diff(leg, axis=0), axis=1).sum()
+        if len(leg) < 2 or leg[-1, 1] > pelvis[1] - 0.5 * leg_len:
+            raise NotHumanoidError(
+                f"its {role.replace('_', ' ')} does not reach down from the hips"
+            )
+    for role in ("left_arm", "right_arm"):
+        arm = positions[list(getattr(mapping, role))]
+        if len(arm) < 2 or arm[0, 1] < pelvis[1] + 0.4 * (head[1] - pelvis[1]):
+            raise NotHumanoidError(f"its {role.replace('_', ' ')} does not start above the hips")
+    l_x = positions[list(mapping.left_arm), 0].mean() - positions[list(mapping.right_arm), 0].mean()
+    if l_x <= 0:
+        raise NotHumanoidError("its arms are not on either side of the body")
+
+
+def _finish(found: dict, positions: np.ndarray, method: str) -> Mapping:
+    if "arms" in found:
+        arms, legs = found["arms"], found["legs"]
+    else:
+        arms = [found["left_arm"], found["right_arm"]]
+        legs = [found["left_leg"], found["right_leg"]]
+    left_arm, right_arm = _sided(arms, positions)
+    left_leg, right_leg = _sided(legs, positions)
+    mapping = Mapping(
+        torso=tuple(int(j) for j in found["torso"]),
+        left_arm=tuple(int(j) for j in left_arm),
+        right_arm=tuple(int(j) for j in right_arm),
+        left_leg=tuple(int(j) for j in left_leg),
+        right_leg=tuple(int(j) for j in right_leg),
+        head=tuple(int(j) for j in found["head"]),
+        method=method,
+    )
+    check_humanoid(mapping, positions)
+    return mapping
+
+
+def detect_mapping(avatar_or_skeleton: Avatar | Skeleton) -> Mapping:
+    """The role -> joints mapping of a humanoid, or NotHumanoidError with the reason."""
+    if isinstance(avatar_or_skeleton, Avatar):
+        skeleton = avatar_or_skeleton.skeleton
+        named = avatar_or_skeleton.named_mapping
+        deforming = avatar_or_skeleton.deforming_joints() if avatar_or_skeleton.meshes else None
+    else:
+        skeleton, named, deforming = avatar_or_skeleton, None, None
+    if skeleton.n_joints < 5:
+        raise NotHumanoidError(f"it has only {skeleton.n_joints} joints")
+    positions = skeleton.rest_world_positions()
+    if named:
+        found = _by_vrm(named, skeleton, positions)
+        if found is not None:
+            return _finish(found, positions, "vrm")
+    found = _by_names(skeleton, positions)
+    if found is not None:
+        return _finish(found, positions, "names")
+    return _finish(_by_shape(skeleton, positions, deforming), positions, "hierarchy")
+
+
+def apply_overrides(mapping: Mapping | None, skeleton: Skeleton, overrides: dict) -> Mapping:
+    """The mapping with the project's `{role: [joint names]}` overrides applied. Each chain
+    must run from the torso outward (each joint below the previous one)."""
+    chains = mapping.chains() if mapping is not None else {}
+    for role, names in (overrides or {}).items():
+        if role not in ROLES:
+            raise NotHumanoidError(f"'{role}' is not a role (use {', '.join(ROLES)})")
+        if isinstance(names, str):
+            names = [names]
+        idx = []
+        for name in names:
+            if name not in skeleton.names:
+                raise NotHumanoidError(
+                    f"the {role} override names a joint '{name}' the skeleton does not have"
+                )
+            idx.append(skeleton.names.index(name))
+        need = 1 if role == "head" else 2
+        if len(idx) < need:
+            raise NotHumanoidError(f"the {role} override needs at least {need} joint names")
+        for a, b in zip(idx, idx[1:], strict=False):
+            if _path(skeleton.parents, a, b) is None or a == b:
+                raise NotHumanoidError(
+                    f"in the {role} override, {skeleton.names[b]} does not hang below {skeleton.names[a]}"
+                )
+        chains[role] = tuple(idx)
+    missing = [r for r in ROLES if r not in chains]
+    if missing:
+        raise NotHumanoidError(f"the mapping has no {', '.join(missing)}")
+    return Mapping(**{r: chains[r] for r in ROLES}, method="override")

@@ -1,0 +1,317 @@
+"""Pose an avatar from lifted stick figures: rotation only, vectorised over frames.
+
+For each chain (torso pelvis->head, arms, legs) the chain's joints get target points on the
+lifted 3D part at the joints' rest arc-length fractions. Joints are visited parents before
+children; each bone-start joint is turned by the smallest rotation taking its current bone
+direction (rest local rotation under the already-posed parent) onto the target direction,
+which keeps the rest twist about the bone. Bone lengths never change because only rotations
+are written. The smallest rotation from unit a to unit b is the quaternion
+normalise([a x b, 1 + a . b]) (half-way quaternion; Shoemake/"from two vectors"), built in
+numpy for all frames at once (`Rotation.align_vectors` solves one pair per call).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from .mapping import Mapping
+from .skeleton import Avatar, Skeleton, matrices_from_trs, world_matrices_from_local
+
+#: Head turn for eyes at the edge of their box: yaw for eyes x = +-1, pitch for eyes y = +-1.
+HEAD_YAW_LIMIT_DEG = 60.0
+HEAD_PITCH_LIMIT_DEG = 35.0
+
+#: Stick part feeding each chain, and whether the part runs the other way (torso: neck->pelvis).
+_PART_OF_ROLE = {
+    "torso": (0, True),
+    "left_arm": (1, False),
+    "right_arm": (2, False),
+    "left_leg": (3, False),
+    "right_leg": (4, False),
+}
+_EPS = 1e-9
+
+
+@dataclass(eq=False)
+class AvatarMotion:
+    """local_rotations (F, J, 4) xyzw; root_translation (F, 3) in avatar units, added to every
+    joint's world position; world_matrices (F, J, 4, 4); world_positions (F, J, 3)."""
+
+    local_rotations: np.ndarray
+    root_translation: np.ndarray
+    world_matrices: np.ndarray
+
+    @property
+    def world_positions(self) -> np.ndarray:
+        return self.world_matrices[..., :3, 3]
+
+    @property
+    def frame_count(self) -> int:
+        return len(self.local_rotations)
+
+
+def smallest_rotation_quats(a: np.ndarray, b: np.ndarray, fallback_axis: np.ndarray) -> np.ndarray:
+    """(N, 4) xyzw quaternions of the smallest rotations taking unit vectors a (N, 3) onto
+    unit vectors b (N, 3). For opposite vectors, a half turn about `fallback_axis` (N, 3),
+    which must be perpendicular to a."""
+    cross = np.cross(a, b)
+    w = 1.0 + np.einsum("ni,ni->n", a, b)
+    q = np.concatenate([cross, w[:, None]], axis=1)
+    opposite = w < 1e-8
+    if np.any(opposite):
+        q[opposite] = np.concatenate(
+            [fallback_axis[opposite], np.zeros((int(opposite.sum()), 1))], axis=1
+        )
+    return q / np.linalg.norm(q, axis=1, keepdims=True)
+
+
+def points_at_fractions(points: np.ndarray, fractions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Points at arc-length `fractions` (K,) along polylines `points` (F, N, 3).
+
+    Returns (F, K, 3) points and (F,) total lengths."""
+    seg = np.diff(points, axis=1)  # (F, N-1, 3)
+    seg_len = np.linalg.norm(seg, axis=2)
+    cum = np.concatenate([np.zeros((len(points), 1)), np.cumsum(seg_len, axis=1)], axis=1)
+    total = cum[:, -1]
+    along = fractions[None, :] * total[:, None]  # (F, K)
+    idx = (cum[:, None, 1:-1] <= along[:, :, None]).sum(axis=2)  # segment index (F, K)
+    start = np.take_along_axis(cum, idx, axis=1)
+    length = np.take_along_axis(seg_len, idx, axis=1)
+    t = np.divide(along - start, length, out=np.zeros_like(along), where=length > _EPS)
+    base = np.take_along_axis(points, idx[:, :, None], axis=1)
+    step = np.take_along_axis(seg, idx[:, :, None], axis=1)
+    return base + t[:, :, None] * step, total
+
+
+def _perpendicular(v: np.ndarray) -> np.ndarray:
+    axis = np.eye(3)[int(np.argmin(np.abs(v)))]
+    p = np.cross(v, axis)
+    return p / np.linalg.norm(p)
+
+
+@dataclass(frozen=True)
+class _Bone:
+    joint: int
+    role: str
+    k: int  # index of the bone's start joint within the chain
+    rest_dir: np.ndarray  # (3,) rest bone direction in the parent's frame
+    fallback: np.ndarray  # (3,) axis perpendicular to rest_dir
+
+
+class Retargeter:
+    """Per-avatar data for retargeting, computed once; `solve` is cheap for one frame too."""
+
+    def __init__(self, avatar: Avatar | Skeleton, mapping: Mapping) -> None:
+        skeleton = avatar.skeleton if isinstance(avatar, Avatar) else avatar
+        self.skeleton = skeleton
+        self.mapping = mapping
+        J = skeleton.n_joints
+        self._rest_q = skeleton.rest_rotations.copy()
+        rest_world = skeleton.rest_world_matrices()
+        rest_pos = rest_world[:, :3, 3]
+        self._rest_world_rot = Rotation.from_matrix(_rotation_part(rest_world[:, :3, :3]))
+        self.fractions: dict[str, np.ndarray] = {}
+        self._bones: list[_Bone] = []
+        bone_of_joint: dict[int, _Bone] = {}
+        chain_len: dict[str, float] = {}
+        for role, (_part, _rev) in _PART_OF_ROLE.items():
+            chain = list(getattr(mapping, role))
+            lengths = np.linalg.norm(np.diff(rest_pos[chain], axis=0), axis=1)
+            total = float(lengths.sum())
+            chain_len[role] = total
+            if len(chain) < 2 or total <= _EPS:
+                self.fractions[role] = np.zeros(len(chain))
+                continue
+            self.fractions[role] = np.concatenate([[0.0], np.cumsum(lengths) / total])
+            for k, (a, b) in enumerate(zip(chain, chain[1:], strict=False)):
+                # the child's position in a's local frame, then as a direction in a's parent frame
+                offset = (np.linalg.inv(rest_world[a]) @ np.append(rest_pos[b], 1.0))[:3]
+                vec = Rotation.from_quat(self._rest_q[a]).apply(skeleton.rest_scales[a] * offset)
+                norm = np.linalg.norm(vec)
+                if norm <= _EPS:
+                    continue
+                d = vec / norm
+                bone = _Bone(a, role, k, d, _perpendicular(d))
+                bone_of_joint[a] = bone
+        self._bones = [bone_of_joint[j] for j in sorted(bone_of_joint)]
+        self._bone_at = {b.joint: b for b in self._bones}
+        # joints whose world rotation per frame is needed: ancestors of a bone start
+        need = np.zeros(J, dtype=bool)
+        for b in self._bones:
+            p = skeleton.parents[b.joint]
+            while p >= 0 and not need[p]:
+                need[p] = True
+                p = skeleton.parents[p]
+        self._need_world = need
+        self.head = mapping.head[0] if mapping.head else None
+        if self.head is not None:
+            p = skeleton.parents[self.head]
+            self._head_parent_rest = self._rest_world_rot[p] if p >= 0 else Rotation.identity()
+        legs = (chain_len["left_leg"] + chain_len["right_leg"]) / 2
+        self.avatar_height = chain_len["torso"] + legs
+        self.pelvis_joint = mapping.torso[0]
+        self._rest_local = skeleton.rest_local_matrices()
+
+    # -- the figure's scale and where it stands ------------------------------------------------
+    @staticmethod
+    def figure_height(stick3d: np.ndarray) -> np.ndarray:
+        """(F,) drawn height: torso arc length plus the mean leg arc length, canvas units."""
+        seg = np.linalg.norm(np.diff(stick3d, axis=2), axis=3).sum(axis=2)  # (F, 5)
+        return seg[:, 0] + 0.5 * (seg[:, 3] + seg[:, 4])
+
+    def height_scale(self, stick3d: np.ndarray) -> float:
+        """Avatar units per canvas unit: the ratio of the figures' heights (median over frames)."""
+        h = self.figure_height(np.asarray(stick3d, dtype=float))
+        h = h[np.isfinite(h) & (h > _EPS)]
+        return float(self.avatar_height / np.median(h)) if len(h) else 0.0
+
+    # -- solving -------------------------------------------------------------------------------
+    def solve(
+        self,
+        stick3d,
+        eyes=None,
+        root_motion: bool = True,
+        reference_pelvis=None,
+        height_scale: float | None = None,
+    ) -> AvatarMotion:
+        """Pose the avatar for F lifted stick figures.
+
+        stick3d: (F, 5, 5, 3) or (5, 5, 3) canvas units, +y up, +z toward the viewer (NaN for
+        an undrawn part: that chain keeps its rest pose). eyes: (F, 2) in [-1, 1] or None.
+        root_motion: move the avatar with the drawn pelvis, relative to `reference_pelvis`
+        (3,) canvas point (default: frame 0's pelvis) times `height_scale` (default: the
+        ratio of the figures' heights). Pass both when solving one frame at a time so that
+        every frame uses the same reference.
+        """
+        s3 = np.asarray(stick3d, dtype=float)
+        if s3.shape == (5, 5, 3):
+            s3 = s3[None]
+        if s3.ndim != 4 or s3.shape[1:] != (5, 5, 3):
+            raise ValueError(f"stick3d must have shape (F, 5, 5, 3), got {s3.shape}")
+        F = len(s3)
+        eyes_arr = (
+            np.zeros((F, 2))
+            if eyes is None
+            else np.nan_to_num(np.asarray(eyes, dtype=float).reshape(F, 2))
+        )
+        sk = self.skeleton
+        J = sk.n_joints
+        local_q = np.broadcast_to(self._rest_q, (F, J, 4)).copy()
+        targets = self._target_directions(s3)
+        world_rot: dict[int, Rotation] = {}
+        for j in range(J):
+            p = int(sk.parents[j])
+            bone = self._bone_at.get(j)
+            if bone is not None:
+                target, valid = targets[bone.role]
+                v = target[:, bone.k]
+                if p >= 0:
+                    parent = world_rot[p]
+                    v = parent.inv().apply(v)
+                a = np.broadcast_to(bone.rest_dir, v.shape)
+                delta = smallest_rotation_quats(a, v, np.broadcast_to(bone.fallback, v.shape))
+                delta[~valid] = (0.0, 0.0, 0.0, 1.0)
+                local_q[:, j] = (
+                    Rotation.from_quat(delta) * Rotation.from_quat(self._rest_q[j])
+                ).as_quat()
+            if self._need_world[j]:
+                local = Rotation.from_quat(local_q[:, j])
+                world_rot[j] = world_rot[p] * local if p >= 0 else local
+        if self.head is not None:
+            look = self.look_rotation(eyes_arr)
+            conj = self._head_parent_rest.inv() * look * self._head_parent_rest
+            local_q[:, self.head] = (conj * Rotation.from_quat(local_q[:, self.head])).as_quat()
+        local_q = keep_hemisphere(local_q, self._rest_q)
+        root = np.zeros((F, 3))
+        if root_motion:
+            pelvis = s3[:, 0, 4]
+            ref = (
+                pelvis[0] if reference_pelvis is None else np.asarray(reference_pelvis, dtype=float)
+            )
+            scale = self.height_scale(s3) if height_scale is None else float(height_scale)
+            root = np.nan_to_num((pelvis - ref) * scale)
+        world = self.world_matrices(local_q, root)
+        return AvatarMotion(local_rotations=local_q, root_translation=root, world_matrices=world)
+
+    def world_matrices(self, local_q: np.ndarray, root_translation: np.ndarray) -> np.ndarray:
+        """(F, J, 4, 4) from local rotations (F, J, 4) and root translation (F, 3)."""
+        F, J = local_q.shape[:2]
+        local = np.broadcast_to(self._rest_local, (F, J, 4, 4)).copy()
+        moving = np.flatnonzero(np.any(np.abs(local_q - self._rest_q) > 0, axis=(0, 2)))
+        if len(moving):
+            local[:, moving] = matrices_from_trs(
+                self.skeleton.rest_translations[moving],
+                local_q[:, moving],
+                self.skeleton.rest_scales[moving],
+            )
+        world = world_matrices_from_local(self.skeleton.parents, local)
+        world[..., :3, 3] += root_translation[:, None, :]
+        return world
+
+    @staticmethod
+    def look_rotation(eyes: np.ndarray) -> Rotation:
+        """Head turn for eyes (F, 2): yaw about +y toward the screen's right for eyes x > 0,
+        pitch up for eyes y > 0, at most HEAD_YAW_LIMIT_DEG / HEAD_PITCH_LIMIT_DEG."""
+        e = np.clip(eyes, -1.0, 1.0)
+        yaw = np.radians(HEAD_YAW_LIMIT_DEG) * e[:, 0]
+        pitch = np.radians(HEAD_PITCH_LIMIT_DEG) * e[:, 1]
+        return Rotation.from_rotvec(
+            np.column_stack([np.zeros_like(yaw), yaw, np.zeros_like(yaw)])
+        ) * Rotation.from_rotvec(
+            np.column_stack([-pitch, np.zeros_like(pitch), np.zeros_like(pitch)])
+        )
+
+    def _target_directions(self, s3: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """Role -> ((F, K-1, 3) unit target directions, (F,) bool drawn)."""
+        out = {}
+        for role, (part, reverse) in _PART_OF_ROLE.items():
+            pts = s3[:, part, ::-1] if reverse else s3[:, part]
+            fr = self.fractions[role]
+            if len(fr) < 2:
+                continue
+            drawn = np.isfinite(pts).all(axis=(1, 2))
+            safe = np.where(drawn[:, None, None], pts, 0.0)
+            at, total = points_at_fractions(safe, fr)
+            d = np.diff(at, axis=1)
+            n = np.linalg.norm(d, axis=2, keepdims=True)
+            ok = (
+                drawn
+                & (total > _EPS)
+                & np.all(n[..., 0] > _EPS * np.maximum(total, 1.0)[:, None], axis=1)
+            )
+            d = np.divide(d, n, out=np.tile([0.0, 1.0, 0.0], d.shape[:2] + (1,)), where=n > 0)
+            out[role] = (d, ok)
+        return out
+
+
+def _rotation_part(linear: np.ndarray) -> np.ndarray:
+    """(..., 3, 3) rotations from linear parts with (possibly non-uniform) positive scales."""
+    u, _, vt = np.linalg.svd(linear)
+    r = u @ vt
+    flip = np.linalg.det(r) < 0
+    if np.any(flip):
+        u[flip, :, -1] *= -1
+        r = u @ vt
+    return r
+
+
+def keep_hemisphere(quats: np.ndarray, reference: np.ndarray) -> np.ndarray:
+    """Flip signs of (F, J, 4) quaternions so frame 0 lies in the reference's (J, 4)
+    hemisphere and each frame in the previous frame's: nothing interpolates the long way."""
+    q = np.array(quats, dtype=float)
+    first = np.sign(np.einsum("jk,jk->j", q[0], reference))
+    first[first == 0] = 1.0
+    step = np.sign(np.einsum("fjk,fjk->fj", q[1:], q[:-1]))
+    step[step == 0] = 1.0
+    signs = np.cumprod(np.concatenate([first[None], step], axis=0), axis=0)
+    return q * signs[..., None]
+
+
+def retarget(
+    avatar: Avatar | Skeleton, mapping: Mapping, stick3d, eyes=None, root_motion: bool = True
+) -> AvatarMotion:
+    """One-shot convenience: `Retargeter(avatar, mapping).solve(stick3d, eyes, root_motion)`."""
+    return Retargeter(avatar, mapping).solve(stick3d, eyes, root_motion)

@@ -1,0 +1,109 @@
+"""Open an avatar file of any supported kind, or the built-in default avatar.
+
+Every failure is an `AvatarError` whose text is one sentence naming the file, fit for a
+dialog or the command line; no traceback reaches the user.
+"""
+
+from __future__ import annotations
+
+import struct
+from pathlib import Path
+
+from ..core.mapping import Mapping, NotHumanoidError, apply_overrides, detect_mapping
+from ..core.skeleton import Avatar
+
+SUPPORTED = (".gltf", ".glb", ".vrm", ".md5mesh")
+
+
+class AvatarError(Exception):
+    """An avatar file cannot be used; str is one plain sentence naming the file."""
+
+
+def _kind(path: Path) -> str:
+    ext = path.suffix.lower()
+    if ext in SUPPORTED:
+        return ext
+    head = path.read_bytes()[:16]
+    if head[:4] == b"glTF":
+        return ".glb"
+    if head.startswith(b"MD5Version"):
+        return ".md5mesh"
+    if head.lstrip()[:1] == b"{":
+        return ".gltf"
+    return ext or "(no extension)"
+
+
+def load_avatar(path) -> Avatar:
+    """Read a .gltf, .glb, .vrm or .md5mesh file. Raises AvatarError."""
+    from .gltf import GltfFormatError, avatar_from_document, load_document
+    from .md5 import Md5FormatError, load_md5mesh
+    from .vrm import human_bones, turned_to_face_plus_z
+
+    path = Path(path)
+    label = path.name
+    if not path.is_file():
+        raise AvatarError(f"{label} does not exist or is not a file.")
+    try:
+        kind = _kind(path)
+        if kind == ".md5mesh":
+            avatar = load_md5mesh(path)
+        elif kind in (".gltf", ".glb", ".vrm"):
+            gltf = load_document(path)
+            bones, version = human_bones(gltf)
+            avatar = avatar_from_document(gltf, path, set(bones.values()))
+            if bones:
+                node_to_joint = {}
+                for node_index, node in enumerate(gltf.nodes):
+                    name = node.name or f"node_{node_index}"
+                    if name in avatar.skeleton.names:
+                        node_to_joint[node_index] = avatar.skeleton.names.index(name)
+                avatar.named_mapping = {
+                    b: node_to_joint[n] for b, n in bones.items() if n in node_to_joint
+                }
+            if version == 0:
+                avatar = turned_to_face_plus_z(avatar)
+        else:
+            raise AvatarError(
+                f"{label} is not an avatar format StickAnimator reads ({kind}); use .gltf, .glb, .vrm or .md5mesh."
+            )
+    except (GltfFormatError, Md5FormatError) as exc:
+        raise AvatarError(f"{label} {exc}.") from None
+    except AvatarError:
+        raise
+    except (OSError, ValueError, KeyError, IndexError, TypeError, struct.error) as exc:
+        raise AvatarError(
+            f"{label} could not be read: it is damaged or not a valid avatar file ({type(exc).__name__})."
+        ) from None
+    if avatar.skeleton.n_joints < 2:
+        raise AvatarError(f"{label} has no skeleton (it has {avatar.skeleton.n_joints} joint).")
+    return avatar
+
+
+def load_humanoid(path, overrides: dict | None = None) -> tuple[Avatar, Mapping]:
+    """Load an avatar and find its limbs (then apply the project's overrides).
+    Raises AvatarError for unreadable files and for skeletons that are not humanoid."""
+    avatar = path if isinstance(path, Avatar) else load_avatar(path)
+    label = "The default avatar" if avatar.source == "default" else Path(avatar.source).name
+    try:
+        mapping = detect_mapping(avatar)
+    except NotHumanoidError as exc:
+        if not overrides:
+            raise AvatarError(f"{label} is not a humanoid: {exc.reason}.") from None
+        mapping = None
+    if overrides:
+        try:
+            mapping = apply_overrides(mapping, avatar.skeleton, overrides)
+        except (NotHumanoidError, KeyError, ValueError) as exc:
+            reason = exc.reason if isinstance(exc, NotHumanoidError) else str(exc).strip("'\"")
+            raise AvatarError(f"The joint mapping for {label} cannot be used: {reason}.") from None
+    return avatar, mapping
+
+
+def default_avatar() -> Avatar:
+    """The built-in avatar shipped as resources/avatars/default.glb."""
+    from ..resources import resource_path
+
+    avatar = load_avatar(resource_path("avatars", "default.glb"))
+    avatar.source = "default"
+    avatar.name = "default"
+    return avatar

@@ -1,0 +1,313 @@
+"""Read a rigged glTF 2.0 (.gltf with external or embedded data, .glb, .vrm) into an Avatar.
+
+The skeleton is every skin joint plus its ancestors (their transforms move the joints),
+reordered parents-before-children. glTF ignores a skinned mesh node's own transform, so the
+meshes' vertices stay in bind space and are placed by joint matrices and inverse binds only.
+"""
+
+from __future__ import annotations
+
+import base64
+import io as _io
+from pathlib import Path
+from urllib.parse import unquote
+
+import numpy as np
+
+from ..core.skeleton import Avatar, Skeleton, SkinnedMesh, trs_from_matrix
+
+_COMPONENT = {
+    5120: np.int8,
+    5121: np.uint8,
+    5122: np.int16,
+    5123: np.uint16,
+    5125: np.uint32,
+    5126: np.float32,
+}
+_WIDTH = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
+_TRIANGLES = 4
+
+
+class GltfFormatError(Exception):
+    """The file is not usable glTF; str is one sentence without the file name."""
+
+
+class _Reader:
+    """Buffer and accessor access for one loaded pygltflib document."""
+
+    def __init__(self, gltf, base_dir: Path) -> None:
+        self.gltf = gltf
+        self.base_dir = base_dir
+        self._buffers: dict[int, bytes] = {}
+
+    def buffer(self, index: int) -> bytes:
+        if index not in self._buffers:
+            buf = self.gltf.buffers[index]
+            if buf.uri is None:
+                data = self.gltf.binary_blob()
+                if data is None:
+                    raise GltfFormatError(f"buffer {index} has no data")
+            elif buf.uri.startswith("data:"):
+                data = base64.b64decode(buf.uri.split(",", 1)[1])
+            else:
+                path = self.base_dir / unquote(buf.uri)
+                if not path.is_file():
+                    raise GltfFormatError(f"its buffer file {buf.uri} is missing")
+                data = path.read_bytes()
+            self._buffers[index] = data
+        return self._buffers[index]
+
+    def view_bytes(self, view_index: int) -> tuple[bytes, int, int | None, int]:
+        view = self.gltf.bufferViews[view_index]
+        return self.buffer(view.buffer), view.byteOffset or 0, view.byteStride, view.byteLength
+
+    def accessor(self, index: int) -> np.ndarray:
+        """(count, width) array (float for normalised integers), sparse accessors applied."""
+        acc = self.gltf.accessors[index]
+        dtype = np.dtype(_COMPONENT[acc.componentType])
+        width = _WIDTH[acc.type]
+        if acc.bufferView is None:
+            out = np.zeros((acc.count, width), dtype=dtype)
+        else:
+            data, view_offset, stride, _ = self.view_bytes(acc.bufferView)
+            offset = view_offset + (acc.byteOffset or 0)
+            row = dtype.itemsize * width
+            if stride and stride != row:
+                raw = np.frombuffer(
+                    data, np.uint8, count=stride * (acc.count - 1) + row, offset=offset
+                )
+                raw = np.lib.stride_tricks.as_strided(raw, (acc.count, row), (stride, 1))
+                out = np.ascontiguousarray(raw).view(dtype).reshape(acc.count, width)
+            else:
+                out = np.frombuffer(data, dtype, count=acc.count * width, offset=offset)
+                out = out.reshape(acc.count, width).copy()
+        if acc.sparse is not None:
+            sp = acc.sparse
+            idata, ioff, _, _ = self.view_bytes(sp.indices.bufferView)
+            idx = np.frombuffer(
+                idata,
+                _COMPONENT[sp.indices.componentType],
+                count=sp.count,
+                offset=ioff + (sp.indices.byteOffset or 0),
+            )
+            vdata, voff, _, _ = self.view_bytes(sp.values.bufferView)
+            vals = np.frombuffer(
+                vdata, dtype, count=sp.count * width, offset=voff + (sp.values.byteOffset or 0)
+            )
+            out = out.copy()
+            out[idx.astype(np.int64)] = vals.reshape(sp.count, width)
+        if acc.normalized and dtype.kind in "iu":
+            info = np.iinfo(dtype)
+            return np.maximum(out.astype(float) / info.max, -1.0)
+        return out
+
+    def image(self, image_index: int) -> np.ndarray | None:
+        """(H, W, 4) uint8 or None when the image cannot be found or decoded."""
+        from PIL import Image
+
+        img = self.gltf.images[image_index]
+        try:
+            if img.bufferView is not None:
+                data, off, _, length = self.view_bytes(img.bufferView)
+                raw = data[off : off + length]
+            elif img.uri and img.uri.startswith("data:"):
+                raw = base64.b64decode(img.uri.split(",", 1)[1])
+            elif img.uri:
+                path = self.base_dir / unquote(img.uri)
+                if not path.is_file():
+                    return None
+                raw = path.read_bytes()
+            else:
+                return None
+            with Image.open(_io.BytesIO(raw)) as pic:
+                return np.asarray(pic.convert("RGBA"), dtype=np.uint8)
+        except (OSError, ValueError):
+            return None
+
+
+def load_document(path: Path):
+    """The pygltflib document for a .gltf, .glb or .vrm (a GLB) file."""
+    import pygltflib
+
+    head = path.read_bytes()[:4]
+    try:
+        if head == b"glTF":
+            gltf = pygltflib.GLTF2().load_binary(str(path))
+        else:
+            gltf = pygltflib.GLTF2().load_json(str(path))
+    except (ValueError, KeyError, TypeError, UnicodeDecodeError) as exc:
+        raise GltfFormatError(f"is not a readable glTF file ({type(exc).__name__})") from None
+    if gltf is None or not str(getattr(gltf.asset, "version", "2.0")).startswith("2"):
+        raise GltfFormatError("is not a glTF 2.0 file")
+    return gltf
+
+
+def _node_parents(gltf) -> np.ndarray:
+    parents = np.full(len(gltf.nodes), -1, dtype=np.int64)
+    for i, node in enumerate(gltf.nodes):
+        for c in node.children or []:
+            parents[c] = i
+    return parents
+
+
+def _node_trs(node) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    if node.matrix is not None and len(node.matrix) == 16:
+        # glTF stores matrices column-major
+        return trs_from_matrix(np.asarray(node.matrix, dtype=float).reshape(4, 4).T)
+    t = np.asarray(node.translation if node.translation is not None else (0, 0, 0), dtype=float)
+    r = np.asarray(node.rotation if node.rotation is not None else (0, 0, 0, 1), dtype=float)
+    s = np.asarray(node.scale if node.scale is not None else (1, 1, 1), dtype=float)
+    return t, r, s
+
+
+def skeleton_from_nodes(gltf, joint_nodes: set[int]) -> tuple[Skeleton, dict[int, int]]:
+    """The skeleton made of `joint_nodes` and their ancestors, and node -> joint index."""
+    parents = _node_parents(gltf)
+    keep: set[int] = set()
+    for n in joint_nodes:
+        while n >= 0 and n not in keep:
+            keep.add(n)
+            n = int(parents[n])
+    order: list[int] = []
+
+    def visit(n: int) -> None:
+        order.append(n)
+        for c in gltf.nodes[n].children or []:
+            if c in keep:
+                visit(c)
+
+    for n in sorted(keep):
+        if parents[n] < 0:
+            visit(n)
+    index = {node: j for j, node in enumerate(order)}
+    trs = [_node_trs(gltf.nodes[n]) for n in order]
+    names = []
+    for n in order:
+        name = gltf.nodes[n].name or f"node_{n}"
+        names.append(name if name not in names else f"{name}_{n}")
+    skeleton = Skeleton(
+        names=names,
+        parents=np.array(
+            [index[int(parents[n])] if parents[n] >= 0 else -1 for n in order], dtype=np.int64
+        ),
+        rest_translations=np.array([t for t, _, _ in trs]).reshape(-1, 3),
+        rest_rotations=np.array([r for _, r, _ in trs]).reshape(-1, 4),
+        rest_scales=np.array([s for _, _, s in trs]).reshape(-1, 3),
+    )
+    return skeleton, index
+
+
+def _vertex_normals(positions: np.ndarray, indices: np.ndarray) -> np.ndarray:
+    tri = positions[indices]
+    face = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    normals = np.zeros_like(positions)
+    for k in range(3):
+        np.add.at(normals, indices[:, k], face)
+    length = np.linalg.norm(normals, axis=1, keepdims=True)
+    return np.divide(
+        normals, length, out=np.tile([0.0, 0.0, 1.0], (len(normals), 1)), where=length > 0
+    )
+
+
+def _primitive_mesh(
+    reader: _Reader, prim, skin, node_to_joint, n_joints, ibm, name
+) -> SkinnedMesh | None:
+    gltf = reader.gltf
+    attrs = prim.attributes
+    if (prim.mode if prim.mode is not None else _TRIANGLES) != _TRIANGLES or attrs.POSITION is None:
+        return None
+    positions = reader.accessor(attrs.POSITION).astype(float)
+    v = len(positions)
+    indices = (
+        reader.accessor(prim.indices).reshape(-1).astype(np.uint32)
+        if prim.indices is not None
+        else np.arange(v, dtype=np.uint32)
+    )
+    indices = indices[: len(indices) // 3 * 3].reshape(-1, 3)
+    normals = (
+        reader.accessor(attrs.NORMAL).astype(float)
+        if attrs.NORMAL is not None
+        else _vertex_normals(positions, indices)
+    )
+    joint_sets, weight_sets = [], []
+    for k in range(4):
+        j_acc = getattr(attrs, f"JOINTS_{k}", None)
+        w_acc = getattr(attrs, f"WEIGHTS_{k}", None)
+        if j_acc is None or w_acc is None:
+            break
+        joint_sets.append(reader.accessor(j_acc).astype(np.int64))
+        weight_sets.append(reader.accessor(w_acc).astype(float))
+    if not joint_sets:
+        return None
+    skin_joints = np.array([node_to_joint[n] for n in skin.joints], dtype=np.int64)
+    local = np.concatenate(joint_sets, axis=1)
+    weights = np.concatenate(weight_sets, axis=1)
+    local = np.clip(local, 0, len(skin_joints) - 1)
+    joints = skin_joints[local]
+    total = weights.sum(axis=1, keepdims=True)
+    weights = np.divide(weights, total, out=np.zeros_like(weights), where=total > 0)
+    inverse_bind = np.tile(np.eye(4), (n_joints, 1, 1))
+    inverse_bind[skin_joints] = ibm
+    base_color = np.ones(4)
+    uvs = texture = None
+    if prim.material is not None and gltf.materials:
+        pbr = gltf.materials[prim.material].pbrMetallicRoughness
+        if pbr is not None:
+            if pbr.baseColorFactor is not None:
+                base_color = np.asarray(pbr.baseColorFactor, dtype=float)
+            tex_info = pbr.baseColorTexture
+            if tex_info is not None and gltf.textures:
+                uv_acc = getattr(attrs, f"TEXCOORD_{tex_info.texCoord or 0}", None)
+                source = gltf.textures[tex_info.index].source
+                if uv_acc is not None and source is not None:
+                    uvs = reader.accessor(uv_acc).astype(float)
+                    texture = reader.image(source)
+                    if texture is None:
+                        uvs = None
+    return SkinnedMesh(
+        positions=positions,
+        normals=normals,
+        indices=indices,
+        joints=joints,
+        weights=weights,
+        inverse_bind=inverse_bind,
+        base_color=base_color,
+        uvs=uvs,
+        texture=texture,
+        name=name,
+    )
+
+
+def avatar_from_document(gltf, path: Path, extra_joint_nodes: set[int] = frozenset()) -> Avatar:
+    """Build the Avatar: skeleton from skins (plus `extra_joint_nodes`, e.g. VRM bones)."""
+    reader = _Reader(gltf, path.parent)
+    joint_nodes = {int(n) for skin in gltf.skins for n in skin.joints} | set(extra_joint_nodes)
+    if not joint_nodes:
+        raise GltfFormatError("has no skeleton (no skin and no humanoid bones)")
+    skeleton, node_to_joint = skeleton_from_nodes(gltf, joint_nodes)
+    ibms = []
+    for skin in gltf.skins:
+        if skin.inverseBindMatrices is not None:
+            m = reader.accessor(skin.inverseBindMatrices).astype(float).reshape(-1, 4, 4)
+            ibms.append(np.transpose(m, (0, 2, 1)))  # column-major in the file
+        else:
+            ibms.append(np.tile(np.eye(4), (len(skin.joints), 1, 1)))
+    meshes: list[SkinnedMesh] = []
+    for node in gltf.nodes:
+        if node.mesh is None or node.skin is None:
+            continue
+        skin = gltf.skins[node.skin]
+        mesh = gltf.meshes[node.mesh]
+        for k, prim in enumerate(mesh.primitives):
+            built = _primitive_mesh(
+                reader,
+                prim,
+                skin,
+                node_to_joint,
+                skeleton.n_joints,
+                ibms[node.skin],
+                f"{mesh.name or node.name or 'mesh'}:{k}",
+            )
+            if built is not None:
+                meshes.append(built)
+    return Avatar(name=path.stem, source=str(path), skeleton=skeleton, meshes=meshes)
