@@ -59,7 +59,7 @@ def create_application(argv: list[str]) -> QApplication:
 
 def load_document(window, project_path: str | os.PathLike | None) -> None:
     """Create the document (importing the engine), offer crash recovery, open the project."""
-    from .document import ProjectDocument
+    from .document.document import ProjectDocument
 
     doc = ProjectDocument()
     window.set_document(doc)
@@ -70,28 +70,15 @@ def load_document(window, project_path: str | os.PathLike | None) -> None:
 
 
 def _offer_recovery(window, doc) -> None:
-    """If an autosave from a run that did not close properly exists, offer it."""
-    find = getattr(doc, "find_recovery", None)
-    if find is None:
-        return
+    """If autosaves from runs that did not close properly exist, offer the newest."""
     try:
-        found = find()
+        found = doc.find_recovered()
     except OSError:
         log.exception("could not look for autosaved work")
         return
     if not found:
         return
-    description = str(getattr(found, "description", found))
-    if window.ask_recover(description):
-        try:
-            doc.recover(found)
-        except Exception as exc:  # a damaged autosave must not stop the app
-            window.show_error(f"The autosaved work could not be recovered: {exc}")
-            return
-        window._after_load()
-        window.show_message("Recovered the unsaved work. Save it to keep it.")
-    elif hasattr(doc, "discard_recovery"):
-        doc.discard_recovery()
+    window.offer_recovery(found[0])
 
 
 def run_app(argv: list[str] | None = None, project_path=None) -> int:

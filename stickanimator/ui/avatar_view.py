@@ -241,6 +241,10 @@ class AvatarView(QOpenGLWidget):
     def _load_avatar(self) -> None:
         self._avatar = self._doc.avatar
         self._avatar_dirty = True
+        if self._avatar is None:
+            self._skin, self._joint_positions = [], np.zeros((0, 3))
+            self.update()
+            return
         skeleton = self._avatar.skeleton
         rest = skeleton.rest_world_positions()
         lo, hi = rest.min(axis=0), rest.max(axis=0)
@@ -254,18 +258,22 @@ class AvatarView(QOpenGLWidget):
         self.front_view()
         self._update_pose()
 
-    def _joint_world(self, frame: int) -> np.ndarray:
-        """(J, 4, 4) world matrices of the avatar's joints at `frame`, from the document."""
-        motion = self._doc.avatar_motion_at(frame)
+    @staticmethod
+    def _joint_world(motion) -> np.ndarray:
+        """(J, 4, 4) world matrices of the avatar's joints from the document's answer for one
+        frame (a `core.retarget.AvatarMotion` with F = 1, or the matrices themselves)."""
         if hasattr(motion, "world_matrices"):
             world = np.asarray(motion.world_matrices)
-            return world[frame] if world.ndim == 4 else world
+            return world[0] if world.ndim == 4 else world  # AvatarMotion of one frame
         return np.asarray(motion)
 
     def _update_pose(self) -> None:
         if self._doc is None or self._avatar is None:
             return
-        world = self._joint_world(self._state.frame)
+        motion = self._doc.avatar_motion_at(self._state.frame)
+        if motion is None:
+            return
+        world = self._joint_world(motion)
         self._joint_positions = world[:, :3, 3].copy()
         self._skin = [
             np.ascontiguousarray((world @ mesh.inverse_bind).astype(np.float32))

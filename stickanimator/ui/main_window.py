@@ -115,6 +115,10 @@ class MainWindow(QMainWindow):
         self.curves_dock = self._dock(
             "Curves", QLabel("Loading…"), Qt.DockWidgetArea.BottomDockWidgetArea
         )
+        self.resizeDocks([self.timeline_dock], [190], Qt.Orientation.Vertical)
+        self.resizeDocks(
+            [self.timeline_dock, self.curves_dock], [900, 420], Qt.Orientation.Horizontal
+        )
         self._make_menus()
         self.part_label = QLabel()
         self.statusBar().addPermanentWidget(self.part_label)
@@ -332,6 +336,8 @@ class MainWindow(QMainWindow):
 
         self.doc = doc
         doc.changed.connect(self._on_changed)
+        if hasattr(doc, "warning"):
+            doc.warning.connect(self.show_error)
         doc.undo_stack.cleanChanged.connect(lambda _clean: self._update_title())
         undo = doc.undo_stack.createUndoAction(self, "&Undo")
         undo.setShortcut(QKeySequence.StandardKey.Undo)
@@ -392,7 +398,10 @@ class MainWindow(QMainWindow):
         act["swap_legs"].setEnabled(bool(drawn[3] or drawn[4]))
         count = int(sum(bool(d) for d in drawn))
         where = "key" if self.doc.is_key(frame) else "in-between"
-        self.part_label.setText(f"Frame {frame} ({where}) · {count}/5 parts · {len(keys)} keys")
+        plural = "" if len(keys) == 1 else "s"
+        self.part_label.setText(
+            f"Frame {frame} ({where}) · {count}/5 parts · {len(keys)} key{plural}"
+        )
 
     def show_message(self, text: str) -> None:
         self.statusBar().showMessage(text, STATUS_TIMEOUT_MS)
@@ -436,6 +445,23 @@ class MainWindow(QMainWindow):
             QMessageBox.StandardButton.Yes,
         )
         return answer == QMessageBox.StandardButton.Yes
+
+    def offer_recovery(self, entry) -> bool:
+        """Ask whether to recover an autosave (`document.autosave.RecoveredProject`);
+        recover it or throw it away. True when recovered."""
+        from ..io.stickfile import StickFileError
+
+        if not self.ask_recover(entry.description):
+            self.doc.discard_recovered(entry)
+            return False
+        try:
+            self.doc.recover(entry)
+        except (StickFileError, OSError) as exc:
+            self.show_error(f"The autosaved work could not be recovered: {exc}")
+            return False
+        self._after_load()
+        self.show_message("Recovered the unsaved work. Save it to keep it.")
+        return True
 
     def show_error(self, text: str, details: str = "") -> None:
         log.warning("%s %s", text, details)
@@ -490,7 +516,6 @@ class MainWindow(QMainWindow):
         self._after_load()
         self._add_recent(path)
         self.show_message(f"Opened {Path(path).name}.")
-        self._report_avatar_problem()
         return True
 
     def open_example(self, path: Path) -> None:
@@ -612,11 +637,6 @@ class MainWindow(QMainWindow):
 
     def _avatar_changed(self) -> None:
         self.actions["mapping"].setEnabled(self.doc.avatar is not None)
-
-    def _report_avatar_problem(self) -> None:
-        problem = getattr(self.doc, "avatar_error", None)
-        if problem:
-            self.show_error(f"{problem} The default avatar is used instead.")
 
     def show_mapping(self) -> None:
         if self.doc is not None and self.doc.avatar is not None:

@@ -170,6 +170,7 @@ class SketchView(QGraphicsView):
         self.setRenderHint(QPainter.RenderHint.Antialiasing)
         self.setViewportUpdateMode(QGraphicsView.ViewportUpdateMode.FullViewportUpdate)
         self.setTransformationAnchor(QGraphicsView.ViewportAnchor.AnchorUnderMouse)
+        self.setResizeAnchor(QGraphicsView.ViewportAnchor.AnchorViewCenter)
         self.setHorizontalScrollBarPolicy(Qt.ScrollBarPolicy.ScrollBarAlwaysOff)
         self.setVerticalScrollBarPolicy(Qt.ScrollBarPolicy.ScrollBarAlwaysOff)
         self.setFocusPolicy(Qt.FocusPolicy.StrongFocus)
@@ -199,6 +200,7 @@ class SketchView(QGraphicsView):
         self._press_pos = QPointF()
         self._press_segment: tuple[str, int] | None = None
         self._pan_last = QPointF()
+        self._shown_once = False
         self.reset_view()
 
         state.frameChanged.connect(self.refresh)
@@ -252,6 +254,12 @@ class SketchView(QGraphicsView):
     def reset_view(self) -> None:
         self.resetTransform()
         self.centerOn(scene_from_canvas((0.0, 20.0)))
+
+    def showEvent(self, event) -> None:  # noqa: N802
+        super().showEvent(event)
+        if not self._shown_once:
+            self._shown_once = True
+            self.reset_view()  # now that the viewport has its real size
 
     def zoom_by(self, factor: float) -> None:
         current = self.transform().m11()

@@ -238,6 +238,7 @@ class TimelinePanel(QWidget):
         layout.setSpacing(0)
         layout.addLayout(bar)
         layout.addWidget(self.timeline)
+        layout.addStretch(1)
         state.frameChanged.connect(self._show_frame)
 
     def set_document(self, doc) -> None:

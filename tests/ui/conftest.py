@@ -12,15 +12,15 @@ from stickanimator.ui.geometry import scene_from_canvas
 pytestmark = pytest.mark.gui
 
 
-def make_document():
+def make_document(autosave_dir=None):
     """The real ProjectDocument when it is there, else the test stand-in."""
     try:
-        from stickanimator.document import ProjectDocument
+        from stickanimator.document.document import ProjectDocument
     except ImportError:
         from .fake_document import FakeDocument
 
         return FakeDocument()
-    return ProjectDocument()
+    return ProjectDocument(autosave_dir=autosave_dir)
 
 
 class Answers:
@@ -70,7 +70,7 @@ def install_answers(window, answers: Answers) -> None:
 
 
 @pytest.fixture
-def window(qtbot, settings, answers):
+def window(qtbot, settings, answers, tmp_path):
     from stickanimator.ui.main_window import MainWindow
 
     win = MainWindow(settings)
@@ -78,7 +78,7 @@ def window(qtbot, settings, answers):
     win.resize(1400, 860)
     win.show()
     qtbot.waitExposed(win)
-    win.set_document(make_document())
+    win.set_document(make_document(tmp_path / "autosave"))
     qtbot.wait(50)
     yield win
     win.player.pause()

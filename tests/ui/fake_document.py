@@ -130,7 +130,7 @@ class FakeDocument(QObject):
     def stick3d_at(self, f):
         return self._eval.stick3d_at(f)
 
-    def avatar_motion_at(self, f):
+    def avatar_motion_at(self, f):  # the matrices themselves: AvatarView accepts both
         world = self.avatar.skeleton.rest_world_matrices().copy()
         local = np.eye(4)
         local[:3, :3] = Rotation.from_euler("z", 0.5 * np.sin(f / 10)).as_matrix()

@@ -1,0 +1,38 @@
+"""Screenshots of the main window in three states, saved under tests/artifacts/ for a person
+to look at: empty, one key, playing with the avatar."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .conftest import draw_figure
+
+ARTIFACTS = Path(__file__).resolve().parents[1] / "artifacts"
+
+
+def save(window, name: str) -> Path:
+    ARTIFACTS.mkdir(exist_ok=True)
+    path = ARTIFACTS / f"{name}.png"
+    assert window.grab().save(str(path))
+    print(f"screenshot: {path}")
+    return path
+
+
+def test_screenshots(qtbot, window):
+    assert save(window, "main-empty").stat().st_size > 0
+    draw_figure(qtbot, window)
+    assert window.doc.key(0).drawn_count == 5
+    window.state.set_selection(("left_arm", 4))
+    qtbot.wait(100)
+    assert save(window, "main-one-key").stat().st_size > 0
+    window.state.set_frame(60)
+    window.add_key()
+    window.doc.move_point(60, "left_arm", 4, (60.0, 110.0))
+    window.doc.move_point(60, "right_leg", 4, (-60.0, -110.0))
+    window.state.set_frame(0)
+    window.actions["skeleton"].trigger()
+    window.actions["play"].trigger()
+    qtbot.wait(900)
+    assert window.player.playing
+    assert save(window, "main-playing").stat().st_size > 0
+    window.actions["play"].trigger()
