@@ -1,0 +1,49 @@
+"""What the document tells its views: the typed change event and the answer to an edit."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Change:
+    """One `ProjectDocument.changed` event.
+
+    keys: the frames whose keys were added, removed or edited (empty: none; None: every frame
+    may have changed, e.g. after Open or an fps change). settings: a Settings field changed.
+    avatar: the avatar or its mapping changed. file: the file path or the clean state changed.
+    Views re-read what the event names from the document; it carries no data of its own.
+    """
+
+    keys: frozenset[int] | None = frozenset()
+    settings: bool = False
+    avatar: bool = False
+    file: bool = False
+
+    @classmethod
+    def everything(cls) -> Change:
+        return cls(keys=None, settings=True, avatar=True, file=True)
+
+    def touches_frame(self, frame: int) -> bool:
+        """True when the keys at `frame` may have changed (an in-between can change too
+        whenever `keys` is not empty: ask the document again)."""
+        return self.keys is None or frame in self.keys
+
+
+@dataclass(frozen=True)
+class EditResult:
+    """The answer to a document edit: `accepted` when one command was pushed; `reason` is a
+    sentence for the status bar either way (why nothing happened, or a note about what did)."""
+
+    accepted: bool
+    reason: str = ""
+
+    def __bool__(self) -> bool:
+        return self.accepted
+
+
+def refused(reason: str) -> EditResult:
+    return EditResult(False, reason)
+
+
+DONE = EditResult(True, "")
