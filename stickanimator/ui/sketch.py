@@ -408,12 +408,12 @@ class SketchView(QGraphicsView):
             xy = self._pose.parts[PART_NAMES.index(name), index]
             original = self._doc.pose_at(frame).parts[PART_NAMES.index(name), index]
             if not np.allclose(xy, original):
-                self._doc.move_point(frame, name, index, tuple(float(v) for v in xy))
+                self._report(self._doc.move_point(frame, name, index, tuple(float(v) for v in xy)))
             self.refresh()
         elif mode == "eyes":
             eyes = self._pose.eyes
             if not np.allclose(eyes, self._doc.pose_at(frame).eyes):
-                self._doc.set_eyes(frame, tuple(float(v) for v in eyes))
+                self._report(self._doc.set_eyes(frame, tuple(float(v) for v in eyes)))
             self.refresh()
         event.accept()
 
@@ -439,17 +439,30 @@ class SketchView(QGraphicsView):
         super().keyPressEvent(event)
 
     # -- edits from menus ------------------------------------------------------------------
+    def _report(self, result, done: str = "") -> None:
+        """Put a document edit's answer in the status bar: its reason when refused, else
+        `done` (or the document's note)."""
+        accepted = getattr(result, "accepted", True)
+        reason = getattr(result, "reason", "")
+        text = reason if not accepted else (reason or done)
+        if text:
+            self.message.emit(text)
+
     def set_depth(self, name: str, segment: int, flag: int) -> None:
-        self._doc.set_depth(self._state.frame, name, segment, flag)
-        self.message.emit(
-            f"{name.replace('_', ' ').capitalize()}, segment {segment + 1}: {DEPTH_NAMES[flag].lower()}."
+        label = name.replace("_", " ").capitalize()
+        self._report(
+            self._doc.set_depth(self._state.frame, name, segment, flag),
+            f"{label}, segment {segment + 1}: depth {DEPTH_NAMES[flag].lower()}.",
         )
 
     def erase_part(self, name: str) -> None:
-        self._doc.erase_part(self._state.frame, name)
+        self._report(
+            self._doc.erase_part(self._state.frame, name),
+            f"Erased the {name.replace('_', ' ')}: draw it again.",
+        )
 
     def clear_pose(self) -> None:
-        self._doc.clear_pose(self._state.frame)
+        self._report(self._doc.clear_pose(self._state.frame), "Cleared the pose.")
 
     def contextMenuEvent(self, event) -> None:  # noqa: N802
         if self._doc is None or self._pose is None:

@@ -78,6 +78,8 @@ def window(qtbot, settings, answers, tmp_path):
     win.resize(1400, 860)
     win.show()
     qtbot.waitExposed(win)
+    win.activateWindow()
+    qtbot.waitUntil(lambda: win.isActiveWindow(), timeout=3000)  # shortcuts need it
     win.set_document(make_document(tmp_path / "autosave"))
     qtbot.wait(50)
     yield win
