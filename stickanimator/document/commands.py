@@ -213,24 +213,30 @@ def settings_outcome(
 
     A new fps keeps times: key frames become round(f * new / old) and, unless it is given too,
     the duration is rescaled the same way; keys that land on the same frame keep the later
-    one (the key that was further right). A shorter duration drops the keys past its end,
-    except keys moved there by an fps change's rounding, which stay on the last frame.
+    one (the key that was further right). With a rescaled duration, a key that rounding puts
+    one past the end stays on the last frame; a duration given explicitly (or a shorter
+    duration alone) drops the keys past its end.
     """
     unknown = set(changes) - set(Settings.__dataclass_fields__)
     if unknown:
         raise ValueError(f"unknown setting {sorted(unknown)[0]!r}")
+    if "root_motion" in changes and not isinstance(changes["root_motion"], bool):
+        raise ValueError(f"root_motion must be True or False, got {changes['root_motion']!r}")
     new = settings.with_changes(**changes)
     new_keys = dict(keys)
     if new.fps != settings.fps:
         if "duration_frames" not in changes:
             duration = max(1, rescale_frame(settings.duration_frames, settings.fps, new.fps))
             new = new.with_changes(duration_frames=min(duration, 1_000_000))
-        last = new.duration_frames - 1
+            last = new.duration_frames - 1
+        else:
+            last = None  # an explicit duration drops what falls past it, below
         new_keys = {}
         for frame in sorted(keys):  # ascending: a later key overwrites an earlier one
-            new_keys[min(rescale_frame(frame, settings.fps, new.fps), last)] = keys[frame]
-    elif new.duration_frames < settings.duration_frames:
-        new_keys = {f: p for f, p in keys.items() if f < new.duration_frames}
+            moved = rescale_frame(frame, settings.fps, new.fps)
+            new_keys[moved if last is None else min(moved, last)] = keys[frame]
+    if "duration_frames" in changes or new.fps == settings.fps:
+        new_keys = {f: p for f, p in new_keys.items() if f < new.duration_frames}
     return new, new_keys
 
 
@@ -243,6 +249,7 @@ class SetSettingsCommand(DocumentCommand):
 
     def __init__(self, doc: ProjectDocument, changes: Mapping[str, object]) -> None:
         changes = dict(changes)
+        settings_after, keys_after = settings_outcome(doc.settings, doc._keys, changes)
         if len(changes) == 1:
             (name,) = changes
             if name == "root_motion":
@@ -255,9 +262,7 @@ class SetSettingsCommand(DocumentCommand):
         self.changes = changes
         self.settings_before: Settings = doc.settings
         self.keys_before: dict[int, Pose] = dict(doc._keys)
-        self.settings_after, self.keys_after = settings_outcome(
-            self.settings_before, self.keys_before, changes
-        )
+        self.settings_after, self.keys_after = settings_after, keys_after
         self._merge_id = (
             int(_SETTING_MERGE[name]) if len(changes) == 1 and name in _SETTING_MERGE else -1
         )
