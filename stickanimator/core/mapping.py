@@ -121,14 +121,17 @@ def parse_name(name: str) -> _Name:
     tail = re.split(r"[:|]", name)[-1]
     tokens = [t for part in re.split(r"[_.\s\-]+", tail) for t in _TOKEN.findall(part)]
     side, words, number = None, [], None
+    after_noise = False
     for tok in tokens:
         low = tok.lower()
         if low in _SIDES and side is None:
             side = _SIDES[low]
         elif tok.isdigit():
-            number = int(tok) if number is None else number
+            if not after_noise and number is None:  # "Bip01": the digits belong to the prefix
+                number = int(tok)
         elif low not in _NOISE:
             words.append(low)
+        after_noise = low in _NOISE
     return _Name(side, "".join(words), number)
 
 

@@ -148,8 +148,14 @@ class Retargeter:
         self._need_world = need
         self.head = mapping.head[0] if mapping.head else None
         if self.head is not None:
-            p = skeleton.parents[self.head]
-            self._head_parent_rest = self._rest_world_rot[p] if p >= 0 else Rotation.identity()
+            self._head_rest = self._rest_world_rot[self.head]
+            p = int(skeleton.parents[self.head])
+            while p >= 0 and not need[p]:
+                need[p] = True
+                p = int(skeleton.parents[p])
+        torso = list(mapping.torso)
+        span = rest_pos[torso[-1]] - rest_pos[torso[0]]
+        self._torso_rest_dir = span / max(float(np.linalg.norm(span)), _EPS)
         legs = (chain_len["left_leg"] + chain_len["right_leg"]) / 2
         self.avatar_height = chain_len["torso"] + legs
         self.pelvis_joint = mapping.torso[0]
@@ -221,9 +227,7 @@ class Retargeter:
                 local = Rotation.from_quat(local_q[:, j])
                 world_rot[j] = world_rot[p] * local if p >= 0 else local
         if self.head is not None:
-            look = self.look_rotation(eyes_arr)
-            conj = self._head_parent_rest.inv() * look * self._head_parent_rest
-            local_q[:, self.head] = (conj * Rotation.from_quat(local_q[:, self.head])).as_quat()
+            local_q[:, self.head] = self._head_local(s3, eyes_arr, world_rot)
         local_q = keep_hemisphere(local_q, self._rest_q)
         root = np.zeros((F, 3))
         if root_motion:
@@ -250,6 +254,27 @@ class Retargeter:
         world = world_matrices_from_local(self.skeleton.parents, local)
         world[..., :3, 3] += root_translation[:, None, :]
         return world
+
+    def _head_local(
+        self, s3: np.ndarray, eyes: np.ndarray, world_rot: dict[int, Rotation]
+    ) -> np.ndarray:
+        """(F, 4) head local rotations: the head keeps its rest orientation relative to the
+        whole torso's lean (pelvis->neck, not the neck bone alone, so a rig whose neck
+        leans forward at rest does not tip the face up when the torso is drawn straight),
+        then turns by the eyes' yaw and pitch."""
+        drawn = s3[:, 0, 0] - s3[:, 0, 4]  # pelvis -> neck
+        n = np.linalg.norm(drawn, axis=1, keepdims=True)
+        ok = np.isfinite(n[:, 0]) & (n[:, 0] > _EPS)
+        d = np.where(ok[:, None], drawn / np.where(ok[:, None], n, 1.0), self._torso_rest_dir)
+        a = np.broadcast_to(self._torso_rest_dir, d.shape)
+        lean = Rotation.from_quat(
+            smallest_rotation_quats(
+                a, d, np.broadcast_to(_perpendicular(self._torso_rest_dir), d.shape)
+            )
+        )
+        world = lean * self.look_rotation(eyes) * self._head_rest
+        p = int(self.skeleton.parents[self.head])
+        return (world_rot[p].inv() * world).as_quat() if p >= 0 else world.as_quat()
 
     @staticmethod
     def look_rotation(eyes: np.ndarray) -> Rotation:

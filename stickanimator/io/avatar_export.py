@@ -1,0 +1,84 @@
+"""The avatar part of the frames export and the `inspect` report, as plain dicts and text.
+
+The CLI (`stickanimator inspect`, `export -o frames.json --avatar FILE`) and the frames
+exporter call these; the JSON layout is the "avatar" object of CONVENTIONS.md.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..core.mapping import ROLES, Mapping
+from ..core.retarget import AvatarMotion
+from ..core.skeleton import Avatar
+from .avatar import load_humanoid
+
+
+def avatar_frames_section(avatar: Avatar, motion: AvatarMotion, mapping: Mapping) -> dict:
+    """The frames export's "avatar" object: source, joints, parents, mapping (role -> joint
+    names: torso pelvis to head, arms upper arm to hand, legs upper leg to foot, head),
+    local_rotations F x J x 4 (x, y, z, w), root_translation F x 3, world_positions F x J x 3."""
+    sk = avatar.skeleton
+    return {
+        "source": avatar.source if avatar.source == "default" else str(avatar.source),
+        "joints": list(sk.names),
+        "parents": [int(p) for p in sk.parents],
+        "mapping": mapping.names(sk),
+        "local_rotations": np.asarray(motion.local_rotations, dtype=float).tolist(),
+        "root_translation": np.asarray(motion.root_translation, dtype=float).tolist(),
+        "world_positions": np.asarray(motion.world_positions, dtype=float).tolist(),
+    }
+
+
+def rest_pose_kind(avatar: Avatar, mapping: Mapping) -> tuple[str, float]:
+    """("T-pose" | "A-pose" | "other", mean degrees of the arms below horizontal)."""
+    pos = avatar.skeleton.rest_world_positions()
+    angles = []
+    for role in ("left_arm", "right_arm"):
+        chain = list(getattr(mapping, role))
+        d = pos[chain[-1]] - pos[chain[0]]
+        angles.append(np.degrees(np.arctan2(-d[1], np.hypot(d[0], d[2]))))
+    angle = float(np.mean(angles)) + 0.0  # + 0.0 turns -0.0 into 0.0
+    angle = 0.0 if abs(angle) < 0.5 else angle
+    kind = "T-pose" if abs(angle) < 15 else "A-pose" if 15 <= angle <= 60 else "other"
+    return kind, angle
+
+
+def inspect_report(path, overrides: dict | None = None) -> tuple[str, dict]:
+    """(human-readable text, JSON-ready dict) describing an avatar's detected mapping.
+    Raises AvatarError (one sentence naming the file) when it cannot be used."""
+    avatar, mapping = load_humanoid(path, overrides)
+    sk = avatar.skeleton
+    kind, angle = rest_pose_kind(avatar, mapping)
+    pos = sk.rest_world_positions()
+    height = float(np.ptp(pos[:, 1])) if len(pos) else 0.0
+    names = mapping.names(sk)
+    data = {
+        "file": str(avatar.source),
+        "name": avatar.name,
+        "joints": sk.n_joints,
+        "meshes": len(avatar.meshes),
+        "vertices": avatar.vertex_count,
+        "method": mapping.method,
+        "rest_pose": kind,
+        "arm_angle_below_horizontal_deg": round(angle, 1),
+        "skeleton_height": round(height, 4),
+        "mapping": names,
+    }
+    how = {
+        "vrm": "the file's VRM humanoid map",
+        "names": "bone names",
+        "hierarchy": "the hierarchy's shape",
+        "override": "the project's overrides",
+    }
+    label = "default avatar" if avatar.source == "default" else Path(avatar.source).name
+    lines = [
+        f"{label}: {sk.n_joints} joints, {len(avatar.meshes)} skinned mesh{'' if len(avatar.meshes) == 1 else 'es'}, "
+        f"{avatar.vertex_count} vertices",
+        f"rest pose: {kind} (arms {angle:.0f} degrees below horizontal); limbs found by {how.get(mapping.method, mapping.method)}",
+    ]
+    width = max(len(r) for r in ROLES)
+    lines += [f"  {role:<{width}}  {' > '.join(names[role])}" for role in ROLES]
+    return "\n".join(lines), data
