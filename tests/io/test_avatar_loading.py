@@ -1,0 +1,300 @@
+"""Loading avatars (glTF, GLB, VRM 0.x/1.0, MD5), refusals, the default avatar and its
+validation, the inspect report and the frames-export avatar section."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+from stickanimator.resources import resource_path
+
+from stickanimator.core.retarget import Retargeter
+from stickanimator.core.skinning import skin
+from stickanimator.io.avatar import AvatarError, default_avatar, load_avatar, load_humanoid
+from stickanimator.io.avatar_export import avatar_frames_section, inspect_report
+from stickanimator.io.default_avatar import write_default_avatar
+from tests.conftest import asset
+from tests.io.avatar_poses import POSES
+
+VALIDATOR_SCRIPT = Path(__file__).with_name("validate_gltf.mjs")
+
+
+def _one_sentence(message: str, file_name: str) -> None:
+    assert file_name in message
+    assert "\n" not in message and "Traceback" not in message
+    assert message.endswith(".") and message.count(". ") == 0
+
+
+def _rest_skin(avatar):
+    world = avatar.skeleton.rest_world_matrices()
+    return [skin(mesh, world)[0] for mesh in avatar.meshes]
+
+
+# -- the default avatar ------------------------------------------------------------------------
+def test_default_avatar_is_a_clear_human_figure():
+    avatar, mapping = load_humanoid(default_avatar())
+    assert avatar.source == "default" and mapping.method == "names"
+    sk = avatar.skeleton
+    for name in (
+        "Hips",
+        "Spine",
+        "Chest",
+        "Neck",
+        "Head",
+        "LeftUpperArm",
+        "RightLowerLeg",
+        "LeftFoot",
+    ):
+        assert name in sk.names
+    pos = sk.rest_world_positions()
+    assert (
+        pos[sk.index("Head"), 1] > pos[sk.index("Hips"), 1] > pos[sk.index("LeftFoot"), 1] >= 0
+    )  # Y-up
+    assert pos[sk.index("LeftHand"), 0] > 0.5 > -0.5 > pos[sk.index("RightHand"), 0]  # left at +x
+    assert pos[sk.index("LeftToes"), 2] > pos[sk.index("LeftFoot"), 2]  # toes point +z: faces +z
+    verts = np.concatenate(_rest_skin(avatar))
+    assert 1.5 < np.ptp(verts[:, 1]) < 2.0  # metres
+    assert 4 <= len(avatar.meshes) and avatar.vertex_count > 3000
+    for mesh in avatar.meshes:
+        np.testing.assert_allclose(mesh.weights.sum(axis=1), 1.0, atol=1e-6)
+        assert mesh.base_color[3] == 1.0
+
+
+def test_default_avatar_file_is_what_the_generator_writes(tmp_path):
+    out = write_default_avatar(tmp_path / "default.glb")
+    assert out.read_bytes() == resource_path("avatars", "default.glb").read_bytes()
+
+
+def _validator_report(path: Path) -> dict:
+    node = shutil.which("node")
+    if node is None:
+        pytest.skip("node is not installed")
+    run = subprocess.run(
+        [node, str(VALIDATOR_SCRIPT), str(path)], capture_output=True, text=True, timeout=120
+    )
+    if run.returncode != 0 and "gltf-validator" in run.stderr:
+        pytest.skip("npm package gltf-validator is not installed (npm install -g gltf-validator)")
+    assert run.returncode == 0, run.stderr
+    return json.loads(run.stdout)
+
+
+def test_default_avatar_passes_the_khronos_validator():
+    report = _validator_report(resource_path("avatars", "default.glb"))
+    assert report["issues"]["numErrors"] == 0, report["issues"]["messages"][:5]
+    assert report["info"]["hasSkins"] is True and report["info"]["animationCount"] == 0
+
+
+def test_validator_reports_errors_in_a_broken_file(tmp_path):
+    # the check can fail: damage the accessor's count and the validator must say so
+    import pygltflib
+
+    doc = pygltflib.GLTF2().load(str(resource_path("avatars", "default.glb")))
+    doc.accessors[0].count += 100
+    broken = tmp_path / "broken.glb"
+    doc.save_binary(str(broken))
+    assert _validator_report(broken)["issues"]["numErrors"] > 0
+
+
+# -- third-party assets ------------------------------------------------------------------------
+def test_rigged_figure_glb_with_matrix_node_and_a_pose():
+    avatar, mapping = load_humanoid(asset("gltf", "rigged_figure.glb"))
+    sk = avatar.skeleton
+    assert sk.n_joints == 21 and sk.names[0] == "Z_UP"  # 19 skin joints + 2 ancestors
+    pos = sk.rest_world_positions()
+    assert pos[sk.index("neck_joint_2"), 1] == pytest.approx(1.19, abs=0.01)  # Z_UP matrix applied
+    assert [len(m.positions) for m in avatar.meshes] == [370]
+    _, report = inspect_report(asset("gltf", "rigged_figure.glb"))
+    assert report["rest_pose"] == "A-pose" and 20 < report["arm_angle_below_horizontal_deg"] < 35
+    verts = _rest_skin(avatar)[0]
+    assert verts[:, 1].min() == pytest.approx(0.0, abs=0.02) and 1.3 < verts[:, 1].max() < 1.6
+
+
+def test_kaykit_gltf_with_external_buffer_and_texture():
+    path = asset("gltf", "kaykit_mannequin", "manny_med_mod.gltf")
+    avatar, mapping = load_humanoid(path)
+    assert len(avatar.meshes) == 8
+    textured = [m for m in avatar.meshes if m.texture is not None]
+    assert textured and all(
+        m.uvs is not None and m.texture.dtype == np.uint8 and m.texture.shape[2] == 4
+        for m in textured
+    )
+    _, report = inspect_report(path)
+    assert report["rest_pose"] == "T-pose"
+    assert mapping.names(avatar.skeleton)["left_arm"] == ["upperarm.l", "lowerarm.l", "wrist.l"]
+    assert all(np.isfinite(v).all() for v in _rest_skin(avatar))
+
+
+def test_bob_md5mesh_is_converted_to_y_up_facing_plus_z():
+    path = asset("md5", "bob", "Bob.md5mesh")
+    avatar, mapping = load_humanoid(path)
+    sk = avatar.skeleton
+    assert sk.n_joints == 33 and len(avatar.meshes) == 6
+    assert avatar.vertex_count == 875 and sum(len(m.indices) for m in avatar.meshes) == 1027
+    pos = sk.rest_world_positions()
+    assert pos[sk.index("head"), 1] > pos[sk.index("pelvis"), 1] > pos[sk.index("ankle.L"), 1]
+    assert pos[sk.index("tiptoe.L"), 2] > pos[sk.index("ankle.L"), 2]  # toes toward +z
+    # Bob's ".L" bones sit at -x once he faces +z: the drawing's left arm drives ".R"
+    assert mapping.names(sk)["left_arm"] == ["upperarm.R", "forearm.R", "wrist.R"]
+    assert any(m.texture is not None for m in avatar.meshes)
+    # the MD5 weights put every vertex where the bind pose skins it
+    for mesh, verts in zip(avatar.meshes, _rest_skin(avatar), strict=True):
+        np.testing.assert_allclose(verts, mesh.positions, atol=1e-6)
+        # outward normals on the whole: counter-clockwise winding after conversion
+    allv = np.concatenate(_rest_skin(avatar))
+    body = avatar.meshes[0]
+    centre = np.array([allv[:, 0].mean(), 0.0, allv[:, 2].mean()])
+    radial = body.positions - centre
+    radial[:, 1] = 0
+    assert np.mean(np.sum(body.normals * radial, axis=1) > 0) > 0.6
+
+
+def test_vrm_1_humanoid_map_is_used():
+    avatar, mapping = load_humanoid(asset("vrm", "VRMC_materials_mtoon_UV_Animation_Test.vrm"))
+    assert mapping.method == "vrm" and len(avatar.named_mapping) == 53
+    assert avatar.meshes == []  # the sample has no skin, only a humanoid bone map
+    names = mapping.names(avatar.skeleton)
+    assert names["left_arm"] == ["upper_arm.L", "lower_arm.L", "hand.L"]
+    assert names["torso"][0] == "hips" and names["torso"][-1] == "head"
+
+
+def test_vrm_0_humanoid_list_and_facing(tmp_path):
+    import pygltflib
+
+    src = asset("vrm", "VRMC_materials_mtoon_UV_Animation_Test.vrm")
+    doc = pygltflib.GLTF2().load_binary(str(src))
+    bones = doc.extensions.pop("VRMC_vrm")["humanoid"]["humanBones"]
+    doc.extensions["VRM"] = {
+        "humanoid": {"humanBones": [{"bone": k, "node": v["node"]} for k, v in bones.items()]}
+    }
+    doc.extensionsUsed = ["VRM"]
+    out = tmp_path / "vrm0.vrm"
+    doc.save_binary(str(out))
+    avatar, mapping = load_humanoid(out)
+    assert mapping.method == "vrm" and len(avatar.named_mapping) == 53
+    pos = avatar.skeleton.rest_world_positions()
+    # the file faced +z; read as VRM 0.x (which faces -z) it is turned half round, so its
+    # upper_arm.L now sits at -x and the drawing's left arm drives upper_arm.R
+    assert pos[avatar.skeleton.index("upper_arm.L"), 0] < 0
+    assert mapping.names(avatar.skeleton)["left_arm"][0] == "upper_arm.R"
+
+
+# -- refusals ----------------------------------------------------------------------------------
+def test_fox_quadruped_is_refused():
+    with pytest.raises(AvatarError) as err:
+        load_humanoid(asset("gltf", "Fox.glb"))
+    assert "is not a humanoid" in str(err.value)
+    _one_sentence(str(err.value), "Fox.glb")
+
+
+def test_simple_skin_strip_is_refused():
+    path = asset("gltf", "SimpleSkin.gltf")
+    avatar = load_avatar(path)  # embedded base64 buffers load fine
+    assert len(avatar.meshes) == 1 and len(avatar.meshes[0].positions) == 10
+    with pytest.raises(AvatarError) as err:
+        load_humanoid(path)
+    assert "is not a humanoid" in str(err.value)
+    _one_sentence(str(err.value), "SimpleSkin.gltf")
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(AvatarError) as err:
+        load_avatar(tmp_path / "nobody.glb")
+    _one_sentence(str(err.value), "nobody.glb")
+
+
+def test_unknown_format(tmp_path):
+    path = tmp_path / "figure.obj"
+    path.write_text("v 0 0 0\n")
+    with pytest.raises(AvatarError, match="not an avatar format") as err:
+        load_avatar(path)
+    _one_sentence(str(err.value), "figure.obj")
+
+
+@pytest.mark.parametrize("name", ["broken.glb", "broken.gltf", "broken.md5mesh", "broken.vrm"])
+def test_damaged_files(tmp_path, name):
+    path = tmp_path / name
+    path.write_bytes(
+        b"glTF\x02\x00\x00\x00garbage" if name.endswith((".glb", ".vrm")) else b"{ not json"
+    )
+    with pytest.raises(AvatarError) as err:
+        load_avatar(path)
+    _one_sentence(str(err.value), name)
+
+
+def test_gltf_without_skeleton(tmp_path):
+    import pygltflib
+
+    doc = pygltflib.GLTF2(
+        asset=pygltflib.Asset(version="2.0"),
+        nodes=[pygltflib.Node(name="Cube")],
+        scenes=[pygltflib.Scene(nodes=[0])],
+    )
+    path = tmp_path / "cube.gltf"
+    doc.save_json(str(path))
+    with pytest.raises(AvatarError, match="has no skeleton") as err:
+        load_avatar(path)
+    _one_sentence(str(err.value), "cube.gltf")
+
+
+def test_md5_without_joints(tmp_path):
+    path = tmp_path / "empty.md5mesh"
+    path.write_text('MD5Version 10\ncommandline ""\nnumJoints 0\nnumMeshes 0\njoints {\n}\n')
+    with pytest.raises(AvatarError, match="has no skeleton") as err:
+        load_avatar(path)
+    _one_sentence(str(err.value), "empty.md5mesh")
+
+
+# -- inspect and the frames export -------------------------------------------------------------
+def test_inspect_report_text_and_json():
+    text, data = inspect_report(resource_path("avatars", "default.glb"))
+    assert "left_arm" in text and "LeftUpperArm > LeftLowerArm > LeftHand" in text
+    assert json.loads(json.dumps(data))["mapping"]["left_leg"] == [
+        "LeftUpperLeg",
+        "LeftLowerLeg",
+        "LeftFoot",
+    ]
+    assert data["joints"] == 21 and data["method"] == "names" and data["rest_pose"] == "A-pose"
+
+
+def test_inspect_report_applies_overrides_and_refuses_bad_ones():
+    path = resource_path("avatars", "default.glb")
+    _, data = inspect_report(path, {"left_arm": ["LeftShoulder", "LeftUpperArm", "LeftHand"]})
+    assert data["mapping"]["left_arm"][0] == "LeftShoulder" and data["method"] == "override"
+    with pytest.raises(AvatarError, match="cannot be used") as err:
+        inspect_report(path, {"left_arm": ["LeftHand", "LeftUpperArm"]})
+    _one_sentence(str(err.value), "default.glb")
+
+
+def test_frames_section_layout():
+    avatar, mapping = load_humanoid(default_avatar())
+    stick = np.stack([POSES["kick"], POSES["squat"], POSES["arms_up"]])
+    motion = Retargeter(avatar, mapping).solve(stick, np.zeros((3, 2)))
+    section = json.loads(json.dumps(avatar_frames_section(avatar, motion, mapping)))
+    assert list(section) == [
+        "source",
+        "joints",
+        "parents",
+        "mapping",
+        "local_rotations",
+        "root_translation",
+        "world_positions",
+    ]
+    assert section["source"] == "default"
+    J = avatar.skeleton.n_joints
+    assert np.array(section["local_rotations"]).shape == (3, J, 4)
+    assert np.array(section["root_translation"]).shape == (3, 3)
+    assert np.array(section["world_positions"]).shape == (3, J, 3)
+    assert section["parents"][0] == -1 and len(section["joints"]) == J
+    assert section["mapping"]["torso"] == [
+        "Hips",
+        "Spine",
+        "Chest",
+        "Neck",
+        "Head",
+    ]  # pelvis to head
+    assert section["mapping"]["left_arm"][0] == "LeftUpperArm"  # not the clavicle
+    np.testing.assert_allclose(np.array(section["world_positions"]), motion.world_positions)
