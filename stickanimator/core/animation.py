@@ -189,7 +189,10 @@ class Evaluator:
         else:
             for b in range(lo // _BLOCK, -(-hi // _BLOCK)):
                 self._block_max[b] = np.fmax.reduce(lengths[b * _BLOCK : (b + 1) * _BLOCK], axis=0)
-        return lengths_from_longest(np.fmax.reduce(self._block_max, axis=0), self._proportions)
+        at = np.clip(np.fromiter(self._keys, int, len(self._keys)), 0, self._frame_count - 1)
+        return lengths_from_longest(
+            np.fmax.reduce(self._block_max, axis=0), self._proportions, lengths[at]
+        )
 
     def _lengths_moved(self, lo: int, hi: int) -> bool:
         """Update the true lengths after frames [lo, hi) were re-measured; True if they

@@ -10,8 +10,8 @@ its longest drawing, and left and right share a length.
 
 Limbs have two bones, split at the elbow or knee: where the drawn stroke bends, or, on a stroke
 drawn straight, at the proportions' ratio. Depth signs come from the keys' flags (+1: the
-segment's far end comes toward the viewer) or the original StickAnimator's assumption (torso and
-arms go into the screen, legs come out); between two keys whose signs differ, the sign changes
+segment's far end comes toward the viewer) or the defaults (DEFAULT_SIGNS, from the original
+StickAnimator's assumptions with elbows and knees bending the way they bend); between two keys whose signs differ, the sign changes
 where |dz| is smallest, i.e. where the bone is flattest, so depth never jumps.
 """
 
@@ -24,8 +24,12 @@ import numpy as np
 from .pose import N_POINTS, N_SEGMENTS
 from .proportions import BONE_NAMES, bone_ratios, upper_fraction
 
-#: Default sign of each bone's depth along its part (+1 far end toward the viewer).
-DEFAULT_SIGNS = np.array([-1, -1, -1, -1, -1, -1, 1, 1, 1, 1], dtype=np.int8)
+#: Default sign of each bone's depth along its part (+1 far end toward the viewer), for a
+#: figure facing the viewer, in BONE_NAMES order. The original StickAnimator sank the torso and
+#: arms into the screen and brought the legs out; we keep that for the neck, trunk, upper arms
+#: and thighs, and bend elbows and knees the way they bend: forearms come forward, shins go
+#: back. On CMU mocap this cut the depth error of the automatic guess by about half.
+DEFAULT_SIGNS = np.array([-1, -1, -1, 1, -1, 1, 1, -1, 1, -1], dtype=np.int8)
 
 #: A limb whose points stray less than this fraction of its length from its chord is straight.
 STRAIGHT_TOLERANCE = 0.06
@@ -95,25 +99,58 @@ def measure(parts: np.ndarray, proportions: str = "adult") -> Measure:
     return Measure(lengths, split, np.concatenate([torso_arc[:, None], limb_arc], axis=1))
 
 
-def true_lengths(drawn_lengths: np.ndarray, proportions: str = "adult") -> np.ndarray:
-    """(10,) true bone lengths in canvas units from drawn lengths (F, 10) (NaN where undrawn)."""
+def true_lengths(
+    drawn_lengths: np.ndarray, proportions: str = "adult", key_lengths: np.ndarray | None = None
+) -> np.ndarray:
+    """(10,) true bone lengths in canvas units from drawn lengths (F, 10) (NaN where undrawn)
+    and the drawn lengths at the keys (K, 10) (default: every row is a key)."""
     # NaN only where a bone is never drawn
-    return lengths_from_longest(np.fmax.reduce(drawn_lengths, axis=0), proportions)
+    longest = np.fmax.reduce(drawn_lengths, axis=0)
+    return lengths_from_longest(
+        longest, proportions, drawn_lengths if key_lengths is None else key_lengths
+    )
 
 
-def lengths_from_longest(longest: np.ndarray, proportions: str = "adult") -> np.ndarray:
-    """(10,) true bone lengths from each bone's longest drawn length (10,)."""
-    ratios = bone_ratios(proportions)
-    longest = np.array(longest, dtype=float)
-    # left and right are the same person: they share the longer of their two lengths
-    pairs = longest[2:].reshape(2, 2, 2)  # (arm/leg, left/right, upper/lower)
+#: A bone whose drawn length varies less than this between keys is taken to be drawn flat.
+STEADY_SPREAD = 0.02
+
+
+def lengths_from_longest(
+    longest: np.ndarray, proportions: str = "adult", key_lengths: np.ndarray | None = None
+) -> np.ndarray:
+    """(10,) true bone lengths from each bone's longest drawn length (10,) and its drawn
+    lengths at the keys (K, 10).
+
+    A bone drawn at the same length in two or more keys is taken at that length: a bone turning
+    in depth would change its drawn length, and |dz| = sqrt(L² − l²) is so steep near l = L that
+    a 1 % overestimate gives a bone drawn flat a depth of 14 % of its length. Otherwise the
+    proportions may lengthen a bone beyond its longest drawing by at most 1 + 1/K² for K keys:
+    a bone seen in one key may be foreshortened by up to 60 degrees there, and the more keys
+    show it, the surer its longest drawing is its length (measured on CMU mocap in
+    docs/lifting.md)."""
+    key_lengths = np.empty((0, len(BONE_NAMES))) if key_lengths is None else np.asarray(key_lengths)
+    views = max(len(key_lengths), 1)
     with np.errstate(all="ignore"):
-        shared = np.fmax(pairs[:, :1], pairs[:, 1:])
-    longest[2:] = np.broadcast_to(shared, pairs.shape).reshape(8)
-    scale_votes = longest / ratios
+        seen = np.isfinite(key_lengths).sum(axis=0)
+        shortest = (
+            np.fmin.reduce(key_lengths, axis=0)
+            if len(key_lengths)
+            else np.full(len(BONE_NAMES), np.nan)
+        )
+        steady = (seen >= 2) & (shortest >= (1.0 - STEADY_SPREAD) * np.asarray(longest))
+    ratios = bone_ratios(proportions)
+    own = np.array(longest, dtype=float)
+    # left and right are the same person: each may take the longer of the two
+    shared = own.copy()
+    pairs = own[2:].reshape(2, 2, 2)  # (arm/leg, left/right, upper/lower)
+    with np.errstate(all="ignore"):
+        shared[2:] = np.broadcast_to(np.fmax(pairs[:, :1], pairs[:, 1:]), pairs.shape).reshape(8)
+    scale_votes = shared / ratios
     scale_votes = scale_votes[np.isfinite(scale_votes) & (scale_votes > 0)]
     scale = float(np.median(scale_votes)) if scale_votes.size else 1.0
-    return np.fmax(scale * ratios, longest)
+    candidate = np.fmax(scale * ratios, shared)
+    cap = np.where(steady, own, own * (1.0 + 1.0 / views**2))
+    return np.fmax(np.fmin(candidate, cap), own)
 
 
 def bone_signs_at_keys(
@@ -235,10 +272,10 @@ def lift(
     """Every frame in 3D: parts (F, 5, 5, 2) at `frames` (F,), keys' frames (K,) and depth
     flags (K, 5, 4). Returns (F, 5, 5, 3) in canvas units, +z toward the viewer."""
     m = measure(parts, proportions)
-    lengths = true_lengths(m.lengths, proportions)
     frames = np.asarray(frames)
     key_frames = np.asarray(key_frames)
     at = np.clip(np.searchsorted(frames, key_frames), 0, len(frames) - 1)
+    lengths = true_lengths(m.lengths, proportions, m.lengths[at])
     key_signs = bone_signs_at_keys(key_depth, m.split[at], m.arc[at])
     with np.errstate(invalid="ignore"):
         abs_dz = np.sqrt(np.maximum(lengths**2 - m.lengths**2, 0.0))

@@ -1,0 +1,131 @@
+"""The command line: the desktop app, `export`, `inspect` and `render`.
+
+Exit status 0 on success, 2 for bad input (one plain line on stderr), 1 for a bug.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import traceback
+from pathlib import Path
+
+EXIT_OK, EXIT_BUG, EXIT_BAD_INPUT = 0, 1, 2
+
+
+class BadInput(Exception):
+    """Bad input from the user: reported as one line, exit status 2."""
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="stickanimator",
+        description="Animate a 3D character by drawing stick figures.",
+        epilog="With no command, opens the desktop app (on PROJECT.stick if given).",
+    )
+    sub = p.add_subparsers(dest="command")
+    ex = sub.add_parser("export", help="export the animation to a file")
+    ex.add_argument("project", help="the .stick project")
+    ex.add_argument("-o", "--output", required=True,
+                    help="output file; its extension picks the format (.json: the frames export)")
+    ex.add_argument("--avatar", help="avatar file to use instead of the project's")
+    ex.add_argument("--frames", help="frame range A:B (A included, B excluded)")
+    ins = sub.add_parser("inspect", help="show the skeleton mapping detected in an avatar")
+    ins.add_argument("avatar", help="a .glb, .gltf, .vrm or .md5mesh file")
+    ins.add_argument("--json", action="store_true", help="machine-readable output")
+    return p
+
+
+def parse_frames(text: str | None, frame_count: int) -> slice:
+    """'A:B' -> slice(A, B) within 0..frame_count; ':B', 'A:' and None allowed."""
+    if text is None:
+        return slice(0, frame_count)
+    try:
+        a_text, b_text = text.split(":")
+        a = int(a_text) if a_text.strip() else 0
+        b = int(b_text) if b_text.strip() else frame_count
+    except ValueError:
+        raise BadInput(f"--frames must look like A:B with whole numbers, got {text!r}") from None
+    if not (0 <= a < b <= frame_count):
+        raise BadInput(f"--frames {text} is outside the animation's frames 0:{frame_count}")
+    return slice(a, b)
+
+
+def _progress(message: str) -> None:
+    if sys.stderr.isatty():
+        print(f"\r{message}", end="", file=sys.stderr, flush=True)
+
+
+def cmd_export(args: argparse.Namespace) -> int:
+    from .api import Animation
+    from .io.stickfile import StickFileError
+
+    out = Path(args.output)
+    ext = out.suffix.lower()
+    if ext != ".json":
+        raise BadInput(f"cannot export to {ext or 'a file without an extension'}: use .json (the frames export)")
+    try:
+        anim = Animation.load(args.project)
+    except StickFileError as exc:
+        raise BadInput(str(exc)) from None
+    except OSError as exc:
+        raise BadInput(f"cannot read {args.project}: {exc.strerror or exc}") from None
+    frames = parse_frames(args.frames, anim.settings.duration_frames)
+    _progress("evaluating frames…")
+    frames2d, stick3d = anim.frames2d(), anim.stick3d()
+    avatar = _avatar_section(anim, args, frames, stick3d)
+    from .io.frames_export import frames_document, write_frames
+
+    _progress("writing…")
+    try:
+        write_frames(frames_document(anim.settings.fps, frames2d, stick3d, frames, avatar), out)
+    except OSError as exc:
+        raise BadInput(f"cannot write {out}: {exc.strerror or exc}") from None
+    _progress(f"wrote {out}\n")
+    return EXIT_OK
+
+
+def _avatar_section(anim, args, frames: slice, stick3d) -> dict | None:
+    """The frames export's `avatar` part, for --avatar, the project's avatar or the default."""
+    try:
+        from .io import avatar_export
+    except ImportError:
+        return None
+    return avatar_export.frames_avatar_section(anim, args.avatar, frames, stick3d, BadInput)
+
+
+def cmd_inspect(args: argparse.Namespace) -> int:
+    from .io import avatar_export
+
+    text, data = avatar_export.inspect_report(args.avatar, BadInput)
+    if args.json:
+        import json
+
+        print(json.dumps(data, indent=2))
+    else:
+        print(text)
+    return EXIT_OK
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    commands = {"export", "inspect"}
+    if not argv or (argv[0] not in commands and argv[0] not in ("-h", "--help")):
+        if len(argv) > 1:
+            _parser().parse_args(argv)  # reports the unknown words, exit 2
+        from .app import run_app
+
+        return run_app(argv, argv[0] if argv else None)
+    args = _parser().parse_args(argv)
+    try:
+        return {"export": cmd_export, "inspect": cmd_inspect}[args.command](args)
+    except BadInput as exc:
+        print(f"stickanimator: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("stickanimator: interrupted", file=sys.stderr)
+        return 130
+    except Exception:  # a bug: say so, with the details a report needs
+        traceback.print_exc()
+        print("stickanimator: this is a bug; please report it with the lines above", file=sys.stderr)
+        return EXIT_BUG

@@ -1,0 +1,56 @@
+"""The frames export (CONVENTIONS.md): every evaluated frame as JSON, for scripts and for
+checking the engine from outside."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+from ..core.pose import PART_NAMES
+
+
+def _rounded(array: np.ndarray, digits: int = 6) -> list:
+    """Nested lists with NaN (undrawn parts) as null, floats rounded to keep files small."""
+    a = np.round(np.asarray(array, dtype=float), digits)
+    return np.where(np.isfinite(a), a, None).tolist()
+
+
+def frames_document(fps: int, frames2d, stick3d: np.ndarray, frames: slice | None = None,
+                    avatar: dict | None = None) -> dict:
+    """The export as a dict. frames2d: core.interpolate.Frames2D; stick3d (F, 5, 5, 3);
+    `frames` selects a range; `avatar` is the already built 'avatar' section, or None."""
+    sel = frames if frames is not None else slice(None)
+    parts = frames2d.parts[sel]
+    doc = {
+        "format": "stickanimator-frames",
+        "version": 1,
+        "fps": int(fps),
+        "frame_count": int(parts.shape[0]),
+        "first_frame": int(sel.start or 0),
+        "parts": list(PART_NAMES),
+        "stick2d": _rounded(parts),
+        "head_center": _rounded(frames2d.head_center[sel]),
+        "head_radius": _rounded(frames2d.head_radius[sel]),
+        "eyes": _rounded(frames2d.eyes[sel]),
+        "stick3d": _rounded(stick3d[sel]),
+        "avatar": avatar,
+    }
+    return doc
+
+
+def write_frames(doc: dict, path: str | os.PathLike) -> None:
+    """Write atomically (a temporary file renamed over the target)."""
+    target = Path(path)
+    tmp = target.with_name(f".{target.name}.tmp")
+    try:
+        with open(tmp, "w", encoding="utf-8") as fh:
+            json.dump(doc, fh, separators=(",", ":"), allow_nan=False)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, target)
+    finally:
+        if tmp.exists():
+            tmp.unlink()

@@ -1,0 +1,149 @@
+import numpy as np
+import pytest
+
+from stickanimator.core.animation import Evaluator
+from stickanimator.core.interpolate import evaluate
+from stickanimator.core.pose import PART_NAMES
+
+from .figures import figure
+
+
+def random_keys(rng, count=6, spacing=(5, 40)):
+    frames = np.cumsum(rng.integers(*spacing, size=count))
+    return {
+        int(f): figure(rng.uniform(-170, 10), rng.uniform(170, 350), rng.uniform(60, 90),
+                       left_leg=(rng.uniform(5, 60), rng.uniform(-110, -60)),
+                       right_leg=(rng.uniform(-60, -5), rng.uniform(-110, -60)))
+        .with_eyes(rng.uniform(-1, 1, 2))
+        for f in frames
+    }
+
+
+def limb_length(parts):  # (F, 5, 2) -> (F,)
+    return np.linalg.norm(np.diff(parts, axis=1), axis=2).sum(axis=1)
+
+
+def figure_height(pose):
+    pts = pose.parts.reshape(-1, 2)
+    return (pose.head_center[1] + pose.head_radius) - pts[:, 1].min()
+
+
+@pytest.mark.parametrize("mode", ["spline", "linear"])
+def test_every_key_is_reproduced_exactly(mode):
+    rng = np.random.default_rng(7)
+    keys = random_keys(rng)
+    f = evaluate(keys, np.arange(max(keys) + 20), mode)
+    for frame, pose in keys.items():
+        assert np.allclose(f.parts[frame], pose.parts, atol=1e-9, rtol=0)
+        assert np.allclose(f.head_center[frame], pose.head_center, atol=1e-9, rtol=0)
+        assert np.allclose(f.eyes[frame], pose.eyes, atol=1e-9, rtol=0)
+
+
+def swing_keys():
+    # the left arm hangs down, then is raised sideways: about 180 degrees of swing
+    return {0: figure(left_arm_deg=-85.0), 30: figure(left_arm_deg=80.0)}
+
+
+def test_spline_keeps_limb_length_through_a_big_swing_and_linear_does_not():
+    keys = swing_keys()
+    frames = np.arange(31)
+    rest = limb_length(keys[0].part("left_arm")[None])[0]
+    spline = limb_length(evaluate(keys, frames, "spline").parts[:, 1]) / rest
+    linear = limb_length(evaluate(keys, frames, "linear").parts[:, 1]) / rest
+    bspline = limb_length(evaluate(keys, frames, "bspline").parts[:, 1]) / rest
+    assert np.all(np.abs(spline - 1) <= 0.03)
+    # the original's curves shrink the arm badly mid-swing (measured: to about 13 %)
+    assert linear.min() < 0.3
+    assert bspline.min() < 0.3
+
+
+def test_bspline_misses_its_keys_and_spline_does_not():
+    keys = {0: figure(-85.0), 15: figure(80.0), 30: figure(-85.0), 45: figure(80.0)}
+    height = figure_height(keys[0])
+    frames = np.arange(46)
+    b = evaluate(keys, frames, "bspline")
+    s = evaluate(keys, frames, "spline")
+    miss_b = max(np.abs(b.parts[f] - k.parts).max() for f, k in keys.items()) / height
+    miss_s = max(np.abs(s.parts[f] - k.parts).max() for f, k in keys.items()) / height
+    assert miss_b > 0.05  # measured: about 13 % of the figure's height
+    assert miss_s < 1e-9
+
+
+def test_angles_take_the_short_way_round():
+    # from pointing up-left (170 deg) to down-left (-170 deg): through 180, not through 0
+    keys = {0: figure(left_arm_deg=170.0), 10: figure(left_arm_deg=190.0)}
+    arm = evaluate(keys, np.arange(11), "spline").parts[:, 1]
+    tip = arm[:, 4] - arm[:, 0]
+    assert np.all(tip[:, 0] < 0)  # always on the left of the shoulder
+
+
+def test_pose_holds_before_the_first_key_and_after_the_last():
+    keys = {10: figure(-40.0), 20: figure(20.0)}
+    f = evaluate(keys, np.arange(40), "spline")
+    assert np.allclose(f.parts[:10], keys[10].parts)
+    assert np.allclose(f.parts[21:], keys[20].parts)
+
+
+def test_one_key_is_a_still_pose_and_no_key_is_the_empty_head():
+    key = figure(-30.0)
+    f = evaluate({5: key}, np.arange(20))
+    assert np.allclose(f.parts, key.parts[None])
+    empty = evaluate({}, np.arange(3))
+    assert np.isnan(empty.parts).all() and not empty.drawn.any()
+    assert np.allclose(empty.head_center, [[0, 120]] * 3)
+
+
+def test_spline_lengths_never_overshoot_their_keys_and_the_figure_stays_joined():
+    rng = np.random.default_rng(5)
+    keys = random_keys(rng, count=8)
+    frames = np.arange(max(keys) + 1)
+    f = evaluate(keys, frames, "spline")
+    seg = np.linalg.norm(np.diff(f.parts, axis=2), axis=3)  # (F, 5, 4)
+    key_seg = np.stack([np.linalg.norm(np.diff(k.parts, axis=1), axis=2) for k in keys.values()])
+    assert np.all(seg >= key_seg.min(axis=0) - 1e-9)
+    assert np.all(seg <= key_seg.max(axis=0) + 1e-9)
+    # arms hang from the shoulder, legs from the pelvis, the head sits on the neck
+    assert np.allclose(f.parts[:, 1, 0], f.parts[:, 0, 1]) and np.allclose(f.parts[:, 3, 0], f.parts[:, 0, 4])
+    neck_gap = np.linalg.norm(f.head_center - f.parts[:, 0, 0], axis=1) - f.head_radius
+    assert np.abs(neck_gap).max() < 0.05 * f.head_radius.mean()
+
+
+def test_incomplete_keys_interpolate_each_part_over_the_keys_that_have_it():
+    full = figure(-60.0)
+    torso_only = full.without_part("left_arm").without_part("right_arm")
+    keys = {0: full, 20: torso_only, 40: figure(30.0)}
+    f = evaluate(keys, np.arange(41), "spline")
+    assert f.drawn.all()
+    assert np.isfinite(f.parts).all()
+    # the left arm's in-between comes from frames 0 and 40 only
+    two = evaluate({0: full, 40: figure(30.0)}, np.arange(41), "spline")
+    assert np.allclose(f.parts[20, 1] - f.parts[20, 0, 1], two.parts[20, 1] - two.parts[20, 0, 1])
+
+
+@pytest.mark.parametrize("mode", ["spline", "linear", "bspline"])
+def test_incremental_evaluation_agrees_with_evaluating_everything(mode):
+    rng = np.random.default_rng(21)
+    keys = random_keys(rng, count=20)
+    count = max(keys) + 30
+    ev = Evaluator(keys, count, mode)
+    ev.stick3d  # noqa: B018  (fill the caches)
+    frames = sorted(keys)
+    for step in range(25):
+        k = frames[int(rng.integers(len(frames)))]
+        part = PART_NAMES[int(rng.integers(5))]
+        pose = ev.keys[k]
+        current = dict(ev.keys)
+        current[k] = pose.with_point(part, int(rng.integers(1, 5)), pose.part(part)[2] + rng.normal(0, 4, 2))
+        if step % 6 == 5:
+            current[k] = current[k].with_depth(part, int(rng.integers(4)), int(rng.choice([-1, 1])))
+        ev.set_keys(current, [k])
+        fresh = Evaluator(current, count, mode)
+        assert np.allclose(ev.frames2d.parts, fresh.frames2d.parts, atol=1e-9, equal_nan=True)
+        assert np.allclose(ev.stick3d, fresh.stick3d, atol=1e-6, equal_nan=True)
+    # adding and deleting keys too
+    current = dict(ev.keys)
+    del current[frames[3]]
+    current[frames[10] + 1] = figure(0.0)
+    ev.set_keys(current, [frames[3], frames[10] + 1])
+    fresh = Evaluator(current, count, mode)
+    assert np.allclose(ev.stick3d, fresh.stick3d, atol=1e-6, equal_nan=True)

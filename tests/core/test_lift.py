@@ -1,0 +1,142 @@
+import numpy as np
+import pytest
+
+from stickanimator.core.animation import Evaluator
+from stickanimator.core.lift import DEFAULT_SIGNS, lift, segment_directions, true_lengths, measure
+from stickanimator.core.pose import PART_INDEX
+
+from ..conftest import asset
+from .figures import figure
+
+
+def lifted(keys, count=None, mode="spline"):
+    count = count or max(keys) + 1
+    return Evaluator(keys, count, mode).stick3d
+
+
+def test_the_3d_pose_projects_back_onto_the_drawing():
+    rng = np.random.default_rng(2)
+    keys = {int(f): figure(rng.uniform(-170, 0), rng.uniform(180, 350), rng.uniform(30, 90))
+            for f in (0, 12, 30, 41)}
+    ev = Evaluator(keys, 50)
+    assert np.array_equal(ev.stick3d[..., :2], ev.frames2d.parts)
+
+
+def test_a_foreshortened_arm_gets_the_depth_its_length_implies():
+    # the same 80-unit arm drawn at full length in one key and at 48 units, pointing at the
+    # viewer (the user said so), in another
+    full, short = figure(left_arm_deg=-30, arm_length=80.0), figure(left_arm_deg=-30, arm_length=48.0)
+    for seg in range(4):
+        short = short.with_depth("left_arm", seg, 1)
+    s3 = lifted({0: full, 10: short})
+    arm = s3[10, PART_INDEX["left_arm"]]
+    reach = np.linalg.norm(arm[4] - arm[0])
+    assert reach == pytest.approx(80.0, rel=1e-6)  # 3D length restored: sqrt(48² + 64²) = 80
+    assert abs(arm[4, 2] - arm[0, 2]) == pytest.approx(64.0, rel=1e-6)
+    # drawn at full length it stays in the picture plane
+    assert np.allclose(s3[0, PART_INDEX["left_arm"], :, 2], s3[0, PART_INDEX["left_arm"], 0, 2])
+
+
+def test_flipping_a_segment_flips_the_depth_of_its_bone():
+    full, short = figure(left_arm_deg=-30), figure(left_arm_deg=-30, arm_length=48.0)
+    i = PART_INDEX["left_arm"]
+    away = lifted({0: full, 10: short.with_depth("left_arm", 0, -1).with_depth("left_arm", 3, -1)})
+    toward = lifted({0: full, 10: short.with_depth("left_arm", 0, 1).with_depth("left_arm", 3, 1)})
+    dz_away = away[10, i, 4, 2] - away[10, i, 0, 2]
+    dz_toward = toward[10, i, 4, 2] - toward[10, i, 0, 2]
+    assert dz_away == pytest.approx(-dz_toward) and dz_toward > 60
+    assert np.all(segment_directions(toward[10, i]) >= 0) and np.all(segment_directions(away[10, i]) <= 0)
+
+
+def test_the_elbow_is_where_the_stroke_bends():
+    # upper arm drawn short (pointing at the viewer), forearm hanging at full length
+    from stickanimator.core.strokes import build_pose
+
+    from .figures import PELVIS, line, polyline
+
+    shoulder = np.array([0.0, 71.25])
+    bent = polyline(shoulder, shoulder + [15, 0], shoulder + [15, -38], n=30)
+    pose, res = build_pose([line((0, 100), PELVIS), bent, line(shoulder, shoulder + [-40, -38]),
+                            line(PELVIS, (25, -100)), line(PELVIS, (-25, -100))])
+    assert all(r.accepted for r in res)
+    m = measure(pose.parts[None])
+    # the bend (at arc 15 of 53) lies on point 1 or 2; the upper bone is measured up to it
+    upper = m.lengths[0, 2]
+    assert upper < 25
+    ratios = true_lengths(m.lengths)
+    assert ratios[2] > upper  # so the upper arm gets depth, the forearm hardly any
+
+
+def test_one_odd_stroke_does_not_inflate_every_depth():
+    normal = figure()
+    odd = figure(arm_length=300.0)  # one key with an absurdly long left arm
+    keys = {0: normal, 10: odd, 20: normal}
+    s3 = lifted(keys)
+    torso, legs = s3[:, PART_INDEX["torso"]], s3[:, [PART_INDEX["left_leg"], PART_INDEX["right_leg"]]]
+    assert np.abs(torso[..., 2]).max() < 1e-6
+    assert np.abs(legs[..., 2] - legs[..., :1, 2]).max() < 1e-6
+
+
+def test_a_figure_with_its_own_proportions_is_not_given_depth():
+    # long-legged and drawn flat in three keys: nothing should sink or come out
+    keys = {f: figure(left_arm_deg=a, left_leg=(30, -220), right_leg=(-30, -220))
+            for f, a in ((0, -60), (15, -30), (30, -80))}
+    s3 = lifted(keys)
+    rel = s3[..., 2] - s3[:, :, :1, 2]
+    assert np.abs(rel).max() < 1e-5
+
+
+def test_depth_never_jumps_between_frames():
+    """Continuous, not merely small steps: with four times as many in-betweens of the same
+    keys, the largest frame-to-frame change of depth shrinks (at least twofold where it grows
+    like sqrt(t) from a bone lying flat at a key, fourfold elsewhere); a jump would not."""
+    rng = np.random.default_rng(4)
+    poses = []
+    for _ in range(9):
+        pose = figure(rng.uniform(-150, 0), rng.uniform(180, 330), rng.uniform(35, 90))
+        if rng.random() < 0.4:  # the user flipped some segments at some keys
+            pose = pose.with_depth("left_arm", int(rng.integers(4)), int(rng.choice([-1, 1])))
+        poses.append(pose)
+    coarse = lifted({15 * i: p for i, p in enumerate(poses)})
+    fine = lifted({60 * i: p for i, p in enumerate(poses)})
+    assert np.allclose(fine[::4], coarse, atol=1e-6)  # the same animation, sampled finer
+    step_coarse = np.abs(np.diff(coarse[..., 2], axis=0)).max()
+    step_fine = np.abs(np.diff(fine[..., 2], axis=0)).max()
+    assert step_fine < 0.6 * step_coarse
+
+
+def test_signs_agree_between_keys_that_agree():
+    a, b = figure(left_arm_deg=-30, arm_length=50.0), figure(left_arm_deg=-10, arm_length=40.0)
+    full = figure(left_arm_deg=-20)
+    s3 = lifted({0: full, 10: a, 30: b, 40: full})
+    arm = s3[10:31, PART_INDEX["left_arm"]]
+    dz = arm[:, 1, 2] - arm[:, 0, 2]  # the first segment: on the upper arm
+    assert np.all(np.sign(dz) == np.sign(dz[0])) and abs(dz[0]) > 5
+
+
+def test_defaults_bend_elbows_and_knees_the_way_they_bend():
+    # upper arm away, forearm forward; thigh forward, shin back (BONE_NAMES order)
+    assert list(DEFAULT_SIGNS[2:4]) == [-1, 1] and list(DEFAULT_SIGNS[6:8]) == [1, -1]
+
+
+@pytest.mark.parametrize("clip", ["01_01", "01_03"])
+def test_lifting_real_motion_beats_a_flat_answer_once_signs_are_right(clip):
+    """CMU mocap projected to the screen and lifted. Figures go to docs/lifting.md."""
+    from benchmarks.lifting_accuracy import depth_errors
+    from stickanimator.io.bvh import read_bvh
+
+    from .mocap import mocap_sticks
+
+    truth, height = mocap_sticks(read_bvh(asset("bvh", f"{clip}.bvh")), step=8)
+    e = depth_errors(truth, height)
+    print(clip, {k: round(v, 4) for k, v in e.items()})
+    assert e["user"] < e["flat"] * 1.02  # measured: 2.9 % vs 3.6 % and 2.3 % vs 2.4 %
+    assert e["auto"] < 2.5 * e["flat"]  # measured: 4.7 % and 4.8 %
+    assert e["unsigned"] < 0.03  # each segment's |dz|, per segment, as a fraction of height
+
+
+def test_lift_handles_undrawn_parts():
+    pose = figure().without_part("right_leg")
+    s3 = lift(pose.parts[None], np.array([0]), np.array([0]), pose.depth[None])
+    assert np.isnan(s3[0, PART_INDEX["right_leg"]]).all()
+    assert np.isfinite(s3[0, PART_INDEX["left_leg"]]).all()

@@ -1,0 +1,131 @@
+import numpy as np
+import pytest
+
+from stickanimator.core.pose import PART_NAMES, Pose
+from stickanimator.core.strokes import StrokeBuilder, build_pose, resample_polyline, smooth_curve
+
+from .figures import PELVIS, line, polyline
+
+
+def test_resample_keeps_ends_and_spaces_points_evenly_by_arc_length():
+    rng = np.random.default_rng(3)
+    # an L-shaped stroke with unevenly spaced samples
+    pts = polyline((0, 0), (30, 0), (30, 90), n=7)
+    pts = pts[np.sort(rng.choice(len(pts), 10, replace=False))]
+    pts = np.vstack([[0, 0], pts, [30, 90]])
+    out = resample_polyline(pts)
+    assert out.shape == (5, 2)
+    assert np.allclose(out[0], [0, 0]) and np.allclose(out[-1], [30, 90])
+    # arc length 120 -> points every 30 along the path
+    assert np.allclose(out, [[0, 0], [30, 0], [30, 30], [30, 60], [30, 90]])
+
+
+def test_torso_is_clipped_at_the_head_and_oriented_from_it():
+    pose = Pose()
+    builder = StrokeBuilder(pose)
+    # drawn upward, from the pelvis into the middle of the head
+    result = builder.add(line((0, -10), (0, 120)))
+    assert result.accepted and result.part == "torso"
+    torso = result.pose.part("torso")
+    assert np.allclose(torso[0], [0, 120 - 25])  # on the head circle
+    assert np.allclose(torso[-1], [0, -10])
+
+
+def test_the_first_stroke_must_start_at_the_head():
+    result = StrokeBuilder().add(line((200, -200), (260, -300)))
+    assert not result.accepted and "torso" in result.reason
+    assert result.pose == Pose()
+
+
+def test_limbs_are_recognised_oriented_joined_and_sided():
+    strokes = [
+        line((0, 100), PELVIS),
+        line((70, 30), (0, 72)),  # an arm drawn from the hand inward, on the screen's right
+        line((0, 72), (-70, 30)),
+        line((-30, -100), (0, 2)),  # a leg drawn from the foot up, on the screen's left
+        line((0, 0), (30, -100)),
+    ]
+    pose, results = build_pose(strokes)
+    assert [r.part for r in results] == ["torso", "left_arm", "right_arm", "right_leg", "left_leg"]
+    torso = pose.part("torso")
+    for arm in ("left_arm", "right_arm"):
+        assert np.allclose(pose.part(arm)[0], torso[1])  # joined at the shoulder
+    for leg in ("left_leg", "right_leg"):
+        assert np.allclose(pose.part(leg)[0], torso[4])  # joined at the pelvis
+    assert pose.part("left_arm")[4, 0] > 0 > pose.part("right_arm")[4, 0]
+    assert pose.part("left_leg")[4, 0] > 0 > pose.part("right_leg")[4, 0]
+    assert pose.is_complete
+
+
+def test_a_second_arm_on_the_same_side_reassigns_left_and_right():
+    b = StrokeBuilder()
+    b.add(line((0, 100), PELVIS))
+    first = b.add(line((0, 72), (-30, 10)))  # slightly to the screen's left
+    assert first.part == "right_arm"
+    second = b.add(line((0, 72), (-80, 40)))  # further left: this one is the right arm
+    assert second.part == "right_arm"
+    assert b.pose.has("left_arm") and b.pose.part("left_arm")[4, 0] == pytest.approx(-30)
+
+
+def test_third_arm_becomes_a_leg_and_sixth_stroke_is_refused():
+    b = StrokeBuilder()
+    b.add(line((0, 100), PELVIS))
+    b.add(line((0, 72), (60, 40)))
+    b.add(line((0, 72), (-60, 40)))
+    third = b.add(line((0, 70), (50, 60)))
+    assert third.accepted and third.part.endswith("leg")
+    assert np.allclose(b.pose.part(third.part)[0], b.pose.part("torso")[4])
+    b.add(line((0, 0), (-30, -100)))
+    assert b.pose.is_complete
+    sixth = b.add(line((0, 0), (40, -90)))
+    assert not sixth.accepted and "complete" in sixth.reason
+    assert sixth.pose is b.pose
+
+
+@pytest.mark.parametrize(
+    "stroke, word",
+    [
+        ([[0, 0], [1, 1]], "short"),
+        ([[0, 0]], "two points"),
+        ([[0, 0], [np.nan, 5], [10, 10]], "finite"),
+        ([[0, 0], [np.inf, 5]], "finite"),
+        ("scribble", "numbers"),
+        ([[1, 2, 3], [4, 5, 6]], "two points"),
+        (line((400, 400), (500, 300)), "shoulder"),
+    ],
+)
+def test_bad_strokes_are_refused_with_a_reason_and_change_nothing(stroke, word):
+    b = StrokeBuilder()
+    b.add(line((0, 100), PELVIS))
+    before = b.pose
+    result = b.add(stroke)
+    assert not result.accepted
+    assert word in result.reason
+    assert b.pose == before
+
+
+def test_redrawn_torso_carries_its_limbs_along():
+    pose, _ = build_pose([line((0, 100), PELVIS), line((0, 72), (60, 40))])
+    pose = pose.without_part("torso")
+    moved = StrokeBuilder(pose).add(line((0, 100), (20, 0)))
+    assert moved.accepted
+    assert np.allclose(moved.pose.part("left_arm")[0], moved.pose.part("torso")[1])
+
+
+def test_smooth_curve_passes_through_every_point():
+    pts = np.array([[0, 0], [10, 20], [30, 25], [45, 10], [60, 0]], float)
+    curve = smooth_curve(pts, samples=200)
+    for p in pts:
+        assert np.min(np.linalg.norm(curve - p, axis=1)) < 0.5
+
+
+def test_random_scribbles_never_raise():
+    rng = np.random.default_rng(11)
+    b = StrokeBuilder()
+    for _ in range(300):
+        n = int(rng.integers(0, 30))
+        stroke = rng.normal(scale=rng.choice([1, 50, 1e6]), size=(n, 2))
+        if n and rng.random() < 0.1:
+            stroke[rng.integers(0, n)] = np.nan
+        result = b.add(stroke)
+        assert result.part in (None, *PART_NAMES)
