@@ -42,11 +42,14 @@ class CurvesPanel(QWidget):
         self._pending = QTimer(self, singleShot=True, interval=0)
         self._pending.timeout.connect(self._rebuild)
         state.frameChanged.connect(self.playhead.setValue)
-        state.selectionChanged.connect(lambda _s: self._pending.start())
+        state.selectionChanged.connect(self._schedule)
+
+    def _schedule(self, *_args) -> None:
+        self._pending.start()
 
     def set_document(self, doc) -> None:
         self._doc = doc
-        doc.changed.connect(lambda _c: self._pending.start())
+        doc.changed.connect(self._schedule)
         self._rebuild()
 
     def series(self) -> tuple[np.ndarray, np.ndarray] | None:

@@ -8,13 +8,13 @@ views to the `ProjectDocument` once the engine has been imported.
 
 from __future__ import annotations
 
-import importlib.util
 import logging
 from pathlib import Path
 
 from PySide6.QtCore import QByteArray, QSettings, Qt, QTimer, QUrl, Signal
 from PySide6.QtGui import QAction, QDesktopServices, QIcon, QKeySequence
 from PySide6.QtWidgets import (
+    QApplication,
     QDockWidget,
     QFileDialog,
     QLabel,
@@ -30,6 +30,7 @@ from ..core.pose import PART_NAMES
 from ..resources import resource_path
 from .avatar_view import AvatarView
 from .dialogs import AboutDialog, MappingDialog, SettingsDialog, show_error
+from .exports import available_exports
 from .sketch import SketchView
 from .state import EditorState, Player
 from .timeline import TimelinePanel
@@ -51,26 +52,6 @@ def app_version() -> str:
         return version("stickanimator")
     except Exception:  # running from a source tree that was never installed
         return "0.1.0"
-
-
-def available_exports() -> list[tuple[str, str, str, str]]:
-    """(label, module, function, file filter) for each export whose module is installed.
-    Exports arrive with later work; the menu offers exactly the ones that exist."""
-    candidates = (
-        ("Frames JSON…", "stickanimator.io.frames_export", "export_frames", "Frames JSON (*.json)"),
-        ("glTF Animation…", "stickanimator.io.gltf_export", "export_gltf", "glTF binary (*.glb)"),
-        ("BVH Motion…", "stickanimator.io.bvh", "export_bvh", "BVH (*.bvh)"),
-        ("Animated GIF…", "stickanimator.io.video", "export_gif", "GIF (*.gif)"),
-    )
-    found = []
-    for label, module, function, pattern in candidates:
-        try:
-            spec = importlib.util.find_spec(module)
-        except (ImportError, ValueError):
-            spec = None
-        if spec is not None:
-            found.append((label, module, function, pattern))
-    return found
 
 
 class MainWindow(QMainWindow):
@@ -335,10 +316,11 @@ class MainWindow(QMainWindow):
         from .curves import CurvesPanel
 
         self.doc = doc
+        if doc.parent() is None:
+            doc.setParent(self)  # its signals must not outlive the views they drive
         doc.changed.connect(self._on_changed)
         if hasattr(doc, "warning"):
             doc.warning.connect(self.show_error)
-        doc.undo_stack.cleanChanged.connect(lambda _clean: self._update_title())
         undo = doc.undo_stack.createUndoAction(self, "&Undo")
         undo.setShortcut(QKeySequence.StandardKey.Undo)
         redo = doc.undo_stack.createRedoAction(self, "&Redo")
@@ -751,50 +733,54 @@ class MainWindow(QMainWindow):
     # -- exports ---------------------------------------------------------------------------
     def _fill_exports(self) -> None:
         exports = available_exports()
-        for label, module, function, pattern in exports:
-            self.export_menu.addAction(
-                label, lambda m=module, f=function, p=pattern, n=label: self.export(m, f, p, n)
-            )
+        for export in exports:
+            self.export_menu.addAction(export.label, lambda e=export: self.export_dialog(e))
         if not exports:
             self.export_menu.addAction("(no export formats installed)").setEnabled(False)
 
-    def export(self, module: str, function: str, pattern: str, label: str) -> None:
-        suffix = pattern[pattern.find("*") + 1 : pattern.find(")")]
-        start = str(Path(self._last_dir()) / f"{self.doc.display_name}{suffix}")
-        path, _ = QFileDialog.getSaveFileName(self, f"Export {label.rstrip('…')}", start, pattern)
+    def ask_export_path(self, export) -> str:
+        start = str(Path(self._last_dir()) / f"{self.doc.display_name}{export.suffix}")
+        title = f"Export {export.label.rstrip('…')}"
+        path, _ = QFileDialog.getSaveFileName(self, title, start, export.pattern)
+        if path and not path.lower().endswith(export.suffix):
+            path += export.suffix
+        return path
+
+    def export_dialog(self, export) -> None:
+        path = self.ask_export_path(export)
         if path:
-            self.run_export(module, function, path)
+            self.run_export(export, path)
 
-    def run_export(self, module: str, function: str, path) -> bool:
-        """Run an export with a cancellable progress dialog. The export function takes
-        (document-or-project, path, progress) where progress(fraction) returns False to stop."""
-        import importlib
-
-        export = getattr(importlib.import_module(module), function)
-        dialog = QProgressDialog(f"Exporting {Path(path).name}…", "Cancel", 0, 1000, self)
+    def run_export(self, export, path, *, cancel_at: float | None = None) -> bool:
+        """Run an export with a cancellable progress dialog; True when the file was written.
+        `cancel_at` presses Cancel once progress reaches that fraction (for tests)."""
+        self.player.pause()
+        path = Path(path)
+        dialog = QProgressDialog(f"Exporting {path.name}…", "Cancel", 0, 1000, self)
+        dialog.setWindowTitle("Export")
         dialog.setWindowModality(Qt.WindowModality.WindowModal)
-        dialog.setMinimumDuration(300)
+        dialog.setMinimumDuration(0)
+        dialog.setAutoClose(False)
+        dialog.setAutoReset(False)
 
         def progress(fraction: float) -> bool:
+            if cancel_at is not None and fraction >= cancel_at:
+                dialog.cancel()
             dialog.setValue(int(1000 * min(max(fraction, 0.0), 1.0)))
-            from PySide6.QtWidgets import QApplication
-
             QApplication.processEvents()
             return not dialog.wasCanceled()
 
         try:
-            export(self.doc, path, progress=progress)
-        except Exception as exc:  # an export error is the user's to read, not a crash
-            dialog.cancel()
-            if dialog.wasCanceled() and "cancel" in str(exc).lower():
-                self.show_message("Export cancelled.")
-                return False
-            self.show_error(f"Could not export {Path(path).name}: {exc}")
+            done = export.run(self.doc, path, progress)
+        except (OSError, ValueError) as exc:
+            dialog.close()
+            self.show_error(f"Could not export {path.name}: {exc}")
             return False
-        cancelled = dialog.wasCanceled()
-        dialog.setValue(1000)
-        self.show_message("Export cancelled." if cancelled else f"Exported {Path(path).name}.")
-        return not cancelled
+        dialog.close()
+        self.show_message(
+            f"Exported {path.name}." if done else "Export cancelled; nothing was written."
+        )
+        return done
 
     # -- help ------------------------------------------------------------------------------
     def about(self) -> None:

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from PySide6.QtCore import QPoint, QSettings, Qt
+from PySide6.QtWidgets import QAbstractScrollArea, QMessageBox
 
 from stickanimator.ui.geometry import scene_from_canvas
 
@@ -84,7 +85,7 @@ def window(qtbot, settings, answers, tmp_path):
     qtbot.wait(50)
     yield win
     win.player.pause()
-    win.doc.undo_stack.setClean()  # no save prompt while the fixture closes the window
+    answers.save_changes = QMessageBox.StandardButton.Discard  # the test is over
     win.close()
     win.deleteLater()
     qtbot.wait(10)
@@ -110,7 +111,9 @@ def drag(qtbot, widget, points, *, button=Qt.MouseButton.LeftButton, steps=6, ke
             qtbot.mouseMove(widget, pos=p)
         last = target
     if key is not None:
-        qtbot.keyClick(widget.parent() if widget.parent() else widget, key)
+        # a viewport's key events go to its scroll area (the QGraphicsView)
+        scroll_area = isinstance(widget.parent(), QAbstractScrollArea)
+        qtbot.keyClick(widget.parent() if scroll_area else widget, key)
     qtbot.mouseRelease(widget, button, pos=last)
 
 

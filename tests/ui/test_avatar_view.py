@@ -1,0 +1,60 @@
+"""The GL avatar view draws the avatar, and the picture follows the playhead."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .conftest import draw_figure
+
+
+def pixels(view) -> np.ndarray:
+    image = view.grabFramebuffer().convertToFormat(view.grabFramebuffer().Format.Format_RGB888)
+    w, h = image.width(), image.height()
+    data = np.frombuffer(image.constBits(), np.uint8, count=image.bytesPerLine() * h)
+    return data.reshape(h, image.bytesPerLine())[:, : 3 * w].reshape(h, w, 3).copy()
+
+
+def test_avatar_view_renders_and_follows_the_frame(qtbot, window):
+    view = window.avatar_view
+    qtbot.waitUntil(lambda: view.paint_count > 0, timeout=3000)
+    assert view.gl_error is None
+    assert window.doc.avatar is not None
+    empty = pixels(view)
+    background = empty[2, 2]
+    assert (np.abs(empty.astype(int) - background).sum(axis=2) > 30).mean() > 0.02  # not blank
+
+    draw_figure(qtbot, window)
+    window.state.set_frame(40)
+    window.add_key()
+    window.doc.move_point(40, "left_arm", 4, (40.0, 150.0))
+    window.doc.move_point(40, "right_arm", 4, (-40.0, 150.0))
+    window.state.set_frame(0)
+    qtbot.wait(50)
+    first = pixels(view)
+    window.state.set_frame(40)
+    qtbot.wait(50)
+    second = pixels(view)
+    changed = (np.abs(first.astype(int) - second).sum(axis=2) > 30).mean()
+    assert changed > 0.005, changed
+
+
+def test_skeleton_overlay_and_camera(qtbot, window):
+    view = window.avatar_view
+    qtbot.waitUntil(lambda: view.paint_count > 0, timeout=3000)
+    plain = pixels(view)
+    window.actions["skeleton"].trigger()
+    qtbot.wait(50)
+    overlay = pixels(view)
+    assert (np.abs(plain.astype(int) - overlay).sum(axis=2) > 60).sum() > 50
+    # orbit with a real drag, then the front view brings the first picture back
+    from PySide6.QtCore import QPoint
+
+    from .conftest import drag
+
+    window.actions["skeleton"].trigger()
+    drag(qtbot, view, [QPoint(200, 200), QPoint(320, 220)])
+    qtbot.wait(50)
+    assert not np.array_equal(pixels(view), plain)
+    window.actions["front_view"].trigger()
+    qtbot.wait(50)
+    assert np.abs(pixels(view).astype(int) - plain).max() < 40

@@ -1,0 +1,215 @@
+"""The desktop-app behaviour of the main window: title and prompts, recent files, examples,
+drag and drop, exports with progress, About, errors in dialogs, crash recovery, start-up."""
+
+from __future__ import annotations
+
+import json
+import logging
+import os
+import subprocess
+import sys
+import uuid
+
+from PySide6.QtCore import QMimeData, QPoint, QPointF, Qt, QUrl
+from PySide6.QtGui import QDropEvent
+from PySide6.QtWidgets import QMessageBox
+from stickanimator.resources import resource_path
+
+from stickanimator.core.pose import Pose
+from stickanimator.core.project import Project
+from stickanimator.io.stickfile import write_project
+from stickanimator.ui.exports import available_exports
+
+from .conftest import FIGURE, draw_figure
+
+
+def test_prompt_before_closing_over_unsaved_work(qtbot, window, answers):
+    draw_figure(qtbot, window, FIGURE[:1])
+    assert window.isWindowModified()
+    answers.save_changes = QMessageBox.StandardButton.Cancel
+    assert not window.close()
+    assert window.isVisible()
+    answers.save_changes = QMessageBox.StandardButton.Discard
+    window.new_project()  # the same prompt guards New
+    assert window.doc.key_frames() == []
+    assert not window.isWindowModified()
+
+
+def test_save_prompt_then_save_as(qtbot, window, answers, tmp_path):
+    draw_figure(qtbot, window, FIGURE[:1])
+    answers.save_changes = QMessageBox.StandardButton.Save
+    answers.save_path = str(tmp_path / "kept.stick")
+    assert window.maybe_save()
+    assert (tmp_path / "kept.stick").exists()
+    assert window.windowTitle().startswith("kept[*]")
+
+
+def test_recent_files_and_layout_are_remembered(qtbot, window, answers, tmp_path, settings):
+    path = tmp_path / "one.stick"
+    write_project(Project(keys={0: Pose()}), path)
+    assert window.open_path(path)
+    window.recent_menu.aboutToShow.emit()
+    assert "one.stick" in [a.text() for a in window.recent_menu.actions()]
+    window.close()
+    assert not settings.value("window/geometry").isEmpty()
+    assert settings.value("files/recent")[0] == str(path.resolve())
+
+
+def test_open_example_and_save_it_elsewhere(qtbot, window, answers, tmp_path):
+    titles = [a.text() for a in window.examples_menu.actions()]
+    assert "Wave" in titles and "Jumping jacks" in titles
+    wave = next(a for a in window.examples_menu.actions() if a.text() == "Wave")
+    wave.trigger()
+    assert len(window.doc.key_frames()) >= 5
+    window.state.set_frame(20)
+    window.add_key()
+    answers.save_path = str(tmp_path / "my-wave.stick")
+    assert window.save()  # never over the shipped example: Save asks where
+    assert (tmp_path / "my-wave.stick").exists()
+    assert str(resource_path("examples")) not in " ".join(window.recent_files())
+
+
+def test_drop_a_stick_file(qtbot, window, tmp_path):
+    path = tmp_path / "dropped.stick"
+    write_project(Project(keys={0: Pose(), 12: Pose()}), path)
+    mime = QMimeData()
+    mime.setUrls([QUrl.fromLocalFile(str(path))])
+    event = QDropEvent(
+        QPointF(200, 200),
+        Qt.DropAction.CopyAction,
+        mime,
+        Qt.MouseButton.LeftButton,
+        Qt.KeyboardModifier.NoModifier,
+    )
+    window.dropEvent(event)
+    qtbot.waitUntil(lambda: window.doc.key_frames() == [0, 12], timeout=2000)
+    assert window.windowTitle().startswith("dropped[*]")
+
+
+def test_export_frames_json_with_progress_and_cancel(qtbot, window, tmp_path):
+    exports = {e.label: e for e in available_exports()}
+    assert "Frames JSON…" in exports
+    export = exports["Frames JSON…"]
+    labels = [a.text() for a in window.export_menu.actions()]
+    assert labels == [e.label for e in available_exports()]
+    draw_figure(qtbot, window)
+    out = tmp_path / "frames.json"
+    assert not window.run_export(export, out, cancel_at=0.3)
+    assert not out.exists()
+    assert "cancelled" in window.statusBar().currentMessage()
+    assert window.run_export(export, out)
+    data = json.loads(out.read_text("utf-8"))
+    assert data["format"] == "stickanimator-frames"
+    assert data["frame_count"] == window.doc.frame_count
+
+
+def test_about_lists_licences(qtbot, window):
+    from stickanimator.ui.dialogs import AboutDialog, about_html
+
+    text = about_html("0.1.0")
+    assert "MIT" in text and "LGPL-3.0" in text
+    dialog = AboutDialog("0.1.0", window)
+    assert "StickAnimator 0.1.0" in dialog.browser.toPlainText()
+    dialog.close()
+
+
+def test_errors_show_in_a_dialog_and_the_log(qtbot, caplog):
+    from stickanimator.ui.dialogs import ExceptionHook
+
+    hook = ExceptionHook()
+    shown = []
+    hook.show = lambda text, details: shown.append((text, details))
+    try:
+        raise RuntimeError("boom")
+    except RuntimeError:
+        with caplog.at_level(logging.ERROR, logger="stickanimator"):
+            hook(*sys.exc_info())
+    assert shown and "boom" in shown[0][0] and "Traceback" in shown[0][1]
+    assert "boom" in caplog.text
+
+
+def test_crash_recovery_is_offered(qtbot, window, answers, tmp_path):
+    folder = tmp_path / "crashed"
+    folder.mkdir()
+    session = uuid.uuid4().hex
+    write_project(Project(keys={0: Pose(), 30: Pose()}), folder / f"{session}.stick", backup=False)
+    (folder / f"{session}.json").write_text(json.dumps({"original": None, "saved_at": 0}))
+    found = window.doc.find_recovered(folder)
+    assert len(found) == 1
+    answers.recover = True
+    assert window.offer_recovery(found[0])
+    assert window.doc.key_frames() == [0, 30]
+    assert window.isWindowModified()
+
+
+def test_timeline_drag_moves_a_key_in_one_command(qtbot, window):
+    from .conftest import drag
+
+    draw_figure(qtbot, window, FIGURE[:1])
+    count = window.doc.undo_stack.count()
+    timeline = window.timeline
+    drag(
+        qtbot, timeline, [QPoint(round(timeline.x_of(0)), 37), QPoint(round(timeline.x_of(24)), 37)]
+    )
+    assert window.doc.key_frames() == [24]
+    assert window.doc.undo_stack.count() == count + 1
+    # Escape cancels a key drag
+    drag(
+        qtbot,
+        timeline,
+        [QPoint(round(timeline.x_of(24)), 37), QPoint(round(timeline.x_of(50)), 37)],
+        key=Qt.Key.Key_Escape,
+    )
+    assert window.doc.key_frames() == [24]
+
+
+def test_copy_paste_duplicate_delete_keys(qtbot, window):
+    draw_figure(qtbot, window, FIGURE[:2])
+    window.actions["copy"].trigger()
+    window.state.set_frame(30)
+    window.actions["paste"].trigger()
+    assert window.doc.key_frames() == [0, 30]
+    assert window.doc.key(30) == window.doc.key(0)
+    window.state.set_selected_keys({30})
+    window.state.set_frame(50)
+    window.actions["duplicate"].trigger()
+    assert window.doc.key_frames() == [0, 30, 50]
+    window.state.set_selected_keys({30, 50})
+    window.actions["delete_keys"].trigger()
+    assert window.doc.key_frames() == [0]
+    window.actions["next_key"].setEnabled(True)
+    window.state.set_frame(10)
+    window.actions["prev_key"].trigger()
+    assert window.state.frame == 0
+
+
+def test_run_app_shows_the_window_and_opens_a_project(tmp_path):
+    path = tmp_path / "start.stick"
+    write_project(Project(keys={0: Pose(), 5: Pose()}), path)
+    script = (
+        "import sys\n"
+        "from PySide6.QtCore import QTimer\n"
+        "from stickanimator import app\n"
+        "qapp = app.create_application(sys.argv)\n"
+        "def check():\n"
+        "    w = qapp.activeWindow() or qapp.topLevelWidgets()[0]\n"
+        "    doc = next(x for x in qapp.topLevelWidgets() if hasattr(x, 'doc')).doc\n"
+        "    print('KEYS', doc.key_frames() if doc else None)\n"
+        "    print('SHOWN', round(app.TIMINGS['window_shown'], 3))\n"
+        "    qapp.quit()\n"
+        "QTimer.singleShot(2500, check)\n"
+        f"sys.exit(app.run_app(sys.argv, {str(path)!r}))\n"
+    )
+    env = dict(
+        os.environ,
+        XDG_CONFIG_HOME=str(tmp_path / "config"),
+        XDG_DATA_HOME=str(tmp_path / "data"),
+        XDG_STATE_HOME=str(tmp_path / "state"),
+        STICKANIMATOR_AUTOSAVE_DIR=str(tmp_path / "autosave"),
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, env=env, timeout=60
+    )
+    assert done.returncode == 0, done.stderr
+    assert "KEYS [0, 5]" in done.stdout, done.stdout + done.stderr
+    assert "Traceback" not in done.stderr
