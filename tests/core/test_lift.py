@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from stickanimator.core.animation import Evaluator
-from stickanimator.core.lift import DEFAULT_SIGNS, lift, segment_directions, true_lengths, measure
+from stickanimator.core.lift import DEFAULT_SIGNS, lift, measure, segment_directions, true_lengths
 from stickanimator.core.pose import PART_INDEX
 
 from ..conftest import asset
