@@ -8,6 +8,7 @@ are renormalised, which is exact for rotations with uniform scale.
 from __future__ import annotations
 
 import numpy as np
+from scipy import sparse
 
 from .skeleton import SkinnedMesh
 
@@ -22,11 +23,43 @@ def skinning_matrices(mesh: SkinnedMesh, joint_world_matrices: np.ndarray) -> np
     return (world @ mesh.inverse_bind)[:, :3, :]
 
 
+def weight_matrix(mesh: SkinnedMesh) -> sparse.csr_matrix:
+    """(V, J) sparse matrix of the skin weights (cached on the mesh): row v holds w_vk at
+    column j_vk, duplicates summed."""
+    cached = getattr(mesh, "_weight_matrix", None)
+    if cached is not None and cached.shape[1] == mesh.inverse_bind.shape[0]:
+        return cached
+    v, k = mesh.joints.shape
+    rows = np.repeat(np.arange(v), k)
+    matrix = sparse.csr_matrix(
+        (mesh.weights.reshape(-1), (rows, mesh.joints.reshape(-1))),
+        shape=(v, mesh.inverse_bind.shape[0]),
+    )
+    mesh._weight_matrix = matrix
+    return matrix
+
+
 def skin(mesh: SkinnedMesh, joint_world_matrices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Posed (positions (V, 3), unit normals (V, 3)) for joint world matrices (J, 4, 4)."""
+    """Posed (positions (V, 3), unit normals (V, 3)) for joint world matrices (J, 4, 4).
+
+    The per-vertex blend sum_k w_vk M[j_vk] is one sparse (V, J) x (J, 12) product, which is
+    the einsum "vk,vkij->vij" over influences without gathering a (V, K, 3, 4) array."""
     mats = skinning_matrices(mesh, joint_world_matrices)
-    # blend the matrices first (V, 3, 4): one gather and one contraction over influences
-    blended = np.einsum("vk,vkij->vij", mesh.weights, mats[mesh.joints], optimize=False)
+    blended = (weight_matrix(mesh) @ mats.reshape(len(mats), 12)).reshape(-1, 3, 4)
+    linear = blended[:, :, :3]
+    positions = np.einsum("vij,vj->vi", linear, mesh.positions) + blended[:, :, 3]
+    normals = np.einsum("vij,vj->vi", linear, mesh.normals)
+    length = np.sqrt(np.einsum("vi,vi->v", normals, normals))[:, None]
+    normals /= np.maximum(length, 1e-300)
+    return positions, normals
+
+
+def skin_dense(
+    mesh: SkinnedMesh, joint_world_matrices: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The same blend written as a gather and an einsum over influences (reference)."""
+    mats = skinning_matrices(mesh, joint_world_matrices)
+    blended = np.einsum("vk,vkij->vij", mesh.weights, mats[mesh.joints])
     positions = np.einsum("vij,vj->vi", blended[:, :, :3], mesh.positions) + blended[:, :, 3]
     normals = np.einsum("vij,vj->vi", blended[:, :, :3], mesh.normals)
     length = np.linalg.norm(normals, axis=1, keepdims=True)

@@ -11,9 +11,11 @@ from pathlib import Path
 import numpy as np
 
 from ..core.mapping import ROLES, Mapping
-from ..core.retarget import AvatarMotion
+from ..core.retarget import AvatarMotion, Retargeter
 from ..core.skeleton import Avatar
-from .avatar import load_humanoid
+from .avatar import AvatarError, default_avatar, load_humanoid
+
+_DIGITS = 7
 
 
 def avatar_frames_section(avatar: Avatar, motion: AvatarMotion, mapping: Mapping) -> dict:
@@ -26,10 +28,60 @@ def avatar_frames_section(avatar: Avatar, motion: AvatarMotion, mapping: Mapping
         "joints": list(sk.names),
         "parents": [int(p) for p in sk.parents],
         "mapping": mapping.names(sk),
-        "local_rotations": np.asarray(motion.local_rotations, dtype=float).tolist(),
-        "root_translation": np.asarray(motion.root_translation, dtype=float).tolist(),
-        "world_positions": np.asarray(motion.world_positions, dtype=float).tolist(),
+        "local_rotations": _rounded(motion.local_rotations),
+        "root_translation": _rounded(motion.root_translation),
+        "world_positions": _rounded(motion.world_positions),
     }
+
+
+def _rounded(array) -> list:
+    return np.round(np.asarray(array, dtype=float), _DIGITS).tolist()
+
+
+def frames_avatar_section(
+    anim, avatar_path=None, frames: slice | None = None, stick3d=None, error=None
+) -> dict:
+    """The frames export's "avatar" part for an `api.Animation`.
+
+    The avatar is `avatar_path` (--avatar) if given, else the project's avatar (its path
+    relative to the project file, with the project's mapping overrides), else the default.
+    `stick3d` (F, 5, 5, 3) is the whole animation; `frames` selects the exported range. The
+    root's reference is the first frame of the whole animation with a drawn pelvis, and the
+    height ratio is taken over the whole animation, so any range exports the same poses.
+    Raises AvatarError, or `error` with the same sentence when given."""
+    stick3d = anim.stick3d() if stick3d is None else np.asarray(stick3d, dtype=float)
+    sel = frames if frames is not None else slice(None)
+    overrides: dict = {}
+    if avatar_path is not None:
+        source = Path(avatar_path)
+    elif getattr(anim.project, "avatar", None) is not None:
+        source = Path(anim.project.avatar.path)
+        if not source.is_absolute() and anim.path is not None:
+            source = Path(anim.path).parent / source
+        overrides = dict(anim.project.avatar.mapping or {})
+    else:
+        source = None
+    try:
+        avatar, mapping = load_humanoid(
+            default_avatar() if source is None else source, overrides or None
+        )
+    except AvatarError as exc:
+        if error is None:
+            raise
+        raise error(str(exc)) from None
+    retargeter = Retargeter(avatar, mapping)
+    pelvis = stick3d[:, 0, 4]
+    drawn = np.flatnonzero(np.isfinite(pelvis).all(axis=1))
+    reference = pelvis[drawn[0]] if len(drawn) else np.zeros(3)
+    eyes = np.asarray(anim.frames2d().eyes, dtype=float)
+    motion = retargeter.solve(
+        stick3d[sel],
+        eyes[sel],
+        root_motion=bool(anim.settings.root_motion),
+        reference_pelvis=reference,
+        height_scale=retargeter.height_scale(stick3d),
+    )
+    return avatar_frames_section(avatar, motion, mapping)
 
 
 def rest_pose_kind(avatar: Avatar, mapping: Mapping) -> tuple[str, float]:
@@ -46,10 +98,19 @@ def rest_pose_kind(avatar: Avatar, mapping: Mapping) -> tuple[str, float]:
     return kind, angle
 
 
-def inspect_report(path, overrides: dict | None = None) -> tuple[str, dict]:
+def inspect_report(
+    path, error: type[Exception] | None = None, overrides: dict | None = None
+) -> tuple[str, dict]:
     """(human-readable text, JSON-ready dict) describing an avatar's detected mapping.
-    Raises AvatarError (one sentence naming the file) when it cannot be used."""
-    avatar, mapping = load_humanoid(path, overrides)
+
+    Raises AvatarError (one sentence naming the file) when it cannot be used, or `error`
+    with the same sentence when given (the CLI passes its BadInput)."""
+    try:
+        avatar, mapping = load_humanoid(path, overrides)
+    except AvatarError as exc:
+        if error is None:
+            raise
+        raise error(str(exc)) from None
     sk = avatar.skeleton
     kind, angle = rest_pose_kind(avatar, mapping)
     pos = sk.rest_world_positions()

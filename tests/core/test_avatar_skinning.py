@@ -7,7 +7,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from stickanimator.core.skeleton import SkinnedMesh
-from stickanimator.core.skinning import skin
+from stickanimator.core.skinning import skin, skin_dense
 from tests.core.test_avatar_skeleton import random_skeleton
 
 
@@ -34,6 +34,9 @@ def test_skin_matches_a_loop_over_vertices_and_influences():
     q = Rotation.random(sk.n_joints, random_state=9).as_quat()
     world = sk.world_matrices(q[None])[0]
     pos, nrm = skin(mesh, world)
+    dense_pos, dense_nrm = skin_dense(mesh, world)
+    np.testing.assert_allclose(dense_pos, pos, atol=1e-12)
+    np.testing.assert_allclose(dense_nrm, nrm, atol=1e-12)
     for v in range(len(mesh.positions)):
         m = sum(
             mesh.weights[v, k] * (world[mesh.joints[v, k]] @ mesh.inverse_bind[mesh.joints[v, k]])

@@ -262,10 +262,12 @@ def test_inspect_report_text_and_json():
 
 def test_inspect_report_applies_overrides_and_refuses_bad_ones():
     path = resource_path("avatars", "default.glb")
-    _, data = inspect_report(path, {"left_arm": ["LeftShoulder", "LeftUpperArm", "LeftHand"]})
+    _, data = inspect_report(
+        path, overrides={"left_arm": ["LeftShoulder", "LeftUpperArm", "LeftHand"]}
+    )
     assert data["mapping"]["left_arm"][0] == "LeftShoulder" and data["method"] == "override"
     with pytest.raises(AvatarError, match="cannot be used") as err:
-        inspect_report(path, {"left_arm": ["LeftHand", "LeftUpperArm"]})
+        inspect_report(path, overrides={"left_arm": ["LeftHand", "LeftUpperArm"]})
     _one_sentence(str(err.value), "default.glb")
 
 
@@ -297,4 +299,6 @@ def test_frames_section_layout():
         "Head",
     ]  # pelvis to head
     assert section["mapping"]["left_arm"][0] == "LeftUpperArm"  # not the clavicle
-    np.testing.assert_allclose(np.array(section["world_positions"]), motion.world_positions)
+    np.testing.assert_allclose(
+        np.array(section["world_positions"]), motion.world_positions, atol=1e-6
+    )
