@@ -267,13 +267,24 @@ class AvatarView(QOpenGLWidget):
             return world[0] if world.ndim == 4 else world  # AvatarMotion of one frame
         return np.asarray(motion)
 
+    def show_motion(self, motion) -> None:
+        """Show a pose the document does not hold yet (a drag preview); the next frame or
+        document change shows the document's again."""
+        if motion is not None and self._avatar is not None:
+            self._set_world(self._joint_world(motion))
+
+    def refresh_pose(self) -> None:
+        self._update_pose()
+
     def _update_pose(self) -> None:
         if self._doc is None or self._avatar is None:
             return
         motion = self._doc.avatar_motion_at(self._state.frame)
         if motion is None:
             return
-        world = self._joint_world(motion)
+        self._set_world(self._joint_world(motion))
+
+    def _set_world(self, world: np.ndarray) -> None:
         self._joint_positions = world[:, :3, 3].copy()
         self._skin = [
             np.ascontiguousarray((world @ mesh.inverse_bind).astype(np.float32))

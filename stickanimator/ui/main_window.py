@@ -73,6 +73,10 @@ class MainWindow(QMainWindow):
 
         self.sketch = SketchView(self.state)
         self.sketch.message.connect(self.show_message)
+        self.sketch.previewChanged.connect(self._on_preview)
+        self.sketch.previewEnded.connect(self._end_preview)
+        self._preview = None
+        self._retargeters: dict = {}
         self.avatar_view = AvatarView(self.state)
         self.avatar_view.message.connect(self.show_message)
         splitter = QSplitter(Qt.Orientation.Horizontal)
@@ -342,7 +346,23 @@ class MainWindow(QMainWindow):
         self.show_message("Draw the torso from just below the head downwards.")
         self.documentReady.emit()
 
+    def _on_preview(self) -> None:
+        """The sketch shows a dragged pose: pose the avatar for it too."""
+        from .preview import DragPreview
+
+        pose = self.sketch.pose
+        if pose is None or self.doc is None:
+            return
+        if self._preview is None:
+            self._preview = DragPreview(self.doc, self._retargeters)
+        self.avatar_view.show_motion(self._preview.motion(self.state.frame, pose))
+
+    def _end_preview(self) -> None:
+        self._preview = None
+        self.avatar_view.refresh_pose()
+
     def _on_changed(self, change) -> None:
+        self._preview = None
         if change is None or change.settings or change.file:
             self.state.set_frame_count(self.doc.frame_count)
             self.player.set_fps(self.doc.settings.fps)

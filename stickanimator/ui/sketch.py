@@ -156,8 +156,10 @@ class SketchView(QGraphicsView):
     """The drawing area. `message` carries a sentence for the status bar."""
 
     message = Signal(str)
-    #: emitted on every preview change while dragging (for the benchmark and the views)
+    #: emitted on every preview change while a point or the eyes are dragged
     previewChanged = Signal()
+    #: the drag is over (released or cancelled): views showing the preview re-read the document
+    previewEnded = Signal()
 
     def __init__(self, state, parent=None) -> None:
         super().__init__(parent)
@@ -201,6 +203,7 @@ class SketchView(QGraphicsView):
         self._press_segment: tuple[str, int] | None = None
         self._pan_last = QPointF()
         self._shown_once = False
+        self.paint_count = 0
         self.reset_view()
 
         state.frameChanged.connect(self.refresh)
@@ -254,6 +257,10 @@ class SketchView(QGraphicsView):
     def reset_view(self) -> None:
         self.resetTransform()
         self.centerOn(scene_from_canvas((0.0, 20.0)))
+
+    def paintEvent(self, event) -> None:  # noqa: N802
+        self.paint_count += 1
+        super().paintEvent(event)
 
     def showEvent(self, event) -> None:  # noqa: N802
         super().showEvent(event)
@@ -410,11 +417,13 @@ class SketchView(QGraphicsView):
             if not np.allclose(xy, original):
                 self._report(self._doc.move_point(frame, name, index, tuple(float(v) for v in xy)))
             self.refresh()
+            self.previewEnded.emit()
         elif mode == "eyes":
             eyes = self._pose.eyes
             if not np.allclose(eyes, self._doc.pose_at(frame).eyes):
                 self._report(self._doc.set_eyes(frame, tuple(float(v) for v in eyes)))
             self.refresh()
+            self.previewEnded.emit()
         event.accept()
 
     def _commit_stroke(self, frame: int, points: np.ndarray) -> None:
@@ -425,10 +434,13 @@ class SketchView(QGraphicsView):
 
     def cancel_interaction(self) -> None:
         """Drop whatever the mouse is doing, leaving no trace in the document."""
+        was_dragging = self._mode in ("point", "eyes")
         self._mode = None
         self._stroke = []
         self._raw.setPath(QPainterPath())
         self.refresh()
+        if was_dragging:
+            self.previewEnded.emit()
 
     def keyPressEvent(self, event) -> None:  # noqa: N802
         if event.key() == Qt.Key.Key_Escape and self._mode is not None:

@@ -58,3 +58,31 @@ def test_skeleton_overlay_and_camera(qtbot, window):
     window.actions["front_view"].trigger()
     qtbot.wait(50)
     assert np.abs(pixels(view).astype(int) - plain).max() < 40
+
+
+def test_the_avatar_follows_a_drag_live_and_escape_restores_it(qtbot, window):
+    from PySide6.QtCore import QPoint, Qt
+
+    from stickanimator.core.pose import PART_INDEX
+
+    from .conftest import view_pos
+
+    view = window.avatar_view
+    draw_figure(qtbot, window)
+    qtbot.wait(50)
+    before = pixels(view)
+    viewport = window.sketch.viewport()
+    hand = window.sketch.pose.parts[PART_INDEX["left_arm"], 4]
+    start = view_pos(window.sketch, hand)
+    qtbot.mousePress(viewport, Qt.MouseButton.LeftButton, pos=start)
+    for step in range(1, 11):
+        qtbot.mouseMove(viewport, pos=start + QPoint(0, -12 * step))
+    qtbot.wait(50)
+    during = pixels(view)
+    assert (np.abs(during.astype(int) - before).sum(axis=2) > 30).mean() > 0.002
+    assert window.doc.undo_stack.count() == 5  # nothing in the document yet
+    qtbot.keyClick(window.sketch, Qt.Key.Key_Escape)
+    qtbot.mouseRelease(viewport, Qt.MouseButton.LeftButton, pos=start + QPoint(0, -120))
+    qtbot.wait(50)
+    assert window.doc.undo_stack.count() == 5
+    assert np.abs(pixels(view).astype(int) - before).max() < 40
