@@ -250,10 +250,24 @@ class ProjectDocument(QObject):
         """The project's avatar reference as kept in the project (None: the default)."""
         return self._project.avatar
 
+    @property
+    def avatar_root_reference(self) -> tuple[np.ndarray, float]:
+        """(pelvis (3,), height scale) that root motion is measured from: frame 0's lifted
+        pelvis, and avatar units per canvas unit from the median figure height over the key
+        frames (the drawn figures; over every frame it would cost ~15 ms per edit on a
+        10-minute animation). Pass both to `Retargeter.solve` to match the viewport."""
+        if self._motion_reference is None:
+            retargeter = self._resolved_avatar()[2]
+            stick3d = self.evaluator.stick3d
+            frames = self.key_frames() or [0]
+            scale = retargeter.height_scale(stick3d[frames]) if retargeter is not None else 1.0
+            self._motion_reference = (stick3d[0, 0, 4].copy(), scale)
+        return self._motion_reference
+
     def avatar_motion_at(self, frame: int):
         """`core.retarget.AvatarMotion` with F = 1 for `frame`, or None without avatar code.
-        Root motion is relative to frame 0's pelvis, scaled by the whole animation's height
-        ratio, so frames solved one at a time agree with a solve of all frames."""
+        Root motion is measured from `avatar_root_reference`, so frames solved one at a time
+        agree with one solve of all frames given the same reference."""
         frame = self._clamp(frame)
         motion = self._motion_cache.get(frame)
         if motion is not None:
@@ -262,10 +276,7 @@ class ProjectDocument(QObject):
         if retargeter is None:
             return None
         evaluator = self.evaluator
-        if self._motion_reference is None:
-            stick3d = evaluator.stick3d
-            self._motion_reference = (stick3d[0, 0, 4].copy(), retargeter.height_scale(stick3d))
-        reference, scale = self._motion_reference
+        reference, scale = self.avatar_root_reference
         eyes = evaluator.frames2d.eyes[frame : frame + 1]
         motion = retargeter.solve(
             evaluator.stick3d_at(frame)[None],

@@ -33,6 +33,9 @@ MAX_FILE_BYTES = 256 * 1024 * 1024
 #: Unknown top-level values are kept, but no deeper than this, so writing them back cannot
 #: overflow the encoder's recursion.
 MAX_EXTRA_DEPTH = 64
+#: Coordinates and the head radius are bounded (the schema says the same) so that the
+#: engine's squares and sums stay finite.
+MAX_COORDINATE = 1_000_000
 
 _KNOWN_TOP = ("format", "version", "settings", "avatar", "keyframes")
 _CHUNK_SIZE = 1 << 16
@@ -62,10 +65,81 @@ def schema() -> dict:
 
 @cache
 def _validator():
+    """The full schema's validator: the authority, used on every refusal."""
     import jsonschema
 
     cls = jsonschema.validators.validator_for(schema())
     return cls(schema())
+
+
+@cache
+def _outline_validator():
+    """The schema, made cheap: $refs inlined, and the objects of 5-point parts and depth
+    flags checked only for their property names. Their values (the bulk: 25 points and 20
+    flags per key, ~2 ms per key in jsonschema) are `_bulk_ok`'s job. The fuzz tests check
+    that outline + bulk accept exactly what the full schema accepts."""
+    import copy
+
+    import jsonschema
+
+    root = schema()
+    defs = root["$defs"]
+
+    def inline(node):
+        if isinstance(node, dict):
+            if "$ref" in node:
+                return inline(copy.deepcopy(defs[node["$ref"].rsplit("/", 1)[1]]))
+            return {k: inline(v) for k, v in node.items() if k != "$defs"}
+        if isinstance(node, list):
+            return [inline(v) for v in node]
+        return node
+
+    outline = inline(root)
+    key = outline["properties"]["keyframes"]["items"]["properties"]
+    for name in ("parts", "depth"):
+        names = list(key[name]["properties"])
+        key[name] = {"type": "object", "propertyNames": {"enum": names}}
+    cls = jsonschema.validators.validator_for(root)
+    return cls(outline)
+
+
+def _is_number(value: object, low: float, high: float) -> bool:
+    return type(value) in (int, float) and low <= value <= high
+
+
+def _points_ok(points: object) -> bool:
+    """Exactly what the schema's "points" says: 5 lists of 2 numbers within the bounds."""
+    lim = MAX_COORDINATE
+    return (
+        type(points) is list
+        and len(points) == N_POINTS
+        and all(
+            type(p) is list
+            and len(p) == 2
+            and _is_number(p[0], -lim, lim)
+            and _is_number(p[1], -lim, lim)
+            for p in points
+        )
+    )
+
+
+def _flags_ok(flags: object) -> bool:
+    """Exactly what the schema's "flags" says: 4 of -1, 0, 1."""
+    return (
+        type(flags) is list
+        and len(flags) == N_SEGMENTS
+        and all(type(v) in (int, float) and v in (-1, 0, 1) for v in flags)
+    )
+
+
+def _bulk_ok(raw: dict) -> int | None:
+    """The index of the first keyframe whose points or flags break the schema, or None."""
+    for i, key in enumerate(raw["keyframes"]):
+        if not all(_points_ok(v) for v in key["parts"].values()):
+            return i
+        if not all(_flags_ok(v) for v in key.get("depth", {}).values()):
+            return i
+    return None
 
 
 # -- reading --------------------------------------------------------------------------------
@@ -200,13 +274,29 @@ def _check_header(raw: object) -> None:
 
 
 def _first_schema_error(raw: dict) -> StickFileError | None:
+    """Validate against the schema: the outline with jsonschema, the bulk numbers in
+    Python; whatever fails is described by the full validator, so the sentence is always
+    the schema's."""
+    if _outline_validator().is_valid(raw):
+        bad = _bulk_ok(raw)
+        if bad is None:
+            return _semantic_error(raw)
+        # describe it from that key alone (the full validator on 120 keys takes 250 ms)
+        only = dict(raw, keyframes=[raw["keyframes"][bad]])
+        return _schema_error(only, keyframe_index=bad)
+    return _schema_error(raw)
+
+
+def _schema_error(raw: dict, keyframe_index: int | None = None) -> StickFileError:
     import jsonschema.exceptions
 
-    errors = list(_validator().iter_errors(raw))
-    if not errors:
-        return _semantic_error(raw)
-    best = jsonschema.exceptions.best_match(errors)
-    return StickFileError(_sentence(best), field=_field(best.absolute_path) or None)
+    best = jsonschema.exceptions.best_match(_validator().iter_errors(raw))
+    if best is None:  # the two checks disagree: a bug, never user input
+        raise AssertionError("the schema accepts what the bulk check refused")
+    path = list(best.absolute_path)
+    if keyframe_index is not None and len(path) >= 2 and path[0] == "keyframes":
+        path[1] = keyframe_index
+    return StickFileError(_sentence(best, path), field=_field(path) or None)
 
 
 def _semantic_error(raw: dict) -> StickFileError | None:
@@ -350,9 +440,9 @@ _TYPE_WORDS = {
 }
 
 
-def _sentence(error) -> str:
-    """One sentence for one jsonschema error, naming the field."""
-    where = _field(error.absolute_path)
+def _sentence(error, path: list) -> str:
+    """One sentence for one jsonschema error, naming the field at `path`."""
+    where = _field(path)
     subject = where or "the project"
     schema = error.schema
     noun = schema.get("x-noun", "items")

@@ -150,8 +150,9 @@ def test_avatar_motion_frame_by_frame_matches_a_whole_solve(doc):
     from stickanimator.core.retarget import Retargeter
 
     doc.paste_keys({0: figure(), 30: figure(20), 60: figure(-10)})
+    pelvis, scale = doc.avatar_root_reference
     whole = Retargeter(doc.avatar, doc.avatar_mapping).solve(
-        doc.stick3d, doc.frames2d.eyes, root_motion=True
+        doc.stick3d, doc.frames2d.eyes, root_motion=True, reference_pelvis=pelvis, height_scale=scale
     )
     for frame in (0, 17, 45):
         one = doc.avatar_motion_at(frame)

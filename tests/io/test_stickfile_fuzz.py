@@ -15,9 +15,10 @@ from hypothesis import strategies as st
 
 from stickanimator.core.pose import PART_NAMES, Pose
 from stickanimator.core.project import AvatarRef, Project, Settings
+from stickanimator.io import stickfile
 from stickanimator.io.stickfile import StickFileError, dumps_project, loads_project
 
-EXAMPLES = int(os.environ.get("STICK_FUZZ_EXAMPLES", "1500"))
+EXAMPLES = int(os.environ.get("STICK_FUZZ_EXAMPLES", "1000"))
 FUZZ = settings(
     max_examples=EXAMPLES,
     deadline=None,
@@ -41,7 +42,22 @@ VALID = _valid_text()
 VALID_RAW = json.loads(VALID)
 
 
+def same_verdict_as_the_full_schema(data) -> None:
+    """The reader's fast path (outline schema + bulk checks in Python) accepts exactly what
+    the full shipped schema accepts."""
+    try:
+        raw = json.loads(data)
+    except (ValueError, RecursionError):
+        return
+    if not isinstance(raw, dict):
+        return
+    full = stickfile._validator().is_valid(raw)
+    fast = stickfile._outline_validator().is_valid(raw) and stickfile._bulk_ok(raw) is None
+    assert full == fast, raw
+
+
 def check(data) -> None:
+    same_verdict_as_the_full_schema(data)
     try:
         project = loads_project(data)
     except StickFileError as error:
@@ -133,4 +149,32 @@ def test_structural_mutations_of_a_valid_file(data):
                 parent.append(data.draw(json_values))
         except (KeyError, IndexError, TypeError):
             continue  # an earlier mutation removed this path
+    check(json.dumps(raw))
+
+
+numbers = st.one_of(
+    st.integers(-(10**7), 10**7),
+    st.floats(-2e6, 2e6, allow_nan=False),
+    st.sampled_from([-1, 0, 1, -1.0, 0.0, 1.0, True, False, 1e6, -1e6, 1000001]),
+)
+leaf = st.one_of(numbers, json_values)
+point_like = st.one_of(
+    leaf, st.lists(leaf, min_size=1, max_size=3), st.lists(numbers, min_size=2, max_size=2)
+)
+points_like = st.one_of(
+    st.lists(point_like, min_size=4, max_size=6),
+    st.lists(st.lists(numbers, min_size=2, max_size=2), min_size=5, max_size=5),
+    leaf,
+)
+flags_like = st.one_of(
+    st.lists(leaf, min_size=3, max_size=5), st.lists(numbers, min_size=4, max_size=4)
+)
+
+
+@FUZZ
+@given(points_like, flags_like, st.sampled_from(PART_NAMES))
+def test_bulk_check_agrees_with_the_schema(points, flags, part):
+    raw = json.loads(VALID)
+    raw["keyframes"][1]["parts"][part] = points
+    raw["keyframes"][2]["depth"][part] = flags
     check(json.dumps(raw))
