@@ -148,7 +148,7 @@ class Retargeter:
         self._need_world = need
         self.head = mapping.head[0] if mapping.head else None
         if self.head is not None:
-            self._head_rest = self._rest_world_rot[self.head]
+            self._head_rest = self._rest_world_rot[self.head].as_matrix()
             p = int(skeleton.parents[self.head])
             while p >= 0 and not need[p]:
                 need[p] = True
@@ -160,6 +160,8 @@ class Retargeter:
         self.avatar_height = chain_len["torso"] + legs
         self.pelvis_joint = mapping.torso[0]
         self._rest_local = skeleton.rest_local_matrices()
+        self._rest_rot = Rotation.from_quat(self._rest_q).as_matrix()
+        self._after_rest = np.stack([_right_product_matrix(q) for q in self._rest_q])
 
     # -- the figure's scale and where it stands ------------------------------------------------
     @staticmethod
@@ -203,32 +205,6 @@ class Retargeter:
             if eyes is None
             else np.nan_to_num(np.asarray(eyes, dtype=float).reshape(F, 2))
         )
-        sk = self.skeleton
-        J = sk.n_joints
-        local_q = np.broadcast_to(self._rest_q, (F, J, 4)).copy()
-        targets = self._target_directions(s3)
-        world_rot: dict[int, Rotation] = {}
-        for j in range(J):
-            p = int(sk.parents[j])
-            bone = self._bone_at.get(j)
-            if bone is not None:
-                target, valid = targets[bone.role]
-                v = target[:, bone.k]
-                if p >= 0:
-                    parent = world_rot[p]
-                    v = parent.inv().apply(v)
-                a = np.broadcast_to(bone.rest_dir, v.shape)
-                delta = smallest_rotation_quats(a, v, np.broadcast_to(bone.fallback, v.shape))
-                delta[~valid] = (0.0, 0.0, 0.0, 1.0)
-                local_q[:, j] = (
-                    Rotation.from_quat(delta) * Rotation.from_quat(self._rest_q[j])
-                ).as_quat()
-            if self._need_world[j]:
-                local = Rotation.from_quat(local_q[:, j])
-                world_rot[j] = world_rot[p] * local if p >= 0 else local
-        if self.head is not None:
-            local_q[:, self.head] = self._head_local(s3, eyes_arr, world_rot)
-        local_q = keep_hemisphere(local_q, self._rest_q)
         root = np.zeros((F, 3))
         if root_motion:
             pelvis = s3[:, 0, 4]
@@ -237,26 +213,60 @@ class Retargeter:
             )
             scale = self.height_scale(s3) if height_scale is None else float(height_scale)
             root = np.nan_to_num((pelvis - ref) * scale)
-        world = self.world_matrices(local_q, root)
-        return AvatarMotion(local_rotations=local_q, root_translation=root, world_matrices=world)
+        sk = self.skeleton
+        J = sk.n_joints
+        local_q = np.broadcast_to(self._rest_q, (F, J, 4)).copy()
+        targets = self._target_directions(s3)
+        rot: dict[int, np.ndarray] = {}  # world rotation matrices (F, 3, 3) where needed
+        world = np.empty((J, F, 4, 4))  # joint-major: each joint's frames are contiguous
+        moved = np.zeros(J, dtype=bool)
+        for j in range(J):
+            p = int(sk.parents[j])
+            bone = self._bone_at.get(j)
+            if bone is not None:
+                directions, valid = targets[bone.role]
+                v = directions[:, bone.k]
+                if p >= 0:
+                    v = np.einsum("fji,fj->fi", rot[p], v)  # into the parent's frame: R_p^T v
+                a = np.broadcast_to(bone.rest_dir, v.shape)
+                delta = smallest_rotation_quats(a, v, np.broadcast_to(bone.fallback, v.shape))
+                delta[~valid] = (0.0, 0.0, 0.0, 1.0)
+                local_q[:, j] = delta @ self._after_rest[j]  # delta * rest, as a quaternion product
+                moved[j] = True
+            if j == self.head:
+                local_q[:, j] = self._head_local(s3, eyes_arr, rot)
+                moved[j] = True
+            if moved[j]:
+                r_local = Rotation.from_quat(local_q[:, j]).as_matrix()
+                m = np.zeros((F, 4, 4))
+                m[:, :3, :3] = r_local * sk.rest_scales[j]
+                m[:, :3, 3] = sk.rest_translations[j]
+                m[:, 3, 3] = 1.0
+                world[j] = world[p] @ m if p >= 0 else m
+            else:
+                r_local = self._rest_rot[j]
+                if p >= 0:
+                    # a constant local transform: one (4F, 4) x (4, 4) product
+                    np.matmul(
+                        world[p].reshape(-1, 4), self._rest_local[j], out=world[j].reshape(-1, 4)
+                    )
+                else:
+                    world[j] = self._rest_local[j]
+            if p < 0:
+                world[j, :, :3, 3] += root
+            if self._need_world[j]:
+                rot[j] = rot[p] @ r_local if p >= 0 else np.broadcast_to(r_local, (F, 3, 3))
+        local_q[:, moved] = keep_hemisphere(local_q[:, moved], self._rest_q[moved])
+        return AvatarMotion(
+            local_rotations=local_q, root_translation=root, world_matrices=np.moveaxis(world, 0, 1)
+        )
 
     def world_matrices(self, local_q: np.ndarray, root_translation: np.ndarray) -> np.ndarray:
         """(F, J, 4, 4) from local rotations (F, J, 4) and root translation (F, 3)."""
-        F, J = local_q.shape[:2]
-        local = np.broadcast_to(self._rest_local, (F, J, 4, 4)).copy()
-        moving = np.flatnonzero(np.any(np.abs(local_q - self._rest_q) > 0, axis=(0, 2)))
-        if len(moving):
-            local[:, moving] = matrices_from_trs(
-                self.skeleton.rest_translations[moving],
-                local_q[:, moving],
-                self.skeleton.rest_scales[moving],
-            )
-        world = world_matrices_from_local(self.skeleton.parents, local)
-        world[..., :3, 3] += root_translation[:, None, :]
-        return world
+        return self.skeleton.world_matrices(local_q, root_translation)
 
     def _head_local(
-        self, s3: np.ndarray, eyes: np.ndarray, world_rot: dict[int, Rotation]
+        self, s3: np.ndarray, eyes: np.ndarray, rot: dict[int, np.ndarray]
     ) -> np.ndarray:
         """(F, 4) head local rotations: the head keeps its rest orientation relative to the
         whole torso's lean (pelvis->neck, not the neck bone alone, so a rig whose neck
@@ -267,14 +277,12 @@ class Retargeter:
         ok = np.isfinite(n[:, 0]) & (n[:, 0] > _EPS)
         d = np.where(ok[:, None], drawn / np.where(ok[:, None], n, 1.0), self._torso_rest_dir)
         a = np.broadcast_to(self._torso_rest_dir, d.shape)
-        lean = Rotation.from_quat(
-            smallest_rotation_quats(
-                a, d, np.broadcast_to(_perpendicular(self._torso_rest_dir), d.shape)
-            )
-        )
-        world = lean * self.look_rotation(eyes) * self._head_rest
+        fallback = np.broadcast_to(_perpendicular(self._torso_rest_dir), d.shape)
+        lean = Rotation.from_quat(smallest_rotation_quats(a, d, fallback)).as_matrix()
+        world = lean @ self.look_rotation(eyes).as_matrix() @ self._head_rest
         p = int(self.skeleton.parents[self.head])
-        return (world_rot[p].inv() * world).as_quat() if p >= 0 else world.as_quat()
+        local = np.swapaxes(rot[p], 1, 2) @ world if p >= 0 else world
+        return Rotation.from_matrix(local).as_quat()
 
     @staticmethod
     def look_rotation(eyes: np.ndarray) -> Rotation:
@@ -310,6 +318,13 @@ class Retargeter:
             d = np.divide(d, n, out=np.tile([0.0, 1.0, 0.0], d.shape[:2] + (1,)), where=n > 0)
             out[role] = (d, ok)
         return out
+
+
+def _right_product_matrix(q: np.ndarray) -> np.ndarray:
+    """(4, 4) M with p @ M = p * q (Hamilton product, xyzw) for any quaternion p, so that
+    'delta then rest' for all frames is one small matrix product."""
+    x, y, z, w = q
+    return np.array([[w, -z, y, -x], [z, w, -x, -y], [-y, x, w, -z], [x, y, z, w]])
 
 
 def _rotation_part(linear: np.ndarray) -> np.ndarray:
