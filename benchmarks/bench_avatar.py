@@ -20,7 +20,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from stickanimator.core.mapping import detect_mapping
-from stickanimator.core.retarget import Retargeter, _PART_OF_ROLE
+from stickanimator.core.retarget import _PART_OF_ROLE, Retargeter
 from stickanimator.core.skeleton import Skeleton, SkinnedMesh
 from stickanimator.core.skinning import skin
 from stickanimator.io.avatar import default_avatar, load_avatar

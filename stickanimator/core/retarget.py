@@ -18,7 +18,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from .mapping import Mapping
-from .skeleton import Avatar, Skeleton, matrices_from_trs, world_matrices_from_local
+from .skeleton import Avatar, Skeleton
 
 #: Head turn for eyes at the edge of their box: yaw for eyes x = +-1, pitch for eyes y = +-1.
 HEAD_YAW_LIMIT_DEG = 60.0
