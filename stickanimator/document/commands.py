@@ -9,6 +9,8 @@ pushes; a command therefore never fails. Merging (`id()`/`mergeWith()`) uses `Me
 
 from __future__ import annotations
 
+import math
+import numbers
 from collections.abc import Iterable, Mapping
 from enum import IntEnum
 from typing import TYPE_CHECKING
@@ -220,8 +222,20 @@ def settings_outcome(
     unknown = set(changes) - set(Settings.__dataclass_fields__)
     if unknown:
         raise ValueError(f"unknown setting {sorted(unknown)[0]!r}")
+    changes = dict(changes)
     if "root_motion" in changes and not isinstance(changes["root_motion"], bool):
         raise ValueError(f"root_motion must be True or False, got {changes['root_motion']!r}")
+    for name in ("fps", "duration_frames"):
+        value = changes.get(name)
+        if value is not None:  # a spin box's numpy or float whole number is fine; True is not
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, numbers.Real)
+                or not math.isfinite(value)
+                or value != int(value)
+            ):
+                raise ValueError(f"{name} must be a whole number, got {value!r}")
+            changes[name] = int(value)
     new = settings.with_changes(**changes)
     new_keys = dict(keys)
     if new.fps != settings.fps:

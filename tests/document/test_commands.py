@@ -188,7 +188,15 @@ def test_bad_setting_values_raise_value_error(doc):
         doc.set_settings(interpolation="cubic")
     with pytest.raises(ValueError):
         doc.set_settings(tempo=3)
+    for bad in (True, 2.5, float("inf"), float("nan"), "30"):
+        with pytest.raises(ValueError):
+            doc.set_settings(fps=bad)
+    with pytest.raises(ValueError):
+        doc.set_settings(root_motion=1)
     assert doc.undo_stack.count() == 0
+    assert doc.set_settings(fps=np.int64(24), duration_frames=90.0)
+    assert doc.settings.fps == 24 and type(doc.settings.fps) is int
+    assert type(doc.settings.duration_frames) is int
 
 
 # -- keys onto keys --------------------------------------------------------------------------------
