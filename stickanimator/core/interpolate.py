@@ -137,9 +137,15 @@ def rig_from_points(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def points_from_rig(root: np.ndarray, angles: np.ndarray, lengths: np.ndarray) -> np.ndarray:
     """Inverse of rig_from_points: root (..., 2), angles (..., 4), lengths (..., 4) -> (..., 5, 2)."""
-    seg = np.stack([np.cos(angles), np.sin(angles)], axis=-1) * lengths[..., None]
-    steps = np.concatenate([np.zeros(seg.shape[:-2] + (1, 2)), np.cumsum(seg, axis=-2)], axis=-2)
-    return root[..., None, :] + steps
+    # computed points-major, (5, 2, ...), so each step works on whole contiguous blocks
+    a = np.moveaxis(angles, -1, 0)
+    n = np.moveaxis(lengths, -1, 0)
+    out = np.empty((N_POINTS, 2) + angles.shape[:-1])
+    out[0] = np.moveaxis(np.broadcast_to(root, angles.shape[:-1] + (2,)), -1, 0)
+    np.cumsum(np.cos(a) * n, axis=0, out=out[1:, 0])
+    np.cumsum(np.sin(a) * n, axis=0, out=out[1:, 1])
+    out[1:] += out[:1]
+    return np.moveaxis(out, (0, 1), (-2, -1))
 
 
 def _short_way(angles: np.ndarray) -> np.ndarray:
@@ -265,14 +271,18 @@ def evaluate(keys: Mapping[int, Pose] | KeyArrays, frames, mode: str = "spline")
             parts[:, p] = v.reshape(count, N_POINTS, 2)
         head_center = head_v[:, :2]
     else:
-        by_part = dict(zip(present, values, strict=True))
+        # every part's shape from its angles and lengths in one pass, then placed: the torso
+        # by its pelvis, each limb at its torso joint plus its offset
+        v = np.stack(values, axis=1)  # (F, P, 10)
+        rel = points_from_rig(np.zeros(v.shape[:2] + (2,)), v[..., 2:6], v[..., 6:10])
+        by_part = {p: i for i, p in enumerate(present)}
         if has_torso:
-            v = by_part[t]
-            rel = points_from_rig(np.zeros((count, 2)), v[:, 2:6], v[:, 6:10])
-            parts[:, t] = rel - rel[:, 4:5] + v[:, None, :2]
+            i = by_part[t]
+            parts[:, t] = rel[:, i] - rel[:, i, 4:5] + v[:, i, None, :2]
         for p in present:
             if p != t:
+                i = by_part[p]
                 anchor = parts[:, t, ATTACH_POINT[PART_NAMES[p]]] if has_torso else 0.0
-                parts[:, p] = _limb_from_channels(by_part[p], anchor)
+                parts[:, p] = rel[:, i] + (anchor + v[:, i, :2])[:, None, :]
         head_center = head_v[:, :2] + (parts[:, t, 0] if has_torso else 0.0)
     return Frames2D(parts, head_center, head_v[:, 2], np.clip(head_v[:, 3:5], -1.0, 1.0), drawn)

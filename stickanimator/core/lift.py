@@ -48,40 +48,34 @@ class Measure:
     arc: np.ndarray
 
 
-def _point_at_arc(points: np.ndarray, arc: np.ndarray, s: np.ndarray) -> np.ndarray:
-    """Points (..., 5, 2) at arc position s (...,) along the polyline with arc (..., 5)."""
-    i = np.clip((arc < s[..., None]).sum(-1) - 1, 0, N_POINTS - 2)
-    a0 = np.take_along_axis(arc, i[..., None], -1)[..., 0]
-    a1 = np.take_along_axis(arc, (i + 1)[..., None], -1)[..., 0]
-    t = np.where(a1 > a0, (s - a0) / np.where(a1 > a0, a1 - a0, 1.0), 0.0)[..., None]
-    p0 = np.take_along_axis(points, i[..., None, None], -2)[..., 0, :]
-    p1 = np.take_along_axis(points, (i + 1)[..., None, None], -2)[..., 0, :]
-    return p0 * (1 - t) + p1 * t
-
-
 def measure_limbs(limbs: np.ndarray, upper_share: np.ndarray) -> tuple[np.ndarray, ...]:
     """Limbs (F, L, 5, 2) and each limb's upper-bone share (L,) -> arc (F, L, 5), split (F, L)
     the elbow/knee's arc position, lengths (F, L, 2) drawn upper and lower bone lengths."""
-    seg = np.diff(limbs, axis=-2)
-    seg = np.sqrt(np.einsum("...i,...i->...", seg, seg))
-    arc = np.concatenate([np.zeros(seg.shape[:-1] + (1,)), np.cumsum(seg, -1)], -1)
-    chord = limbs[..., 4, :] - limbs[..., 0, :]
-    chord_len = np.hypot(chord[..., 0], chord[..., 1])
-    rel = limbs[..., 1:4, :] - limbs[..., :1, :]
-    cross = np.abs(rel[..., 0] * chord[..., None, 1] - rel[..., 1] * chord[..., None, 0])
-    dist = cross / np.maximum(chord_len, 1e-12)[..., None]
-    bend = np.argmax(dist, axis=-1) + 1
-    total = arc[..., -1]
-    bent = dist.max(axis=-1) > STRAIGHT_TOLERANCE * np.maximum(total, 1e-12)
-    split = np.where(
-        bent, np.take_along_axis(arc, bend[..., None], -1)[..., 0], total * upper_share
-    )
-    knee = _point_at_arc(limbs, arc, split)
-    upper, lower = knee - limbs[..., 0, :], limbs[..., 4, :] - knee
-    lengths = np.stack(
-        [np.hypot(upper[..., 0], upper[..., 1]), np.hypot(lower[..., 0], lower[..., 1])], -1
-    )
-    return arc, split, lengths
+    # points-major copies of x and y, (5, F, L): every step below works on whole contiguous
+    # blocks, several times faster than slicing the small point axis of (F, L, 5, 2)
+    x = np.moveaxis(limbs[..., 0], -1, 0).copy()
+    y = np.moveaxis(limbs[..., 1], -1, 0).copy()
+    dx, dy = x[1:] - x[:-1], y[1:] - y[:-1]
+    seg = np.hypot(dx, dy)  # (4, F, L)
+    arc = np.empty_like(x)
+    arc[0] = 0.0
+    np.cumsum(seg, axis=0, out=arc[1:])
+    cx, cy = x[4] - x[0], y[4] - y[0]
+    chord = np.maximum(np.hypot(cx, cy), 1e-12)
+    dist = np.abs((x[1:4] - x[0]) * cy - (y[1:4] - y[0]) * cx) / chord  # (3, F, L)
+    bend = np.argmax(dist, axis=0)
+    total = arc[4]
+    bent = dist.max(axis=0) > STRAIGHT_TOLERANCE * np.maximum(total, 1e-12)
+    at_bend = np.take_along_axis(arc[1:4], bend[None], 0)[0]
+    split = np.where(bent, at_bend, total * upper_share)
+    # the elbow/knee: each segment contributes the part of it that lies before the split
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = np.clip((split - arc[:-1]) / np.where(seg > 0, seg, np.inf), 0.0, 1.0)
+    kx = x[0] + (t * dx).sum(axis=0)
+    ky = y[0] + (t * dy).sum(axis=0)
+    upper = np.hypot(kx - x[0], ky - y[0])
+    lower = np.hypot(x[4] - kx, y[4] - ky)
+    return np.moveaxis(arc, 0, -1), split, np.stack([upper, lower], -1)
 
 
 def measure(parts: np.ndarray, proportions: str = "adult") -> Measure:
@@ -226,7 +220,7 @@ def lift_parts(parts: np.ndarray, m: Measure, lengths: np.ndarray, signs: np.nda
     with np.errstate(invalid="ignore"):
         dz = np.sqrt(np.maximum(lengths**2 - m.lengths**2, 0.0)) * signs
     f = len(parts)
-    z = np.zeros(parts.shape[:-1])
+    z = np.empty(parts.shape[:-1])
     arc = m.arc
     # torso: neck bone over points 0..1, trunk over 1..4 (by arc length), pelvis at z = 0
     trunk_arc = arc[:, 0] - arc[:, 0, 1:2]
@@ -236,9 +230,10 @@ def lift_parts(parts: np.ndarray, m: Measure, lengths: np.ndarray, signs: np.nda
     z[:, 0] = z_t - z_t[:, 4:5]
     attach = z[:, 0][:, [1, 1, 4, 4]]  # shoulder, shoulder, pelvis, pelvis
     z[:, 1:] = limb_depths(arc[:, 1:], m.split, dz[:, 2:].reshape(f, 4, 2), attach)
-    out = np.concatenate([parts, z[..., None]], axis=-1)
-    out[~np.isfinite(parts).all(-1)] = np.nan
-    assert out.shape == (f, 5, 5, 3)
+    # z is NaN wherever the drawing is (arc lengths carry the NaN of undrawn parts)
+    out = np.empty(parts.shape[:-1] + (3,))
+    out[..., :2] = parts
+    out[..., 2] = z
     return out
 
 

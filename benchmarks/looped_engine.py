@@ -1,0 +1,141 @@
+"""The engine's work done the original StickAnimator's way: a Python loop over frames and
+points, with plain floats and `math`. It computes what `core.animation.Evaluator` computes
+(spline in-betweens in rig space, elbow/knee detection, lifting by foreshortening) for
+complete keys without depth flags, so the benchmark compares the same work, and a test checks
+that both give the same numbers (a cross-check of two methods).
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+
+import numpy as np
+from scipy.interpolate import PchipInterpolator
+
+from stickanimator.core.lift import DEFAULT_SIGNS, STRAIGHT_TOLERANCE, lengths_from_longest
+from stickanimator.core.proportions import upper_fraction
+
+ATTACH = (None, 1, 1, 4, 4)
+
+
+def _channels(keys: dict) -> tuple[list[float], np.ndarray]:
+    """Rig-space channels at the keys, (K, 55): per part root (2), angles (4), lengths (4),
+    then head offset from the neck (2), radius, eyes (2)."""
+    frames = sorted(keys)
+    rows = []
+    for f in frames:
+        pose = keys[f]
+        parts = pose.parts
+        row = []
+        for p in range(5):
+            pts = parts[p]
+            seg = np.diff(pts, axis=0)
+            ang = np.arctan2(seg[:, 1], seg[:, 0])
+            length = np.hypot(seg[:, 0], seg[:, 1])
+            root = pts[4] if p == 0 else pts[0] - parts[0, ATTACH[p]]
+            row += [*root, *ang, *length]
+        row += [*(pose.head_center - parts[0, 0]), pose.head_radius, *pose.eyes]
+        rows.append(row)
+    values = np.array(rows)
+    for p in range(5):  # angles the short way round, as the engine does
+        values[:, p * 10 + 2 : p * 10 + 6] = np.unwrap(values[:, p * 10 + 2 : p * 10 + 6], axis=0)
+    return [float(f) for f in frames], values
+
+
+def looped_frames(keys: dict, frame_count: int, proportions: str = "adult") -> list:
+    """Every frame in 3D as nested lists [frame][part][point] = (x, y, z)."""
+    x, values = _channels(keys)
+    coeffs = PchipInterpolator(np.array(x), values, axis=0).c.tolist()  # (4, K-1, C)
+    n_ch = values.shape[1]
+    poses2d = []
+    for frame in range(frame_count):
+        f = min(max(float(frame), x[0]), x[-1])
+        i = min(max(bisect.bisect_right(x, f) - 1, 0), len(x) - 2)
+        dt = f - x[i]
+        ch = [
+            ((coeffs[0][i][c] * dt + coeffs[1][i][c]) * dt + coeffs[2][i][c]) * dt + coeffs[3][i][c]
+            for c in range(n_ch)
+        ]
+        parts = []
+        for p in range(5):
+            base = p * 10
+            px, py = 0.0, 0.0
+            pts = [(0.0, 0.0)]
+            for s in range(4):
+                a, length = ch[base + 2 + s], ch[base + 6 + s]
+                px += math.cos(a) * length
+                py += math.sin(a) * length
+                pts.append((px, py))
+            if p == 0:
+                ox, oy = ch[0] - pts[4][0], ch[1] - pts[4][1]
+            else:
+                jx, jy = parts[0][ATTACH[p]]
+                ox, oy = jx + ch[base], jy + ch[base + 1]
+            parts.append([(qx + ox, qy + oy) for qx, qy in pts])
+        poses2d.append(parts)
+
+    share = upper_fraction(proportions).tolist()
+    measured = []
+    longest = [0.0] * 10
+    for parts in poses2d:
+        torso = parts[0]
+        t_arc = [0.0]
+        for s in range(4):
+            t_arc.append(t_arc[-1] + math.dist(torso[s], torso[s + 1]))
+        lens = [math.dist(torso[0], torso[1]), math.dist(torso[1], torso[4])]
+        limbs = []
+        for p in range(1, 5):
+            pts = parts[p]
+            arc = [0.0]
+            for s in range(4):
+                arc.append(arc[-1] + math.dist(pts[s], pts[s + 1]))
+            cx, cy = pts[4][0] - pts[0][0], pts[4][1] - pts[0][1]
+            chord = max(math.hypot(cx, cy), 1e-12)
+            dists = [
+                abs((pts[k][0] - pts[0][0]) * cy - (pts[k][1] - pts[0][1]) * cx) / chord
+                for k in (1, 2, 3)
+            ]
+            best = max(range(3), key=lambda k: dists[k])
+            if dists[best] > STRAIGHT_TOLERANCE * max(arc[4], 1e-12):
+                split = arc[best + 1]
+            else:
+                split = arc[4] * share[p - 1]
+            k = min(max(sum(a < split for a in arc) - 1, 0), 3)
+            t = (split - arc[k]) / (arc[k + 1] - arc[k]) if arc[k + 1] > arc[k] else 0.0
+            knee = (
+                pts[k][0] * (1 - t) + pts[k + 1][0] * t,
+                pts[k][1] * (1 - t) + pts[k + 1][1] * t,
+            )
+            lens += [math.dist(pts[0], knee), math.dist(knee, pts[4])]
+            limbs.append((arc, split))
+        for b in range(10):
+            longest[b] = max(longest[b], lens[b])
+        measured.append((t_arc, lens, limbs))
+
+    key_rows = [measured[int(f)][1] for f in x if int(f) < frame_count]
+    true = lengths_from_longest(np.array(longest), proportions, np.array(key_rows)).tolist()
+    signs = DEFAULT_SIGNS.tolist()
+    out = []
+    for parts, (t_arc, lens, limbs) in zip(poses2d, measured, strict=True):
+        dz = [math.sqrt(max(true[b] ** 2 - lens[b] ** 2, 0.0)) * signs[b] for b in range(10)]
+        span = t_arc[4] - t_arc[1]
+        zt = [0.0] + [
+            dz[0] + min(max((t_arc[i] - t_arc[1]) / (span if span > 0 else 1.0), 0.0), 1.0) * dz[1]
+            for i in range(1, 5)
+        ]
+        zt = [z - zt[4] for z in zt]
+        pose3d = [[(*parts[0][i], zt[i]) for i in range(5)]]
+        for p in range(1, 5):
+            arc, split = limbs[p - 1]
+            attach_z = zt[ATTACH[p]]
+            up, lo = dz[2 * p], dz[2 * p + 1]
+            rest = arc[4] - split
+            points = []
+            for i in range(5):
+                t_up = min(max(arc[i] / (split if split > 0 else 1.0), 0.0), 1.0)
+                t_lo = min(max((arc[i] - split) / (rest if rest > 0 else 1.0), 0.0), 1.0)
+                points.append((*parts[p][i], attach_z + t_up * up + t_lo * lo))
+            pose3d.append(points)
+        out.append(pose3d)
+    return out
