@@ -1,0 +1,17 @@
+"""Two methods, one answer: the vectorised engine and the same work done frame by frame and
+point by point in plain Python (benchmarks/looped_engine.py, the benchmark's baseline)."""
+
+import numpy as np
+
+from benchmarks.looped_engine import looped_frames
+from stickanimator.core.animation import Evaluator
+
+from .test_interpolate import random_keys
+
+
+def test_vectorised_and_looped_engines_agree():
+    rng = np.random.default_rng(17)
+    keys = random_keys(rng, count=12)
+    count = max(keys) + 15
+    looped = np.array(looped_frames(keys, count))
+    assert np.allclose(Evaluator(keys, count).stick3d, looped, atol=1e-8)
