@@ -152,7 +152,11 @@ def test_avatar_motion_frame_by_frame_matches_a_whole_solve(doc):
     doc.paste_keys({0: figure(), 30: figure(20), 60: figure(-10)})
     pelvis, scale = doc.avatar_root_reference
     whole = Retargeter(doc.avatar, doc.avatar_mapping).solve(
-        doc.stick3d, doc.frames2d.eyes, root_motion=True, reference_pelvis=pelvis, height_scale=scale
+        doc.stick3d,
+        doc.frames2d.eyes,
+        root_motion=True,
+        reference_pelvis=pelvis,
+        height_scale=scale,
     )
     for frame in (0, 17, 45):
         one = doc.avatar_motion_at(frame)
@@ -252,6 +256,10 @@ def test_autosave_goes_to_the_data_folder_not_the_users_file(doc, tmp_path, auto
 
 
 def test_autosave_timer_fires_only_while_dirty(doc, qtbot):
+    from stickanimator.document.document import AUTOSAVE_INTERVAL_MS
+
+    assert doc._autosave_timer.isActive() and doc._autosave_timer.interval() == AUTOSAVE_INTERVAL_MS
+    assert AUTOSAVE_INTERVAL_MS == 60_000
     doc._autosave_timer.setInterval(20)
     qtbot.wait(80)
     assert not doc.autosave_path.exists()

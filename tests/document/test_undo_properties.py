@@ -177,3 +177,49 @@ def test_replaying_a_prefix_gives_the_state_at_that_index(qapp, initial, steps):
     doc.undo_stack.setIndex(final_index)
     assert text(doc) == final
     doc.deleteLater()
+
+
+avatar_steps = st.lists(
+    st.one_of(
+        st.tuples(st.just("avatar"), st.booleans()),
+        st.tuples(st.just("mapping"), st.sampled_from(["short_arm", "reset", "bad"])),
+        st.tuples(st.just("paste_keys"), st.dictionaries(frames, st.integers(0, 3), max_size=2)),
+        st.just(("undo",)),
+        st.just(("redo",)),
+    ),
+    min_size=1,
+    max_size=12,
+)
+
+
+@settings(
+    max_examples=max(EXAMPLES // 6, 10),
+    deadline=None,
+    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
+)
+@given(steps=avatar_steps)
+def test_avatar_and_mapping_edits_undo_to_the_same_bytes(qapp, steps):
+    from stickanimator.resources import resource_path
+
+    hero = str(resource_path("avatars", "default.glb"))
+    doc = start(1)
+    states = [text(doc)]
+    for step in steps:
+        name = step[0]
+        if name == "avatar":
+            doc.set_avatar(hero if step[1] else None)
+        elif name == "mapping":
+            chain = {"short_arm": ["LeftLowerArm", "LeftHand"], "reset": None, "bad": ["Nope"]}
+            doc.set_mapping({"left_arm": chain[step[1]]})
+        else:
+            apply(doc, step)
+        index = doc.undo_stack.index()
+        if name in ("undo", "redo") or text(doc) == states[min(index, len(states) - 1)]:
+            assert text(doc) == states[index]
+        else:
+            states = states[:index] + [text(doc)]
+    doc.undo_stack.setIndex(0)
+    assert text(doc) == states[0] and doc.avatar_ref is None
+    doc.undo_stack.setIndex(doc.undo_stack.count())
+    assert text(doc) == states[-1]
+    doc.deleteLater()
