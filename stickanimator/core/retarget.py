@@ -158,6 +158,7 @@ class Retargeter:
         self._torso_rest_dir = span / max(float(np.linalg.norm(span)), _EPS)
         legs = (chain_len["left_leg"] + chain_len["right_leg"]) / 2
         self.avatar_height = chain_len["torso"] + legs
+        self.avatar_torso = chain_len["torso"]
         self.pelvis_joint = mapping.torso[0]
         self._rest_local = skeleton.rest_local_matrices()
         self._rest_rot = Rotation.from_quat(self._rest_q).as_matrix()
@@ -171,10 +172,16 @@ class Retargeter:
         return seg[:, 0] + 0.5 * (seg[:, 3] + seg[:, 4])
 
     def height_scale(self, stick3d: np.ndarray) -> float:
-        """Avatar units per canvas unit: the ratio of the figures' heights (median over frames)."""
-        h = self.figure_height(np.asarray(stick3d, dtype=float))
+        """Avatar units per canvas unit: the ratio of the figures' heights (median over the
+        frames); the torsos' ratio when no frame has both legs drawn; 0 without a torso."""
+        s3 = np.asarray(stick3d, dtype=float).reshape(-1, 5, 5, 3)
+        h = self.figure_height(s3)
         h = h[np.isfinite(h) & (h > _EPS)]
-        return float(self.avatar_height / np.median(h)) if len(h) else 0.0
+        if len(h):
+            return float(self.avatar_height / np.median(h))
+        torso = np.linalg.norm(np.diff(s3[:, 0], axis=1), axis=2).sum(axis=1)
+        torso = torso[np.isfinite(torso) & (torso > _EPS)]
+        return float(self.avatar_torso / np.median(torso)) if len(torso) else 0.0
 
     # -- solving -------------------------------------------------------------------------------
     def solve(

@@ -254,3 +254,19 @@ def test_angle_measure_can_fail():
     )
     assert max(front) > 30
     assert angle_deg(np.array([1.0, 0, 0]), np.array([0, 1.0, 0])) == pytest.approx(90)
+
+
+def test_height_scale_without_legs_uses_the_torsos():
+    avatar, mapping = load_humanoid(default_avatar())
+    rt = Retargeter(avatar, mapping)
+    pose = figure()
+    legless = pose.copy()
+    legless[3:] = np.nan
+    torso_len = np.linalg.norm(np.diff(pose[0], axis=0), axis=1).sum()
+    assert rt.height_scale(legless[None]) == pytest.approx(rt.avatar_torso / torso_len)
+    assert rt.height_scale(pose[None]) == pytest.approx(
+        rt.avatar_height / rt.figure_height(pose[None])[0]
+    )
+    nothing = np.full((1, 5, 5, 3), np.nan)
+    assert rt.height_scale(nothing) == 0.0
+    assert np.all(rt.solve(nothing).root_translation == 0)

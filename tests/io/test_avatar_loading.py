@@ -10,13 +10,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from stickanimator.resources import resource_path
 
 from stickanimator.core.retarget import Retargeter
 from stickanimator.core.skinning import skin
 from stickanimator.io.avatar import AvatarError, default_avatar, load_avatar, load_humanoid
 from stickanimator.io.avatar_export import avatar_frames_section, inspect_report
 from stickanimator.io.default_avatar import write_default_avatar
+from stickanimator.resources import resource_path
 from tests.conftest import asset
 from tests.io.avatar_poses import POSES
 
@@ -302,3 +302,143 @@ def test_frames_section_layout():
     np.testing.assert_allclose(
         np.array(section["world_positions"]), motion.world_positions, atol=1e-6
     )
+
+
+# -- the same model stored every way glTF allows --------------------------------------------
+def _mesh_summary(avatar):
+    return [(m.positions, m.weights, m.joints, m.texture) for m in avatar.meshes]
+
+
+@pytest.mark.parametrize("how", ["embedded_data_uris", "glb"])
+def test_kaykit_stored_embedded_or_as_glb_loads_the_same(tmp_path, how):
+    import base64
+
+    import pygltflib
+
+    src = asset("gltf", "kaykit_mannequin", "manny_med_mod.gltf")
+    reference = load_avatar(src)
+    doc = pygltflib.GLTF2().load(str(src))
+    png = [(src.parent / image.uri).read_bytes() for image in doc.images]
+    (buffer,) = doc.buffers
+    raw = (src.parent / buffer.uri).read_bytes()
+    if how == "glb":
+        buffer.uri = None
+        blob = bytearray(raw)
+        for image, data in zip(doc.images, png, strict=True):
+            while len(blob) % 4:
+                blob.append(0)
+            doc.bufferViews.append(
+                pygltflib.BufferView(buffer=0, byteOffset=len(blob), byteLength=len(data))
+            )
+            blob.extend(data)
+            image.uri, image.bufferView, image.mimeType = (
+                None,
+                len(doc.bufferViews) - 1,
+                "image/png",
+            )
+        doc.buffers[0].byteLength = len(blob)
+        doc.set_binary_blob(bytes(blob))
+        out = tmp_path / "kaykit.glb"
+        doc.save_binary(str(out))
+    else:
+        buffer.uri = "data:application/octet-stream;base64," + base64.b64encode(raw).decode()
+        for image, data in zip(doc.images, png, strict=True):
+            image.uri = "data:image/png;base64," + base64.b64encode(data).decode()
+        out = tmp_path / "kaykit_embedded.gltf"
+        doc.save_json(str(out))
+    assert not (tmp_path / "mannequin_texture.png").exists()
+    got = load_avatar(out)
+    assert got.skeleton.names == reference.skeleton.names
+    for (p1, w1, j1, t1), (p2, w2, j2, t2) in zip(
+        _mesh_summary(got), _mesh_summary(reference), strict=True
+    ):
+        np.testing.assert_array_equal(p1, p2)
+        np.testing.assert_array_equal(w1, w2)
+        np.testing.assert_array_equal(j1, j2)
+        assert (t1 is None) == (t2 is None)
+        if t1 is not None:
+            np.testing.assert_array_equal(t1, t2)
+
+
+def test_second_joints_and_weights_set_is_read(tmp_path):
+    """JOINTS_1/WEIGHTS_1 (influences 5-8): move half of each weight into the second set."""
+    import pygltflib
+
+    doc = pygltflib.GLTF2().load(str(resource_path("avatars", "default.glb")))
+    blob = bytearray(doc.binary_blob())
+    prim = doc.meshes[0].primitives[0]
+    reference = load_avatar(resource_path("avatars", "default.glb"))
+
+    def read(acc_index, dtype, width):
+        acc = doc.accessors[acc_index]
+        view = doc.bufferViews[acc.bufferView]
+        start = (view.byteOffset or 0) + (acc.byteOffset or 0)
+        return np.frombuffer(bytes(blob), dtype, count=acc.count * width, offset=start).reshape(
+            acc.count, width
+        )
+
+    def append(array, comp, kind):
+        while len(blob) % 4:
+            blob.append(0)
+        data = np.ascontiguousarray(array).tobytes()
+        doc.bufferViews.append(
+            pygltflib.BufferView(
+                buffer=0, byteOffset=len(blob), byteLength=len(data), target=pygltflib.ARRAY_BUFFER
+            )
+        )
+        blob.extend(data)
+        doc.accessors.append(
+            pygltflib.Accessor(
+                bufferView=len(doc.bufferViews) - 1, componentType=comp, count=len(array), type=kind
+            )
+        )
+        return len(doc.accessors) - 1
+
+    joints = read(prim.attributes.JOINTS_0, np.uint8, 4)
+    weights = read(prim.attributes.WEIGHTS_0, np.float32, 4).copy()
+    half = (weights / 2).astype(np.float32)
+    doc.accessors[prim.attributes.WEIGHTS_0].bufferView = doc.accessors[
+        append(half, pygltflib.FLOAT, pygltflib.VEC4)
+    ].bufferView
+    prim.attributes.JOINTS_1 = append(joints.copy(), pygltflib.UNSIGNED_BYTE, pygltflib.VEC4)
+    prim.attributes.WEIGHTS_1 = append(weights - half, pygltflib.FLOAT, pygltflib.VEC4)
+    doc.buffers[0].byteLength = len(blob)
+    doc.set_binary_blob(bytes(blob))
+    out = tmp_path / "eight.glb"
+    doc.save_binary(str(out))
+    got = load_avatar(out)
+    assert got.meshes[0].joints.shape[1] == 8
+    world = got.skeleton.rest_world_matrices()
+    from scipy.spatial.transform import Rotation
+
+    posed = got.skeleton.world_matrices(
+        Rotation.random(got.skeleton.n_joints, random_state=1).as_quat()[None]
+    )[0]
+    np.testing.assert_allclose(
+        skin(got.meshes[0], posed)[0], skin(reference.meshes[0], posed)[0], atol=1e-6
+    )
+    np.testing.assert_allclose(
+        skin(got.meshes[0], world)[0], reference.meshes[0].positions, atol=1e-6
+    )
+
+
+@pytest.mark.parametrize(
+    "parts",
+    [
+        ("gltf", "rigged_figure.glb"),
+        ("gltf", "kaykit_mannequin", "manny_med_mod.gltf"),
+        ("md5", "bob", "Bob.md5mesh"),
+    ],
+)
+def test_names_and_hierarchy_shape_agree_on_the_assets(parts):
+    from stickanimator.core.mapping import _by_shape, _finish, detect_mapping
+
+    avatar = load_avatar(asset(*parts))
+    pos = avatar.skeleton.rest_world_positions()
+    by_names = detect_mapping(avatar)
+    by_shape = _finish(_by_shape(avatar.skeleton, pos, avatar.deforming_joints()), pos, "hierarchy")
+    assert by_names.method == "names"
+    for role in ("left_arm", "right_arm", "left_leg", "right_leg", "head"):
+        assert getattr(by_shape, role) == getattr(by_names, role), role
+    # the torso may start one joint lower by shape (Bob's pubis carries the legs)
+    assert by_shape.torso[-len(by_names.torso) :] == by_names.torso
