@@ -1,6 +1,9 @@
 """The avatar viewport: the skinned avatar, lit, on a ground grid, following the playhead.
 
-OpenGL 3.3 core profile through PyOpenGL (works on Mesa llvmpipe). Skinning runs in the vertex
+OpenGL 3.3 core profile through PyOpenGL (works on Mesa llvmpipe). The view is a QOpenGLWindow
+in a window container rather than a QOpenGLWidget: a QOpenGLWidget makes Qt compose the whole
+main window through GL on every repaint of any widget, which costs about 17 ms per repaint on a
+software renderer; a native child window repaints on its own. Skinning runs in the vertex
 shader: the document hands over the joints' world matrices for a frame (it caches them), this
 view multiplies them by each mesh's inverse bind matrices when the frame changes, and paintGL
 only uploads and draws. PyOpenGL is imported when the first GL context exists, so the window
@@ -15,7 +18,8 @@ import logging
 import numpy as np
 from PySide6.QtCore import QPointF, Qt, Signal
 from PySide6.QtGui import QSurfaceFormat
-from PySide6.QtOpenGLWidgets import QOpenGLWidget
+from PySide6.QtOpenGL import QOpenGLWindow
+from PySide6.QtWidgets import QWidget
 
 from ..resources import resource_path
 
@@ -37,13 +41,14 @@ MAX_INFLUENCES = 4
 
 
 def surface_format() -> QSurfaceFormat:
-    """The context every GL widget of the app asks for: 3.3 core, depth, 4x multisampling."""
+    """The context every GL view of the app asks for: 3.3 core with a depth buffer."""
     fmt = QSurfaceFormat()
     fmt.setRenderableType(QSurfaceFormat.RenderableType.OpenGL)
     fmt.setVersion(3, 3)
     fmt.setProfile(QSurfaceFormat.OpenGLContextProfile.CoreProfile)
     fmt.setDepthBufferSize(24)
-    fmt.setSamples(4)
+    # no multisampling: on a software renderer (Mesa llvmpipe) 4x MSAA doubles a frame's cost
+    fmt.setSamples(0)
     return fmt
 
 
@@ -190,18 +195,22 @@ def _shader_source(name: str, defines: dict | None = None) -> str:
     return text
 
 
-class AvatarView(QOpenGLWidget):
+class AvatarView(QOpenGLWindow):
     """Orbit with the left button, pan with the middle button (or Shift+left), zoom with the
-    wheel; `front_view()` resets the camera."""
+    wheel; `front_view()` resets the camera. `widget` is the container to put in a layout."""
 
     #: a sentence for the status bar (GL trouble, for one)
     message = Signal(str)
 
     def __init__(self, state, parent=None) -> None:
-        super().__init__(parent)
+        super().__init__(QOpenGLWindow.UpdateBehavior.NoPartialUpdate)
         self.setFormat(surface_format())
-        self.setMinimumSize(240, 240)
-        self.setAccessibleName("Avatar view")
+        # keyboard focus stays with the widgets, so the window's shortcuts keep working
+        self.setFlag(Qt.WindowType.WindowDoesNotAcceptFocus, True)
+        self.widget = QWidget.createWindowContainer(self, parent)
+        self.widget.setMinimumSize(240, 240)
+        self.widget.setAccessibleName("Avatar view")
+        self.widget.setFocusPolicy(Qt.FocusPolicy.NoFocus)
         self._state = state
         self._doc = None
         self._gl_ready = False

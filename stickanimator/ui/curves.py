@@ -41,8 +41,15 @@ class CurvesPanel(QWidget):
         # a burst of document changes redraws once
         self._pending = QTimer(self, singleShot=True, interval=0)
         self._pending.timeout.connect(self._rebuild)
-        state.frameChanged.connect(self.playhead.setValue)
+        # the playhead line repaints the whole plot: follow the frame at most 10 times a second
+        self._playhead_timer = QTimer(self, singleShot=True, interval=100)
+        self._playhead_timer.timeout.connect(lambda: self.playhead.setValue(self._state.frame))
+        state.frameChanged.connect(self._frame_changed)
         state.selectionChanged.connect(self._schedule)
+
+    def _frame_changed(self, _frame: int) -> None:
+        if not self._playhead_timer.isActive():
+            self._playhead_timer.start()
 
     def _schedule(self, *_args) -> None:
         self._pending.start()

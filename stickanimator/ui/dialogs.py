@@ -6,6 +6,7 @@ from __future__ import annotations
 import html
 import logging
 import sys
+import time
 import traceback
 
 from PySide6.QtCore import Qt
@@ -63,10 +64,14 @@ class ExceptionHook:
 
     `show` is replaceable (tests record instead of opening a modal dialog)."""
 
+    #: errors within this many seconds of a shown one are logged only
+    QUIET_SECONDS = 3.0
+
     def __init__(self) -> None:
         self.previous = sys.excepthook
         self.show = self._dialog
         self._busy = False
+        self._last_shown = -1e9
 
     def install(self) -> ExceptionHook:
         sys.excepthook = self
@@ -84,11 +89,15 @@ class ExceptionHook:
         log.error("Unexpected error\n%s", details)
         if self._busy or QApplication.instance() is None:
             return  # an error inside the dialog itself: logged, not shown twice
+        now = time.monotonic()
+        if now - self._last_shown < self.QUIET_SECONDS:
+            return  # the same fault on every frame of playback: one dialog, the rest logged
         self._busy = True
         try:
             self.show(f"Something went wrong: {value}", details)
         finally:
             self._busy = False
+            self._last_shown = time.monotonic()
 
     def _dialog(self, text: str, details: str) -> None:
         show_error(

@@ -81,7 +81,7 @@ class MainWindow(QMainWindow):
         self.avatar_view.message.connect(self.show_message)
         splitter = QSplitter(Qt.Orientation.Horizontal)
         splitter.addWidget(self.sketch)
-        splitter.addWidget(self.avatar_view)
+        splitter.addWidget(self.avatar_view.widget)
         splitter.setSizes([600, 500])
         splitter.setChildrenCollapsible(False)
         self.splitter = splitter

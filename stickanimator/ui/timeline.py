@@ -39,8 +39,16 @@ class TimelineWidget(QWidget):
         self.setSizePolicy(QSizePolicy.Policy.Expanding, QSizePolicy.Policy.Fixed)
         self.setFocusPolicy(Qt.FocusPolicy.ClickFocus)
         self.setAccessibleName("Timeline")
-        state.frameChanged.connect(self.update)
+        self._shown_frame = 0
+        state.frameChanged.connect(self._frame_changed)
         state.selectedKeysChanged.connect(self.update)
+
+    def _frame_changed(self, frame: int) -> None:
+        """Repaint only the strips under the old and the new playhead."""
+        for f in (self._shown_frame, frame):
+            x = int(self.x_of(f))
+            self.update(x - 8, 0, 16, self.height())
+        self._shown_frame = frame
 
     def sizeHint(self) -> QSize:  # noqa: N802
         return QSize(600, 60)

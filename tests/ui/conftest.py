@@ -141,3 +141,18 @@ def draw_figure(qtbot, window, strokes=FIGURE, offset=(0.0, 0.0)):
             [(x + offset[0], y + offset[1]) if i else (x, y) for i, (x, y) in enumerate(stroke)],
         )
         qtbot.wait(10)
+
+
+def window_image(window):
+    """The main window as a QImage, with the avatar's native GL window painted in (a widget
+    grab does not include it)."""
+    from PySide6.QtGui import QPainter
+
+    pixmap = window.grab()
+    container = window.avatar_view.widget
+    frame = window.avatar_view.grabFramebuffer()
+    painter = QPainter(pixmap)
+    origin = container.mapTo(window, QPoint(0, 0))
+    painter.drawImage(origin, frame.scaled(container.size()))
+    painter.end()
+    return pixmap.toImage()

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .conftest import draw_figure
+from .conftest import draw_figure, window_image
 
 ARTIFACTS = Path(__file__).resolve().parents[1] / "artifacts"
 
@@ -13,7 +13,7 @@ ARTIFACTS = Path(__file__).resolve().parents[1] / "artifacts"
 def save(window, name: str) -> Path:
     ARTIFACTS.mkdir(exist_ok=True)
     path = ARTIFACTS / f"{name}.png"
-    assert window.grab().save(str(path))
+    assert window_image(window).save(str(path))
     print(f"screenshot: {path}")
     return path
 

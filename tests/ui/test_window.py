@@ -13,14 +13,21 @@ import uuid
 from PySide6.QtCore import QMimeData, QPoint, QPointF, Qt, QUrl
 from PySide6.QtGui import QDropEvent
 from PySide6.QtWidgets import QMessageBox
-from stickanimator.resources import resource_path
 
 from stickanimator.core.pose import Pose
 from stickanimator.core.project import Project
 from stickanimator.io.stickfile import write_project
+from stickanimator.resources import resource_path
 from stickanimator.ui.exports import available_exports
 
 from .conftest import FIGURE, draw_figure
+
+
+def standing() -> Pose:
+    """A drawn figure (the wave example's first key)."""
+    from stickanimator.io.stickfile import read_project
+
+    return read_project(resource_path("examples", "wave.stick")).keys[0]
 
 
 def test_prompt_before_closing_over_unsaved_work(qtbot, window, answers):
@@ -46,7 +53,7 @@ def test_save_prompt_then_save_as(qtbot, window, answers, tmp_path):
 
 def test_recent_files_and_layout_are_remembered(qtbot, window, answers, tmp_path, settings):
     path = tmp_path / "one.stick"
-    write_project(Project(keys={0: Pose()}), path)
+    write_project(Project(keys={0: standing()}), path)
     assert window.open_path(path)
     window.recent_menu.aboutToShow.emit()
     assert "one.stick" in [a.text() for a in window.recent_menu.actions()]
@@ -71,7 +78,7 @@ def test_open_example_and_save_it_elsewhere(qtbot, window, answers, tmp_path):
 
 def test_drop_a_stick_file(qtbot, window, tmp_path):
     path = tmp_path / "dropped.stick"
-    write_project(Project(keys={0: Pose(), 12: Pose()}), path)
+    write_project(Project(keys={0: standing(), 12: standing()}), path)
     mime = QMimeData()
     mime.setUrls([QUrl.fromLocalFile(str(path))])
     event = QDropEvent(
@@ -132,7 +139,9 @@ def test_crash_recovery_is_offered(qtbot, window, answers, tmp_path):
     folder = tmp_path / "crashed"
     folder.mkdir()
     session = uuid.uuid4().hex
-    write_project(Project(keys={0: Pose(), 30: Pose()}), folder / f"{session}.stick", backup=False)
+    write_project(
+        Project(keys={0: standing(), 30: standing()}), folder / f"{session}.stick", backup=False
+    )
     (folder / f"{session}.json").write_text(json.dumps({"original": None, "saved_at": 0}))
     found = window.doc.find_recovered(folder)
     assert len(found) == 1
@@ -185,7 +194,7 @@ def test_copy_paste_duplicate_delete_keys(qtbot, window):
 
 def test_run_app_shows_the_window_and_opens_a_project(tmp_path):
     path = tmp_path / "start.stick"
-    write_project(Project(keys={0: Pose(), 5: Pose()}), path)
+    write_project(Project(keys={0: standing(), 5: standing()}), path)
     script = (
         "import sys\n"
         "from PySide6.QtCore import QTimer\n"
