@@ -394,3 +394,11 @@ def test_queries_outside_the_animation_are_clamped(doc):
     assert doc.pose_at(-5) == doc.key(0)
     assert doc.pose_at(10_000) == doc.key(179)
     assert doc.stick3d_at(10_000).shape == (5, 5, 3)
+
+
+def test_clearing_the_only_key_still_evaluates(doc):
+    """A user clears the only pose: every frame is a head without parts."""
+    with_keys(doc, {0: figure()})
+    assert doc.clear_pose(0)
+    assert doc.pose_at(5).drawn_count == 0
+    assert np.isnan(doc.stick3d_at(5)).all()
