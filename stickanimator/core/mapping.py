@@ -274,13 +274,21 @@ def _by_vrm(
 # -- hierarchy shape --------------------------------------------------------------------------
 def _relevant_tree(skeleton: Skeleton, deforming: np.ndarray | None):
     """Parents in the tree of joints that matter (deforming, not helpers), compressed."""
-    keep = np.array([not _is_helper(n) for n in skeleton.names])
+    n = skeleton.n_joints
+    size = np.ones(n, dtype=np.int64)  # joints in each subtree
+    for j in range(n - 1, 0, -1):
+        if skeleton.parents[j] >= 0:
+            size[skeleton.parents[j]] += size[j]
+    helper = np.array([_is_helper(name) for name in skeleton.names])
+    # a helper's descendants (a sword's tip) are helpers too, unless the "helper" holds most
+    # of the skeleton (a root called "rig_ctrl" is not a prop)
+    for j, p in enumerate(skeleton.parents):
+        if p >= 0 and helper[p] and 2 * size[p] < n:
+            helper[j] = True
+    helper &= 2 * size < n
+    keep = ~helper
     if deforming is not None and deforming.any():
         keep &= deforming
-    # a helper's descendants (a sword's tip) are helpers too
-    for j, p in enumerate(skeleton.parents):
-        if p >= 0 and _is_helper(skeleton.names[p]):
-            keep[j] = False
     rel_parent = np.full(skeleton.n_joints, -1, dtype=np.int64)
     for j, p in enumerate(skeleton.parents):
         while p >= 0 and not keep[p]:

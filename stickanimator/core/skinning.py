@@ -13,6 +13,21 @@ from scipy import sparse
 from .skeleton import SkinnedMesh
 
 
+def vertex_normals(positions: np.ndarray, indices: np.ndarray) -> np.ndarray:
+    """(V, 3) unit normals: area-weighted sums of the faces around each vertex (counter-
+    clockwise faces point outward); +z where a vertex touches no face with area."""
+    positions = np.asarray(positions, dtype=float)
+    indices = np.asarray(indices, dtype=np.int64).reshape(-1, 3)
+    tri = positions[indices]
+    face = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    normals = np.zeros_like(positions)
+    for k in range(3):  # three scatter-adds, one per triangle corner
+        np.add.at(normals, indices[:, k], face)
+    length = np.linalg.norm(normals, axis=1, keepdims=True)
+    fallback = np.tile([0.0, 0.0, 1.0], (len(normals), 1))
+    return np.divide(normals, length, out=fallback, where=length > 0)
+
+
 def skinning_matrices(mesh: SkinnedMesh, joint_world_matrices: np.ndarray) -> np.ndarray:
     """(J, 3, 4) joint world @ inverse bind, top three rows."""
     world = np.asarray(joint_world_matrices, dtype=float)

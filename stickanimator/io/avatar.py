@@ -50,13 +50,8 @@ def load_avatar(path) -> Avatar:
         elif kind in (".gltf", ".glb", ".vrm"):
             gltf = load_document(path)
             bones, version = human_bones(gltf)
-            avatar = avatar_from_document(gltf, path, set(bones.values()))
+            avatar, node_to_joint = avatar_from_document(gltf, path, set(bones.values()))
             if bones:
-                node_to_joint = {}
-                for node_index, node in enumerate(gltf.nodes):
-                    name = node.name or f"node_{node_index}"
-                    if name in avatar.skeleton.names:
-                        node_to_joint[node_index] = avatar.skeleton.names.index(name)
                 avatar.named_mapping = {
                     b: node_to_joint[n] for b, n in bones.items() if n in node_to_joint
                 }

@@ -15,6 +15,7 @@ from urllib.parse import unquote
 import numpy as np
 
 from ..core.skeleton import Avatar, Skeleton, SkinnedMesh, trs_from_matrix
+from ..core.skinning import vertex_normals
 
 _COMPONENT = {
     5120: np.int8,
@@ -197,18 +198,6 @@ def skeleton_from_nodes(gltf, joint_nodes: set[int]) -> tuple[Skeleton, dict[int
     return skeleton, index
 
 
-def _vertex_normals(positions: np.ndarray, indices: np.ndarray) -> np.ndarray:
-    tri = positions[indices]
-    face = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-    normals = np.zeros_like(positions)
-    for k in range(3):
-        np.add.at(normals, indices[:, k], face)
-    length = np.linalg.norm(normals, axis=1, keepdims=True)
-    return np.divide(
-        normals, length, out=np.tile([0.0, 0.0, 1.0], (len(normals), 1)), where=length > 0
-    )
-
-
 def _primitive_mesh(
     reader: _Reader, prim, skin, node_to_joint, n_joints, ibm, name
 ) -> SkinnedMesh | None:
@@ -227,7 +216,7 @@ def _primitive_mesh(
     normals = (
         reader.accessor(attrs.NORMAL).astype(float)
         if attrs.NORMAL is not None
-        else _vertex_normals(positions, indices)
+        else vertex_normals(positions, indices)
     )
     joint_sets, weight_sets = [], []
     for k in range(4):
@@ -242,7 +231,9 @@ def _primitive_mesh(
     skin_joints = np.array([node_to_joint[n] for n in skin.joints], dtype=np.int64)
     local = np.concatenate(joint_sets, axis=1)
     weights = np.concatenate(weight_sets, axis=1)
-    local = np.clip(local, 0, len(skin_joints) - 1)
+    local = np.clip(
+        local, 0, len(skin_joints) - 1
+    )  # out-of-range indices (invalid glTF) stay in the skin
     joints = skin_joints[local]
     total = weights.sum(axis=1, keepdims=True)
     weights = np.divide(weights, total, out=np.zeros_like(weights), where=total > 0)
@@ -278,8 +269,11 @@ def _primitive_mesh(
     )
 
 
-def avatar_from_document(gltf, path: Path, extra_joint_nodes: set[int] = frozenset()) -> Avatar:
-    """Build the Avatar: skeleton from skins (plus `extra_joint_nodes`, e.g. VRM bones)."""
+def avatar_from_document(
+    gltf, path: Path, extra_joint_nodes: set[int] = frozenset()
+) -> tuple[Avatar, dict[int, int]]:
+    """The Avatar (skeleton from the skins plus `extra_joint_nodes`, e.g. VRM bones) and the
+    node index -> joint index map."""
     reader = _Reader(gltf, path.parent)
     joint_nodes = {int(n) for skin in gltf.skins for n in skin.joints} | set(extra_joint_nodes)
     if not joint_nodes:
@@ -310,4 +304,4 @@ def avatar_from_document(gltf, path: Path, extra_joint_nodes: set[int] = frozens
             )
             if built is not None:
                 meshes.append(built)
-    return Avatar(name=path.stem, source=str(path), skeleton=skeleton, meshes=meshes)
+    return Avatar(name=path.stem, source=str(path), skeleton=skeleton, meshes=meshes), node_to_joint

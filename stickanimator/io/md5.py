@@ -15,6 +15,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..core.skeleton import Avatar, Skeleton, SkinnedMesh, trs_from_matrix
+from ..core.skinning import vertex_normals
 
 #: Change of basis MD5 (x right, y back, z up) -> ours (x right, y up, z toward the viewer).
 _MD5_TO_Y_UP = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
@@ -139,14 +140,12 @@ def load_md5mesh(path: Path) -> Avatar:
         wts /= np.maximum(wts.sum(axis=1, keepdims=True), 1e-12)
         # MD5 triangles wind clockwise; glTF (and our normals) expect counter-clockwise
         indices = tris[:, [1, 3, 2]].astype(np.uint32)
-        from .gltf import _vertex_normals
-
         shader = (_SHADER.findall(block) or [""])[0]
         texture = _texture(path.parent, shader) if shader else None
         meshes.append(
             SkinnedMesh(
                 positions=positions,
-                normals=_vertex_normals(positions, indices),
+                normals=vertex_normals(positions, indices),
                 indices=indices,
                 joints=joints,
                 weights=wts,
