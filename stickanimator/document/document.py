@@ -55,9 +55,8 @@ class ProjectDocument(QObject):
         self._pose_cache: dict[int, Pose] = {}
         self._motion_cache: dict[int, object] = {}
         self._motion_reference: tuple[np.ndarray, float] | None = None
-        self._avatar_state: tuple | None = (
-            None  # (ref, avatar, mapping, retargeter) for _project.avatar
-        )
+        # (ref, avatar, mapping, retargeter) for the project's current avatar reference
+        self._avatar_state: tuple | None = None
         self._default_avatar = None
         self._avatar_files: dict[str, object] = {}  # path -> core.skeleton.Avatar
         # autosave
