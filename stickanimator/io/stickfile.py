@@ -57,10 +57,16 @@ SCHEMA_PATH = Path(__file__).with_name("stick_schema.json")
 
 
 @cache
-def schema() -> dict:
-    """The JSON schema (draft 2020-12) of a version-1 file, as a dict."""
+def _schema() -> dict:
     with open(SCHEMA_PATH, encoding="utf-8") as f:
         return json.load(f)
+
+
+def schema() -> dict:
+    """The JSON schema (draft 2020-12) of a version-1 file, as a new dict."""
+    import copy
+
+    return copy.deepcopy(_schema())
 
 
 @cache
@@ -68,16 +74,16 @@ def _validator():
     """The full schema's validator: the authority, used on every refusal."""
     import jsonschema
 
-    cls = jsonschema.validators.validator_for(schema())
-    return cls(schema())
+    cls = jsonschema.validators.validator_for(_schema())
+    return cls(_schema())
 
 
 @cache
 def _outline_validator():
     """The schema, made cheap: $refs inlined, and the objects of 5-point parts and depth
     flags checked only for their property names. Their values (the bulk: 25 points and 20
-    flags per key, ~2 ms per key in jsonschema) are `_bulk_ok`'s job. The fuzz tests check
-    that outline + bulk accept exactly what the full schema accepts."""
+    flags per key, ~2 ms per key in jsonschema) are checked by `_first_bad_bulk`. The fuzz
+    tests check that outline + bulk accept exactly what the full schema accepts."""
     import copy
 
     import jsonschema
@@ -132,7 +138,7 @@ def _flags_ok(flags: object) -> bool:
     )
 
 
-def _bulk_ok(raw: dict) -> int | None:
+def _first_bad_bulk(raw: dict) -> int | None:
     """The index of the first keyframe whose points or flags break the schema, or None."""
     for i, key in enumerate(raw["keyframes"]):
         if not all(_points_ok(v) for v in key["parts"].values()):
@@ -278,7 +284,7 @@ def _first_schema_error(raw: dict) -> StickFileError | None:
     Python; whatever fails is described by the full validator, so the sentence is always
     the schema's."""
     if _outline_validator().is_valid(raw):
-        bad = _bulk_ok(raw)
+        bad = _first_bad_bulk(raw)
         if bad is None:
             return _semantic_error(raw)
         # describe it from that key alone (the full validator on 120 keys takes 250 ms)

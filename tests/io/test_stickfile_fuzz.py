@@ -52,7 +52,7 @@ def same_verdict_as_the_full_schema(data) -> None:
     if not isinstance(raw, dict):
         return
     full = stickfile._validator().is_valid(raw)
-    fast = stickfile._outline_validator().is_valid(raw) and stickfile._bulk_ok(raw) is None
+    fast = stickfile._outline_validator().is_valid(raw) and stickfile._first_bad_bulk(raw) is None
     assert full == fast, raw
 
 
