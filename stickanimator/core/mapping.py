@@ -460,6 +460,13 @@ def detect_mapping(avatar_or_skeleton: Avatar | Skeleton) -> Mapping:
     if skeleton.n_joints < 5:
         raise NotHumanoidError(f"it has only {skeleton.n_joints} joints")
     positions = skeleton.rest_world_positions()
+    keep, _ = _relevant_tree(skeleton, deforming)
+    body = positions[keep] if keep.sum() >= 5 else positions
+    extent = np.ptp(body, axis=0)
+    if extent[2] > extent[1]:
+        raise NotHumanoidError(
+            "its skeleton is longer front to back than it is tall (is it a quadruped?)"
+        )
     if named:
         found = _by_vrm(named, skeleton, positions)
         if found is not None:

@@ -10,6 +10,7 @@ from stickanimator.core.mapping import (
     Mapping,
     NotHumanoidError,
     apply_overrides,
+    check_humanoid,
     detect_mapping,
     parse_name,
 )
@@ -294,8 +295,11 @@ def test_quadruped_named_like_a_humanoid_is_refused():
     tipped = pos @ np.array([[1, 0, 0], [0, 0, -1], [0, 1, 0]], dtype=float).T
     local = tipped - np.where(sk.parents[:, None] >= 0, tipped[np.maximum(sk.parents, 0)], 0.0)
     quad = Skeleton(sk.names, sk.parents, local, sk.rest_rotations, sk.rest_scales)
-    with pytest.raises(NotHumanoidError, match="not upright"):
+    with pytest.raises(NotHumanoidError, match="quadruped"):
         detect_mapping(quad)
+    # and the mapped chains' own check says why: the spine is not upright
+    with pytest.raises(NotHumanoidError, match="not upright"):
+        check_humanoid(detect_mapping(sk), tipped)
 
 
 def test_too_few_chains_names_the_count():

@@ -186,7 +186,7 @@ def test_vrm_0_humanoid_list_and_facing(tmp_path):
 def test_fox_quadruped_is_refused():
     with pytest.raises(AvatarError) as err:
         load_humanoid(asset("gltf", "Fox.glb"))
-    assert "is not a humanoid" in str(err.value)
+    assert "is not a humanoid" in str(err.value) and "quadruped" in str(err.value)
     _one_sentence(str(err.value), "Fox.glb")
 
 
