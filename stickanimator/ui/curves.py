@@ -80,6 +80,9 @@ class CurvesPanel(QWidget):
                 item.setData([], [])
             self.keys_x.setData([], [])
             self.keys_y.setData([], [])
+            if self._doc is not None:
+                self.plot.setXRange(0, max(self._doc.frame_count - 1, 1), padding=0.02)
+            self.plot.setYRange(-150, 150)
             return
         frames, xy = data
         name, index = self._state.selection

@@ -382,7 +382,7 @@ class MainWindow(QMainWindow):
             return
         frame = self.state.frame
         keys = sorted(self.doc.key_frames())
-        pose = self.sketch.pose
+        pose = self.doc.pose_at(frame)  # the sketch may not have re-read it yet
         selected = self.state.selected_keys or ({frame} if self.doc.is_key(frame) else set())
         act = self.actions
         act["copy"].setEnabled(bool(selected))
@@ -399,7 +399,7 @@ class MainWindow(QMainWindow):
         act["swap_arms"].setEnabled(bool(drawn[1] or drawn[2]))
         act["swap_legs"].setEnabled(bool(drawn[3] or drawn[4]))
         count = int(sum(bool(d) for d in drawn))
-        where = "key" if self.doc.is_key(frame) else "in-between"
+        where = "key" if self.doc.is_key(frame) else ("in-between" if keys else "no keys yet")
         plural = "" if len(keys) == 1 else "s"
         self.part_label.setText(
             f"Frame {frame} ({where}) · {count}/5 parts · {len(keys)} key{plural}"

@@ -47,6 +47,21 @@ HIT_RADIUS = 8.0  # screen pixels
 CLICK_SLOP = 4.0  # screen pixels a press may wander and still be a click
 
 
+def next_step_hint(pose: Pose | None) -> str:
+    """What to draw next, in the words of the drawing rules (empty when the pose is done)."""
+    if pose is None or pose.is_complete:
+        return ""
+    if not pose.has("torso"):
+        return "Draw the body: start just below the head and pull downwards."
+    arms = pose.has("left_arm") + pose.has("right_arm")
+    legs = pose.has("left_leg") + pose.has("right_leg")
+    if arms < 2:
+        return "Draw an arm: start at the shoulder and pull outwards."
+    if legs < 2:
+        return "Draw a leg: start at the bottom of the body and pull downwards."
+    return ""
+
+
 def handle_points(pose: Pose) -> list[tuple[str, int]]:
     """The draggable points: every torso point, and limb points 1-4 (a limb's point 0 is the
     torso's joint and is dragged there)."""
@@ -195,6 +210,10 @@ class SketchView(QGraphicsView):
         pen.setCosmetic(True)
         self._raw.setPen(pen)
         scene.addItem(self._raw)
+        self._hint = scene.addSimpleText("")
+        self._hint.setBrush(QColor(130, 130, 130))
+        # the hint keeps its size on screen whatever the zoom
+        self._hint.setFlag(QGraphicsItem.GraphicsItemFlag.ItemIgnoresTransformations)
 
         self._pose: Pose | None = None  # the pose shown (document's, or the drag preview)
         self._is_key = False
@@ -242,9 +261,22 @@ class SketchView(QGraphicsView):
         frame = self._state.frame
         self._is_key = bool(self._doc.is_key(frame))
         self._pose = self._doc.pose_at(frame)
-        self._figure.set_style(INK if self._is_key else INBETWEEN)
+        # grey means "between keys": with no key at all there is nothing in between
+        inbetween = not self._is_key and bool(self._doc.key_frames())
+        self._figure.set_style(INBETWEEN if inbetween else INK)
         self._figure.set_pose(self._pose)
+        self._update_hint()
         self._update_onion(frame)
+
+    def _update_hint(self) -> None:
+        text = next_step_hint(self._pose)
+        self._hint.setText(text)
+        self._hint.setVisible(bool(text))
+        if text and self._pose is not None:
+            centre, r = self._pose.head_center, self._pose.head_radius
+            top = scene_from_canvas((centre[0], centre[1] + r))
+            width = self._hint.boundingRect().width()
+            self._hint.setPos(top.x() - width / 2, top.y() - 34)
 
     def _update_onion(self, frame: int) -> None:
         keys = sorted(self._doc.key_frames()) if self._state.onion else []

@@ -269,4 +269,6 @@ class TimelinePanel(QWidget):
             fps = self._doc.settings.fps
             total = self._doc.frame_count
             kind = "key" if self._doc.is_key(frame) else "in-between"
+            if not self._doc.key_frames():
+                kind = "no keys yet"
             self.time_label.setText(f"{frame / fps:5.2f} s of {total / fps:.2f} s · {kind}")
