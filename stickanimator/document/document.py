@@ -287,7 +287,7 @@ class ProjectDocument(QObject):
         self._motion_cache[frame] = motion
         return motion
 
-    # -- what commands call (the only code that changes the project) ---------------------------------
+    # -- what commands call (the only code that changes the project) -------------------------------
     def _invalidate(self, frames: Iterable[int] | None) -> None:
         self._pose_cache.clear()
         self._motion_cache.clear()
@@ -515,7 +515,7 @@ class ProjectDocument(QObject):
         )
         return self._push(cmd.PasteKeysCommand(self, inside), note)
 
-    # -- settings and avatar --------------------------------------------------------------------------
+    # -- settings and avatar -----------------------------------------------------------------------
     def set_settings(self, **changes) -> EditResult:
         """Change fps, duration_frames, interpolation, proportions and/or root_motion.
         Raises ValueError for an unknown setting or a bad value. A new fps keeps the
@@ -567,7 +567,7 @@ class ProjectDocument(QObject):
                 return refused(str(error))
         return self._push(cmd.SetMappingCommand(self, new_ref))
 
-    # -- files --------------------------------------------------------------------------------------
+    # -- files -------------------------------------------------------------------------------------
     def _reset(
         self, project: Project, path: Path | None, dirty: bool, read_from: Path | None = None
     ) -> None:
@@ -725,7 +725,9 @@ def _replaced_note(frames: list[int]) -> str:
     if not frames:
         return ""
     listed = ", ".join(str(f) for f in frames)
-    return f"Replaced the key{'s' if len(frames) > 1 else ''} on frame{'s' if len(frames) > 1 else ''} {listed}."
+    if len(frames) == 1:
+        return f"Replaced the key on frame {listed}."
+    return f"Replaced the keys on frames {listed}."
 
 
 __all__ = ["ProjectDocument", "Change", "EditResult", "StickFileError"]

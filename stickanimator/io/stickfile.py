@@ -192,7 +192,8 @@ def _parse_json(data: str | bytes | bytearray) -> object:
             text = bytes(data).decode("utf-8-sig")
         except UnicodeDecodeError as error:
             raise StickFileError(
-                f"the file is not UTF-8 text (byte 0x{data[error.start]:02x} at position {error.start})"
+                f"the file is not UTF-8 text "
+                f"(byte 0x{data[error.start]:02x} at position {error.start})"
             ) from None
     elif isinstance(data, str):
         text = data

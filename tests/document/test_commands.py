@@ -357,7 +357,7 @@ def test_merge_ids_are_one_enum():
     assert len({int(m) for m in MergeId}) == len(MergeId)
 
 
-# -- the change signal -------------------------------------------------------------------------------
+# -- the change signal -----------------------------------------------------------------------------
 def test_change_names_the_frames(doc, qtbot):
     with_keys(doc, {0: figure(), 10: figure(2)})
     seen: list[Change] = []
