@@ -355,3 +355,42 @@ def test_unreadable_autosave_is_refused_and_document_unchanged(doc, autosave_dir
     with pytest.raises(StickFileError):
         doc.recover(entry)
     assert doc.key_frames() == [] and not doc.is_dirty
+
+
+LIVE_SESSION = textwrap.dedent(
+    """
+    import os, sys
+    from PySide6.QtGui import QGuiApplication
+    app = QGuiApplication(["live", "-platform", "offscreen"])
+    sys.path.insert(0, sys.argv[1])
+    from tests.document.conftest import figure
+    from stickanimator.document import ProjectDocument
+    doc = ProjectDocument()
+    doc.paste_keys({3: figure()})
+    assert doc.autosave_now() is not None
+    print("ready", flush=True)
+    sys.stdin.read()  # until the test lets go
+    os._exit(3)
+    """
+)
+
+
+def test_a_running_session_is_not_offered_until_it_dies(autosave_dir):
+    env = dict(os.environ, QT_QPA_PLATFORM="offscreen")
+    child = subprocess.Popen(
+        [sys.executable, "-c", LIVE_SESSION, str(REPO)],
+        env=env,
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert child.stdout.readline().strip() == "ready"
+        assert list(autosave_dir.glob("*.stick"))
+        assert ProjectDocument.find_recovered() == []  # its lock is held by a live process
+    finally:
+        child.stdin.close()
+        child.wait(timeout=60)
+        child.stdout.close()
+    assert child.returncode == 3
+    assert len(ProjectDocument.find_recovered()) == 1
