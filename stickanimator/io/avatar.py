@@ -65,7 +65,17 @@ def load_avatar(path) -> Avatar:
         raise AvatarError(f"{label} {exc}.") from None
     except AvatarError:
         raise
-    except (OSError, ValueError, KeyError, IndexError, TypeError, struct.error) as exc:
+    except (
+        OSError,
+        ValueError,
+        KeyError,
+        IndexError,
+        TypeError,
+        AttributeError,
+        struct.error,
+        RecursionError,
+    ) as exc:
+        # a damaged or invalid file: the reader tripped over data it could not make sense of
         raise AvatarError(
             f"{label} could not be read: it is damaged or not a valid avatar file ({type(exc).__name__})."
         ) from None

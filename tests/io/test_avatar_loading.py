@@ -225,6 +225,36 @@ def test_damaged_files(tmp_path, name):
     _one_sentence(str(err.value), name)
 
 
+@pytest.mark.parametrize("name", ["default.glb", "kaykit.gltf", "Bob.md5mesh"])
+def test_damaged_bytes_give_an_avatar_or_one_sentence(tmp_path, name):
+    """Seeded byte flips and truncations: the reader returns an avatar or refuses politely."""
+    src = {
+        "default.glb": lambda: resource_path("avatars", "default.glb"),
+        "kaykit.gltf": lambda: asset("gltf", "kaykit_mannequin", "manny_med_mod.gltf"),
+        "Bob.md5mesh": lambda: asset("md5", "bob", "Bob.md5mesh"),
+    }[name]()
+    data = src.read_bytes()
+    for extra in ("manny_med_mod.bin", "mannequin_texture.png") if name == "kaykit.gltf" else ():
+        shutil.copy(src.parent / extra, tmp_path / extra)
+    rng = np.random.default_rng(11)
+    refused = 0
+    for trial in range(24):
+        raw = bytearray(data)
+        if trial % 3 == 0:
+            raw = raw[: int(rng.integers(16, len(raw)))]
+        else:
+            for pos in rng.integers(0, min(len(raw), 4000) if trial % 2 else len(raw), size=8):
+                raw[pos] = int(rng.integers(0, 256))
+        path = tmp_path / f"t{trial}{Path(name).suffix}"
+        path.write_bytes(bytes(raw))
+        try:
+            load_humanoid(path)
+        except AvatarError as exc:
+            refused += 1
+            _one_sentence(str(exc), path.name)
+    assert refused >= 1  # the truncations at least must be noticed
+
+
 def test_gltf_without_skeleton(tmp_path):
     import pygltflib
 
