@@ -273,7 +273,7 @@ def evaluate(keys: Mapping[int, Pose] | KeyArrays, frames, mode: str = "spline")
     else:
         # every part's shape from its angles and lengths in one pass, then placed: the torso
         # by its pelvis, each limb at its torso joint plus its offset
-        v = np.stack(values, axis=1)  # (F, P, 10)
+        v = np.stack(values, axis=1) if values else np.zeros((count, 0, 10))  # (F, P, 10)
         rel = points_from_rig(np.zeros(v.shape[:2] + (2,)), v[..., 2:6], v[..., 6:10])
         by_part = {p: i for i, p in enumerate(present)}
         if has_torso:

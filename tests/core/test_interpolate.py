@@ -147,3 +147,14 @@ def test_incremental_evaluation_agrees_with_evaluating_everything(mode):
     ev.set_keys(current, [frames[3], frames[10] + 1])
     fresh = Evaluator(current, count, mode)
     assert np.allclose(ev.stick3d, fresh.stick3d, atol=1e-6, equal_nan=True)
+
+
+@pytest.mark.parametrize("mode", ["spline", "linear", "bspline"])
+def test_keys_with_only_a_head_move_the_head(mode):
+    from stickanimator.core.pose import Pose
+
+    keys = {0: Pose().with_eyes((-1, 0)), 10: Pose(head_center=(30, 120)).with_eyes((1, 0.5))}
+    ev = Evaluator(keys, 20, mode)
+    assert np.isnan(ev.stick3d).all()
+    assert np.allclose(ev.frames2d.head_center[[0, 10]], [[0, 120], [30, 120]])
+    assert -1 < ev.frames2d.eyes[5, 0] < 1
