@@ -19,8 +19,8 @@ from PySide6.QtWidgets import QApplication
 
 log = logging.getLogger("stickanimator")
 
-#: set by run_app: seconds from process start (or from run_app) to the window being shown,
-#: and to the document being ready; read by benchmarks/bench_ui.py
+#: set by run_app: seconds from run_app's start to the window being shown, exposed on screen,
+#: and the document being ready; read by benchmarks/bench_ui.py
 TIMINGS: dict[str, float] = {}
 
 
@@ -102,7 +102,20 @@ def run_app(argv: list[str] | None = None, project_path=None) -> int:
             hook(*sys.exc_info())
         TIMINGS["document_ready"] = time.perf_counter() - start
 
-    QTimer.singleShot(0, finish_loading)
+    waited = {"ms": 0}
+
+    def when_on_screen() -> None:
+        # the X server exposes the window a little after show(): load the engine after that,
+        # so the user sees the window while scipy and the document import
+        handle = window.windowHandle()
+        if (handle is None or not handle.isExposed()) and waited["ms"] < 1000:
+            waited["ms"] += 10
+            QTimer.singleShot(10, when_on_screen)
+            return
+        TIMINGS["window_exposed"] = time.perf_counter() - start
+        QTimer.singleShot(0, finish_loading)
+
+    QTimer.singleShot(0, when_on_screen)
     try:
         return app.exec()
     finally:
