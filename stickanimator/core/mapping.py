@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -298,10 +299,11 @@ def _relevant_tree(skeleton: Skeleton, deforming: np.ndarray | None):
 
 
 def _chains(keep: np.ndarray, rel_parent: np.ndarray) -> list[list[int]]:
-    kids: dict[int, list[int]] = {j: [] for j in np.flatnonzero(keep)}
-    for j in np.flatnonzero(keep):
+    kept = [int(j) for j in np.flatnonzero(keep)]
+    kids: dict[int, list[int]] = {j: [] for j in kept}
+    for j in kept:
         if rel_parent[j] >= 0:
-            kids[int(rel_parent[j])].append(int(j))
+            kids[int(rel_parent[j])].append(j)
 
     def next_joint(j: int) -> int | None:
         inner = [c for c in kids[j] if kids[c]]
@@ -334,7 +336,7 @@ def _lca(parents: np.ndarray, a: int, b: int) -> int:
     return -1
 
 
-def _by_shape(skeleton: Skeleton, positions: np.ndarray, deforming) -> dict[str, tuple[int, ...]]:
+def _by_shape(skeleton: Skeleton, positions: np.ndarray, deforming) -> dict[str, Any]:
     keep, rel_parent = _relevant_tree(skeleton, deforming)
     chains = [c for c in _chains(keep, rel_parent) if len(c) >= 2]
 

@@ -156,6 +156,8 @@ class SkinnedMesh:
     uvs: np.ndarray | None = None
     texture: np.ndarray | None = None
     name: str = ""
+    #: derived data cached by core.skinning (the sparse weight matrix)
+    _weight_matrix: object = field(default=None, init=False, repr=False)
 
     def __post_init__(self) -> None:
         self.positions = np.asarray(self.positions, dtype=float).reshape(-1, 3)

@@ -41,8 +41,11 @@ def skinning_matrices(mesh: SkinnedMesh, joint_world_matrices: np.ndarray) -> np
 def weight_matrix(mesh: SkinnedMesh) -> sparse.csr_matrix:
     """(V, J) sparse matrix of the skin weights (cached on the mesh): row v holds w_vk at
     column j_vk, duplicates summed."""
-    cached = getattr(mesh, "_weight_matrix", None)
-    if cached is not None and cached.shape[1] == mesh.inverse_bind.shape[0]:
+    cached = mesh._weight_matrix
+    if isinstance(cached, sparse.csr_matrix) and cached.shape == (
+        len(mesh.positions),
+        len(mesh.inverse_bind),
+    ):
         return cached
     v, k = mesh.joints.shape
     rows = np.repeat(np.arange(v), k)

@@ -89,19 +89,18 @@ def load_humanoid(path, overrides: dict | None = None) -> tuple[Avatar, Mapping]
     Raises AvatarError for unreadable files and for skeletons that are not humanoid."""
     avatar = path if isinstance(path, Avatar) else load_avatar(path)
     label = "The default avatar" if avatar.source == "default" else Path(avatar.source).name
+    detected: Mapping | None = None
     try:
-        mapping = detect_mapping(avatar)
+        detected = detect_mapping(avatar)
     except NotHumanoidError as exc:
         if not overrides:
             raise AvatarError(f"{label} is not a humanoid: {exc.reason}.") from None
-        mapping = None
-    if overrides:
-        try:
-            mapping = apply_overrides(mapping, avatar.skeleton, overrides)
-        except (NotHumanoidError, KeyError, ValueError) as exc:
-            reason = exc.reason if isinstance(exc, NotHumanoidError) else str(exc).strip("'\"")
-            raise AvatarError(f"The joint mapping for {label} cannot be used: {reason}.") from None
-    return avatar, mapping
+    if not overrides and detected is not None:
+        return avatar, detected
+    try:
+        return avatar, apply_overrides(detected, avatar.skeleton, overrides or {})
+    except NotHumanoidError as exc:
+        raise AvatarError(f"The joint mapping for {label} cannot be used: {exc.reason}.") from None
 
 
 def default_avatar() -> Avatar:

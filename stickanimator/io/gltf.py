@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import base64
 import io as _io
+from collections.abc import Iterable
 from pathlib import Path
 from urllib.parse import unquote
 
@@ -27,6 +28,8 @@ _COMPONENT = {
 }
 _WIDTH = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
 _TRIANGLES = 4
+#: Largest value of each integer component type: normalised integers divide by it.
+_NORMALISED_MAX = {5120: 127.0, 5121: 255.0, 5122: 32767.0, 5123: 65535.0, 5125: 4294967295.0}
 
 
 class GltfFormatError(Exception):
@@ -97,9 +100,8 @@ class _Reader:
             )
             out = out.copy()
             out[idx.astype(np.int64)] = vals.reshape(sp.count, width)
-        if acc.normalized and dtype.kind in "iu":
-            info = np.iinfo(dtype)
-            return np.maximum(out.astype(float) / info.max, -1.0)
+        if acc.normalized and acc.componentType in _NORMALISED_MAX:
+            return np.maximum(out.astype(float) / _NORMALISED_MAX[acc.componentType], -1.0)
         return out
 
     def image(self, image_index: int) -> np.ndarray | None:
@@ -207,12 +209,12 @@ def _primitive_mesh(
         return None
     positions = reader.accessor(attrs.POSITION).astype(float)
     v = len(positions)
-    indices = (
+    flat = (
         reader.accessor(prim.indices).reshape(-1).astype(np.uint32)
         if prim.indices is not None
         else np.arange(v, dtype=np.uint32)
     )
-    indices = indices[: len(indices) // 3 * 3].reshape(-1, 3)
+    indices = flat[: len(flat) // 3 * 3].reshape(-1, 3)
     normals = (
         reader.accessor(attrs.NORMAL).astype(float)
         if attrs.NORMAL is not None
@@ -270,7 +272,7 @@ def _primitive_mesh(
 
 
 def avatar_from_document(
-    gltf, path: Path, extra_joint_nodes: set[int] = frozenset()
+    gltf, path: Path, extra_joint_nodes: Iterable[int] = ()
 ) -> tuple[Avatar, dict[int, int]]:
     """The Avatar (skeleton from the skins plus `extra_joint_nodes`, e.g. VRM bones) and the
     node index -> joint index map."""
