@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.mapping import ROLES, Mapping
+from ..core.mapping import ROLES, Mapping, parse_name
 from ..core.retarget import AvatarMotion, Retargeter
 from ..core.skeleton import Avatar
 from .avatar import AvatarError, default_avatar, load_humanoid
@@ -84,6 +84,15 @@ def frames_avatar_section(
     return avatar_frames_section(avatar, motion, mapping)
 
 
+def mirrored_labels(avatar: Avatar, mapping: Mapping) -> bool:
+    """True when the joints mapped as left are named as right ones (Bob.md5mesh)."""
+    sides = [
+        parse_name(avatar.skeleton.names[getattr(mapping, role)[0]]).side
+        for role in ("left_arm", "left_leg")
+    ]
+    return all(side == "right" for side in sides)
+
+
 def rest_pose_kind(avatar: Avatar, mapping: Mapping) -> tuple[str, float]:
     """("T-pose" | "A-pose" | "other", mean degrees of the arms below horizontal)."""
     pos = avatar.skeleton.rest_world_positions()
@@ -142,4 +151,10 @@ def inspect_report(
     ]
     width = max(len(r) for r in ROLES)
     lines += [f"  {role:<{width}}  {' > '.join(names[role])}" for role in ROLES]
+    if mirrored_labels(avatar, mapping):
+        data["mirrored_side_labels"] = True
+        lines.append(
+            "note: the file labels its sides the other way round; StickAnimator's left is the "
+            "avatar's +x side, the arm seen on the screen's right"
+        )
     return "\n".join(lines), data

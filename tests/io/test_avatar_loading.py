@@ -139,6 +139,9 @@ def test_bob_md5mesh_is_converted_to_y_up_facing_plus_z():
     assert pos[sk.index("tiptoe.L"), 2] > pos[sk.index("ankle.L"), 2]  # toes toward +z
     # Bob's ".L" bones sit at -x once he faces +z: the drawing's left arm drives ".R"
     assert mapping.names(sk)["left_arm"] == ["upperarm.R", "forearm.R", "wrist.R"]
+    text, data = inspect_report(path)
+    assert data["mirrored_side_labels"] is True and "other way round" in text
+    assert "mirrored_side_labels" not in inspect_report(resource_path("avatars", "default.glb"))[1]
     assert any(m.texture is not None for m in avatar.meshes)
     # the MD5 weights put every vertex where the bind pose skins it
     for mesh, verts in zip(avatar.meshes, _rest_skin(avatar), strict=True):
