@@ -49,6 +49,9 @@ def surface_format() -> QSurfaceFormat:
     fmt.setDepthBufferSize(24)
     # no multisampling: on a software renderer (Mesa llvmpipe) 4x MSAA doubles a frame's cost
     fmt.setSamples(0)
+    # Qt paces repaints itself (QWindow.requestUpdate); waiting for a vertical blank in the
+    # swap as well halves the rate whenever a frame takes a little over one refresh
+    fmt.setSwapInterval(0)
     return fmt
 
 

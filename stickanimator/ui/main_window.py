@@ -77,6 +77,9 @@ class MainWindow(QMainWindow):
         self.sketch.previewEnded.connect(self._end_preview)
         self._preview = None
         self._retargeters: dict = {}
+        # a burst of mouse moves poses the avatar once, when the event queue is empty
+        self._preview_timer = QTimer(self, singleShot=True, interval=0)
+        self._preview_timer.timeout.connect(self._pose_preview)
         self.avatar_view = AvatarView(self.state)
         self.avatar_view.message.connect(self.show_message)
         splitter = QSplitter(Qt.Orientation.Horizontal)
@@ -348,16 +351,21 @@ class MainWindow(QMainWindow):
 
     def _on_preview(self) -> None:
         """The sketch shows a dragged pose: pose the avatar for it too."""
+        if not self._preview_timer.isActive():
+            self._preview_timer.start()
+
+    def _pose_preview(self) -> None:
         from .preview import DragPreview
 
         pose = self.sketch.pose
-        if pose is None or self.doc is None:
+        if pose is None or self.doc is None or not self.sketch.dragging:
             return
         if self._preview is None:
             self._preview = DragPreview(self.doc, self._retargeters)
         self.avatar_view.show_motion(self._preview.motion(self.state.frame, pose))
 
     def _end_preview(self) -> None:
+        self._preview_timer.stop()
         self._preview = None
         self.avatar_view.refresh_pose()
 

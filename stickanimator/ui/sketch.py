@@ -252,6 +252,11 @@ class SketchView(QGraphicsView):
         return self._pose
 
     @property
+    def dragging(self) -> bool:
+        """A point or the eyes are being dragged (the pose shown is a preview)."""
+        return self._mode in ("point", "eyes")
+
+    @property
     def is_key(self) -> bool:
         return self._is_key
 
