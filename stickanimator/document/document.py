@@ -68,7 +68,7 @@ class ProjectDocument(QObject):
         self.last_autosave_error: str | None = None
         app = QCoreApplication.instance()
         if app is not None:
-            app.aboutToQuit.connect(self.discard_recovery)
+            app.aboutToQuit.connect(self._on_about_to_quit)
 
     # -- state ----------------------------------------------------------------------------------
     @property
@@ -685,8 +685,18 @@ class ProjectDocument(QObject):
         return path
 
     def discard_recovery(self) -> None:
-        """A clean exit: delete this document's autosave."""
+        """A clean exit (the user saved or chose to discard): delete this document's autosave."""
         self._autosave.discard()
+
+    def _on_about_to_quit(self) -> None:
+        """The application quits. Unless the window already settled it (saved, or
+        `discard_recovery` after the user chose Discard), unsaved work is autosaved and kept
+        for recovery rather than lost: a quit that skipped the window (a logout, a signal)
+        is not a clean exit."""
+        if self.is_dirty:
+            self.autosave_now()
+        else:
+            self.discard_recovery()
 
     @staticmethod
     def find_recovered(

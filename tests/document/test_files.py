@@ -394,3 +394,13 @@ def test_a_running_session_is_not_offered_until_it_dies(autosave_dir):
         child.stdout.close()
     assert child.returncode == 3
     assert len(ProjectDocument.find_recovered()) == 1
+
+
+def test_quit_keeps_unsaved_work_and_removes_settled_work(doc, autosave_dir, tmp_path):
+    doc.paste_keys({0: figure()})
+    doc._on_about_to_quit()  # dirty: a quit that skipped the window's question
+    assert doc.autosave_path.exists()
+    doc.save(tmp_path / "a.stick")
+    doc.autosave_now()
+    doc._on_about_to_quit()  # clean: nothing to recover
+    assert list(autosave_dir.iterdir()) == []
