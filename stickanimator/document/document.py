@@ -66,6 +66,7 @@ class ProjectDocument(QObject):
         self._autosave_timer.timeout.connect(self._autosave_tick)
         self._autosave_timer.start()
         self.last_autosave_error: str | None = None
+        self._exit_settled = False  # discard_recovery() was called: the user has decided
         app = QCoreApplication.instance()
         if app is not None:
             app.aboutToQuit.connect(self._on_about_to_quit)
@@ -577,6 +578,8 @@ class ProjectDocument(QObject):
             absolute = resolve_avatar_path(project.avatar, read_from).absolute()
             project.avatar = AvatarRef(str(absolute), project.avatar.mapping)
         self._stack.clear()
+        self._exit_settled = False
+        self._autosave_timer.start()
         self._project = project
         self._file_path = path
         self._forced_dirty = dirty
@@ -685,7 +688,10 @@ class ProjectDocument(QObject):
         return path
 
     def discard_recovery(self) -> None:
-        """A clean exit (the user saved or chose to discard): delete this document's autosave."""
+        """A clean exit (the user saved or chose to discard): delete this document's autosave
+        and stop autosaving (until `new`, `open` or `recover`)."""
+        self._exit_settled = True
+        self._autosave_timer.stop()
         self._autosave.discard()
 
     def _on_about_to_quit(self) -> None:
@@ -693,7 +699,7 @@ class ProjectDocument(QObject):
         `discard_recovery` after the user chose Discard), unsaved work is autosaved and kept
         for recovery rather than lost: a quit that skipped the window (a logout, a signal)
         is not a clean exit."""
-        if self.is_dirty:
+        if self.is_dirty and not self._exit_settled:
             self.autosave_now()
         else:
             self.discard_recovery()

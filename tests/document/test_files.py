@@ -404,3 +404,14 @@ def test_quit_keeps_unsaved_work_and_removes_settled_work(doc, autosave_dir, tmp
     doc.autosave_now()
     doc._on_about_to_quit()  # clean: nothing to recover
     assert list(autosave_dir.iterdir()) == []
+
+
+def test_quit_after_the_user_chose_discard_leaves_nothing(doc, autosave_dir):
+    doc.paste_keys({0: figure()})
+    doc.autosave_now()
+    doc.discard_recovery()  # the window asked; the user chose Discard
+    assert not doc._autosave_timer.isActive()
+    doc._on_about_to_quit()
+    assert list(autosave_dir.iterdir()) == []
+    doc.new()
+    assert doc._autosave_timer.isActive()
