@@ -20,8 +20,8 @@ HERE = Path(__file__).resolve().parent
 HEAD = np.array([0.0, 120.0])
 RADIUS = 25.0
 NECK, PELVIS = np.array([0.0, 95.0]), np.array([0.0, -20.0])
-UPPER_ARM, FOREARM = 42.0, 40.0
-THIGH, SHIN = 60.0, 58.0
+UPPER_ARM, FOREARM = 52.0, 48.0
+THIGH, SHIN = 66.0, 62.0
 
 
 def direction(degrees: float) -> np.ndarray:
@@ -69,8 +69,8 @@ def figure(
 def wave() -> Project:
     """Raise the left hand and wave three times, then put it down again (3 s at 30 fps)."""
     rest = figure(left_arm=(25, 15))
-    up_a = figure(left_arm=(125, 165), eyes=(0.4, 0.1))
-    up_b = figure(left_arm=(125, 205), eyes=(0.4, 0.1), lean=-3)
+    up_a = figure(left_arm=(115, 160), eyes=(0.4, 0.1))
+    up_b = figure(left_arm=(115, 200), eyes=(0.4, 0.1), lean=-3)
     keys = {0: rest, 14: up_a, 24: up_b, 34: up_a, 44: up_b, 54: up_a, 64: up_b, 76: rest}
     return Project(settings=Settings(fps=30, duration_frames=90), keys=keys)
 

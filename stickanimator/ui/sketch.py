@@ -34,8 +34,8 @@ INBETWEEN = QColor(175, 175, 175)
 TOWARD = QColor(226, 100, 30)  # warm: the segment's far end comes toward the viewer
 AWAY = QColor(45, 110, 214)  # cool: it goes away
 SELECTED = QColor(230, 40, 90)
-ONION_PREV = QColor(220, 80, 80, 70)
-ONION_NEXT = QColor(60, 160, 90, 70)
+ONION_PREV = QColor(220, 70, 70, 110)
+ONION_NEXT = QColor(40, 160, 80, 110)
 RAW = QColor(90, 90, 90)
 
 DEPTH_NAMES = {DEPTH_AUTO: "Automatic", DEPTH_TOWARD: "Toward the viewer", DEPTH_AWAY: "Away"}

@@ -14,13 +14,9 @@ pytestmark = pytest.mark.gui
 
 
 def make_document(autosave_dir=None):
-    """The real ProjectDocument when it is there, else the test stand-in."""
-    try:
-        from stickanimator.document.document import ProjectDocument
-    except ImportError:
-        from .fake_document import FakeDocument
+    """A fresh ProjectDocument that autosaves into a test folder."""
+    from stickanimator.document.document import ProjectDocument
 
-        return FakeDocument()
     return ProjectDocument(autosave_dir=autosave_dir)
 
 

@@ -36,3 +36,15 @@ def test_screenshots(qtbot, window):
     assert window.player.playing
     assert save(window, "main-playing").stat().st_size > 0
     window.actions["play"].trigger()
+
+
+def test_example_screenshots(qtbot, window):
+    from stickanimator.resources import resource_path
+
+    for name, frame in (("wave", 24), ("jumping-jacks", 16)):
+        assert window.open_path(resource_path("examples", f"{name}.stick"))
+        window.state.set_frame(frame)
+        window.state.set_onion(True)
+        qtbot.wait(100)
+        assert window.sketch.is_key
+        assert save(window, f"example-{name}").stat().st_size > 0

@@ -222,3 +222,30 @@ def test_run_app_shows_the_window_and_opens_a_project(tmp_path):
     assert done.returncode == 0, done.stderr
     assert "KEYS [0, 5]" in done.stdout, done.stdout + done.stderr
     assert "Traceback" not in done.stderr
+
+
+def test_project_settings_dialog(qtbot, window):
+    from stickanimator.ui.dialogs import SettingsDialog
+
+    dialog = SettingsDialog(window.doc.settings, window)
+    dialog.duration.setValue(240)
+    dialog.interpolation.setCurrentText("linear")
+    changes = dialog.changes(window.doc.settings)
+    assert changes == {"duration_frames": 240, "interpolation": "linear"}
+    window.doc.set_settings(**changes)
+    assert window.state.frame_count == 240
+    assert window.timeline_panel.frame_box.maximum() == 239
+    window.actions["undo"].trigger()
+    assert window.state.frame_count == 180
+    dialog.close()
+
+
+def test_mapping_rows_of_the_default_avatar(qtbot, window):
+    from stickanimator.ui.dialogs import MappingDialog, mapping_rows
+
+    rows = dict(mapping_rows(window.doc.avatar, window.doc.avatar_mapping))
+    assert set(rows) == {"torso", "head", "left arm", "right arm", "left leg", "right leg"}
+    assert all(joints != "(not found)" for joints in rows.values())
+    dialog = MappingDialog(window.doc.avatar, window.doc.avatar_mapping, window)
+    assert dialog.table.rowCount() == 6
+    dialog.close()
