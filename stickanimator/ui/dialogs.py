@@ -162,6 +162,46 @@ class AboutDialog(QDialog):
         layout.addWidget(buttons)
 
 
+#: the guide's first steps, for installs that do not carry docs/user-guide.md
+QUICK_START = """# StickAnimator: first steps
+
+1. **Draw the body**: press just below the head and pull down to the hips.
+2. **Draw the arms**: from the shoulder outwards. **Draw the legs**: from the hips down.
+3. Drag any round handle to fix a point; drag inside the head to turn it.
+4. Click a later frame on the timeline and draw (or drag) again: that frame becomes a key,
+   and the frames in between show in grey.
+5. Press **Space** to play. Click a limb segment to say whether it points toward you
+   (orange) or away (blue).
+
+File ▸ Open Example has finished animations to look at.
+"""
+
+
+def guide_markdown() -> str:
+    """The user guide from a source tree, else the first steps."""
+    from pathlib import Path
+
+    guide = Path(__file__).resolve().parents[2] / "docs" / "user-guide.md"
+    try:
+        return guide.read_text(encoding="utf-8")
+    except OSError:
+        return QUICK_START
+
+
+class GuideDialog(QDialog):
+    def __init__(self, parent=None) -> None:
+        super().__init__(parent)
+        self.setWindowTitle("StickAnimator User Guide")
+        self.resize(720, 640)
+        self.browser = QTextBrowser()
+        self.browser.setMarkdown(guide_markdown())
+        buttons = QDialogButtonBox(QDialogButtonBox.StandardButton.Close)
+        buttons.rejected.connect(self.reject)
+        layout = QVBoxLayout(self)
+        layout.addWidget(self.browser)
+        layout.addWidget(buttons)
+
+
 def mapping_rows(avatar, mapping) -> list[tuple[str, str]]:
     """(role, joint names) rows for the mapping table, from a role -> joint indices mapping."""
     from .avatar_view import role_of_joints

@@ -11,8 +11,8 @@ from __future__ import annotations
 import logging
 from pathlib import Path
 
-from PySide6.QtCore import QByteArray, QSettings, Qt, QTimer, QUrl, Signal
-from PySide6.QtGui import QAction, QDesktopServices, QIcon, QKeySequence
+from PySide6.QtCore import QByteArray, QSettings, Qt, QTimer, Signal
+from PySide6.QtGui import QAction, QIcon, QKeySequence
 from PySide6.QtWidgets import (
     QApplication,
     QDockWidget,
@@ -29,7 +29,7 @@ from PySide6.QtWidgets import (
 from ..core.pose import PART_NAMES
 from ..resources import resource_path
 from .avatar_view import AvatarView
-from .dialogs import AboutDialog, MappingDialog, SettingsDialog, show_error
+from .dialogs import AboutDialog, GuideDialog, MappingDialog, SettingsDialog, show_error
 from .exports import available_exports
 from .sketch import SketchView
 from .state import EditorState, Player
@@ -140,11 +140,8 @@ class MainWindow(QMainWindow):
         action.setCheckable(checkable)
         if tip:
             action.setStatusTip(tip)
-            action.setToolTip(
-                f"{text.replace('&', '').rstrip('…')} ({action.shortcut().toString()})"
-                if shortcut is not None
-                else tip
-            )
+            keys = action.shortcut().toString(QKeySequence.SequenceFormat.NativeText)
+            action.setToolTip(f"{tip} ({keys})" if keys else tip)
         if slot is not None:
             action.triggered.connect(slot)
         self.actions[name] = action
@@ -633,17 +630,13 @@ class MainWindow(QMainWindow):
 
         try:
             result = self.doc.set_avatar(path)
-        except AvatarError as exc:
+        except AvatarError as exc:  # the document refuses with an EditResult; this is a backstop
             return str(exc)
         except OSError as exc:
             return f"{Path(path).name} could not be read: {exc.strerror or exc}."
-        if isinstance(result, str):
-            return result
-        return (
-            getattr(result, "reason", None)
-            if result is not None and not getattr(result, "accepted", True)
-            else None
-        )
+        if result.accepted or result.reason == "Nothing changed.":
+            return None
+        return result.reason
 
     def _avatar_changed(self) -> None:
         self.actions["mapping"].setEnabled(self.doc.avatar is not None)
@@ -815,13 +808,7 @@ class MainWindow(QMainWindow):
         AboutDialog(app_version(), self).exec()
 
     def open_guide(self) -> None:
-        guide = Path(__file__).resolve().parents[2] / "docs" / "user-guide.md"
-        if guide.exists():
-            QDesktopServices.openUrl(QUrl.fromLocalFile(str(guide)))
-        else:
-            self.show_message(
-                "Draw the torso, then arms from the shoulder and legs from the pelvis."
-            )
+        GuideDialog(self).show()
 
     # -- drag and drop ---------------------------------------------------------------------
     @staticmethod

@@ -249,3 +249,12 @@ def test_mapping_rows_of_the_default_avatar(qtbot, window):
     dialog = MappingDialog(window.doc.avatar, window.doc.avatar_mapping, window)
     assert dialog.table.rowCount() == 6
     dialog.close()
+
+
+def test_user_guide_opens(qtbot, window):
+    from stickanimator.ui.dialogs import GuideDialog
+
+    window.actions["guide"].trigger()
+    guides = [w for w in window.findChildren(GuideDialog)]
+    assert guides and "Drawing a pose" in guides[0].browser.toPlainText()
+    guides[0].close()
