@@ -2,7 +2,10 @@
 // A key light from the upper front left, a weak rim from behind and a sky/ground ambient.
 in vec3 v_normal;
 in vec3 v_world;
+in vec2 v_uv;
 uniform vec4 u_color;
+uniform bool u_textured;
+uniform sampler2D u_texture;
 uniform vec3 u_eye;
 out vec4 frag_color;
 
@@ -16,6 +19,9 @@ void main() {
     float diffuse = 0.75 * max(dot(n, key), 0.0) + 0.2 * max(dot(n, rim), 0.0);
     vec3 h = normalize(key + view);
     float spec = 0.12 * pow(max(dot(n, h), 0.0), 32.0);
-    vec3 rgb = u_color.rgb * (ambient + diffuse) + vec3(spec);
-    frag_color = vec4(pow(rgb, vec3(1.0 / 1.15)), u_color.a);
+    // glTF's base colour texture is sRGB; light it in linear space
+    vec4 base = u_color;
+    if (u_textured) base *= vec4(pow(texture(u_texture, v_uv).rgb, vec3(2.2)), texture(u_texture, v_uv).a);
+    vec3 rgb = base.rgb * (ambient + diffuse) + vec3(spec);
+    frag_color = vec4(pow(rgb, vec3(1.0 / 1.15)), base.a);
 }

@@ -121,6 +121,9 @@ class _MeshBuffers:
         self.inverse_bind = np.asarray(mesh.inverse_bind, dtype=float)
         self.color = np.asarray(mesh.base_color, dtype=np.float32)
         self.count = int(np.asarray(mesh.indices).size)
+        n_vertices = len(mesh.positions)
+        uvs = mesh.uvs if mesh.uvs is not None else np.zeros((n_vertices, 2))
+        self.texture = _upload_texture(mesh.texture) if mesh.uvs is not None else None
         self.vao = GL.glGenVertexArrays(1)
         GL.glBindVertexArray(self.vao)
         self.vbos = []
@@ -130,6 +133,7 @@ class _MeshBuffers:
                 np.asarray(mesh.normals, np.float32),
                 joints,
                 weights,
+                np.asarray(uvs, np.float32),
             )
         ):
             vbo = GL.glGenBuffers(1)
@@ -146,9 +150,33 @@ class _MeshBuffers:
         GL.glBindVertexArray(0)
 
     def delete(self) -> None:
+        if self.texture is not None:
+            GL.glDeleteTextures(1, [self.texture])
         GL.glDeleteBuffers(len(self.vbos), self.vbos)
         GL.glDeleteBuffers(1, [self.ebo])
         GL.glDeleteVertexArrays(1, [self.vao])
+
+
+def _upload_texture(image) -> int | None:
+    """A mip-mapped RGBA texture from an (H, W, 4) uint8 image (glTF's uv origin is the
+    image's first row, which is where GL starts reading too), or None without an image."""
+    if image is None:
+        return None
+    pixels = np.ascontiguousarray(np.asarray(image, dtype=np.uint8))
+    if pixels.ndim != 3 or pixels.shape[2] != 4:
+        return None
+    texture = GL.glGenTextures(1)
+    GL.glBindTexture(GL.GL_TEXTURE_2D, texture)
+    GL.glPixelStorei(GL.GL_UNPACK_ALIGNMENT, 1)
+    h, w = pixels.shape[:2]
+    GL.glTexImage2D(
+        GL.GL_TEXTURE_2D, 0, GL.GL_RGBA8, w, h, 0, GL.GL_RGBA, GL.GL_UNSIGNED_BYTE, pixels
+    )
+    GL.glGenerateMipmap(GL.GL_TEXTURE_2D)
+    GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_MIN_FILTER, GL.GL_LINEAR_MIPMAP_LINEAR)
+    GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_MAG_FILTER, GL.GL_LINEAR)
+    GL.glBindTexture(GL.GL_TEXTURE_2D, 0)
+    return texture
 
 
 class _LineBuffer:
@@ -448,9 +476,14 @@ class AvatarView(QOpenGLWindow):
         )
         joint_loc = GL.glGetUniformLocation(program, "u_joint")
         colour_loc = GL.glGetUniformLocation(program, "u_color")
+        textured_loc = GL.glGetUniformLocation(program, "u_textured")
+        GL.glUniform1i(GL.glGetUniformLocation(program, "u_texture"), 0)
+        GL.glActiveTexture(GL.GL_TEXTURE0)
         for buffers, skin in zip(self._meshes, self._skin, strict=False):
             GL.glUniformMatrix4fv(joint_loc, len(skin), GL.GL_TRUE, skin)
             GL.glUniform4fv(colour_loc, 1, buffers.color)
+            GL.glUniform1i(textured_loc, int(buffers.texture is not None))
+            GL.glBindTexture(GL.GL_TEXTURE_2D, buffers.texture or 0)
             GL.glBindVertexArray(buffers.vao)
             GL.glDrawElements(GL.GL_TRIANGLES, buffers.count, GL.GL_UNSIGNED_INT, None)
 

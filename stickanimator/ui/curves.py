@@ -66,10 +66,9 @@ class CurvesPanel(QWidget):
         if self._doc is None or selection is None:
             return None
         name, index = selection
-        p = PART_NAMES.index(name)
-        frames = np.arange(self._doc.frame_count)
-        xy = np.array([self._doc.pose_at(int(f)).parts[p, index] for f in frames])
-        return frames, xy
+        parts = self._doc.frames2d.parts  # (F, 5, 5, 2), cached by the document
+        frames = np.arange(len(parts))
+        return frames, np.array(parts[:, PART_NAMES.index(name), index], dtype=float)
 
     def _rebuild(self) -> None:
         self.playhead.setValue(self._state.frame)

@@ -86,3 +86,19 @@ def test_the_avatar_follows_a_drag_live_and_escape_restores_it(qtbot, window):
     qtbot.wait(50)
     assert window.doc.undo_stack.count() == 5
     assert np.abs(pixels(view).astype(int) - before).max() < 40
+
+
+def test_a_textured_avatar_renders(qtbot, window, answers):
+    from ..conftest import asset
+
+    mannequin = asset("gltf", "kaykit_mannequin", "manny_med_mod.gltf")
+    assert window.import_avatar(mannequin), answers.errors
+    assert any(m.texture is not None for m in window.doc.avatar.meshes)
+    qtbot.wait(100)
+    view = window.avatar_view
+    assert view.gl_error is None
+    image = pixels(view)
+    assert (np.abs(image.astype(int) - image[2, 2]).sum(axis=2) > 30).mean() > 0.02
+    from .test_screenshots import save
+
+    save(window, "avatar-kaykit-mannequin")
