@@ -16,7 +16,7 @@ import ctypes
 import logging
 
 import numpy as np
-from PySide6.QtCore import QPointF, Qt, Signal
+from PySide6.QtCore import QEvent, QPointF, Qt, Signal
 from PySide6.QtGui import QSurfaceFormat
 from PySide6.QtOpenGL import QOpenGLWindow
 from PySide6.QtWidgets import QWidget
@@ -232,6 +232,8 @@ class AvatarView(QOpenGLWindow):
 
     #: a sentence for the status bar (GL trouble, for one)
     message = Signal(str)
+    #: files dropped on the view (a native window: its drops do not reach the main window)
+    filesDropped = Signal(list)
 
     def __init__(self, state, parent=None) -> None:
         super().__init__(QOpenGLWindow.UpdateBehavior.NoPartialUpdate)
@@ -331,6 +333,19 @@ class AvatarView(QOpenGLWindow):
             for mesh in self._avatar.meshes
         ]
         self.update()
+
+    def event(self, event) -> bool:
+        kind = event.type()
+        if kind in (QEvent.Type.DragEnter, QEvent.Type.DragMove):
+            if event.mimeData().hasUrls():
+                event.acceptProposedAction()
+                return True
+        elif kind == QEvent.Type.Drop and event.mimeData().hasUrls():
+            paths = [u.toLocalFile() for u in event.mimeData().urls() if u.isLocalFile()]
+            event.acceptProposedAction()
+            self.filesDropped.emit(paths)
+            return True
+        return super().event(event)
 
     # -- camera ----------------------------------------------------------------------------
     def front_view(self) -> None:

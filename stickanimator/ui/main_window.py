@@ -82,6 +82,7 @@ class MainWindow(QMainWindow):
         self._preview_timer.timeout.connect(self._pose_preview)
         self.avatar_view = AvatarView(self.state)
         self.avatar_view.message.connect(self.show_message)
+        self.avatar_view.filesDropped.connect(self._open_dropped)
         splitter = QSplitter(Qt.Orientation.Horizontal)
         splitter.addWidget(self.sketch)
         splitter.addWidget(self.avatar_view.widget)
@@ -812,13 +813,28 @@ class MainWindow(QMainWindow):
 
     # -- drag and drop ---------------------------------------------------------------------
     @staticmethod
-    def _dropped_path(event) -> Path | None:
-        urls = event.mimeData().urls() if event.mimeData().hasUrls() else []
-        paths = [Path(u.toLocalFile()) for u in urls if u.isLocalFile()]
-        for path in paths:
+    def _usable_drop(paths) -> Path | None:
+        """The first dropped file that is a project or an avatar."""
+        for path in map(Path, paths):
             if path.suffix.lower() == ".stick" or path.suffix.lower() in AVATAR_SUFFIXES:
                 return path
         return None
+
+    @classmethod
+    def _dropped_path(cls, event) -> Path | None:
+        urls = event.mimeData().urls() if event.mimeData().hasUrls() else []
+        return cls._usable_drop(u.toLocalFile() for u in urls if u.isLocalFile())
+
+    def _open_dropped(self, paths) -> None:
+        path = self._usable_drop(paths)
+        if path is None or self.doc is None:
+            self.show_message("Drop a .stick project or a .glb, .gltf, .vrm or .md5mesh avatar.")
+            return
+        # act after the drop returns, so a dialog does not run inside the drag's event loop
+        if path.suffix.lower() == ".stick":
+            QTimer.singleShot(0, lambda: self.open_path(path))
+        else:
+            QTimer.singleShot(0, lambda: self.import_avatar(path))
 
     def dragEnterEvent(self, event) -> None:  # noqa: N802
         if self._dropped_path(event) is not None and self.doc is not None:
@@ -829,11 +845,7 @@ class MainWindow(QMainWindow):
         if path is None:
             return
         event.acceptProposedAction()
-        # act after the drop returns, so a dialog does not run inside the drag's event loop
-        if path.suffix.lower() == ".stick":
-            QTimer.singleShot(0, lambda: self.open_path(path))
-        else:
-            QTimer.singleShot(0, lambda: self.import_avatar(path))
+        self._open_dropped([path])
 
     # -- window state ----------------------------------------------------------------------
     def _restore_layout(self) -> None:

@@ -258,3 +258,23 @@ def test_user_guide_opens(qtbot, window):
     guides = [w for w in window.findChildren(GuideDialog)]
     assert guides and "Drawing a pose" in guides[0].browser.toPlainText()
     guides[0].close()
+
+
+def test_drop_an_avatar_on_the_3d_view(qtbot, window, answers):
+    from PySide6.QtWidgets import QApplication
+
+    from ..conftest import asset
+
+    figure = asset("gltf", "rigged_figure.glb")
+    mime = QMimeData()
+    mime.setUrls([QUrl.fromLocalFile(str(figure))])
+    event = QDropEvent(
+        QPointF(50, 50),
+        Qt.DropAction.CopyAction,
+        mime,
+        Qt.MouseButton.LeftButton,
+        Qt.KeyboardModifier.NoModifier,
+    )
+    QApplication.sendEvent(window.avatar_view, event)
+    qtbot.waitUntil(lambda: window.doc.avatar.name == "rigged_figure", timeout=3000)
+    assert answers.mapping_shown == 1
