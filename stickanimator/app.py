@@ -85,6 +85,8 @@ def run_app(argv: list[str] | None = None, project_path=None) -> int:
     """Run the desktop app until its window closes; returns the exit status."""
     start = time.perf_counter()
     argv = list(sys.argv if argv is None else argv)
+    if not argv or argv[0] != sys.argv[0]:
+        argv = [sys.argv[0] or "stickanimator", *argv]  # Qt reads argv[0] as the program
     app = create_application(argv)
     _configure_logging()
     from .ui.dialogs import ExceptionHook
