@@ -316,8 +316,10 @@ class SketchView(QGraphicsView):
         self.zoom_by(1.0015 ** event.angleDelta().y())
         event.accept()
 
-    def _canvas(self, pos) -> np.ndarray:
-        return canvas_from_scene(self.mapToScene(pos.toPoint() if hasattr(pos, "toPoint") else pos))
+    def _canvas(self, pos: QPointF) -> np.ndarray:
+        """Canvas point under a viewport position, keeping sub-pixel (tablet) precision."""
+        inverse, _ok = self.viewportTransform().inverted()
+        return canvas_from_scene(inverse.map(QPointF(pos)))
 
     def _pixels(self) -> float:
         """Canvas units per screen pixel."""
