@@ -436,6 +436,10 @@ class SketchView(QGraphicsView):
         self.previewChanged.emit()
 
     def mouseReleaseEvent(self, event) -> None:  # noqa: N802
+        # only the button that started the gesture ends it
+        wanted = Qt.MouseButton.MiddleButton if self._mode == "pan" else Qt.MouseButton.LeftButton
+        if self._mode is not None and event.button() != wanted:
+            return
         mode, self._mode = self._mode, None
         frame = self._state.frame
         if mode == "stroke":
