@@ -141,8 +141,9 @@ def about_html(version: str) -> str:
     return (
         f"<h2>StickAnimator {html.escape(version)}</h2>"
         "<p>Animate a rigged 3D character by drawing stick figures.</p>"
-        "<p>StickAnimator is free software under the MIT licence. Its icons, shaders and "
-        "example projects are part of it, under the same licence.</p>"
+        "<p>StickAnimator is free software under the MIT licence. Its icons, shaders, "
+        "example projects and default avatar (built from simple shapes by its own script) "
+        "are part of it, under the same licence.</p>"
         f"<h3>Built on</h3><ul>{rows}</ul><h3>Bundled assets</h3>{assets}"
     )
 

@@ -102,3 +102,35 @@ def test_a_textured_avatar_renders(qtbot, window, answers):
     from .test_screenshots import save
 
     save(window, "avatar-kaykit-mannequin")
+
+
+import pytest  # noqa: E402
+
+
+@pytest.mark.parametrize(
+    "parts",
+    [
+        ("gltf", "rigged_figure.glb"),
+        ("gltf", "SimpleSkin.gltf"),
+        ("vrm", "VRMC_materials_mtoon_UV_Animation_Test.vrm"),
+        ("md5", "bob", "Bob.md5mesh"),
+    ],
+    ids=lambda p: p[-1],
+)
+def test_every_shared_avatar_either_draws_or_is_refused(qtbot, window, answers, parts):
+    from ..conftest import asset
+
+    path = asset(*parts)
+    draw_figure(qtbot, window)
+    taken = window.import_avatar(path)
+    if taken:
+        assert window.doc.avatar_ref is not None
+    else:
+        assert answers.errors and path.name in answers.errors[0]
+        assert window.doc.avatar_ref is None
+    window.state.set_frame(10)
+    qtbot.wait(100)
+    assert window.avatar_view.gl_error is None
+    from .test_screenshots import save
+
+    save(window, f"avatar-{path.stem}")
