@@ -10,8 +10,6 @@ from PySide6.QtWidgets import QAbstractScrollArea, QMessageBox
 
 from stickanimator.ui.geometry import scene_from_canvas
 
-pytestmark = pytest.mark.gui
-
 
 def make_document(autosave_dir=None):
     """A fresh ProjectDocument that autosaves into a test folder."""

@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from .conftest import draw_figure
 
+pytestmark = pytest.mark.gui
+
 
 def pixels(view) -> np.ndarray:
-    image = view.grabFramebuffer().convertToFormat(view.grabFramebuffer().Format.Format_RGB888)
+    frame = view.grabFramebuffer()
+    image = frame.convertToFormat(frame.Format.Format_RGB888)
     w, h = image.width(), image.height()
     data = np.frombuffer(image.constBits(), np.uint8, count=image.bytesPerLine() * h)
     return data.reshape(h, image.bytesPerLine())[:, : 3 * w].reshape(h, w, 3).copy()
@@ -102,9 +106,6 @@ def test_a_textured_avatar_renders(qtbot, window, answers):
     from .test_screenshots import save
 
     save(window, "avatar-kaykit-mannequin")
-
-
-import pytest  # noqa: E402
 
 
 @pytest.mark.parametrize(

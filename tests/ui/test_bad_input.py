@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import pytest
 from PySide6.QtCore import Qt
 
 from ..conftest import asset
 from .conftest import FIGURE, TORSO, draw, draw_figure, view_pos
+
+pytestmark = pytest.mark.gui
 
 
 def status(window) -> str:

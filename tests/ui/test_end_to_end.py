@@ -1,15 +1,19 @@
 """A whole session through the real widgets: draw a figure, fix a point, add keys, scrub,
+
 flip a depth, play, undo and redo it all, save, close, reopen."""
 
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from PySide6.QtCore import QPoint, Qt
 
 from stickanimator.core.pose import PART_INDEX
 from stickanimator.ui.sketch import INBETWEEN, INK
 
 from .conftest import drag, draw_figure, install_answers, make_document, view_pos
+
+pytestmark = pytest.mark.gui
 
 
 def timeline_pos(window, frame: int) -> QPoint:

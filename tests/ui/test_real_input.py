@@ -10,7 +10,10 @@ import pytest
 
 from .conftest import TORSO, view_pos
 
-pytestmark = pytest.mark.skipif(shutil.which("xdotool") is None, reason="xdotool not installed")
+pytestmark = [
+    pytest.mark.gui,
+    pytest.mark.skipif(shutil.which("xdotool") is None, reason="xdotool not installed"),
+]
 
 
 def xdotool(*args) -> None:

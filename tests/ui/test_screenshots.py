@@ -1,11 +1,16 @@
 """Screenshots of the main window in three states, saved under tests/artifacts/ for a person
+
 to look at: empty, one key, playing with the avatar."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
+
 from .conftest import draw_figure, window_image
+
+pytestmark = pytest.mark.gui
 
 ARTIFACTS = Path(__file__).resolve().parents[1] / "artifacts"
 

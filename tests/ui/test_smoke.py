@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+import pytest
+
 from .conftest import draw_figure
+
+pytestmark = pytest.mark.gui
 
 
 def test_draw_figure(qtbot, window):

@@ -1,4 +1,5 @@
 """The desktop-app behaviour of the main window: title and prompts, recent files, examples,
+
 drag and drop, exports with progress, About, errors in dialogs, crash recovery, start-up."""
 
 from __future__ import annotations
@@ -10,6 +11,7 @@ import subprocess
 import sys
 import uuid
 
+import pytest
 from PySide6.QtCore import QMimeData, QPoint, QPointF, Qt, QUrl
 from PySide6.QtGui import QDropEvent
 from PySide6.QtWidgets import QMessageBox
@@ -21,6 +23,8 @@ from stickanimator.resources import resource_path
 from stickanimator.ui.exports import available_exports
 
 from .conftest import FIGURE, draw_figure
+
+pytestmark = pytest.mark.gui
 
 
 def standing() -> Pose:
