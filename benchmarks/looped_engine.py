@@ -43,12 +43,14 @@ def _channels(keys: dict) -> tuple[list[float], np.ndarray]:
     return [float(f) for f in frames], values
 
 
-def looped_frames(keys: dict, frame_count: int, proportions: str = "adult") -> list:
-    """Every frame in 3D as nested lists [frame][part][point] = (x, y, z)."""
+def looped_frames(keys: dict, frame_count: int, proportions: str = "adult") -> np.ndarray:
+    """Every frame in 3D, (F, 5, 5, 3). Each frame's numbers are computed with plain floats;
+    only the finished frame is stored into an array, so the results take no more memory
+    than the engine's."""
     x, values = _channels(keys)
     coeffs = PchipInterpolator(np.array(x), values, axis=0).c.tolist()  # (4, K-1, C)
     n_ch = values.shape[1]
-    poses2d = []
+    poses2d = np.empty((frame_count, 5, 5, 2))
     for frame in range(frame_count):
         f = min(max(float(frame), x[0]), x[-1])
         i = min(max(bisect.bisect_right(x, f) - 1, 0), len(x) - 2)
@@ -73,12 +75,13 @@ def looped_frames(keys: dict, frame_count: int, proportions: str = "adult") -> l
                 jx, jy = parts[0][ATTACH[p]]
                 ox, oy = jx + ch[base], jy + ch[base + 1]
             parts.append([(qx + ox, qy + oy) for qx, qy in pts])
-        poses2d.append(parts)
+        poses2d[frame] = parts
 
     share = upper_fraction(proportions).tolist()
     measured = []
     longest = [0.0] * 10
-    for parts in poses2d:
+    for frame in range(frame_count):
+        parts = poses2d[frame].tolist()
         torso = parts[0]
         t_arc = [0.0]
         for s in range(4):
@@ -116,8 +119,9 @@ def looped_frames(keys: dict, frame_count: int, proportions: str = "adult") -> l
     key_rows = [measured[int(f)][1] for f in x if int(f) < frame_count]
     true = lengths_from_longest(np.array(longest), proportions, np.array(key_rows)).tolist()
     signs = DEFAULT_SIGNS.tolist()
-    out = []
-    for parts, (t_arc, lens, limbs) in zip(poses2d, measured, strict=True):
+    out = np.empty((frame_count, 5, 5, 3))
+    for frame, (t_arc, lens, limbs) in enumerate(measured):
+        parts = poses2d[frame].tolist()
         dz = [math.sqrt(max(true[b] ** 2 - lens[b] ** 2, 0.0)) * signs[b] for b in range(10)]
         span = t_arc[4] - t_arc[1]
         zt = [0.0] + [
@@ -137,5 +141,5 @@ def looped_frames(keys: dict, frame_count: int, proportions: str = "adult") -> l
                 t_lo = min(max((arc[i] - split) / (rest if rest > 0 else 1.0), 0.0), 1.0)
                 points.append((*parts[p][i], attach_z + t_up * up + t_lo * lo))
             pose3d.append(points)
-        out.append(pose3d)
+        out[frame] = pose3d
     return out

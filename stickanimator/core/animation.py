@@ -72,7 +72,15 @@ class Evaluator:
 
     def _invalidate(self) -> None:
         self._frames2d: Frames2D | None = None
+        self._key_arrays: KeyArrays | None = None
         self._invalidate_3d()
+
+    @property
+    def key_arrays(self) -> KeyArrays:
+        """The keys stacked as arrays (cached until the keys change)."""
+        if self._key_arrays is None:
+            self._key_arrays = KeyArrays.from_keys(self._keys)
+        return self._key_arrays
 
     def _invalidate_3d(self) -> None:
         self._stick3d: np.ndarray | None = None
@@ -87,6 +95,7 @@ class Evaluator:
         only the frames they influence are re-evaluated."""
         old = self._keys
         self._keys = dict(keys)
+        self._key_arrays = None
         if changed_frames is None or self._frames2d is None or self._mode == "bspline":
             # the B-spline is global in its control points: recompute it all
             self._invalidate()
@@ -103,9 +112,7 @@ class Evaluator:
         if limb is not None and window is not None:
             self._update_limb(limb, lo, hi, window)
         else:
-            self._update_range(
-                lo, hi, window if window is not None else KeyArrays.from_keys(self._keys)
-            )
+            self._update_range(lo, hi, window if window is not None else self.key_arrays)
 
     def _influence(self, all_frames: list[int], changed: list[int]) -> tuple[int, int]:
         """[lo, hi) frames a change at `changed` can affect: two keys either side (PCHIP's
@@ -151,9 +158,7 @@ class Evaluator:
     @property
     def frames2d(self) -> Frames2D:
         if self._frames2d is None:
-            self._frames2d = evaluate(
-                KeyArrays.from_keys(self._keys), np.arange(self._frame_count), self._mode
-            )
+            self._frames2d = evaluate(self.key_arrays, np.arange(self._frame_count), self._mode)
         return self._frames2d
 
     @property
@@ -164,9 +169,7 @@ class Evaluator:
             self._measure = measure(f2d.parts, self._proportions)
             self._lengths = self._lengths_from_blocks(full=True)
             frames = np.arange(self._frame_count)
-            self._stick3d = self._lift(
-                f2d.parts, frames, self._measure, KeyArrays.from_keys(self._keys)
-            )
+            self._stick3d = self._lift(f2d.parts, frames, self._measure, self.key_arrays)
         return self._stick3d
 
     @property
@@ -194,14 +197,26 @@ class Evaluator:
             np.fmax.reduce(self._block_max, axis=0), self._proportions, lengths[at]
         )
 
-    def _lengths_moved(self, lo: int, hi: int) -> bool:
-        """Update the true lengths after frames [lo, hi) were re-measured; True if they
-        changed (then every depth changes and 3D is recomputed on demand)."""
+    def _refresh_lengths(self, lo: int, hi: int) -> np.ndarray:
+        """Update the true lengths after frames [lo, hi) were re-measured; (10,) bool: the
+        bones whose length changed (their depth changes in every frame)."""
         lengths = self._lengths_from_blocks(lo=lo, hi=hi)
-        if np.allclose(lengths, self._lengths, rtol=1e-12, atol=1e-12, equal_nan=True):
-            return False
-        self._invalidate_3d()
-        return True
+        changed = ~np.isclose(lengths, self._lengths, rtol=1e-12, atol=1e-12, equal_nan=True)
+        self._lengths = lengths
+        return changed
+
+    def _relift_changed(self, changed: np.ndarray) -> None:
+        """Re-lift every frame of what a change of true lengths touches, from the cached
+        drawing and measure: everything when a torso bone changed (limbs hang from it), else
+        only the limbs whose bones changed."""
+        assert self._stick3d is not None and self._measure is not None
+        frames = np.arange(self._frame_count)
+        ka = self.key_arrays
+        if changed[:2].any():
+            self._stick3d = self._lift(self.frames2d.parts, frames, self._measure, ka)
+            return
+        for p in np.nonzero(changed[2:].reshape(4, 2).any(axis=1))[0] + 1:
+            self._relift_limb(int(p), 0, self._frame_count, ka)
 
     def _update_range(self, lo: int, hi: int, ka: KeyArrays) -> None:
         frames = np.arange(lo, hi)
@@ -214,8 +229,10 @@ class Evaluator:
         m_new = measure(new.parts, self._proportions)
         m = self._measure
         m.lengths[lo:hi], m.split[lo:hi], m.arc[lo:hi] = m_new.lengths, m_new.split, m_new.arc
-        if not self._lengths_moved(lo, hi):
-            self._stick3d[lo:hi] = self._lift(new.parts, frames, m_new, ka)
+        changed = self._refresh_lengths(lo, hi)
+        self._stick3d[lo:hi] = self._lift(new.parts, frames, m_new, ka)
+        if changed.any():
+            self._relift_changed(changed)
 
     def _update_limb(self, p: int, lo: int, hi: int, ka: KeyArrays) -> None:
         """Only limb p changed: re-evaluate, re-measure and re-lift that limb on [lo, hi)."""
@@ -229,24 +246,34 @@ class Evaluator:
         share = upper_fraction(self._proportions)[p - 1 : p]
         arc, split, lens = measure_limbs(limb[:, None], share)
         m = self._measure
+        m.lengths[lo:hi, 2 * p : 2 * p + 2] = lens[:, 0]
+        m.split[lo:hi, p - 1], m.arc[lo:hi, p] = split[:, 0], arc[:, 0]
+        changed = self._refresh_lengths(lo, hi)
+        self._relift_limb(p, lo, hi, ka)
+        if changed.any():
+            self._relift_changed(changed)
+
+    def _relift_limb(self, p: int, lo: int, hi: int, ka: KeyArrays) -> None:
+        """Depths of limb p on frames [lo, hi) from the cached drawing, measure and lengths;
+        `ka` holds at least the keys deciding those frames."""
+        assert self._stick3d is not None and self._measure is not None and self._lengths is not None
+        m = self._measure
         cols = slice(2 * p, 2 * p + 2)
-        m.lengths[lo:hi, cols], m.split[lo:hi, p - 1], m.arc[lo:hi, p] = (
-            lens[:, 0],
-            split[:, 0],
-            arc[:, 0],
-        )
-        if self._lengths_moved(lo, hi):
-            return
-        assert self._lengths is not None
+        frames = np.arange(lo, hi)
         at = np.clip(ka.frames, 0, self._frame_count - 1)
         key_signs = bone_signs_at_keys(ka.depth, m.split[at], m.arc[at])[:, cols]
+        lens = m.lengths[lo:hi, cols]
         with np.errstate(invalid="ignore"):
-            abs_dz = np.sqrt(np.maximum(self._lengths[cols] ** 2 - lens[:, 0] ** 2, 0.0))
+            abs_dz = np.sqrt(np.maximum(self._lengths[cols] ** 2 - lens**2, 0.0))
         signs = signs_over_time(frames, ka.frames, key_signs, abs_dz, self._lengths[cols])
+        attach_z = self._stick3d[lo:hi, 0, ATTACH_POINT[PART_NAMES[p]], 2]
         z = limb_depths(
-            arc, split, (abs_dz * signs)[:, None], self._stick3d[lo:hi, 0, attach, 2][:, None]
+            m.arc[lo:hi, p][:, None],
+            m.split[lo:hi, p - 1][:, None],
+            (abs_dz * signs)[:, None],
+            attach_z[:, None],
         )
-        self._stick3d[lo:hi, p, :, :2] = limb
+        self._stick3d[lo:hi, p, :, :2] = self.frames2d.parts[lo:hi, p]
         self._stick3d[lo:hi, p, :, 2] = z[:, 0]
 
     def _lift(self, parts: np.ndarray, frames: np.ndarray, m: Measure, ka: KeyArrays) -> np.ndarray:

@@ -94,11 +94,16 @@ def interp_pchip(x: np.ndarray, y: np.ndarray, frames: np.ndarray) -> np.ndarray
     """Shape-preserving cubic (PCHIP) through the keys, holding outside them."""
     if len(x) < 3:
         return interp_linear(x, y, frames)
+    return pchip_rows(x, y.reshape(len(x), -1).T, frames).T.reshape((len(frames),) + y.shape[1:])
+
+
+def pchip_rows(x: np.ndarray, rows: np.ndarray, frames: np.ndarray) -> np.ndarray:
+    """PCHIP of channel rows (C, K) at frames (F,) -> (C, F), each row contiguous."""
     from scipy.interpolate import PchipInterpolator
 
-    flat = y.reshape(len(x), -1)
-    out = PchipInterpolator(x, flat, axis=0, extrapolate=False)(_hold_range(x, frames))
-    return out.reshape((len(frames),) + y.shape[1:])
+    # subnormal inputs (eyes at 5e-324) make scipy's slopes overflow harmlessly
+    with np.errstate(over="ignore", divide="ignore", under="ignore"):
+        return PchipInterpolator(x, rows, axis=1, extrapolate=False)(_hold_range(x, frames))
 
 
 def interp_bspline(x: np.ndarray, y: np.ndarray, frames: np.ndarray) -> np.ndarray:
@@ -184,6 +189,18 @@ def _torso_at(ka: KeyArrays, interp, frames: np.ndarray) -> np.ndarray:
     return rel - rel[:, 4:5] + interp(x, tp[:, 4], frames)[:, None, :]
 
 
+def _cumulative(ch: np.ndarray, c: int) -> np.ndarray:
+    """(5, F) one coordinate (c = 0 for x, 1 for y) of a part's points relative to its point
+    0, from its channel rows ch (10, F): angles in rows 2..5, lengths in rows 6..9."""
+    trig = np.cos if c == 0 else np.sin
+    step = trig(ch[2:6]) * ch[6:10]
+    out = np.empty((N_POINTS, ch.shape[1]))
+    out[0] = 0.0
+    for k in range(N_POINTS - 1):  # row adds: a cumsum over axis 0 is slower here
+        np.add(out[k], step[k], out=out[k + 1])
+    return out
+
+
 def _spline_channels(
     ka: KeyArrays, p: int, torso_k: np.ndarray | None
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -228,8 +245,11 @@ def evaluate(keys: Mapping[int, Pose] | KeyArrays, frames, mode: str = "spline")
     ka = keys if isinstance(keys, KeyArrays) else KeyArrays.from_keys(keys)
     frames = np.asarray(frames, dtype=int).reshape(-1)
     count = len(frames)
-    parts = np.full((count, N_PARTS, N_POINTS, 2), np.nan)
+    # points-major storage, (xy, part, point, frame); `parts` is its (F, 5, 5, 2) view
+    xy = np.empty((2, N_PARTS, N_POINTS, count))
+    parts = xy.transpose(3, 1, 2, 0)
     drawn = np.zeros((count, N_PARTS), bool)
+    xy[:, ~ka.drawn.any(axis=0)] = np.nan  # parts no key has; the others are all written below
     if len(ka.frames) == 0:
         empty = Pose()
         return Frames2D(
@@ -268,21 +288,25 @@ def evaluate(keys: Mapping[int, Pose] | KeyArrays, frames, mode: str = "spline")
     head_v = values.pop()
     if mode != "spline":
         for p, v in zip(present, values, strict=True):
-            parts[:, p] = v.reshape(count, N_POINTS, 2)
+            xy[:, p] = v.reshape(count, N_POINTS, 2).transpose(2, 1, 0)
         head_center = head_v[:, :2]
     else:
-        # every part's shape from its angles and lengths in one pass, then placed: the torso
-        # by its pelvis, each limb at its torso joint plus its offset
-        v = np.stack(values, axis=1) if values else np.zeros((count, 0, 10))  # (F, P, 10)
-        rel = points_from_rig(np.zeros(v.shape[:2] + (2,)), v[..., 2:6], v[..., 6:10])
-        by_part = {p: i for i, p in enumerate(present)}
+        # every part's shape from its angles and lengths, computed on rows of frames, then
+        # placed: the torso by its pelvis, each limb at its torso joint plus its offset
+        rows = {
+            p: np.ascontiguousarray(v.T) for p, v in zip(present, values, strict=True)
+        }  # (10, F)
         if has_torso:
-            i = by_part[t]
-            parts[:, t] = rel[:, i] - rel[:, i, 4:5] + v[:, i, None, :2]
+            ch = rows[t]
+            for c in (0, 1):
+                pts = _cumulative(ch, c)
+                xy[c, t] = pts - pts[4] + ch[c]
         for p in present:
             if p != t:
-                i = by_part[p]
-                anchor = parts[:, t, ATTACH_POINT[PART_NAMES[p]]] if has_torso else 0.0
-                parts[:, p] = rel[:, i] + (anchor + v[:, i, :2])[:, None, :]
+                ch = rows[p]
+                attach = ATTACH_POINT[PART_NAMES[p]]
+                for c in (0, 1):
+                    anchor = xy[c, t, attach] if has_torso else 0.0
+                    xy[c, p] = _cumulative(ch, c) + (anchor + ch[c])
         head_center = head_v[:, :2] + (parts[:, t, 0] if has_torso else 0.0)
     return Frames2D(parts, head_center, head_v[:, 2], np.clip(head_v[:, 3:5], -1.0, 1.0), drawn)

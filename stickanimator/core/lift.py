@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .pose import N_POINTS, N_SEGMENTS
+from .pose import N_SEGMENTS
 from .proportions import BONE_NAMES, bone_ratios, upper_fraction
 
 #: Default sign of each bone's depth along its part (+1 far end toward the viewer), for a
@@ -48,49 +48,85 @@ class Measure:
     arc: np.ndarray
 
 
+def _limb_rows(x: np.ndarray, y: np.ndarray, upper_share: np.ndarray) -> tuple[np.ndarray, ...]:
+    """The limb measure on points-major rows: x, y (L, 5, F) -> arc (L, 5, F), split (L, F),
+    upper and lower drawn bone lengths (L, F) each. Every step works on whole rows of frames,
+    several times faster than on the small trailing axes of (F, L, 5, 2)."""
+    dx, dy = x[:, 1:] - x[:, :-1], y[:, 1:] - y[:, :-1]
+    seg = np.sqrt(dx * dx + dy * dy)  # (L, 4, F); faster than np.hypot
+    arc = _cumulative_rows(seg)
+    cx, cy = x[:, 4] - x[:, 0], y[:, 4] - y[:, 0]
+    chord = np.maximum(np.sqrt(cx * cx + cy * cy), 1e-12)
+    # each inner point's distance from the chord (L, 3, F), with few temporaries
+    dist = x[:, 1:4] - x[:, :1]
+    dist *= cy[:, None]
+    other = y[:, 1:4] - y[:, :1]
+    other *= cx[:, None]
+    dist -= other
+    np.abs(dist, out=dist)
+    dist /= chord[:, None]
+    # the farthest inner point, by explicit comparisons (reductions over a middle axis of
+    # three are slow); ties go to the first, as argmax would
+    d1, d2, d3 = dist[:, 0], dist[:, 1], dist[:, 2]
+    far = np.maximum(np.maximum(d1, d2), d3)
+    total = arc[:, 4]
+    bent = far > STRAIGHT_TOLERANCE * np.maximum(total, 1e-12)
+    at_bend = np.where(d1 >= far, arc[:, 1], np.where(d2 >= far, arc[:, 2], arc[:, 3]))
+    split = np.where(bent, at_bend, total * np.asarray(upper_share)[:, None])
+    # the elbow/knee: each segment contributes the part of it that lies before the split
+    t = split[:, None] - arc[:, :-1]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t /= np.where(seg > 0, seg, np.inf)
+    np.clip(t, 0.0, 1.0, out=t)
+    t_dx, t_dy = t * dx, t * dy
+    kx = x[:, 0] + t_dx[:, 0] + t_dx[:, 1] + t_dx[:, 2] + t_dx[:, 3]
+    ky = y[:, 0] + t_dy[:, 0] + t_dy[:, 1] + t_dy[:, 2] + t_dy[:, 3]
+    ux, uy, lx, ly = kx - x[:, 0], ky - y[:, 0], x[:, 4] - kx, y[:, 4] - ky
+    return arc, split, np.sqrt(ux * ux + uy * uy), np.sqrt(lx * lx + ly * ly)
+
+
+def _cumulative_rows(seg: np.ndarray) -> np.ndarray:
+    """(..., 4, F) segment lengths -> (..., 5, F) arc lengths from 0, by explicit row adds
+    (a cumsum over a middle axis is several times slower)."""
+    arc = np.empty(seg.shape[:-2] + (seg.shape[-2] + 1, seg.shape[-1]))
+    arc[..., 0, :] = 0.0
+    for k in range(seg.shape[-2]):
+        np.add(arc[..., k, :], seg[..., k, :], out=arc[..., k + 1, :])
+    return arc
+
+
+def _rows(parts: np.ndarray) -> np.ndarray:
+    """(C, P, N, F) view of parts (F, P, N, C): free (and contiguous per row) for arrays made
+    points-major by interpolate.evaluate and lift_parts, a strided view otherwise."""
+    return parts.transpose(3, 1, 2, 0)
+
+
 def measure_limbs(limbs: np.ndarray, upper_share: np.ndarray) -> tuple[np.ndarray, ...]:
     """Limbs (F, L, 5, 2) and each limb's upper-bone share (L,) -> arc (F, L, 5), split (F, L)
     the elbow/knee's arc position, lengths (F, L, 2) drawn upper and lower bone lengths."""
-    # points-major copies of x and y, (5, F, L): every step below works on whole contiguous
-    # blocks, several times faster than slicing the small point axis of (F, L, 5, 2)
-    x = np.moveaxis(limbs[..., 0], -1, 0).copy()
-    y = np.moveaxis(limbs[..., 1], -1, 0).copy()
-    dx, dy = x[1:] - x[:-1], y[1:] - y[:-1]
-    seg = np.hypot(dx, dy)  # (4, F, L)
-    arc = np.empty_like(x)
-    arc[0] = 0.0
-    np.cumsum(seg, axis=0, out=arc[1:])
-    cx, cy = x[4] - x[0], y[4] - y[0]
-    chord = np.maximum(np.hypot(cx, cy), 1e-12)
-    dist = np.abs((x[1:4] - x[0]) * cy - (y[1:4] - y[0]) * cx) / chord  # (3, F, L)
-    bend = np.argmax(dist, axis=0)
-    total = arc[4]
-    bent = dist.max(axis=0) > STRAIGHT_TOLERANCE * np.maximum(total, 1e-12)
-    at_bend = np.take_along_axis(arc[1:4], bend[None], 0)[0]
-    split = np.where(bent, at_bend, total * upper_share)
-    # the elbow/knee: each segment contributes the part of it that lies before the split
-    with np.errstate(invalid="ignore", divide="ignore"):
-        t = np.clip((split - arc[:-1]) / np.where(seg > 0, seg, np.inf), 0.0, 1.0)
-    kx = x[0] + (t * dx).sum(axis=0)
-    ky = y[0] + (t * dy).sum(axis=0)
-    upper = np.hypot(kx - x[0], ky - y[0])
-    lower = np.hypot(x[4] - kx, y[4] - ky)
-    return np.moveaxis(arc, 0, -1), split, np.stack([upper, lower], -1)
+    xy = _rows(np.asarray(limbs, dtype=float))
+    arc, split, upper, lower = _limb_rows(xy[0], xy[1], upper_share)
+    return arc.transpose(2, 0, 1), split.T, np.stack([upper, lower], -1).transpose(1, 0, 2)
 
 
 def measure(parts: np.ndarray, proportions: str = "adult") -> Measure:
-    """Measure parts (F, 5, 5, 2): drawn bone lengths and elbow/knee positions."""
-    parts = np.asarray(parts, dtype=float)
-    limb_arc, split, limb_lengths = measure_limbs(parts[:, 1:], upper_fraction(proportions))
-    torso = parts[:, 0]
-    seg = np.diff(torso, axis=-2)
-    seg = np.hypot(seg[..., 0], seg[..., 1])
-    torso_arc = np.concatenate([np.zeros((len(parts), 1)), np.cumsum(seg, -1)], -1)
-    trunk = torso[:, 4] - torso[:, 1]
-    lengths = np.column_stack(
-        [seg[:, 0], np.hypot(trunk[:, 0], trunk[:, 1]), limb_lengths.reshape(len(parts), 8)]
-    )
-    return Measure(lengths, split, np.concatenate([torso_arc[:, None], limb_arc], axis=1))
+    """Measure parts (F, 5, 5, 2): drawn bone lengths and elbow/knee positions. The arrays
+    of the result are points-major underneath, like the engine's."""
+    xy = _rows(np.asarray(parts, dtype=float))
+    x, y = xy[0], xy[1]  # (5 parts, 5 points, F)
+    f = x.shape[-1]
+    limb_arc, split, upper, lower = _limb_rows(x[1:], y[1:], upper_fraction(proportions))
+    arc = np.empty(x.shape)
+    arc[1:] = limb_arc
+    tx, ty = x[0, 1:] - x[0, :-1], y[0, 1:] - y[0, :-1]
+    seg = np.sqrt(tx * tx + ty * ty)
+    arc[0] = _cumulative_rows(seg)
+    lengths = np.empty((len(BONE_NAMES), f))
+    lengths[0] = seg[0]
+    bx, by = x[0, 4] - x[0, 1], y[0, 4] - y[0, 1]
+    lengths[1] = np.sqrt(bx * bx + by * by)
+    lengths[2::2], lengths[3::2] = upper, lower
+    return Measure(lengths.T, split.T, arc.transpose(2, 0, 1))
 
 
 def true_lengths(
@@ -216,25 +252,35 @@ def signs_over_time(
 
 def lift_parts(parts: np.ndarray, m: Measure, lengths: np.ndarray, signs: np.ndarray) -> np.ndarray:
     """3D parts (F, 5, 5, 3) from 2D parts (F, 5, 5, 2), their measure, true lengths (10,) and
-    bone sign factors (F, 10). The pelvis is at z = 0; x and y are the drawing's."""
+    bone sign factors (F, 10). The pelvis is at z = 0; x and y are the drawing's. Computed
+    points-major; z is NaN wherever the drawing is (the arcs carry undrawn parts' NaN)."""
+    drawn_len = m.lengths.T  # (10, F)
     with np.errstate(invalid="ignore"):
-        dz = np.sqrt(np.maximum(lengths**2 - m.lengths**2, 0.0)) * signs
-    f = len(parts)
-    z = np.empty(parts.shape[:-1])
-    arc = m.arc
+        dz = np.sqrt(np.maximum(lengths[:, None] ** 2 - drawn_len**2, 0.0)) * np.ascontiguousarray(
+            signs.T
+        )
+    arc = m.arc.transpose(1, 2, 0)  # (5 parts, 5 points, F)
+    out = np.empty((3,) + arc.shape)
+    out[:2] = _rows(parts)
+    z = out[2]
     # torso: neck bone over points 0..1, trunk over 1..4 (by arc length), pelvis at z = 0
-    trunk_arc = arc[:, 0] - arc[:, 0, 1:2]
+    trunk = arc[0] - arc[0, 1]
+    span = trunk[4]
     with np.errstate(invalid="ignore", divide="ignore"):
-        trunk_t = np.clip(trunk_arc / np.where(trunk_arc[:, 4:] > 0, trunk_arc[:, 4:], 1.0), 0, 1)
-    z_t = np.where(np.arange(N_POINTS) >= 1, dz[:, :1] + trunk_t * dz[:, 1:2], 0.0)
-    z[:, 0] = z_t - z_t[:, 4:5]
-    attach = z[:, 0][:, [1, 1, 4, 4]]  # shoulder, shoulder, pelvis, pelvis
-    z[:, 1:] = limb_depths(arc[:, 1:], m.split, dz[:, 2:].reshape(f, 4, 2), attach)
-    # z is NaN wherever the drawing is (arc lengths carry the NaN of undrawn parts)
-    out = np.empty(parts.shape[:-1] + (3,))
-    out[..., :2] = parts
-    out[..., 2] = z
-    return out
+        trunk_t = np.clip(trunk / np.where(span > 0, span, 1.0), 0, 1)
+    z[0] = dz[0] + trunk_t * dz[1]
+    z[0, 0] = 0.0
+    z[0] -= z[0, 4].copy()
+    # limbs: piecewise linear in arc length through the elbow or knee, from the torso joint
+    sp = m.split.T[:, None]  # (4, 1, F)
+    limb_arc = arc[1:]
+    rest = limb_arc[:, 4:5] - sp
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t_up = np.clip(limb_arc / np.where(sp > 0, sp, 1.0), 0, 1)
+        t_lo = np.clip((limb_arc - sp) / np.where(rest > 0, rest, 1.0), 0, 1)
+    attach = z[0, [1, 1, 4, 4]][:, None]  # shoulder, shoulder, pelvis, pelvis
+    z[1:] = attach + t_up * dz[2::2, None] + t_lo * dz[3::2, None]
+    return out.transpose(3, 1, 2, 0)
 
 
 def limb_depths(
