@@ -11,6 +11,7 @@ import subprocess
 import sys
 import uuid
 
+import numpy as np
 import pytest
 from PySide6.QtCore import QMimeData, QPoint, QPointF, Qt, QUrl
 from PySide6.QtGui import QDropEvent
@@ -282,3 +283,36 @@ def test_drop_an_avatar_on_the_3d_view(qtbot, window, answers):
     QApplication.sendEvent(window.avatar_view, event)
     qtbot.waitUntil(lambda: window.doc.avatar.name == "rigged_figure", timeout=3000)
     assert answers.mapping_shown == 1
+
+
+def test_onion_skin_shows_the_neighbouring_keys(qtbot, window):
+    draw_figure(qtbot, window)
+    window.state.set_frame(40)
+    window.add_key()
+    window.doc.move_point(40, "left_arm", 4, (60.0, 120.0))
+    window.state.set_frame(20)
+    sketch = window.sketch
+    assert not sketch._onion_prev.isVisible()
+    qtbot.keyClick(sketch, Qt.Key.Key_O)
+    assert window.state.onion
+    assert sketch._onion_prev.isVisible() and sketch._onion_next.isVisible()
+    assert sketch._onion_prev.pose() == window.doc.key(0)
+    assert sketch._onion_next.pose() == window.doc.key(40)
+    window.state.set_frame(40)
+    assert sketch._onion_prev.isVisible() and not sketch._onion_next.isVisible()
+
+
+def test_curves_show_the_selected_point_over_time(qtbot, window):
+    draw_figure(qtbot, window)
+    window.state.set_frame(60)
+    window.add_key()
+    window.doc.move_point(60, "left_arm", 4, (60.0, 120.0))
+    window.state.set_selection(("left_arm", 4))
+    qtbot.wait(20)
+    frames, xy = window.curves.series()
+    assert len(frames) == window.doc.frame_count
+    assert np.allclose(xy[60], (60.0, 120.0))
+    assert 10.0 < xy[30, 1] < 120.0  # an in-between
+    key_x, _ = window.curves.keys_y.getData()
+    assert list(key_x) == [0, 60]
+    assert "left arm, point 4" in window.curves.title.text()
