@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import logging
 import os
+import signal
 import sys
 import time
 from pathlib import Path
@@ -81,6 +82,16 @@ def _offer_recovery(window, doc) -> None:
     window.offer_recovery(found[0])
 
 
+def _close_on_interrupt(app: QApplication, window) -> None:
+    """Ctrl+C in the terminal closes the window the usual way (asking to save), instead of
+    a KeyboardInterrupt traceback from whatever slot Python happened to be in."""
+    signal.signal(signal.SIGINT, lambda *_: QTimer.singleShot(0, window.close))
+    # Python runs signal handlers only between bytecodes: wake it up now and then
+    ticker = QTimer(app)
+    ticker.timeout.connect(lambda: None)
+    ticker.start(250)
+
+
 def run_app(argv: list[str] | None = None, project_path=None) -> int:
     """Run the desktop app until its window closes; returns the exit status."""
     start = time.perf_counter()
@@ -118,6 +129,7 @@ def run_app(argv: list[str] | None = None, project_path=None) -> int:
         QTimer.singleShot(0, finish_loading)
 
     QTimer.singleShot(0, when_on_screen)
+    _close_on_interrupt(app, window)
     try:
         return app.exec()
     finally:

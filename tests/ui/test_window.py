@@ -316,3 +316,33 @@ def test_curves_show_the_selected_point_over_time(qtbot, window):
     key_x, _ = window.curves.keys_y.getData()
     assert list(key_x) == [0, 60]
     assert "left arm, point 4" in window.curves.title.text()
+
+
+def test_ctrl_c_in_the_terminal_closes_the_window_cleanly(tmp_path):
+    import signal
+    import time
+
+    env = dict(
+        os.environ,
+        XDG_CONFIG_HOME=str(tmp_path / "config"),
+        XDG_DATA_HOME=str(tmp_path / "data"),
+        XDG_STATE_HOME=str(tmp_path / "state"),
+        STICKANIMATOR_AUTOSAVE_DIR=str(tmp_path / "autosave"),
+    )
+    child = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            "import sys; from stickanimator.app import run_app; sys.exit(run_app([]))",
+        ],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    time.sleep(3.0)
+    child.send_signal(signal.SIGINT)
+    out, err = child.communicate(timeout=30)
+    assert child.returncode == 0, err
+    assert "Traceback" not in err
+    assert (tmp_path / "config" / "StickAnimator" / "StickAnimator.conf").exists()
