@@ -113,6 +113,8 @@ def test_export_frames_json_with_progress_and_cancel(qtbot, window, tmp_path):
     data = json.loads(out.read_text("utf-8"))
     assert data["format"] == "stickanimator-frames"
     assert data["frame_count"] == window.doc.frame_count
+    if data["avatar"] is not None:  # when the avatar exporter is installed
+        assert len(data["avatar"]["world_positions"]) == window.doc.frame_count
 
 
 def test_about_lists_licences(qtbot, window):
