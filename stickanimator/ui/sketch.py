@@ -193,7 +193,7 @@ class SketchView(QGraphicsView):
         self.setHorizontalScrollBarPolicy(Qt.ScrollBarPolicy.ScrollBarAlwaysOff)
         self.setVerticalScrollBarPolicy(Qt.ScrollBarPolicy.ScrollBarAlwaysOff)
         self.setFocusPolicy(Qt.FocusPolicy.StrongFocus)
-        self.setMouseTracking(True)
+        self.viewport().setMouseTracking(True)  # hover moves set the cursor
         self.setAccessibleName("Sketch")
 
         self._onion_prev = FigureItem(color=ONION_PREV, width=2.0, handles=False)
@@ -399,6 +399,7 @@ class SketchView(QGraphicsView):
             bar_v.setValue(bar_v.value() - int(delta.y()))
             return
         if self._mode is None:
+            self._update_cursor(event.position())
             return
         xy = self._canvas(event.position())
         if self._mode == "click":
@@ -428,6 +429,25 @@ class SketchView(QGraphicsView):
             start = self._canvas(self._press_pos)
             eyes = eyes_from_drag(pose.head_center, pose.head_radius, centre + (xy - start))
             self._show_preview(pose.with_eyes(eyes))
+
+    def _update_cursor(self, pos: QPointF) -> None:
+        """Say what a press here would do: move a point, turn the head, flip a depth, draw."""
+        if self._doc is None or self._pose is None:
+            return
+        xy = self._canvas(pos)
+        target = self._hit_point(xy)
+        if target is not None and not self._starts_stroke_at(target):
+            shape = Qt.CursorShape.SizeAllCursor
+        elif target is None and self._hit_head(xy):
+            shape = Qt.CursorShape.OpenHandCursor
+        elif target is None and self._hit_segment(xy) is not None:
+            shape = Qt.CursorShape.PointingHandCursor
+        elif self._pose.is_complete:
+            shape = Qt.CursorShape.ArrowCursor
+        else:
+            shape = Qt.CursorShape.CrossCursor
+        if self.viewport().cursor().shape() != shape:
+            self.viewport().setCursor(shape)
 
     def _show_preview(self, pose: Pose) -> None:
         self._pose = pose

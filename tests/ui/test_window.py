@@ -348,3 +348,26 @@ def test_ctrl_c_in_the_terminal_closes_the_window_cleanly(tmp_path):
     assert child.returncode == 0, err
     assert "Traceback" not in err
     assert (tmp_path / "config" / "StickAnimator" / "StickAnimator.conf").exists()
+
+
+def test_the_cursor_says_what_a_press_would_do(qtbot, window):
+    from stickanimator.core.pose import PART_INDEX
+
+    from .conftest import view_pos
+
+    sketch = window.sketch
+    viewport = sketch.viewport()
+
+    def hover(xy):
+        target = view_pos(sketch, xy)
+        qtbot.mouseMove(viewport, pos=target + QPoint(1, 0))  # the first move only enters
+        qtbot.mouseMove(viewport, pos=target)
+        return viewport.cursor().shape()
+
+    assert hover((150, -100)) == Qt.CursorShape.CrossCursor
+    draw_figure(qtbot, window)
+    assert hover(sketch.pose.parts[PART_INDEX["left_arm"], 4]) == Qt.CursorShape.SizeAllCursor
+    assert hover(sketch.pose.head_center) == Qt.CursorShape.OpenHandCursor
+    leg = sketch.pose.part("left_leg")
+    assert hover((leg[1] + leg[2]) / 2) == Qt.CursorShape.PointingHandCursor
+    assert hover((200, 100)) == Qt.CursorShape.ArrowCursor
