@@ -103,3 +103,17 @@ def test_a_humanoid_avatar_is_taken_and_its_mapping_shown(qtbot, window, answers
     assert window.avatar_view.gl_error is None
     window.actions["undo"].trigger()
     assert window.doc.avatar_ref is None
+
+
+def test_keys_with_nothing_drawn(qtbot, window):
+    qtbot.keyClick(window.sketch, Qt.Key.Key_K)  # a key on the empty figure
+    window.state.set_frame(30)
+    window.add_key()
+    assert window.doc.key_frames() == [0, 30]
+    window.actions["play"].trigger()
+    qtbot.wait(300)
+    window.actions["play"].trigger()
+    window.state.set_frame(15)
+    assert window.sketch.pose.drawn_count == 0
+    draw_figure(qtbot, window, FIGURE[:1])  # drawing on the in-between makes a key
+    assert window.doc.key_frames() == [0, 15, 30]
