@@ -281,8 +281,8 @@ class MainWindow(QMainWindow):
         file_menu.addAction(act["quit"])
 
         self.edit_menu = bar.addMenu("&Edit")
-        self.undo_placeholder = self.edit_menu.addAction("Undo")
-        self.undo_placeholder.setEnabled(False)
+        self._undo_before_document = self.edit_menu.addAction("Undo")
+        self._undo_before_document.setEnabled(False)
         self.edit_menu.addSeparator()
         self.edit_menu.addActions([act["copy"], act["paste"], act["duplicate"], act["delete_keys"]])
         self.edit_menu.addSeparator()
@@ -331,8 +331,8 @@ class MainWindow(QMainWindow):
         redo = doc.undo_stack.createRedoAction(self, "&Redo")
         redo.setShortcut(QKeySequence.StandardKey.Redo)
         self.actions["undo"], self.actions["redo"] = undo, redo
-        self.edit_menu.insertActions(self.undo_placeholder, [undo, redo])
-        self.edit_menu.removeAction(self.undo_placeholder)
+        self.edit_menu.insertActions(self._undo_before_document, [undo, redo])
+        self.edit_menu.removeAction(self._undo_before_document)
         self.addActions([undo, redo])
         self.state.set_frame_count(doc.frame_count)
         self.player.set_fps(doc.settings.fps)
