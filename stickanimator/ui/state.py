@@ -95,6 +95,9 @@ class Player(QObject):
         self._start_frame = 0
         #: frames actually shown since play started (for the playback benchmark)
         self.frames_shown = 0
+        self._ticking = False
+        # a frame set by someone else while playing (a click on the timeline) plays on from there
+        state.frameChanged.connect(self._frame_changed)
 
     @property
     def playing(self) -> bool:
@@ -140,4 +143,12 @@ class Player(QObject):
             frame %= count
         if frame != self._state.frame:
             self.frames_shown += 1
-            self._state.set_frame(frame)
+            self._ticking = True
+            try:
+                self._state.set_frame(frame)
+            finally:
+                self._ticking = False
+
+    def _frame_changed(self, _frame: int) -> None:
+        if self.playing and not self._ticking:
+            self._restart_clock()

@@ -371,3 +371,15 @@ def test_the_cursor_says_what_a_press_would_do(qtbot, window):
     leg = sketch.pose.part("left_leg")
     assert hover((leg[1] + leg[2]) / 2) == Qt.CursorShape.PointingHandCursor
     assert hover((200, 100)) == Qt.CursorShape.ArrowCursor
+
+
+def test_clicking_the_timeline_while_playing_plays_on_from_there(qtbot, window):
+    draw_figure(qtbot, window, FIGURE[:1])
+    window.actions["play"].trigger()
+    qtbot.wait(200)
+    timeline = window.timeline
+    qtbot.mouseClick(timeline, Qt.MouseButton.LeftButton, pos=QPoint(round(timeline.x_of(120)), 12))
+    qtbot.wait(200)
+    assert window.player.playing
+    assert 120 <= window.state.frame <= 130
+    window.actions["play"].trigger()
