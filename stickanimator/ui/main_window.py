@@ -75,6 +75,7 @@ class MainWindow(QMainWindow):
         self.sketch.message.connect(self.show_message)
         self.sketch.previewChanged.connect(self._on_preview)
         self.sketch.previewEnded.connect(self._end_preview)
+        self.sketch.editStarted.connect(self.player.pause)
         self._preview = None
         self._retargeters: dict = {}
         # a burst of mouse moves poses the avatar once, when the event queue is empty

@@ -175,6 +175,8 @@ class SketchView(QGraphicsView):
     previewChanged = Signal()
     #: the drag is over (released or cancelled): views showing the preview re-read the document
     previewEnded = Signal()
+    #: the left button went down on the canvas: an edit of this frame may follow
+    editStarted = Signal()
 
     def __init__(self, state, parent=None) -> None:
         super().__init__(parent)
@@ -376,6 +378,7 @@ class SketchView(QGraphicsView):
             return
         if event.button() != Qt.MouseButton.LeftButton or self._mode is not None:
             return
+        self.editStarted.emit()  # playback stops first: the edit is for the frame under it
         xy = self._canvas(event.position())
         self._press_pos = event.position()
         target = self._hit_point(xy)

@@ -383,3 +383,11 @@ def test_clicking_the_timeline_while_playing_plays_on_from_there(qtbot, window):
     assert window.player.playing
     assert 120 <= window.state.frame <= 130
     window.actions["play"].trigger()
+
+
+def test_drawing_while_playing_pauses_first(qtbot, window):
+    window.actions["play"].trigger()
+    qtbot.wait(150)
+    draw_figure(qtbot, window, FIGURE[:1])
+    assert not window.player.playing
+    assert window.doc.key_frames() == [window.state.frame]
