@@ -460,6 +460,9 @@ class AvatarView(QOpenGLWindow):
         self.paint_count += 1
         if not self._gl_ready:
             return
+        # the whole window, in device pixels (HiDPI screens)
+        ratio = self.devicePixelRatio()
+        GL.glViewport(0, 0, round(self.width() * ratio), round(self.height() * ratio))
         GL.glClearColor(0.86, 0.88, 0.9, 1.0)
         GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
         if self._avatar is None:

@@ -135,3 +135,18 @@ def test_every_shared_avatar_either_draws_or_is_refused(qtbot, window, answers, 
     from .test_screenshots import save
 
     save(window, f"avatar-{path.stem}")
+
+
+def test_the_view_fills_its_area_after_a_resize(qtbot, window):
+    view = window.avatar_view
+    window.splitter.setSizes([900, 400])
+    qtbot.wait(100)
+    view.update()
+    qtbot.wait(100)
+    image = pixels(view)
+    assert image.shape[1] == view.width()
+    # the avatar stays centred: above the horizon only the avatar differs from the sky
+    top = image[: image.shape[0] * 2 // 5].astype(int)
+    columns = np.flatnonzero((np.abs(top - top[2, 2]).sum(axis=2) > 60).any(axis=0))
+    assert len(columns)
+    assert abs(columns.mean() - image.shape[1] / 2) < image.shape[1] * 0.15
