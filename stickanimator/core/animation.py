@@ -13,7 +13,7 @@ from collections.abc import Iterable, Mapping
 
 import numpy as np
 
-from .interpolate import Frames2D, KeyArrays, evaluate, evaluate_limb
+from .interpolate import Frames2D, KeyArrays, evaluate, evaluate_limb, evaluate_torso
 from .lift import (
     Measure,
     bone_signs_at_keys,
@@ -23,8 +23,9 @@ from .lift import (
     measure,
     measure_limbs,
     signs_over_time,
+    torso_depths,
 )
-from .pose import ATTACH_POINT, PART_NAMES, Pose
+from .pose import ATTACH_POINT, PART_INDEX, PART_NAMES, Pose
 from .proportions import upper_fraction
 
 #: Frames per block of the running maxima of drawn bone lengths.
@@ -42,6 +43,7 @@ class Evaluator:
         proportions: str = "adult",
     ) -> None:
         self._keys = dict(keys)
+        self._incomplete = {f for f, p in self._keys.items() if not p.is_complete}
         self._frame_count = max(int(frame_count), 1)
         self._mode = mode
         self._proportions = proportions
@@ -96,6 +98,15 @@ class Evaluator:
         old = self._keys
         self._keys = dict(keys)
         self._key_arrays = None
+        if changed_frames is None:
+            self._incomplete = {f for f, p in self._keys.items() if not p.is_complete}
+        else:  # only the named keys can have changed: keep the rest of the bookkeeping
+            for f in changed_frames:
+                pose = self._keys.get(int(f))
+                if pose is None or pose.is_complete:
+                    self._incomplete.discard(int(f))
+                else:
+                    self._incomplete.add(int(f))
         if changed_frames is None or self._frames2d is None or self._mode == "bspline":
             # the B-spline is global in its control points: recompute it all
             self._invalidate()
@@ -108,9 +119,12 @@ class Evaluator:
         if hi <= lo:
             return
         window = self._window(lo, hi)
-        limb = self._single_changed_limb(old, changed)
-        if limb is not None and window is not None:
-            self._update_limb(limb, lo, hi, window)
+        kind = self._edit_kind(old, changed)
+        if kind is not None and window is not None:
+            if kind == 0:
+                self._update_torso(lo, hi, window)
+            else:
+                self._update_limb(kind, lo, hi, window)
         else:
             self._update_range(lo, hi, window if window is not None else self.key_arrays)
 
@@ -126,33 +140,45 @@ class Evaluator:
     def _window(self, lo: int, hi: int) -> KeyArrays | None:
         """The keys that decide frames [lo, hi): those inside plus two either side. Only when
         every key is complete (a part missing from some keys has its own key sequence)."""
-        if not all(p.is_complete for p in self._keys.values()):
+        if self._incomplete:
             return None
         frames = sorted(self._keys)
         a = max(int(np.searchsorted(frames, lo, side="right")) - 2, 0)
         b = int(np.searchsorted(frames, hi - 1, side="left")) + 2
         return KeyArrays.from_keys({f: self._keys[f] for f in frames[a : b + 1]})
 
-    def _single_changed_limb(self, old: Mapping[int, Pose], changed: list[int]) -> int | None:
-        """The one limb index that differs between old and new keys at `changed`, if the edit
-        touched only that limb's points (no key added or removed, head and depth flags equal)."""
+    def _edit_kind(self, old: Mapping[int, Pose], changed: list[int]) -> int | None:
+        """What an edit of existing keys at `changed` touched, when it allows a fast path:
+        a limb's index when only that limb's points moved, 0 when only the torso moved in
+        `spline` mode (limbs then move only with their torso joint, rigidly), else None."""
         found: set[int] = set()
         for f in changed:
             a, b = old.get(f), self._keys.get(f)
             if a is None or b is None:
                 return None
             if not (
-                np.array_equal(a.head_center, b.head_center)
-                and a.head_radius == b.head_radius
+                np.array_equal(a.head_radius, b.head_radius)
                 and np.array_equal(a.eyes, b.eyes)
                 and np.array_equal(a.depth, b.depth)
             ):
                 return None
             diff = ~np.all(a.parts == b.parts, axis=(1, 2))
+            if diff[0]:
+                # limbs that moved exactly with their torso joint count as unchanged
+                move = b.parts[0] - a.parts[0]
+                for limb, attach in ATTACH_POINT.items():
+                    i = PART_INDEX[limb]
+                    if diff[i] and np.allclose(
+                        b.parts[i] - a.parts[i], move[attach], rtol=0, atol=1e-9
+                    ):
+                        diff[i] = False
             found.update(np.nonzero(diff)[0].tolist())
-        if len(found) != 1 or 0 in found:
+            if not np.array_equal(a.head_center, b.head_center) and found != {0}:
+                return None
+        if len(found) != 1:
             return None
-        return found.pop()
+        kind = found.pop()
+        return None if kind == 0 and self._mode != "spline" else kind
 
     # -- evaluation --------------------------------------------------------------------------
     @property
@@ -252,6 +278,47 @@ class Evaluator:
         self._relift_limb(p, lo, hi, ka)
         if changed.any():
             self._relift_changed(changed)
+
+    def _update_torso(self, lo: int, hi: int, ka: KeyArrays) -> None:
+        """Only the torso changed (limbs moved with their joints): re-evaluate the torso and
+        head on [lo, hi), carry the limbs along rigidly, re-measure and re-lift the torso, and
+        shift the limbs' depth with their joints'."""
+        f2d = self.frames2d
+        torso, head = evaluate_torso(ka, np.arange(lo, hi))
+        delta = torso - f2d.parts[lo:hi, 0]
+        f2d.parts[lo:hi, 0] = torso
+        f2d.head_center[lo:hi] = head
+        for limb, attach in ATTACH_POINT.items():
+            f2d.parts[lo:hi, PART_INDEX[limb]] += delta[:, attach, None, :]
+        if self._stick3d is None or self._measure is None:
+            return
+        m = self._measure
+        tx, ty = torso[..., 0], torso[..., 1]
+        seg = np.sqrt(np.diff(tx, axis=1) ** 2 + np.diff(ty, axis=1) ** 2)
+        m.arc[lo:hi, 0, 0] = 0.0
+        m.arc[lo:hi, 0, 1:] = np.cumsum(seg, axis=1)
+        m.lengths[lo:hi, 0] = seg[:, 0]
+        m.lengths[lo:hi, 1] = np.hypot(tx[:, 4] - tx[:, 1], ty[:, 4] - ty[:, 1])
+        changed = self._refresh_lengths(lo, hi)
+        if changed.any():
+            self._relift_changed(changed)
+            if changed[:2].any():
+                return  # everything was re-lifted
+        assert self._lengths is not None
+        frames = np.arange(lo, hi)
+        at = np.clip(ka.frames, 0, self._frame_count - 1)
+        key_signs = bone_signs_at_keys(ka.depth, m.split[at], m.arc[at])[:, :2]
+        with np.errstate(invalid="ignore"):
+            abs_dz = np.sqrt(np.maximum(self._lengths[:2] ** 2 - m.lengths[lo:hi, :2] ** 2, 0.0))
+        dz = abs_dz * signs_over_time(frames, ka.frames, key_signs, abs_dz, self._lengths[:2])
+        z = torso_depths(np.ascontiguousarray(m.arc[lo:hi, 0].T), dz[:, 0], dz[:, 1]).T
+        s3 = self._stick3d
+        dz_attach = z[:, [1, 1, 4, 4]] - s3[lo:hi, 0, [1, 1, 4, 4], 2]
+        s3[lo:hi, 0, :, :2] = torso
+        s3[lo:hi, 0, :, 2] = z
+        for i in range(1, 5):
+            s3[lo:hi, i, :, :2] = f2d.parts[lo:hi, i]
+            s3[lo:hi, i, :, 2] += dz_attach[:, i - 1, None]
 
     def _relift_limb(self, p: int, lo: int, hi: int, ka: KeyArrays) -> None:
         """Depths of limb p on frames [lo, hi) from the cached drawing, measure and lengths;

@@ -237,6 +237,24 @@ def evaluate_limb(
     return _limb_from_channels(interp(x, channels, frames), anchor)
 
 
+def evaluate_torso(ka: KeyArrays, frames: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The spline torso (n, 5, 2) and head centre (n, 2) at `frames`: the fast path for an
+    edit that touched only the torso (limbs hang from it and move with it rigidly). Every key
+    must be complete."""
+    frames = np.asarray(frames, dtype=int).reshape(-1)
+    t = PART_INDEX["torso"]
+    _, channels = _spline_channels(ka, t, None)
+    head = ka.head_center - ka.parts[:, t, 0]
+    v = interp_pchip(ka.frames.astype(float), np.concatenate([channels, head], axis=1), frames)
+    ch = np.ascontiguousarray(v.T)
+    torso = np.empty((2, N_POINTS, len(frames)))
+    for c in (0, 1):
+        pts = _cumulative(ch, c)
+        torso[c] = pts - pts[4] + ch[c]
+    torso = torso.transpose(2, 1, 0)
+    return torso, v[:, 10:12] + torso[:, 0]
+
+
 def evaluate(keys: Mapping[int, Pose] | KeyArrays, frames, mode: str = "spline") -> Frames2D:
     """The pose at each of `frames` (F,) int. Keys are exact in `spline` and `linear`; before
     the first key and after the last the pose holds; with no keys, the default head alone."""

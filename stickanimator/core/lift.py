@@ -263,24 +263,36 @@ def lift_parts(parts: np.ndarray, m: Measure, lengths: np.ndarray, signs: np.nda
     out = np.empty((3,) + arc.shape)
     out[:2] = _rows(parts)
     z = out[2]
-    # torso: neck bone over points 0..1, trunk over 1..4 (by arc length), pelvis at z = 0
-    trunk = arc[0] - arc[0, 1]
-    span = trunk[4]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        trunk_t = np.clip(trunk / np.where(span > 0, span, 1.0), 0, 1)
-    z[0] = dz[0] + trunk_t * dz[1]
-    z[0, 0] = 0.0
-    z[0] -= z[0, 4].copy()
+    z[0] = torso_depths(arc[0], dz[0], dz[1])
     # limbs: piecewise linear in arc length through the elbow or knee, from the torso joint
     sp = m.split.T[:, None]  # (4, 1, F)
     limb_arc = arc[1:]
     rest = limb_arc[:, 4:5] - sp
     with np.errstate(invalid="ignore", divide="ignore"):
-        t_up = np.clip(limb_arc / np.where(sp > 0, sp, 1.0), 0, 1)
-        t_lo = np.clip((limb_arc - sp) / np.where(rest > 0, rest, 1.0), 0, 1)
-    attach = z[0, [1, 1, 4, 4]][:, None]  # shoulder, shoulder, pelvis, pelvis
-    z[1:] = attach + t_up * dz[2::2, None] + t_lo * dz[3::2, None]
+        t_up = limb_arc / np.where(sp > 0, sp, 1.0)
+        t_lo = limb_arc - sp
+        t_lo /= np.where(rest > 0, rest, 1.0)
+    np.clip(t_up, 0, 1, out=t_up)
+    np.clip(t_lo, 0, 1, out=t_lo)
+    t_up *= dz[2::2, None]
+    t_lo *= dz[3::2, None]
+    t_up += t_lo
+    t_up += z[0, [1, 1, 4, 4]][:, None]  # from the shoulder, shoulder, pelvis, pelvis
+    z[1:] = t_up
     return out.transpose(3, 1, 2, 0)
+
+
+def torso_depths(arc: np.ndarray, dz_neck: np.ndarray, dz_trunk: np.ndarray) -> np.ndarray:
+    """z of the torso's points (5, F) from their arc lengths (5, F) and the signed depths of
+    the neck (points 0..1) and trunk (1..4, by arc length) bones (F,): the pelvis at z = 0."""
+    trunk = arc - arc[1]
+    span = trunk[4]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        trunk_t = np.clip(trunk / np.where(span > 0, span, 1.0), 0, 1)
+    z = dz_neck + trunk_t * dz_trunk
+    z[0] = 0.0
+    z -= z[4].copy()
+    return z
 
 
 def limb_depths(

@@ -128,8 +128,9 @@ class Pose:
         return self.replace(parts=parts, depth=depth)
 
     def with_point(self, name: str, index: int, xy) -> Pose:
-        """Move one point. Moving the shoulder or pelvis of the torso moves the limbs
-        hanging there too, so the figure stays joined."""
+        """Move one point. Moving the torso's shoulder or pelvis carries the limbs hanging
+        there along, whole, as moving a joint of a rig moves what hangs from it; a limb's
+        point 0 is that joint, so moving it does the same."""
         i = PART_INDEX[name]
         if not self.drawn[i]:
             raise ValueError(f"{name} is not drawn")
@@ -138,11 +139,12 @@ class Pose:
         if name != "torso" and index == 0 and self.has("torso"):
             # a limb's root is the torso's joint: move that joint instead
             return self.with_point("torso", ATTACH_POINT[name], xy)
+        move = xy - parts[i, index]
         parts[i, index] = xy
         if name == "torso":
             for limb, attach in ATTACH_POINT.items():
                 if attach == index and self.has(limb):
-                    parts[PART_INDEX[limb], 0] = xy
+                    parts[PART_INDEX[limb]] += move
         return self.replace(parts=parts)
 
     def with_depth(self, name: str, segment: int, flag: int) -> Pose:

@@ -24,13 +24,20 @@ def polyline(*points, n: int = 40) -> np.ndarray:
     return np.vstack(segs + [pts[-1:]])
 
 
-def arm_stroke(angle_deg: float, length: float = 80.0, shoulder=(0.0, 95.0 - SHOULDER_DROP)) -> np.ndarray:
+def arm_stroke(
+    angle_deg: float, length: float = 80.0, shoulder=(0.0, 95.0 - SHOULDER_DROP)
+) -> np.ndarray:
     a = np.radians(angle_deg)
     return line(shoulder, np.asarray(shoulder) + length * np.array([np.cos(a), np.sin(a)]))
 
 
-def figure(left_arm_deg: float = -60.0, right_arm_deg: float = -120.0, arm_length: float = 80.0,
-           left_leg=(25.0, -100.0), right_leg=(-25.0, -100.0)) -> Pose:
+def figure(
+    left_arm_deg: float = -60.0,
+    right_arm_deg: float = -120.0,
+    arm_length: float = 80.0,
+    left_leg=(25.0, -100.0),
+    right_leg=(-25.0, -100.0),
+) -> Pose:
     """A complete figure: straight torso from the head down, arms at the given angles."""
     strokes = [
         line((0.0, 100.0), PELVIS),  # starts inside the head circle: clipped at the neck

@@ -30,7 +30,9 @@ def resample3d(poly: np.ndarray, fixed_first: int | None = None) -> np.ndarray:
         targets = s[:, -1:] * np.linspace(0, 1, 5)[None]
     else:
         a = s[:, fixed_first : fixed_first + 1]
-        targets = np.concatenate([np.zeros_like(a), a + (s[:, -1:] - a) * np.linspace(0, 1, 4)[None]], 1)
+        targets = np.concatenate(
+            [np.zeros_like(a), a + (s[:, -1:] - a) * np.linspace(0, 1, 4)[None]], 1
+        )
     out = np.empty((len(poly), 5, 3))
     for f in range(len(poly)):  # test data preparation only
         for k in range(3):
@@ -54,7 +56,9 @@ def mocap_sticks(motion: BVHMotion, step: int = 4) -> tuple[np.ndarray, float]:
     sticks[:, 0, :, 2] -= sticks[:, 0, 4:5, 2]  # torso: pelvis at z = 0
     sticks[:, 1:, :, 2] -= sticks[:, 1:, :1, 2]  # limbs: depth relative to their root
     first = motion.world_positions(slice(0, 1))[0]
-    height = first[idx["Head_end"], 1] - min(first[idx["LeftToeBase"], 1], first[idx["RightToeBase"], 1])
+    height = first[idx["Head_end"], 1] - min(
+        first[idx["LeftToeBase"], 1], first[idx["RightToeBase"], 1]
+    )
     return sticks, float(height)
 
 

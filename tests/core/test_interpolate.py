@@ -11,10 +11,13 @@ from .figures import figure
 def random_keys(rng, count=6, spacing=(5, 40)):
     frames = np.cumsum(rng.integers(*spacing, size=count))
     return {
-        int(f): figure(rng.uniform(-170, 10), rng.uniform(170, 350), rng.uniform(60, 90),
-                       left_leg=(rng.uniform(5, 60), rng.uniform(-110, -60)),
-                       right_leg=(rng.uniform(-60, -5), rng.uniform(-110, -60)))
-        .with_eyes(rng.uniform(-1, 1, 2))
+        int(f): figure(
+            rng.uniform(-170, 10),
+            rng.uniform(170, 350),
+            rng.uniform(60, 90),
+            left_leg=(rng.uniform(5, 60), rng.uniform(-110, -60)),
+            right_leg=(rng.uniform(-60, -5), rng.uniform(-110, -60)),
+        ).with_eyes(rng.uniform(-1, 1, 2))
         for f in frames
     }
 
@@ -103,7 +106,9 @@ def test_spline_lengths_never_overshoot_their_keys_and_the_figure_stays_joined()
     assert np.all(seg >= key_seg.min(axis=0) - 1e-9)
     assert np.all(seg <= key_seg.max(axis=0) + 1e-9)
     # arms hang from the shoulder, legs from the pelvis, the head sits on the neck
-    assert np.allclose(f.parts[:, 1, 0], f.parts[:, 0, 1]) and np.allclose(f.parts[:, 3, 0], f.parts[:, 0, 4])
+    assert np.allclose(f.parts[:, 1, 0], f.parts[:, 0, 1]) and np.allclose(
+        f.parts[:, 3, 0], f.parts[:, 0, 4]
+    )
     neck_gap = np.linalg.norm(f.head_center - f.parts[:, 0, 0], axis=1) - f.head_radius
     assert np.abs(neck_gap).max() < 0.05 * f.head_radius.mean()
 
@@ -133,7 +138,9 @@ def test_incremental_evaluation_agrees_with_evaluating_everything(mode):
         part = PART_NAMES[int(rng.integers(5))]
         pose = ev.keys[k]
         current = dict(ev.keys)
-        current[k] = pose.with_point(part, int(rng.integers(1, 5)), pose.part(part)[2] + rng.normal(0, 4, 2))
+        current[k] = pose.with_point(
+            part, int(rng.integers(1, 5)), pose.part(part)[2] + rng.normal(0, 4, 2)
+        )
         if step % 6 == 5:
             current[k] = current[k].with_depth(part, int(rng.integers(4)), int(rng.choice([-1, 1])))
         ev.set_keys(current, [k])
@@ -158,3 +165,25 @@ def test_keys_with_only_a_head_move_the_head(mode):
     assert np.isnan(ev.stick3d).all()
     assert np.allclose(ev.frames2d.head_center[[0, 10]], [[0, 120], [30, 120]])
     assert -1 < ev.frames2d.eyes[5, 0] < 1
+
+
+@pytest.mark.parametrize("index", [0, 1, 2, 4])
+def test_moving_a_torso_point_updates_like_evaluating_everything(index):
+    """The torso fast path (limbs carried along rigidly) against a fresh evaluation, for the
+    neck, the shoulder (arms move with it), the chest and the pelvis (legs move with it)."""
+    rng = np.random.default_rng(index)
+    keys = random_keys(rng, count=10)
+    count = max(keys) + 10
+    ev = Evaluator(keys, count)
+    ev.stick3d  # noqa: B018
+    for k in sorted(keys)[2:8]:
+        current = ev.keys
+        pose = current[k]
+        current[k] = pose.with_point(
+            "torso", index, pose.part("torso")[index] + rng.normal(0, 6, 2)
+        )
+        ev.set_keys(current, [k])
+        fresh = Evaluator(current, count)
+        assert np.allclose(ev.frames2d.parts, fresh.frames2d.parts, atol=1e-9)
+        assert np.allclose(ev.frames2d.head_center, fresh.frames2d.head_center, atol=1e-9)
+        assert np.allclose(ev.stick3d, fresh.stick3d, atol=1e-6)

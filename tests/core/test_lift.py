@@ -16,8 +16,10 @@ def lifted(keys, count=None, mode="spline"):
 
 def test_the_3d_pose_projects_back_onto_the_drawing():
     rng = np.random.default_rng(2)
-    keys = {int(f): figure(rng.uniform(-170, 0), rng.uniform(180, 350), rng.uniform(30, 90))
-            for f in (0, 12, 30, 41)}
+    keys = {
+        int(f): figure(rng.uniform(-170, 0), rng.uniform(180, 350), rng.uniform(30, 90))
+        for f in (0, 12, 30, 41)
+    }
     ev = Evaluator(keys, 50)
     assert np.array_equal(ev.stick3d[..., :2], ev.frames2d.parts)
 
@@ -25,7 +27,10 @@ def test_the_3d_pose_projects_back_onto_the_drawing():
 def test_a_foreshortened_arm_gets_the_depth_its_length_implies():
     # the same 80-unit arm drawn at full length in one key and at 48 units, pointing at the
     # viewer (the user said so), in another
-    full, short = figure(left_arm_deg=-30, arm_length=80.0), figure(left_arm_deg=-30, arm_length=48.0)
+    full, short = (
+        figure(left_arm_deg=-30, arm_length=80.0),
+        figure(left_arm_deg=-30, arm_length=48.0),
+    )
     for seg in range(4):
         short = short.with_depth("left_arm", seg, 1)
     s3 = lifted({0: full, 10: short})
@@ -45,7 +50,9 @@ def test_flipping_a_segment_flips_the_depth_of_its_bone():
     dz_away = away[10, i, 4, 2] - away[10, i, 0, 2]
     dz_toward = toward[10, i, 4, 2] - toward[10, i, 0, 2]
     assert dz_away == pytest.approx(-dz_toward) and dz_toward > 60
-    assert np.all(segment_directions(toward[10, i]) >= 0) and np.all(segment_directions(away[10, i]) <= 0)
+    assert np.all(segment_directions(toward[10, i]) >= 0) and np.all(
+        segment_directions(away[10, i]) <= 0
+    )
 
 
 def test_the_elbow_is_where_the_stroke_bends():
@@ -56,8 +63,15 @@ def test_the_elbow_is_where_the_stroke_bends():
 
     shoulder = np.array([0.0, 71.25])
     bent = polyline(shoulder, shoulder + [15, 0], shoulder + [15, -38], n=30)
-    pose, res = build_pose([line((0, 100), PELVIS), bent, line(shoulder, shoulder + [-40, -38]),
-                            line(PELVIS, (25, -100)), line(PELVIS, (-25, -100))])
+    pose, res = build_pose(
+        [
+            line((0, 100), PELVIS),
+            bent,
+            line(shoulder, shoulder + [-40, -38]),
+            line(PELVIS, (25, -100)),
+            line(PELVIS, (-25, -100)),
+        ]
+    )
     assert all(r.accepted for r in res)
     m = measure(pose.parts[None])
     # the bend (at arc 15 of 53) lies on point 1 or 2; the upper bone is measured up to it
@@ -72,15 +86,20 @@ def test_one_odd_stroke_does_not_inflate_every_depth():
     odd = figure(arm_length=300.0)  # one key with an absurdly long left arm
     keys = {0: normal, 10: odd, 20: normal}
     s3 = lifted(keys)
-    torso, legs = s3[:, PART_INDEX["torso"]], s3[:, [PART_INDEX["left_leg"], PART_INDEX["right_leg"]]]
+    torso, legs = (
+        s3[:, PART_INDEX["torso"]],
+        s3[:, [PART_INDEX["left_leg"], PART_INDEX["right_leg"]]],
+    )
     assert np.abs(torso[..., 2]).max() < 1e-6
     assert np.abs(legs[..., 2] - legs[..., :1, 2]).max() < 1e-6
 
 
 def test_a_figure_with_its_own_proportions_is_not_given_depth():
     # long-legged and drawn flat in three keys: nothing should sink or come out
-    keys = {f: figure(left_arm_deg=a, left_leg=(30, -220), right_leg=(-30, -220))
-            for f, a in ((0, -60), (15, -30), (30, -80))}
+    keys = {
+        f: figure(left_arm_deg=a, left_leg=(30, -220), right_leg=(-30, -220))
+        for f, a in ((0, -60), (15, -30), (30, -80))
+    }
     s3 = lifted(keys)
     rel = s3[..., 2] - s3[:, :, :1, 2]
     assert np.abs(rel).max() < 1e-5

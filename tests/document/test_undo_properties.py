@@ -101,7 +101,20 @@ def check_cache(doc: ProjectDocument) -> None:
     s = doc.settings
     fresh = Evaluator(doc.project.keys, s.duration_frames, s.interpolation, s.proportions)
     for frame in sorted({0, doc.frame_count // 3, doc.frame_count - 1}):
-        assert doc.pose_at(frame) == fresh.pose_at(frame), frame
+        # keys come back exactly; in-betweens to rounding (the engine's torso fast path
+        # carries limbs along by adding the joint's move, 1e-14 off a fresh evaluation)
+        a, b = doc.pose_at(frame), fresh.pose_at(frame)
+        if doc.is_key(frame):
+            assert a == b, frame
+        for field in ("head_center", "head_radius", "eyes", "parts", "depth"):
+            np.testing.assert_allclose(
+                getattr(a, field),
+                getattr(b, field),
+                rtol=0,
+                atol=1e-9,
+                equal_nan=True,
+                err_msg=f"frame {frame}: {field}",
+            )
         np.testing.assert_allclose(
             doc.stick3d_at(frame), fresh.stick3d_at(frame), rtol=1e-9, atol=1e-9, equal_nan=True
         )
