@@ -351,9 +351,11 @@ class SketchView(QGraphicsView):
                     best, best_d = (PART_NAMES[p], s), d
         return best
 
-    def _hit_head(self, xy: np.ndarray) -> bool:
+    def _hit_head(self, xy: np.ndarray, slack: float = 1.0) -> bool:
         pose = self._pose
-        return pose is not None and np.linalg.norm(xy - pose.head_center) <= pose.head_radius
+        return (
+            pose is not None and np.linalg.norm(xy - pose.head_center) <= slack * pose.head_radius
+        )
 
     def _starts_stroke_at(self, target: tuple[str, int]) -> bool:
         """A press on the shoulder or pelvis draws a limb while one hanging there is missing:
@@ -387,6 +389,7 @@ class SketchView(QGraphicsView):
             self._state.set_selection(target)
         elif target is None and self._hit_head(xy):
             self._mode = "eyes"
+            self._stroke = [xy]  # kept in case the drag leaves the head: then it is the torso
         else:
             self._press_segment = self._hit_segment(xy) if target is None else None
             self._mode = "click"
@@ -428,6 +431,15 @@ class SketchView(QGraphicsView):
             self._show_preview(self._doc.pose_at(self._state.frame).with_point(name, index, xy))
         elif self._mode == "eyes":
             pose = self._doc.pose_at(self._state.frame)
+            self._stroke.append(xy)
+            if not pose.has("torso") and not self._hit_head(xy, slack=1.1):
+                # a drag that starts in the head and leaves it draws the torso (the engine
+                # clips it where it enters the head circle), it does not turn the head
+                self.refresh()
+                self.previewEnded.emit()
+                self._mode = "stroke"
+                self.mouseMoveEvent(event)
+                return
             centre = (eye_positions(pose.head_center, pose.head_radius, pose.eyes)).mean(axis=0)
             start = self._canvas(self._press_pos)
             eyes = eyes_from_drag(pose.head_center, pose.head_radius, centre + (xy - start))
