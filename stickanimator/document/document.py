@@ -27,6 +27,17 @@ AUTOSAVE_INTERVAL_MS = 60_000
 _PAIRS = ("arms", "legs")
 
 
+def root_reference(evaluator, retargeter, key_frames) -> tuple[np.ndarray, float]:
+    """(pelvis (3,), height scale) that root motion is measured from: frame 0's lifted
+    pelvis, and avatar units per canvas unit from the median figure height over the key
+    frames (the drawn figures; over every frame it would cost ~15 ms per edit on a 10-minute
+    animation). The document and the UI's drag preview both use this, so they agree."""
+    stick3d = evaluator.stick3d
+    frames = list(key_frames) or [0]
+    scale = retargeter.height_scale(stick3d[frames]) if retargeter is not None else 1.0
+    return stick3d[0, 0, 4].copy(), scale
+
+
 class ProjectDocument(QObject):
     """A project being edited. See docs/architecture.md, "Document", for the whole API.
 
@@ -251,17 +262,18 @@ class ProjectDocument(QObject):
         return self._project.avatar
 
     @property
+    def avatar_retargeter(self):
+        """The `core.retarget.Retargeter` for the current avatar and mapping, or None."""
+        return self._resolved_avatar()[2]
+
+    @property
     def avatar_root_reference(self) -> tuple[np.ndarray, float]:
-        """(pelvis (3,), height scale) that root motion is measured from: frame 0's lifted
-        pelvis, and avatar units per canvas unit from the median figure height over the key
-        frames (the drawn figures; over every frame it would cost ~15 ms per edit on a
-        10-minute animation). Pass both to `Retargeter.solve` to match the viewport."""
+        """(pelvis (3,), height scale) that root motion is measured from (see
+        `root_reference`). Pass both to `Retargeter.solve` to match the viewport."""
         if self._motion_reference is None:
-            retargeter = self._resolved_avatar()[2]
-            stick3d = self.evaluator.stick3d
-            frames = self.key_frames() or [0]
-            scale = retargeter.height_scale(stick3d[frames]) if retargeter is not None else 1.0
-            self._motion_reference = (stick3d[0, 0, 4].copy(), scale)
+            self._motion_reference = root_reference(
+                self.evaluator, self._resolved_avatar()[2], self.key_frames()
+            )
         return self._motion_reference
 
     def avatar_motion_at(self, frame: int):

@@ -77,7 +77,6 @@ class MainWindow(QMainWindow):
         self.sketch.previewEnded.connect(self._end_preview)
         self.sketch.editStarted.connect(self.player.pause)
         self._preview = None
-        self._retargeters: dict = {}
         # a burst of mouse moves poses the avatar once, when the event queue is empty
         self._preview_timer = QTimer(self, singleShot=True, interval=0)
         self._preview_timer.timeout.connect(self._pose_preview)
@@ -360,7 +359,7 @@ class MainWindow(QMainWindow):
         if pose is None or self.doc is None or not self.sketch.dragging:
             return
         if self._preview is None:
-            self._preview = DragPreview(self.doc, self._retargeters)
+            self._preview = DragPreview(self.doc)
         self.avatar_view.show_motion(self._preview.motion(self.state.frame, pose))
 
     def _end_preview(self) -> None:

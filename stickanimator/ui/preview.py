@@ -4,8 +4,8 @@ While a point or the eyes are dragged the document is untouched (one command on 
 the avatar should follow the mouse. This keeps a scratch `Evaluator` with the document's keys
 and re-evaluates only the dragged frame's neighbourhood per move (about 4 ms on the default
 avatar), then solves the avatar for that one frame the way `ProjectDocument.avatar_motion_at`
-does: same retargeter inputs, the root relative to frame 0's pelvis as it was when the drag
-began. On release the document's own answer replaces it.
+does: the document's retargeter and root reference (`document.root_reference`) as they were
+when the drag began. On release the document's own answer replaces it.
 """
 
 from __future__ import annotations
@@ -14,32 +14,21 @@ import numpy as np
 
 from ..core.animation import Evaluator
 from ..core.pose import Pose
+from ..document.document import root_reference
 
 
 class DragPreview:
     """Built from a document when a drag starts; `motion(frame, pose)` per mouse move."""
 
-    def __init__(self, doc, retargeter_cache: dict) -> None:
+    def __init__(self, doc) -> None:
         settings = doc.settings
         self._keys = {f: doc.key(f) for f in doc.key_frames()}
         self._evaluator = Evaluator(
             self._keys, doc.frame_count, settings.interpolation, settings.proportions
         )
         self._root_motion = settings.root_motion
-        self._retargeter = None
-        avatar, mapping = doc.avatar, doc.avatar_mapping
-        if avatar is not None and mapping is not None:
-            key = (id(avatar), id(mapping))
-            if key not in retargeter_cache:
-                from ..core.retarget import Retargeter
-
-                retargeter_cache.clear()
-                retargeter_cache[key] = (Retargeter(avatar, mapping), avatar, mapping)
-            self._retargeter = retargeter_cache[key][0]
-        self._reference = None
-        if self._retargeter is not None and self._keys:
-            stick3d = self._evaluator.stick3d
-            self._reference = (stick3d[0, 0, 4].copy(), self._retargeter.height_scale(stick3d))
+        self._retargeter = doc.avatar_retargeter
+        self._reference = doc.avatar_root_reference if self._keys else None
 
     def motion(self, frame: int, pose: Pose):
         """`core.retarget.AvatarMotion` (F = 1) of the avatar with `pose` as the key at
@@ -51,8 +40,7 @@ class DragPreview:
         self._evaluator.set_keys(keys, changed_frames=[frame])
         stick3d = self._evaluator.stick3d_at(frame)
         if self._reference is None:  # the first key is being made: it is its own reference
-            all3d = self._evaluator.stick3d
-            self._reference = (all3d[0, 0, 4].copy(), self._retargeter.height_scale(all3d))
+            self._reference = root_reference(self._evaluator, self._retargeter, [frame])
         reference, scale = self._reference
         eyes = np.asarray(pose.eyes, dtype=float)[None]
         return self._retargeter.solve(
