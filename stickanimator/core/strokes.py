@@ -42,21 +42,6 @@ def resample_polyline(points: np.ndarray, count: int = N_POINTS) -> np.ndarray:
     return out
 
 
-def smooth_curve(points: np.ndarray, samples: int = 32) -> np.ndarray:
-    """A smooth curve through a part's points for display: (N, 2) -> (samples, 2).
-
-    Centripetal-free chord-length cubic spline (scipy's CubicSpline, natural ends); it passes
-    through every point, which is what the user drags."""
-    from scipy.interpolate import CubicSpline
-
-    points = np.asarray(points, dtype=float)
-    s = arc_lengths(points)
-    if s[-1] <= 0 or np.any(np.diff(s) <= 0):
-        return resample_polyline(points, samples)
-    spline = CubicSpline(s, points, axis=0, bc_type="natural")
-    return spline(np.linspace(0.0, s[-1], samples))
-
-
 @dataclass(frozen=True)
 class StrokeResult:
     """What a stroke became. `part` is the part name when accepted; `reason` is a sentence for

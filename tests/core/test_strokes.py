@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from stickanimator.core.pose import PART_NAMES, Pose
-from stickanimator.core.strokes import StrokeBuilder, build_pose, resample_polyline, smooth_curve
+from stickanimator.core.strokes import StrokeBuilder, build_pose, resample_polyline
 
 from .figures import PELVIS, line, polyline
 
@@ -110,13 +110,6 @@ def test_redrawn_torso_carries_its_limbs_along():
     moved = StrokeBuilder(pose).add(line((0, 100), (20, 0)))
     assert moved.accepted
     assert np.allclose(moved.pose.part("left_arm")[0], moved.pose.part("torso")[1])
-
-
-def test_smooth_curve_passes_through_every_point():
-    pts = np.array([[0, 0], [10, 20], [30, 25], [45, 10], [60, 0]], float)
-    curve = smooth_curve(pts, samples=200)
-    for p in pts:
-        assert np.min(np.linalg.norm(curve - p, axis=1)) < 0.5
 
 
 def test_random_scribbles_never_raise():

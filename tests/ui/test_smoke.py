@@ -43,3 +43,19 @@ def test_a_drag_inside_the_head_turns_it(qtbot, window):
     key = doc.key(0)
     assert key is not None and key.eyes[0] > 0.2 and key.eyes[1] > 0.1
     assert not key.has("torso")
+
+
+def test_a_part_is_shown_as_a_smooth_curve_through_its_five_points():
+    from stickanimator.ui.geometry import smooth_curve
+
+    pts = np.array([[0, 0], [10, 20], [30, 25], [45, 10], [60, 0]], float)
+    segments = smooth_curve(pts, samples=50)
+    assert segments.shape == (4, 51, 2)
+    # each segment runs from one point to the next, and the pieces join up
+    assert np.allclose(segments[:, 0], pts[:-1]) and np.allclose(segments[:, -1], pts[1:])
+    # smooth: no kink at the inner points (tangent directions agree across a join)
+    for i in range(3):
+        before = segments[i, -1] - segments[i, -2]
+        after = segments[i + 1, 1] - segments[i + 1, 0]
+        cos = before @ after / np.linalg.norm(before) / np.linalg.norm(after)
+        assert cos > 0.99
