@@ -28,23 +28,14 @@ from benchmarks.looped_engine import looped_frames  # noqa: E402
 from stickanimator.core.animation import Evaluator  # noqa: E402
 from stickanimator.core.project import Project, Settings  # noqa: E402
 from stickanimator.io.stickfile import read_project, write_project  # noqa: E402
-from tests.core.figures import figure  # noqa: E402
+from tests.core.figures import random_figure  # noqa: E402
 
 FPS, SECONDS, KEYS = 30, 600, 120
 
 
 def make_keys(rng) -> dict:
     frames = np.linspace(0, FPS * SECONDS - 1, KEYS).astype(int)
-    return {
-        int(f): figure(
-            rng.uniform(-170, 10),
-            rng.uniform(170, 350),
-            rng.uniform(55, 90),
-            left_leg=(rng.uniform(5, 60), rng.uniform(-110, -60)),
-            right_leg=(rng.uniform(-60, -5), rng.uniform(-110, -60)),
-        )
-        for f in frames
-    }
+    return {int(f): random_figure(rng, min_arm=55.0) for f in frames}
 
 
 def best_of(fn, repeat: int) -> float:

@@ -49,3 +49,14 @@ def figure(
     pose, results = build_pose(strokes)
     assert all(r.accepted for r in results), [r.reason for r in results]
     return pose
+
+
+def random_figure(rng, min_arm: float = 60.0) -> Pose:
+    """A complete figure with arms and legs at random angles (seeded `rng`), eyes forward."""
+    return figure(
+        rng.uniform(-170, 10),
+        rng.uniform(170, 350),
+        rng.uniform(min_arm, 90),
+        left_leg=(rng.uniform(5, 60), rng.uniform(-110, -60)),
+        right_leg=(rng.uniform(-60, -5), rng.uniform(-110, -60)),
+    )

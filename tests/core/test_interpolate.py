@@ -5,21 +5,12 @@ from stickanimator.core.animation import Evaluator
 from stickanimator.core.interpolate import evaluate
 from stickanimator.core.pose import PART_NAMES
 
-from .figures import figure
+from .figures import figure, random_figure
 
 
 def random_keys(rng, count=6, spacing=(5, 40)):
     frames = np.cumsum(rng.integers(*spacing, size=count))
-    return {
-        int(f): figure(
-            rng.uniform(-170, 10),
-            rng.uniform(170, 350),
-            rng.uniform(60, 90),
-            left_leg=(rng.uniform(5, 60), rng.uniform(-110, -60)),
-            right_leg=(rng.uniform(-60, -5), rng.uniform(-110, -60)),
-        ).with_eyes(rng.uniform(-1, 1, 2))
-        for f in frames
-    }
+    return {int(f): random_figure(rng).with_eyes(rng.uniform(-1, 1, 2)) for f in frames}
 
 
 def limb_length(parts):  # (F, 5, 2) -> (F,)
