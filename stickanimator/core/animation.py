@@ -22,7 +22,7 @@ from .lift import (
     limb_depths,
     measure,
     measure_limbs,
-    signs_over_time,
+    signed_depths,
     torso_depths,
 )
 from .pose import ATTACH_POINT, PART_INDEX, PART_NAMES, Pose
@@ -306,11 +306,9 @@ class Evaluator:
                 return  # everything was re-lifted
         assert self._lengths is not None
         frames = np.arange(lo, hi)
-        at = np.clip(ka.frames, 0, self._frame_count - 1)
-        key_signs = bone_signs_at_keys(ka.depth, m.split[at], m.arc[at])[:, :2]
-        with np.errstate(invalid="ignore"):
-            abs_dz = np.sqrt(np.maximum(self._lengths[:2] ** 2 - m.lengths[lo:hi, :2] ** 2, 0.0))
-        dz = abs_dz * signs_over_time(frames, ka.frames, key_signs, abs_dz, self._lengths[:2])
+        dz = signed_depths(
+            m.lengths[lo:hi, :2], self._lengths[:2], frames, ka.frames, self._key_signs(ka)[:, :2]
+        )
         z = torso_depths(np.ascontiguousarray(m.arc[lo:hi, 0].T), dz[:, 0], dz[:, 1]).T
         s3 = self._stick3d
         dz_attach = z[:, [1, 1, 4, 4]] - s3[lo:hi, 0, [1, 1, 4, 4], 2]
@@ -327,31 +325,34 @@ class Evaluator:
         m = self._measure
         cols = slice(2 * p, 2 * p + 2)
         frames = np.arange(lo, hi)
-        at = np.clip(ka.frames, 0, self._frame_count - 1)
-        key_signs = bone_signs_at_keys(ka.depth, m.split[at], m.arc[at])[:, cols]
-        lens = m.lengths[lo:hi, cols]
-        with np.errstate(invalid="ignore"):
-            abs_dz = np.sqrt(np.maximum(self._lengths[cols] ** 2 - lens**2, 0.0))
-        signs = signs_over_time(frames, ka.frames, key_signs, abs_dz, self._lengths[cols])
+        dz = signed_depths(
+            m.lengths[lo:hi, cols],
+            self._lengths[cols],
+            frames,
+            ka.frames,
+            self._key_signs(ka)[:, cols],
+        )
         attach_z = self._stick3d[lo:hi, 0, ATTACH_POINT[PART_NAMES[p]], 2]
         z = limb_depths(
             m.arc[lo:hi, p][:, None],
             m.split[lo:hi, p - 1][:, None],
-            (abs_dz * signs)[:, None],
+            dz[:, None],
             attach_z[:, None],
         )
         self._stick3d[lo:hi, p, :, :2] = self.frames2d.parts[lo:hi, p]
         self._stick3d[lo:hi, p, :, 2] = z[:, 0]
 
-    def _lift(self, parts: np.ndarray, frames: np.ndarray, m: Measure, ka: KeyArrays) -> np.ndarray:
-        assert self._measure is not None and self._lengths is not None
-        full = self._measure
+    def _key_signs(self, ka: KeyArrays) -> np.ndarray:
+        """(K, 10) the bones' signs at the keys in `ka`, from their flags and the cached measure."""
+        assert self._measure is not None
         at = np.clip(ka.frames, 0, self._frame_count - 1)
-        key_signs = bone_signs_at_keys(ka.depth, full.split[at], full.arc[at])
-        with np.errstate(invalid="ignore"):
-            abs_dz = np.sqrt(np.maximum(self._lengths**2 - m.lengths**2, 0.0))
-        signs = signs_over_time(frames, ka.frames, key_signs, abs_dz, self._lengths)
-        return lift_parts(parts, m, self._lengths, signs)
+        return bone_signs_at_keys(ka.depth, self._measure.split[at], self._measure.arc[at])
+
+    def _lift(self, parts: np.ndarray, frames: np.ndarray, m: Measure, ka: KeyArrays) -> np.ndarray:
+        """Parts (n, 5, 5, 2) at `frames` with their measure `m` in 3D (n, 5, 5, 3)."""
+        assert self._lengths is not None
+        dz = signed_depths(m.lengths, self._lengths, frames, ka.frames, self._key_signs(ka))
+        return lift_parts(parts, m, dz)
 
     # -- single frames -------------------------------------------------------------------------
     def pose_at(self, frame: int) -> Pose:

@@ -250,15 +250,27 @@ def signs_over_time(
     return signs_f
 
 
-def lift_parts(parts: np.ndarray, m: Measure, lengths: np.ndarray, signs: np.ndarray) -> np.ndarray:
-    """3D parts (F, 5, 5, 3) from 2D parts (F, 5, 5, 2), their measure, true lengths (10,) and
-    bone sign factors (F, 10). The pelvis is at z = 0; x and y are the drawing's. Computed
-    points-major; z is NaN wherever the drawing is (the arcs carry undrawn parts' NaN)."""
-    drawn_len = m.lengths.T  # (10, F)
+def signed_depths(
+    drawn: np.ndarray,
+    lengths: np.ndarray,
+    frames: np.ndarray,
+    key_frames: np.ndarray,
+    key_signs: np.ndarray,
+) -> np.ndarray:
+    """Signed depths dz (n, B) of B bones: |dz| = sqrt(L² − l²) from their drawn lengths
+    (n, B) and true lengths (B,), at `frames` (n,), with signs made consistent over time from
+    the keys' signs (K, B) by `signs_over_time`."""
     with np.errstate(invalid="ignore"):
-        dz = np.sqrt(np.maximum(lengths[:, None] ** 2 - drawn_len**2, 0.0)) * np.ascontiguousarray(
-            signs.T
-        )
+        abs_dz = np.sqrt(np.maximum(lengths**2 - drawn**2, 0.0))
+    return abs_dz * signs_over_time(frames, key_frames, key_signs, abs_dz, lengths)
+
+
+def lift_parts(parts: np.ndarray, m: Measure, dz: np.ndarray) -> np.ndarray:
+    """3D parts (F, 5, 5, 3) from 2D parts (F, 5, 5, 2), their measure and the bones' signed
+    depths dz (F, 10) (`signed_depths`). The pelvis is at z = 0; x and y are the drawing's.
+    Computed points-major; z is NaN wherever the drawing is (the arcs carry undrawn parts'
+    NaN)."""
+    dz = np.ascontiguousarray(dz.T)  # (10, F)
     arc = m.arc.transpose(1, 2, 0)  # (5 parts, 5 points, F)
     out = np.empty((3,) + arc.shape)
     out[:2] = _rows(parts)
@@ -330,10 +342,7 @@ def lift(
     at = np.clip(np.searchsorted(frames, key_frames), 0, len(frames) - 1)
     lengths = true_lengths(m.lengths, proportions, m.lengths[at])
     key_signs = bone_signs_at_keys(key_depth, m.split[at], m.arc[at])
-    with np.errstate(invalid="ignore"):
-        abs_dz = np.sqrt(np.maximum(lengths**2 - m.lengths**2, 0.0))
-    signs = signs_over_time(frames, key_frames, key_signs, abs_dz, lengths)
-    return lift_parts(parts, m, lengths, signs)
+    return lift_parts(parts, m, signed_depths(m.lengths, lengths, frames, key_frames, key_signs))
 
 
 assert N_SEGMENTS == 4
