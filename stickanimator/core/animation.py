@@ -2,9 +2,12 @@
 
 `Evaluator` computes all frames once, vectorised, and after an edit re-evaluates only the frames
 the changed keys can influence (PCHIP is local: a key moves the curve from two keys before it to
-two keys after it), and only the limb that changed when the edit touched one limb. The true bone
+two keys after it); only the limb that changed when the edit touched one limb, and only the
+torso and head (carrying the limbs along rigidly) when it touched the torso. The true bone
 lengths for lifting depend on every frame; they are kept as per-block maxima so a local edit
-updates them without a pass over the whole animation.
+updates them without a pass over the whole animation, and when one changes only the bones it
+touches are re-lifted. tests/core/test_interpolate.py checks every path against a fresh
+evaluation.
 """
 
 from __future__ import annotations
