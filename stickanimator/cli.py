@@ -1,4 +1,4 @@
-"""The command line: the desktop app, `export`, `inspect` and `render`.
+"""The command line: the desktop app, `export` and `inspect`.
 
 Exit status 0 on success, 2 for bad input (one plain line on stderr), 1 for a bug.
 """
@@ -67,7 +67,7 @@ def cmd_export(args: argparse.Namespace) -> int:
     try:
         anim = Animation.load(args.project)
     except StickFileError as exc:
-        raise BadInput(str(exc)) from None
+        raise BadInput(f"{args.project}: {exc}") from None
     except OSError as exc:
         raise BadInput(f"cannot read {args.project}: {exc.strerror or exc}") from None
     frames = parse_frames(args.frames, anim.settings.duration_frames)

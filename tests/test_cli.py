@@ -107,3 +107,11 @@ def test_a_saved_project_survives_a_failed_export(project, tmp_path):
     out = tmp_path / "ro" / "sub" / "frames.json"  # a folder that does not exist
     assert run("export", str(project), "-o", str(out)).returncode == 2
     assert project.read_bytes() == before
+
+
+def test_a_refused_project_is_named_in_the_message(tmp_path):
+    broken = tmp_path / "walk.stick"
+    broken.write_text('{"format": "stickanimator", "version": 1}')
+    r = run("export", str(broken), "-o", str(tmp_path / "x.json"))
+    assert r.returncode == 2
+    assert "walk.stick" in r.stderr and "missing" in r.stderr
