@@ -1,4 +1,4 @@
-"""The command line: the desktop app, `export` and `inspect`.
+"""The command line: the desktop app, `export`, `inspect` and `render`.
 
 Exit status 0 on success, 2 for bad input (one plain line on stderr), 1 for a bug.
 """
@@ -6,6 +6,7 @@ Exit status 0 on success, 2 for bad input (one plain line on stderr), 1 for a bu
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 import traceback
 from pathlib import Path
@@ -26,13 +27,22 @@ def _parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command")
     ex = sub.add_parser("export", help="export the animation to a file")
     ex.add_argument("project", help="the .stick project")
-    ex.add_argument("-o", "--output", required=True,
-                    help="output file; its extension picks the format (.json: the frames export)")
+    ex.add_argument(
+        "-o",
+        "--output",
+        required=True,
+        help="output file; its extension picks the format (.json: the frames export)",
+    )
     ex.add_argument("--avatar", help="avatar file to use instead of the project's")
     ex.add_argument("--frames", help="frame range A:B (A included, B excluded)")
     ins = sub.add_parser("inspect", help="show the skeleton mapping detected in an avatar")
     ins.add_argument("avatar", help="a .glb, .gltf, .vrm or .md5mesh file")
     ins.add_argument("--json", action="store_true", help="machine-readable output")
+    ren = sub.add_parser("render", help="draw the avatar at one frame into a PNG")
+    ren.add_argument("project", help="the .stick project")
+    ren.add_argument("--frame", required=True, help="the frame to draw, 0..duration-1")
+    ren.add_argument("-o", "--output", required=True, help="the .png file to write")
+    ren.add_argument("--size", help="picture size WxH in pixels (default 960x720)")
     return p
 
 
@@ -51,6 +61,19 @@ def parse_frames(text: str | None, frame_count: int) -> slice:
     return slice(a, b)
 
 
+def parse_size(text: str | None, default: tuple[int, int], lo: int, hi: int) -> tuple[int, int]:
+    """'WxH' -> (W, H), each within lo..hi; None gives `default`."""
+    if text is None:
+        return default
+    match = re.fullmatch(r"\s*(\d+)\s*[xX×]\s*(\d+)\s*", text)
+    if match is None:
+        raise BadInput(f"--size must look like WxH with whole numbers, e.g. 960x720, got {text!r}")
+    width, height = int(match[1]), int(match[2])
+    if not (lo <= width <= hi and lo <= height <= hi):
+        raise BadInput(f"--size {width}x{height}: each side must be {lo} to {hi} pixels")
+    return width, height
+
+
 def _progress(message: str) -> None:
     if sys.stderr.isatty():
         print(f"\r{message}", end="", file=sys.stderr, flush=True)
@@ -63,7 +86,9 @@ def cmd_export(args: argparse.Namespace) -> int:
     out = Path(args.output)
     ext = out.suffix.lower()
     if ext != ".json":
-        raise BadInput(f"cannot export to {ext or 'a file without an extension'}: use .json (the frames export)")
+        raise BadInput(
+            f"cannot export to {ext or 'a file without an extension'}: use .json (the frames export)"
+        )
     try:
         anim = Animation.load(args.project)
     except StickFileError as exc:
@@ -107,9 +132,29 @@ def cmd_inspect(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def cmd_render(args: argparse.Namespace) -> int:
+    out = Path(args.output)
+    if out.suffix.lower() != ".png":
+        raise BadInput(f"render writes PNG: give -o a .png file, not {out.name}")
+    if not out.parent.is_dir():
+        raise BadInput(f"cannot write {out}: the folder {out.parent} does not exist")
+    try:
+        frame = int(args.frame)
+    except ValueError:
+        raise BadInput(f"--frame must be a whole number, got {args.frame!r}") from None
+    # Qt, the document and OpenGL load only for this command
+    from .ui import render
+
+    size = parse_size(args.size, render.DEFAULT_SIZE, render.MIN_SIDE, render.MAX_SIDE)
+    _progress("rendering…")
+    render.render_png(args.project, frame, out, size, BadInput)
+    _progress(f"wrote {out}\n")
+    return EXIT_OK
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    commands = {"export", "inspect"}
+    commands = {"export", "inspect", "render"}
     if not argv or (argv[0] not in commands and argv[0] not in ("-h", "--help")):
         if len(argv) > 1:
             _parser().parse_args(argv)  # reports the unknown words, exit 2
@@ -118,7 +163,8 @@ def main(argv: list[str] | None = None) -> int:
         return run_app(argv, argv[0] if argv else None)
     args = _parser().parse_args(argv)
     try:
-        return {"export": cmd_export, "inspect": cmd_inspect}[args.command](args)
+        run = {"export": cmd_export, "inspect": cmd_inspect, "render": cmd_render}
+        return run[args.command](args)
     except BadInput as exc:
         print(f"stickanimator: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -127,5 +173,7 @@ def main(argv: list[str] | None = None) -> int:
         return 130
     except Exception:  # a bug: say so, with the details a report needs
         traceback.print_exc()
-        print("stickanimator: this is a bug; please report it with the lines above", file=sys.stderr)
+        print(
+            "stickanimator: this is a bug; please report it with the lines above", file=sys.stderr
+        )
         return EXIT_BUG

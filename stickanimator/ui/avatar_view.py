@@ -7,7 +7,8 @@ software renderer; a native child window repaints on its own. Skinning runs in t
 shader: the document hands over the joints' world matrices for a frame (it caches them), this
 view multiplies them by each mesh's inverse bind matrices when the frame changes, and paintGL
 only uploads and draws. PyOpenGL is imported when the first GL context exists, so the window
-opens before it loads.
+opens before it loads. The scene and its drawing live in `AvatarRenderer`, which any GL target
+drives: this window, and the offscreen framebuffer of `stickanimator render` (ui/render.py).
 """
 
 from __future__ import annotations
@@ -206,6 +207,10 @@ class _LineBuffer:
             GL.glBindVertexArray(self.vao)
             GL.glDrawArrays(mode, 0, self.count)
 
+    def delete(self) -> None:
+        GL.glDeleteBuffers(1, [self.vbo])
+        GL.glDeleteVertexArrays(1, [self.vao])
+
 
 def _compile(vertex: str, fragment: str):
     from OpenGL.GL import shaders
@@ -226,199 +231,127 @@ def _shader_source(name: str, defines: dict | None = None) -> str:
     return text
 
 
-class AvatarView(QOpenGLWindow):
-    """Orbit with the left button, pan with the middle button (or Shift+left), zoom with the
-    wheel; `front_view()` resets the camera. `widget` is the container to put in a layout."""
+def joint_world(motion) -> np.ndarray:
+    """(J, 4, 4) world matrices of the avatar's joints from the document's answer for one
+    frame (a `core.retarget.AvatarMotion` with F = 1, or the matrices themselves)."""
+    if hasattr(motion, "world_matrices"):
+        world = np.asarray(motion.world_matrices)
+        return world[0] if world.ndim == 4 else world  # AvatarMotion of one frame
+    return np.asarray(motion)
 
-    #: a sentence for the status bar (GL trouble, for one)
-    message = Signal(str)
-    #: files dropped on the view (a native window: its drops do not reach the main window)
-    filesDropped = Signal(list)
 
-    def __init__(self, state, parent=None) -> None:
-        super().__init__(QOpenGLWindow.UpdateBehavior.NoPartialUpdate)
-        self.setFormat(surface_format())
-        # keyboard focus stays with the widgets, so the window's shortcuts keep working
-        self.setFlag(Qt.WindowType.WindowDoesNotAcceptFocus, True)
-        self.widget = QWidget.createWindowContainer(self, parent)
-        self.widget.setMinimumSize(240, 240)
-        self.widget.setAccessibleName("Avatar view")
-        self.widget.setFocusPolicy(Qt.FocusPolicy.NoFocus)
-        self._state = state
-        self._doc = None
-        self._gl_ready = False
-        self._avatar = None
+class AvatarRenderer:
+    """The avatar scene (avatar, pose, camera, overlay switch) and its GL drawing, for any
+    GL target: the interactive `AvatarView` and the command line's offscreen render
+    (ui/render.py) both draw through it, so a rendered PNG looks like the viewport. The GL
+    methods run with the target's context current."""
+
+    def __init__(self) -> None:
+        self.avatar = None
         self._avatar_dirty = True
         self._meshes: list[_MeshBuffers] = []
         self._skin: list[np.ndarray] = []  # per mesh (J, 4, 4) float32, for the current frame
-        self._joint_positions = np.zeros((0, 3))
-        self._roles: list[str | None] = []
-        self._show_skeleton = False
-        self._bounds = (np.array([0.0, 0.9, 0.0]), 1.8)  # centre, height
-        self._yaw, self._pitch, self._distance = 0.0, 8.0, 1.0
-        self._target = np.zeros(3)
-        self._mouse: QPointF | None = None
-        self.paint_count = 0
-        self.gl_error: str | None = None
+        self.joint_positions = np.zeros((0, 3))
+        self.roles: list[str | None] = []
+        self.show_skeleton = False
+        self.bounds = (np.array([0.0, 0.9, 0.0]), 1.8)  # centre, height
+        self.yaw, self.pitch, self.distance = 0.0, 8.0, 1.0
+        self.target = np.zeros(3)
+        self._line_program = None
+        self._mesh_program = None
+        self._grid: _LineBuffer | None = None
+        self._bones: _LineBuffer | None = None
         self.front_view()
-        state.frameChanged.connect(self._on_frame)
 
-    # -- document --------------------------------------------------------------------------
-    def set_document(self, doc) -> None:
-        if self._doc is not None:
-            self._doc.changed.disconnect(self._on_changed)
-        self._doc = doc
-        doc.changed.connect(self._on_changed)
-        self._load_avatar()
-
-    def _on_changed(self, change) -> None:
-        if change is None or getattr(change, "avatar", False):
-            self._load_avatar()
-        else:
-            self._update_pose()
-
-    def _on_frame(self, _frame: int) -> None:
-        self._update_pose()
-
-    def _load_avatar(self) -> None:
-        self._avatar = self._doc.avatar
+    # -- scene -----------------------------------------------------------------------------
+    def set_avatar(self, avatar, mapping) -> None:
+        """Show `avatar` (a `core.skeleton.Avatar`, or None for nothing) with its role
+        mapping (for the overlay's colours), from the front; its pose comes with
+        `set_world`."""
+        self.avatar = avatar
         self._avatar_dirty = True
-        if self._avatar is None:
-            self._skin, self._joint_positions = [], np.zeros((0, 3))
-            self.update()
+        self._skin, self.joint_positions = [], np.zeros((0, 3))
+        if avatar is None:
             return
-        skeleton = self._avatar.skeleton
+        skeleton = avatar.skeleton
         rest = skeleton.rest_world_positions()
         lo, hi = rest.min(axis=0), rest.max(axis=0)
-        for mesh in self._avatar.meshes:
+        for mesh in avatar.meshes:
             if len(mesh.positions):
                 lo = np.minimum(lo, np.min(mesh.positions, axis=0))
                 hi = np.maximum(hi, np.max(mesh.positions, axis=0))
         height = float(max(hi[1] - lo[1], np.linalg.norm(hi - lo) * 0.5, 1e-3))
-        self._bounds = ((lo + hi) / 2, height)
-        self._roles = role_of_joints(self._doc.avatar_mapping, skeleton.n_joints)
+        self.bounds = ((lo + hi) / 2, height)
+        self.roles = role_of_joints(mapping, skeleton.n_joints)
         self.front_view()
-        self._update_pose()
 
-    @staticmethod
-    def _joint_world(motion) -> np.ndarray:
-        """(J, 4, 4) world matrices of the avatar's joints from the document's answer for one
-        frame (a `core.retarget.AvatarMotion` with F = 1, or the matrices themselves)."""
-        if hasattr(motion, "world_matrices"):
-            world = np.asarray(motion.world_matrices)
-            return world[0] if world.ndim == 4 else world  # AvatarMotion of one frame
-        return np.asarray(motion)
-
-    def show_motion(self, motion) -> None:
-        """Show a pose the document does not hold yet (a drag preview); the next frame or
-        document change shows the document's again."""
-        if motion is not None and self._avatar is not None:
-            self._set_world(self._joint_world(motion))
-
-    def refresh_pose(self) -> None:
-        self._update_pose()
-
-    def _update_pose(self) -> None:
-        if self._doc is None or self._avatar is None:
-            return
-        motion = self._doc.avatar_motion_at(self._state.frame)
-        if motion is None:
-            return
-        self._set_world(self._joint_world(motion))
-
-    def _set_world(self, world: np.ndarray) -> None:
-        self._joint_positions = world[:, :3, 3].copy()
+    def set_world(self, world: np.ndarray) -> None:
+        """Pose the avatar: (J, 4, 4) world matrices of its joints."""
+        self.joint_positions = world[:, :3, 3].copy()
         self._skin = [
             np.ascontiguousarray((world @ mesh.inverse_bind).astype(np.float32))
-            for mesh in self._avatar.meshes
+            for mesh in self.avatar.meshes
         ]
-        self.update()
-
-    def event(self, event) -> bool:
-        kind = event.type()
-        if kind in (QEvent.Type.DragEnter, QEvent.Type.DragMove):
-            if event.mimeData().hasUrls():
-                event.acceptProposedAction()
-                return True
-        elif kind == QEvent.Type.Drop and event.mimeData().hasUrls():
-            paths = [u.toLocalFile() for u in event.mimeData().urls() if u.isLocalFile()]
-            event.acceptProposedAction()
-            self.filesDropped.emit(paths)
-            return True
-        return super().event(event)
 
     # -- camera ----------------------------------------------------------------------------
     def front_view(self) -> None:
-        centre, height = self._bounds
-        self._target = np.asarray(centre, dtype=float).copy()
-        self._yaw, self._pitch = 0.0, 8.0
-        self._distance = 2.4 * height
-        self.update()
+        centre, height = self.bounds
+        self.target = np.asarray(centre, dtype=float).copy()
+        self.yaw, self.pitch = 0.0, 8.0
+        self.distance = 2.4 * height
 
-    def set_show_skeleton(self, on: bool) -> None:
-        self._show_skeleton = bool(on)
-        self.update()
-
-    def _eye(self) -> np.ndarray:
-        yaw, pitch = np.radians(self._yaw), np.radians(self._pitch)
+    def eye(self) -> np.ndarray:
+        yaw, pitch = np.radians(self.yaw), np.radians(self.pitch)
         direction = np.array(
             [np.sin(yaw) * np.cos(pitch), np.sin(pitch), np.cos(yaw) * np.cos(pitch)]
         )
-        return self._target + self._distance * direction
+        return self.target + self.distance * direction
 
-    def _matrices(self) -> tuple[np.ndarray, np.ndarray]:
-        height = self._bounds[1]
-        aspect = max(self.width(), 1) / max(self.height(), 1)
+    def matrices(self, aspect: float) -> tuple[np.ndarray, np.ndarray]:
+        """(view, projection) 4x4 for a target `aspect` = width / height."""
+        height = self.bounds[1]
         projection = perspective(35.0, aspect, 0.02 * height, 60.0 * height)
-        return look_at(self._eye(), self._target), projection
-
-    def mousePressEvent(self, event) -> None:  # noqa: N802
-        self._mouse = event.position()
-
-    def mouseMoveEvent(self, event) -> None:  # noqa: N802
-        if self._mouse is None:
-            return
-        delta = event.position() - self._mouse
-        self._mouse = event.position()
-        pan = event.buttons() & Qt.MouseButton.MiddleButton or (
-            event.buttons() & Qt.MouseButton.LeftButton
-            and event.modifiers() & Qt.KeyboardModifier.ShiftModifier
-        )
-        if pan:
-            view, _ = self._matrices()
-            scale = self._distance / max(self.height(), 1) * 0.65
-            self._target -= view[0, :3] * delta.x() * scale
-            self._target += view[1, :3] * delta.y() * scale
-        elif event.buttons() & Qt.MouseButton.LeftButton:
-            self._yaw -= delta.x() * 0.4
-            self._pitch = float(np.clip(self._pitch + delta.y() * 0.3, -85, 85))
-        self.update()
-
-    def mouseReleaseEvent(self, event) -> None:  # noqa: N802
-        self._mouse = None
-
-    def wheelEvent(self, event) -> None:  # noqa: N802
-        self._distance *= 0.999 ** event.angleDelta().y()
-        height = self._bounds[1]
-        self._distance = float(np.clip(self._distance, 0.2 * height, 20 * height))
-        self.update()
+        return look_at(self.eye(), self.target), projection
 
     # -- GL --------------------------------------------------------------------------------
-    def initializeGL(self) -> None:  # noqa: N802
+    def initialize_gl(self) -> None:
+        """Import PyOpenGL and build the programs and buffers that do not depend on the
+        avatar. Raises when OpenGL 3.3 core is not there."""
         global GL
-        try:
-            from OpenGL import GL as gl_module
+        from OpenGL import GL as gl_module
 
-            GL = gl_module
-            self._line_program = _compile(_shader_source("line.vert"), _shader_source("line.frag"))
-            self._mesh_program = None
-            self._grid = _LineBuffer()
-            self._bones = _LineBuffer()
-            self._gl_ready = True
-        except Exception as exc:  # a broken driver must not take the editor down with it
-            self.gl_error = f"The 3D view cannot start OpenGL 3.3: {exc}"
-            log.exception("OpenGL initialisation failed")
-            self.message.emit(self.gl_error)
+        GL = gl_module
+        self._line_program = _compile(_shader_source("line.vert"), _shader_source("line.frag"))
+        self._mesh_program = None
+        self._grid = _LineBuffer()
+        self._bones = _LineBuffer()
+        self._avatar_dirty = True
+
+    def release_gl(self) -> None:
+        """Delete this renderer's GL objects (before its context goes)."""
+        for buffers in self._meshes:
+            buffers.delete()
+        self._meshes = []
+        for buffer in (self._grid, self._bones):
+            if buffer is not None:
+                buffer.delete()
+        self._grid = self._bones = None
+        for program in (self._line_program, self._mesh_program):
+            if program is not None:
+                GL.glDeleteProgram(program)
+        self._line_program = self._mesh_program = None
+        self._avatar_dirty = True
+
+    def paint(self, width: int, height: int, aspect: float) -> None:
+        """Draw the scene into the bound framebuffer, `width` x `height` device pixels."""
+        GL.glViewport(0, 0, width, height)
+        GL.glClearColor(0.86, 0.88, 0.9, 1.0)
+        GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
+        if self.avatar is None:
+            return
+        if self._avatar_dirty:
+            self._upload_avatar()
+        self._draw(*self.matrices(aspect))
 
     def _upload_avatar(self) -> None:
         for buffers in self._meshes:
@@ -426,16 +359,16 @@ class AvatarView(QOpenGLWindow):
         self._meshes = []
         if self._mesh_program is not None:
             GL.glDeleteProgram(self._mesh_program)
-        n_joints = max(self._avatar.skeleton.n_joints, 1)
+        n_joints = max(self.avatar.skeleton.n_joints, 1)
         self._mesh_program = _compile(
             _shader_source("mesh.vert", {"MAX_JOINTS": n_joints}), _shader_source("mesh.frag")
         )
-        self._meshes = [_MeshBuffers(mesh) for mesh in self._avatar.meshes]
+        self._meshes = [_MeshBuffers(mesh) for mesh in self.avatar.meshes]
         self._upload_grid()
         self._avatar_dirty = False
 
     def _upload_grid(self) -> None:
-        centre, height = self._bounds
+        centre, height = self.bounds
         step = 10 ** np.floor(np.log10(height / 4))  # about 4 to 40 lines per avatar height
         half = np.ceil(1.5 * height / step) * step
         ticks = np.arange(-half, half + step / 2, step)
@@ -456,29 +389,7 @@ class AvatarView(QOpenGLWindow):
         colours[axis] = [0.35, 0.37, 0.42, 1.0]
         self._grid.set(positions, colours)
 
-    def paintGL(self) -> None:  # noqa: N802
-        self.paint_count += 1
-        if not self._gl_ready:
-            return
-        # the whole window, in device pixels (HiDPI screens)
-        ratio = self.devicePixelRatio()
-        GL.glViewport(0, 0, round(self.width() * ratio), round(self.height() * ratio))
-        GL.glClearColor(0.86, 0.88, 0.9, 1.0)
-        GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
-        if self._avatar is None:
-            return
-        try:
-            if self._avatar_dirty:
-                self._upload_avatar()
-            self._draw()
-        except Exception as exc:
-            self._gl_ready = False
-            self.gl_error = f"The 3D view stopped drawing: {exc}"
-            log.exception("OpenGL drawing failed")
-            self.message.emit(self.gl_error)
-
-    def _draw(self) -> None:
-        view, projection = self._matrices()
+    def _draw(self, view, projection) -> None:
         GL.glEnable(GL.GL_DEPTH_TEST)
         GL.glEnable(GL.GL_BLEND)
         GL.glBlendFunc(GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA)
@@ -489,9 +400,7 @@ class AvatarView(QOpenGLWindow):
         program = self._mesh_program
         GL.glUseProgram(program)
         self._set_camera(program, view, projection)
-        GL.glUniform3fv(
-            GL.glGetUniformLocation(program, "u_eye"), 1, self._eye().astype(np.float32)
-        )
+        GL.glUniform3fv(GL.glGetUniformLocation(program, "u_eye"), 1, self.eye().astype(np.float32))
         joint_loc = GL.glGetUniformLocation(program, "u_joint")
         colour_loc = GL.glGetUniformLocation(program, "u_color")
         textured_loc = GL.glGetUniformLocation(program, "u_textured")
@@ -505,17 +414,17 @@ class AvatarView(QOpenGLWindow):
             GL.glBindVertexArray(buffers.vao)
             GL.glDrawElements(GL.GL_TRIANGLES, buffers.count, GL.GL_UNSIGNED_INT, None)
 
-        if self._show_skeleton and len(self._joint_positions):
+        if self.show_skeleton and len(self.joint_positions):
             self._draw_skeleton(view, projection)
         GL.glBindVertexArray(0)
 
     def _draw_skeleton(self, view, projection) -> None:
-        parents = self._avatar.skeleton.parents
+        parents = self.avatar.skeleton.parents
         children = np.flatnonzero(parents >= 0)
-        colours = np.array([ROLE_COLOURS.get(r, UNMAPPED) for r in self._roles] or [UNMAPPED])
+        colours = np.array([ROLE_COLOURS.get(r, UNMAPPED) for r in self.roles] or [UNMAPPED])
         segments = np.empty((2 * len(children), 3))
-        segments[0::2] = self._joint_positions[parents[children]]
-        segments[1::2] = self._joint_positions[children]
+        segments[0::2] = self.joint_positions[parents[children]]
+        segments[1::2] = self.joint_positions[children]
         seg_colours = np.repeat(colours[children], 2, axis=0) if len(children) else np.zeros((0, 4))
         GL.glDisable(GL.GL_DEPTH_TEST)  # the overlay shows through the skin
         GL.glEnable(GL.GL_PROGRAM_POINT_SIZE)
@@ -524,7 +433,7 @@ class AvatarView(QOpenGLWindow):
         self._bones.set(segments, seg_colours)
         self._bones.draw(GL.GL_LINES)
         GL.glUniform1f(GL.glGetUniformLocation(self._line_program, "u_point_size"), 7.0)
-        self._bones.set(self._joint_positions, colours[: len(self._joint_positions)])
+        self._bones.set(self.joint_positions, colours[: len(self.joint_positions)])
         self._bones.draw(GL.GL_POINTS)
         GL.glUniform1f(GL.glGetUniformLocation(self._line_program, "u_point_size"), 1.0)
         GL.glEnable(GL.GL_DEPTH_TEST)
@@ -540,3 +449,160 @@ class AvatarView(QOpenGLWindow):
             GL.GL_TRUE,
             projection.astype(np.float32),
         )
+
+
+class AvatarView(QOpenGLWindow):
+    """Orbit with the left button, pan with the middle button (or Shift+left), zoom with the
+    wheel; `front_view()` resets the camera. `widget` is the container to put in a layout.
+    The scene and its drawing are the `renderer`'s; this window feeds it the document's
+    pose for the playhead and the mouse's camera moves."""
+
+    #: a sentence for the status bar (GL trouble, for one)
+    message = Signal(str)
+    #: files dropped on the view (a native window: its drops do not reach the main window)
+    filesDropped = Signal(list)
+
+    def __init__(self, state, parent=None) -> None:
+        super().__init__(QOpenGLWindow.UpdateBehavior.NoPartialUpdate)
+        self.setFormat(surface_format())
+        # keyboard focus stays with the widgets, so the window's shortcuts keep working
+        self.setFlag(Qt.WindowType.WindowDoesNotAcceptFocus, True)
+        self.widget = QWidget.createWindowContainer(self, parent)
+        self.widget.setMinimumSize(240, 240)
+        self.widget.setAccessibleName("Avatar view")
+        self.widget.setFocusPolicy(Qt.FocusPolicy.NoFocus)
+        self._state = state
+        self._doc = None
+        self._gl_ready = False
+        self.renderer = AvatarRenderer()
+        self._mouse: QPointF | None = None
+        self.paint_count = 0
+        self.gl_error: str | None = None
+        state.frameChanged.connect(self._on_frame)
+
+    # -- document --------------------------------------------------------------------------
+    def set_document(self, doc) -> None:
+        if self._doc is not None:
+            self._doc.changed.disconnect(self._on_changed)
+        self._doc = doc
+        doc.changed.connect(self._on_changed)
+        self._load_avatar()
+
+    def _on_changed(self, change) -> None:
+        if change is None or getattr(change, "avatar", False):
+            self._load_avatar()
+        else:
+            self._update_pose()
+
+    def _on_frame(self, _frame: int) -> None:
+        self._update_pose()
+
+    def _load_avatar(self) -> None:
+        self.renderer.set_avatar(self._doc.avatar, self._doc.avatar_mapping)
+        self._update_pose()
+        self.update()
+
+    def show_motion(self, motion) -> None:
+        """Show a pose the document does not hold yet (a drag preview); the next frame or
+        document change shows the document's again."""
+        if motion is not None and self.renderer.avatar is not None:
+            self._set_world(joint_world(motion))
+
+    def refresh_pose(self) -> None:
+        self._update_pose()
+
+    def _update_pose(self) -> None:
+        if self._doc is None or self.renderer.avatar is None:
+            return
+        motion = self._doc.avatar_motion_at(self._state.frame)
+        if motion is None:
+            return
+        self._set_world(joint_world(motion))
+
+    def _set_world(self, world: np.ndarray) -> None:
+        self.renderer.set_world(world)
+        self.update()
+
+    def event(self, event) -> bool:
+        kind = event.type()
+        if kind in (QEvent.Type.DragEnter, QEvent.Type.DragMove):
+            if event.mimeData().hasUrls():
+                event.acceptProposedAction()
+                return True
+        elif kind == QEvent.Type.Drop and event.mimeData().hasUrls():
+            paths = [u.toLocalFile() for u in event.mimeData().urls() if u.isLocalFile()]
+            event.acceptProposedAction()
+            self.filesDropped.emit(paths)
+            return True
+        return super().event(event)
+
+    # -- camera ----------------------------------------------------------------------------
+    def front_view(self) -> None:
+        self.renderer.front_view()
+        self.update()
+
+    def set_show_skeleton(self, on: bool) -> None:
+        self.renderer.show_skeleton = bool(on)
+        self.update()
+
+    def _aspect(self) -> float:
+        return max(self.width(), 1) / max(self.height(), 1)
+
+    def mousePressEvent(self, event) -> None:  # noqa: N802
+        self._mouse = event.position()
+
+    def mouseMoveEvent(self, event) -> None:  # noqa: N802
+        if self._mouse is None:
+            return
+        delta = event.position() - self._mouse
+        self._mouse = event.position()
+        pan = event.buttons() & Qt.MouseButton.MiddleButton or (
+            event.buttons() & Qt.MouseButton.LeftButton
+            and event.modifiers() & Qt.KeyboardModifier.ShiftModifier
+        )
+        camera = self.renderer
+        if pan:
+            view, _ = camera.matrices(self._aspect())
+            scale = camera.distance / max(self.height(), 1) * 0.65
+            camera.target -= view[0, :3] * delta.x() * scale
+            camera.target += view[1, :3] * delta.y() * scale
+        elif event.buttons() & Qt.MouseButton.LeftButton:
+            camera.yaw -= delta.x() * 0.4
+            camera.pitch = float(np.clip(camera.pitch + delta.y() * 0.3, -85, 85))
+        self.update()
+
+    def mouseReleaseEvent(self, event) -> None:  # noqa: N802
+        self._mouse = None
+
+    def wheelEvent(self, event) -> None:  # noqa: N802
+        camera = self.renderer
+        camera.distance *= 0.999 ** event.angleDelta().y()
+        height = camera.bounds[1]
+        camera.distance = float(np.clip(camera.distance, 0.2 * height, 20 * height))
+        self.update()
+
+    # -- GL --------------------------------------------------------------------------------
+    def initializeGL(self) -> None:  # noqa: N802
+        try:
+            self.renderer.initialize_gl()
+            self._gl_ready = True
+        except Exception as exc:  # a broken driver must not take the editor down with it
+            self.gl_error = f"The 3D view cannot start OpenGL 3.3: {exc}"
+            log.exception("OpenGL initialisation failed")
+            self.message.emit(self.gl_error)
+
+    def paintGL(self) -> None:  # noqa: N802
+        self.paint_count += 1
+        if not self._gl_ready:
+            return
+        # the whole window, in device pixels (HiDPI screens)
+        ratio = self.devicePixelRatio()
+        try:
+            self.renderer.paint(
+                round(self.width() * ratio), round(self.height() * ratio), self._aspect()
+            )
+        except Exception as exc:
+            self._gl_ready = False
+            self.gl_error = f"The 3D view stopped drawing: {exc}"
+            log.exception("OpenGL drawing failed")
+            self.message.emit(self.gl_error)
