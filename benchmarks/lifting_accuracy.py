@@ -46,14 +46,19 @@ def main() -> None:
     p = argparse.ArgumentParser()
     p.add_argument("--assets", default=str(ROOT.parent / "shared" / "assets"))
     args = p.parse_args()
-    print("| clip | frames | flat (z = 0) | automatic signs | user-set signs | p95 flat | p95 user-set | per-segment |dz| error (flat) |")
-    print("|---|---|---|---|---|---|---|---|")
+    print(
+        "| clip | frames | flat (z = 0) | automatic signs | automatic, keys every 8th frame | user-set signs | p95 flat | p95 user-set | per-segment |dz| error (flat) |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|")
     for clip in ("01_01", "01_03"):
         motion = read_bvh(Path(args.assets) / "bvh" / f"{clip}.bvh")
         truth, height = mocap_sticks(motion, step=4)
         e = depth_errors(truth, height)
-        print(f"| {clip} | {len(truth)} | {e['flat']:.1%} | {e['auto']:.1%} | {e['user']:.1%} | "
-              f"{e['flat_p95']:.1%} | {e['user_p95']:.1%} | {e['unsigned']:.1%} ({e['flat_unsigned']:.1%}) |")
+        sparse = depth_errors(truth, height, key_step=8)
+        print(
+            f"| {clip} | {len(truth)} | {e['flat']:.1%} | {e['auto']:.1%} | {sparse['auto']:.1%} | {e['user']:.1%} | "
+            f"{e['flat_p95']:.1%} | {e['user_p95']:.1%} | {e['unsigned']:.1%} ({e['flat_unsigned']:.1%}) |"
+        )
 
 
 if __name__ == "__main__":

@@ -1,8 +1,9 @@
 """The engine's work done the original StickAnimator's way: a Python loop over frames and
 points, with plain floats and `math`. It computes what `core.animation.Evaluator` computes
 (spline in-betweens in rig space, elbow/knee detection, lifting by foreshortening) for
-complete keys without depth flags, so the benchmark compares the same work, and a test checks
-that both give the same numbers (a cross-check of two methods).
+complete keys without depth flags, of a figure facing the viewer with its trunk upright (so
+the automatic signs are DEFAULT_SIGNS at every key), so the benchmark compares the same work,
+and a test checks that both give the same numbers (a cross-check of two methods).
 """
 
 from __future__ import annotations

@@ -2,7 +2,8 @@
 
 `Evaluator` computes all frames once, vectorised, and after an edit re-evaluates only the frames
 the changed keys can influence (PCHIP is local: a key moves the curve from two keys before it to
-two keys after it); only the limb that changed when the edit touched one limb, and only the
+two keys after it); only the limb that changed when the edit touched one limb (unless it moved
+the limb to the other side, turning the figure round: see lift.facing_at_keys), and only the
 torso and head (carrying the limbs along rigidly) when it touched the torso. The true bone
 lengths for lifting depend on every frame; they are kept as per-block maxima so a local edit
 updates them without a pass over the whole animation, and when one changes only the bones it
@@ -20,6 +21,7 @@ from .interpolate import Frames2D, KeyArrays, evaluate, evaluate_limb, evaluate_
 from .lift import (
     Measure,
     bone_signs_at_keys,
+    facing_at_keys,
     lengths_from_longest,
     lift_parts,
     limb_depths,
@@ -175,6 +177,10 @@ class Evaluator:
                         b.parts[i] - a.parts[i], move[attach], rtol=0, atol=1e-9
                     ):
                         diff[i] = False
+            if diff[1:].any():
+                before, after = facing_at_keys(np.stack([a.parts, b.parts]))
+                if before != after:
+                    return None  # a limb turned the figure round: every bone's guess flips
             found.update(np.nonzero(diff)[0].tolist())
             if not np.array_equal(a.head_center, b.head_center) and found != {0}:
                 return None
@@ -346,10 +352,14 @@ class Evaluator:
         self._stick3d[lo:hi, p, :, 2] = z[:, 0]
 
     def _key_signs(self, ka: KeyArrays) -> np.ndarray:
-        """(K, 10) the bones' signs at the keys in `ka`, from their flags and the cached measure."""
-        assert self._measure is not None
+        """(K, 10) the bones' signs at the keys in `ka`, from their flags, their drawing, the
+        cached measure and the true lengths."""
+        assert self._measure is not None and self._lengths is not None
+        m = self._measure
         at = np.clip(ka.frames, 0, self._frame_count - 1)
-        return bone_signs_at_keys(ka.depth, self._measure.split[at], self._measure.arc[at])
+        return bone_signs_at_keys(
+            ka.depth, m.split[at], m.arc[at], ka.parts, m.lengths[at], self._lengths
+        )
 
     def _lift(self, parts: np.ndarray, frames: np.ndarray, m: Measure, ka: KeyArrays) -> np.ndarray:
         """Parts (n, 5, 5, 2) at `frames` with their measure `m` in 3D (n, 5, 5, 3)."""

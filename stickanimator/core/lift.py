@@ -10,9 +10,12 @@ its longest drawing, and left and right share a length.
 
 Limbs have two bones, split at the elbow or knee: where the drawn stroke bends, or, on a stroke
 drawn straight, at the proportions' ratio. Depth signs come from the keys' flags (+1: the
-segment's far end comes toward the viewer) or the defaults (DEFAULT_SIGNS, from the original
-StickAnimator's assumptions with elbows and knees bending the way they bend); between two keys whose signs differ, the sign changes
-where |dz| is smallest, i.e. where the bone is flattest, so depth never jumps.
+segment's far end comes toward the viewer) or are guessed from the key's drawing
+(`automatic_signs`: DEFAULT_SIGNS for a figure facing the viewer, with elbows and knees bending
+the way they bend and the trunk upright unless tilted further than it can lean back, all
+reversed for a figure whose left limbs are on the screen's left, i.e. that turns its back);
+between two keys whose signs differ, the sign changes where |dz| is smallest, i.e. where the
+bone is flattest, so depth never jumps.
 """
 
 from __future__ import annotations
@@ -24,12 +27,19 @@ import numpy as np
 from .pose import N_SEGMENTS
 from .proportions import BONE_NAMES, bone_ratios, upper_fraction
 
-#: Default sign of each bone's depth along its part (+1 far end toward the viewer), for a
-#: figure facing the viewer, in BONE_NAMES order. The original StickAnimator sank the torso and
-#: arms into the screen and brought the legs out; we keep that for the neck, trunk, upper arms
-#: and thighs, and bend elbows and knees the way they bend: forearms come forward, shins go
-#: back. On CMU mocap this cut the depth error of the automatic guess by about half.
-DEFAULT_SIGNS = np.array([-1, -1, -1, 1, -1, 1, 1, -1, 1, -1], dtype=np.int8)
+#: Default sign of each bone's depth along its part (+1 far end toward the viewer), for an
+#: upright figure facing the viewer, in BONE_NAMES order. The original StickAnimator sank the
+#: arms into the screen and brought the legs out; we keep that for the upper arms and thighs
+#: (the hip flexes far more than it extends), bend elbows and knees the way they bend (forearms
+#: come forward, shins go back), keep the head forward of the shoulders, and stand the trunk
+#: upright with the hips a little forward of the shoulders, as in a standing posture (the
+#: plumb line through the shoulder passes just behind the hip joint). Measured on CMU mocap in
+#: docs/lifting.md.
+DEFAULT_SIGNS = np.array([-1, 1, -1, 1, -1, 1, 1, -1, 1, -1], dtype=np.int8)
+
+#: How far the trunk can lean back (thoracolumbar extension, about 25–30°): a trunk tilted
+#: further out of the picture plane than this leans forward.
+TRUNK_EXTENSION_DEG = 30.0
 
 #: A limb whose points stray less than this fraction of its length from its chord is straight.
 STRAIGHT_TOLERANCE = 0.06
@@ -183,14 +193,54 @@ def lengths_from_longest(
     return np.fmax(np.fmin(candidate, cap), own)
 
 
+def facing_at_keys(key_parts: np.ndarray) -> np.ndarray:
+    """(K,) int8: +1 where the figure faces the viewer, -1 where it turns its back, from the
+    keys' parts (K, 5, 5, 2). A figure facing the viewer has its left limbs on the screen's
+    right (which is how drawn strokes are named); the arms and the legs each vote by which
+    side their left limb lies on (its points after the root, on average), and the figure
+    turns its back only when the votes say so, so one crossed pair (folded arms, crossed legs)
+    next to an uncrossed one does not turn it round. Undrawn limbs do not vote."""
+    x = np.asarray(key_parts, dtype=float)[:, 1:, 1:, 0].mean(axis=-1)  # (K, 4 limbs)
+    votes = np.nan_to_num(np.sign(x[:, [0, 2]] - x[:, [1, 3]])).sum(axis=-1)
+    return np.where(votes < 0, -1, 1).astype(np.int8)
+
+
+def automatic_signs(
+    key_parts: np.ndarray, key_lengths: np.ndarray, lengths: np.ndarray
+) -> np.ndarray:
+    """(K, 10) the guessed sign of each bone at the keys, from their drawing: parts
+    (K, 5, 5, 2), drawn bone lengths (K, 10) and true lengths (10,). DEFAULT_SIGNS, with the
+    trunk leaning forward where it is tilted out of the picture plane by more than it can lean
+    back (TRUNK_EXTENSION_DEG), all reversed where the figure turns its back (`facing_at_keys`:
+    reversing every depth turns a figure facing the viewer into one facing away, and the
+    drawing looks the same)."""
+    k = len(key_parts)
+    signs = np.broadcast_to(DEFAULT_SIGNS, (k, N_BONES)).copy()
+    trunk = np.asarray(key_lengths, dtype=float)[:, 1]
+    length = float(np.asarray(lengths)[1])
+    upright = np.cos(np.radians(TRUNK_EXTENSION_DEG)) * length
+    with np.errstate(invalid="ignore"):
+        signs[:, 1] = np.where(trunk < upright, -DEFAULT_SIGNS[1], DEFAULT_SIGNS[1])
+    signs *= facing_at_keys(key_parts)[:, None]
+    return signs
+
+
 def bone_signs_at_keys(
-    key_depth: np.ndarray, key_split: np.ndarray, key_arc: np.ndarray
+    key_depth: np.ndarray,
+    key_split: np.ndarray,
+    key_arc: np.ndarray,
+    key_parts: np.ndarray,
+    key_lengths: np.ndarray,
+    lengths: np.ndarray,
 ) -> np.ndarray:
     """(K, 10) sign of each bone at the keys from their per-segment flags (K, 5, 4): a bone
-    takes the sign of the flags of the segments whose middle lies in it, else the default."""
+    takes the sign of the flags of the segments whose middle lies in it, else the guess from
+    the key's drawing (`automatic_signs` of its parts (K, 5, 5, 2), drawn bone lengths (K, 10)
+    and the true lengths (10,)). `key_split` (K, 4) and `key_arc` (K, 5, 5) are the keys'
+    Measure."""
     key_depth = np.asarray(key_depth, dtype=np.int8)
     k = len(key_depth)
-    signs = np.broadcast_to(DEFAULT_SIGNS, (k, N_BONES)).copy()
+    signs = automatic_signs(key_parts, key_lengths, lengths)
     # torso: segment 0 is the neck, segments 1..3 the trunk
     neck = key_depth[:, 0, 0]
     trunk = key_depth[:, 0, 1:].sum(-1)
@@ -341,7 +391,9 @@ def lift(
     key_frames = np.asarray(key_frames)
     at = np.clip(np.searchsorted(frames, key_frames), 0, len(frames) - 1)
     lengths = true_lengths(m.lengths, proportions, m.lengths[at])
-    key_signs = bone_signs_at_keys(key_depth, m.split[at], m.arc[at])
+    key_signs = bone_signs_at_keys(
+        key_depth, m.split[at], m.arc[at], np.asarray(parts)[at], m.lengths[at], lengths
+    )
     return lift_parts(parts, m, signed_depths(m.lengths, lengths, frames, key_frames, key_signs))
 
 

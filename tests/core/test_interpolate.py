@@ -3,7 +3,8 @@ import pytest
 
 from stickanimator.core.animation import Evaluator
 from stickanimator.core.interpolate import evaluate
-from stickanimator.core.pose import PART_NAMES
+from stickanimator.core.lift import facing_at_keys
+from stickanimator.core.pose import PART_INDEX, PART_NAMES
 
 from .figures import figure, random_figure
 
@@ -145,6 +146,28 @@ def test_incremental_evaluation_agrees_with_evaluating_everything(mode):
     ev.set_keys(current, [frames[3], frames[10] + 1])
     fresh = Evaluator(current, count, mode)
     assert np.allclose(ev.stick3d, fresh.stick3d, atol=1e-6, equal_nan=True)
+
+
+def test_a_limb_edit_that_turns_the_figure_round_updates_like_evaluating_everything():
+    """Moving one limb to the other side can turn the figure round (lift.facing_at_keys), which
+    reverses every bone's guessed depth: not an edit of that limb alone."""
+    rng = np.random.default_rng(5)
+    keys = random_keys(rng, count=8)
+    k = sorted(keys)[4]
+    keys[k] = keys[k].swapped("arms")  # arms crossed: still facing the viewer
+    count = max(keys) + 10
+    ev = Evaluator(keys, count)
+    ev.stick3d  # noqa: B018
+    current = ev.keys
+    pose = current[k]
+    legs = pose.parts[[PART_INDEX["left_leg"], PART_INDEX["right_leg"]]]
+    # the left leg moved to beyond the right one, on the screen's left
+    current[k] = pose.with_part("left_leg", legs[1, 0] + (legs[1] - legs[1, 0]) * [1.5, 1.0])
+    assert facing_at_keys(np.stack([pose.parts, current[k].parts])).tolist() == [1, -1]
+    ev.set_keys(current, [k])
+    fresh = Evaluator(current, count)
+    assert np.allclose(ev.frames2d.parts, fresh.frames2d.parts, atol=1e-9)
+    assert np.allclose(ev.stick3d, fresh.stick3d, atol=1e-6)
 
 
 @pytest.mark.parametrize("mode", ["spline", "linear", "bspline"])

@@ -2,7 +2,14 @@ import numpy as np
 import pytest
 
 from stickanimator.core.animation import Evaluator
-from stickanimator.core.lift import DEFAULT_SIGNS, lift, measure, segment_directions, true_lengths
+from stickanimator.core.lift import (
+    DEFAULT_SIGNS,
+    facing_at_keys,
+    lift,
+    measure,
+    segment_directions,
+    true_lengths,
+)
 from stickanimator.core.pose import PART_INDEX
 
 from ..conftest import asset
@@ -136,6 +143,54 @@ def test_signs_agree_between_keys_that_agree():
 def test_defaults_bend_elbows_and_knees_the_way_they_bend():
     # upper arm away, forearm forward; thigh forward, shin back (BONE_NAMES order)
     assert list(DEFAULT_SIGNS[2:4]) == [-1, 1] and list(DEFAULT_SIGNS[6:8]) == [1, -1]
+    # an upright trunk has the hips a little forward of the shoulders (its far end toward)
+    assert DEFAULT_SIGNS[1] == 1
+
+
+def _turned_round(pose):
+    return pose.swapped("arms").swapped("legs")
+
+
+def test_a_figure_with_its_left_limbs_on_the_left_has_turned_its_back():
+    """Every guessed depth reverses (the drawing looks the same); a flag still wins."""
+    full, short = figure(left_arm_deg=-30), figure(left_arm_deg=-30, arm_length=48.0)
+    front = lifted({0: full, 10: short})
+    back = lifted({0: _turned_round(full), 10: _turned_round(short)})
+    assert np.allclose(back[..., :2], front[:, [0, 2, 1, 4, 3]][..., :2])
+    assert np.allclose(back[..., 2], -front[:, [0, 2, 1, 4, 3]][..., 2], atol=1e-9)
+    i = PART_INDEX["right_arm"]  # the foreshortened arm, now named right
+    assert back[10, i, 1, 2] - back[10, i, 0, 2] > 5  # upper arm toward: facing away
+    flagged = lifted(
+        {0: _turned_round(full), 10: _turned_round(short).with_depth("right_arm", 0, -1)}
+    )
+    assert flagged[10, i, 1, 2] - flagged[10, i, 0, 2] < -5
+
+
+def test_one_crossed_pair_does_not_turn_the_figure_round():
+    pose = figure()
+    parts = np.stack([p.parts for p in (pose, pose.swapped("arms"), _turned_round(pose))])
+    assert list(facing_at_keys(parts)) == [1, 1, -1]
+    # an undrawn pair does not vote
+    legless = _turned_round(pose).without_part("left_leg").without_part("right_leg")
+    assert list(facing_at_keys(legless.parts[None])) == [-1]
+
+
+def _squash_torso(pose, factor):
+    """The torso drawn `factor` times as tall, about the pelvis (the arms move with it)."""
+    torso = pose.part("torso")
+    for i in range(4):
+        pose = pose.with_point("torso", i, torso[4] + (torso[i] - torso[4]) * [1.0, factor])
+    return pose
+
+
+@pytest.mark.parametrize(("factor", "leans_forward"), [(0.95, False), (0.8, True)])
+def test_a_trunk_tilted_further_than_it_can_lean_back_leans_forward(factor, leans_forward):
+    # drawn at 0.95 of its length it is tilted by 18 degrees: upright, the shoulders a little
+    # behind the hips; at 0.8, by 37 degrees, more than the trunk extends: bending forward
+    upright = figure()
+    s3 = lifted({0: upright, 10: _squash_torso(upright, factor), 20: upright})
+    shoulder = s3[10, PART_INDEX["torso"], 1, 2]  # the pelvis is at z = 0
+    assert (shoulder > 1) if leans_forward else (shoulder < -1)
 
 
 @pytest.mark.parametrize("clip", ["01_01", "01_03"])
@@ -150,7 +205,8 @@ def test_lifting_real_motion_beats_a_flat_answer_once_signs_are_right(clip):
     e = depth_errors(truth, height)
     print(clip, {k: round(v, 4) for k, v in e.items()})
     assert e["user"] < e["flat"] * 1.02  # measured: 2.9 % vs 3.6 % and 2.3 % vs 2.4 %
-    assert e["auto"] < 2.5 * e["flat"]  # measured: 4.7 % and 4.8 %
+    # measured: 3.4 % (0.93 of flat) and 3.6 % (1.48 of flat; the old defaults: 4.7 %, 4.8 %)
+    assert e["auto"] < {"01_01": 1.0, "01_03": 1.6}[clip] * e["flat"]
     assert e["unsigned"] < 0.03  # each segment's |dz|, per segment, as a fraction of height
 
 
