@@ -20,9 +20,9 @@ import numpy as np
 from .core.animation import Evaluator
 from .core.interpolate import Frames2D
 from .core.pose import Pose
-from .core.project import Project, Settings
+from .core.project import Project, Settings, settings_outcome
 from .core.strokes import StrokeBuilder, StrokeResult
-from .io.stickfile import read_project, write_project
+from .io.stickfile import read_project, with_absolute_avatar, with_avatar_relative_to, write_project
 
 
 class Animation:
@@ -35,8 +35,9 @@ class Animation:
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> Animation:
-        """Open a .stick file (raises stickanimator.io.stickfile.StickFileError)."""
-        return cls(read_project(path), path)
+        """Open a .stick file (raises stickanimator.io.stickfile.StickFileError). A relative
+        avatar path is made absolute, so saving elsewhere keeps the same avatar."""
+        return cls(with_absolute_avatar(read_project(path), path), path)
 
     @classmethod
     def new(cls, **settings) -> Animation:
@@ -71,7 +72,11 @@ class Animation:
         return results
 
     def set_settings(self, **changes) -> None:
-        self.project.settings = self.settings.with_changes(**changes)
+        """Change settings as the app does (`core.project.settings_outcome`): a new fps keeps
+        the timing (keys and duration rescaled), a shorter duration drops the keys past it."""
+        self.project.settings, self.project.keys = settings_outcome(
+            self.settings, self.project.keys, changes
+        )
         self._evaluator = None
 
     # -- frames -------------------------------------------------------------------------------
@@ -79,7 +84,9 @@ class Animation:
     def evaluator(self) -> Evaluator:
         if self._evaluator is None:
             s = self.settings
-            self._evaluator = Evaluator(self.project.keys, s.duration_frames, s.interpolation, s.proportions)
+            self._evaluator = Evaluator(
+                self.project.keys, s.duration_frames, s.interpolation, s.proportions
+            )
         return self._evaluator
 
     def _changed(self, frames: list[int]) -> None:
@@ -102,6 +109,6 @@ class Animation:
         target = Path(path) if path is not None else self.path
         if target is None:
             raise ValueError("no file name: pass a path to save()")
-        write_project(self.project, target)
+        write_project(with_avatar_relative_to(self.project, target), target)
         self.path = target
         return target

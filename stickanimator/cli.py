@@ -110,13 +110,15 @@ def cmd_export(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _avatar_section(anim, args, frames: slice, stick3d) -> dict | None:
-    """The frames export's `avatar` part, for --avatar, the project's avatar or the default."""
-    try:
-        from .io import avatar_export
-    except ImportError:
-        return None
-    return avatar_export.frames_avatar_section(anim, args.avatar, frames, stick3d, BadInput)
+def _avatar_section(anim, args, frames: slice, stick3d) -> dict:
+    """The frames export's `avatar` part, for --avatar, the project's avatar or the default
+    (a project avatar that cannot be used falls back to the default, with a warning)."""
+    from .io import avatar_export
+
+    def warn(sentence: str) -> None:
+        print(f"\rstickanimator: warning: {sentence}", file=sys.stderr)
+
+    return avatar_export.frames_avatar_section(anim, args.avatar, frames, stick3d, BadInput, warn)
 
 
 def cmd_inspect(args: argparse.Namespace) -> int:

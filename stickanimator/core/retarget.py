@@ -362,3 +362,17 @@ def retarget(
 ) -> AvatarMotion:
     """One-shot convenience: `Retargeter(avatar, mapping).solve(stick3d, eyes, root_motion)`."""
     return Retargeter(avatar, mapping).solve(stick3d, eyes, root_motion)
+
+
+def root_reference(
+    stick3d: np.ndarray, retargeter: Retargeter | None, key_frames
+) -> tuple[np.ndarray, float]:
+    """(pelvis (3,), height scale) that root motion is measured from: frame 0's lifted
+    pelvis, and avatar units per canvas unit from the median figure height over the key
+    frames (the drawn figures; over every frame it would cost ~15 ms per edit on a 10-minute
+    animation). stick3d (F, 5, 5, 3) is the whole animation. The document, the UI's drag
+    preview and the frames export all use this, so the view and the export agree."""
+    frames = list(key_frames) or [0]
+    scale = retargeter.height_scale(stick3d[frames]) if retargeter is not None else 1.0
+    pelvis = np.array(stick3d[0, 0, 4], dtype=float)
+    return (pelvis if np.isfinite(pelvis).all() else np.zeros(3)), scale  # no torso drawn yet

@@ -9,8 +9,6 @@ pushes; a command therefore never fails. Merging (`id()`/`mergeWith()`) uses `Me
 
 from __future__ import annotations
 
-import math
-import numbers
 from collections.abc import Iterable, Mapping
 from enum import IntEnum
 from typing import TYPE_CHECKING
@@ -18,7 +16,7 @@ from typing import TYPE_CHECKING
 from PySide6.QtGui import QUndoCommand
 
 from ..core.pose import Pose
-from ..core.project import AvatarRef, Settings
+from ..core.project import AvatarRef, Settings, settings_outcome
 
 if TYPE_CHECKING:
     from .document import ProjectDocument
@@ -201,57 +199,6 @@ _SETTING_TEXT = {
     "proportions": "Change Proportions",
 }
 _SETTING_MERGE = {"fps": MergeId.FPS, "duration_frames": MergeId.DURATION}
-
-
-def rescale_frame(frame: int, old_fps: int, new_fps: int) -> int:
-    """round(frame * new / old), halves rounded up, in exact integer arithmetic."""
-    return (2 * frame * new_fps + old_fps) // (2 * old_fps)
-
-
-def settings_outcome(
-    settings: Settings, keys: Mapping[int, Pose], changes: Mapping[str, object]
-) -> tuple[Settings, dict[int, Pose]]:
-    """The settings and keys after `changes`. Raises ValueError for a bad value.
-
-    A new fps keeps times: key frames become round(f * new / old) and, unless it is given too,
-    the duration is rescaled the same way; keys that land on the same frame keep the later
-    one (the key that was further right). With a rescaled duration, a key that rounding puts
-    one past the end stays on the last frame; a duration given explicitly (or a shorter
-    duration alone) drops the keys past its end.
-    """
-    unknown = set(changes) - set(Settings.__dataclass_fields__)
-    if unknown:
-        raise ValueError(f"unknown setting {sorted(unknown)[0]!r}")
-    changes = dict(changes)
-    if "root_motion" in changes and not isinstance(changes["root_motion"], bool):
-        raise ValueError(f"root_motion must be True or False, got {changes['root_motion']!r}")
-    for name in ("fps", "duration_frames"):
-        value = changes.get(name)
-        if value is not None:  # a spin box's numpy or float whole number is fine; True is not
-            if (
-                isinstance(value, bool)
-                or not isinstance(value, numbers.Real)
-                or not math.isfinite(value)
-                or value != int(value)
-            ):
-                raise ValueError(f"{name} must be a whole number, got {value!r}")
-            changes[name] = int(value)
-    new = settings.with_changes(**changes)
-    new_keys = dict(keys)
-    if new.fps != settings.fps:
-        if "duration_frames" not in changes:
-            duration = max(1, rescale_frame(settings.duration_frames, settings.fps, new.fps))
-            new = new.with_changes(duration_frames=min(duration, 1_000_000))
-            last = new.duration_frames - 1
-        else:
-            last = None  # an explicit duration drops what falls past it, below
-        new_keys = {}
-        for frame in sorted(keys):  # ascending: a later key overwrites an earlier one
-            moved = rescale_frame(frame, settings.fps, new.fps)
-            new_keys[moved if last is None else min(moved, last)] = keys[frame]
-    if "duration_frames" in changes or new.fps == settings.fps:
-        new_keys = {f: p for f, p in new_keys.items() if f < new.duration_frames}
-    return new, new_keys
 
 
 class SetSettingsCommand(DocumentCommand):

@@ -17,7 +17,14 @@ from PySide6.QtGui import QUndoStack
 
 from ..core.pose import N_SEGMENTS, PART_INDEX, PART_NAMES, Pose
 from ..core.project import AvatarRef, Project, Settings
-from ..io.stickfile import StickFileError, read_project, resolve_avatar_path, write_project
+from ..io.stickfile import (
+    StickFileError,
+    read_project,
+    resolve_avatar_path,
+    with_absolute_avatar,
+    with_avatar_relative_to,
+    write_project,
+)
 from . import autosave as _autosave
 from . import commands as cmd
 from .change import DONE, Change, EditResult, refused
@@ -25,17 +32,6 @@ from .change import DONE, Change, EditResult, refused
 #: Autosave interval while the document is dirty.
 AUTOSAVE_INTERVAL_MS = 60_000
 _PAIRS = ("arms", "legs")
-
-
-def root_reference(evaluator, retargeter, key_frames) -> tuple[np.ndarray, float]:
-    """(pelvis (3,), height scale) that root motion is measured from: frame 0's lifted
-    pelvis, and avatar units per canvas unit from the median figure height over the key
-    frames (the drawn figures; over every frame it would cost ~15 ms per edit on a 10-minute
-    animation). The document and the UI's drag preview both use this, so they agree."""
-    stick3d = evaluator.stick3d
-    frames = list(key_frames) or [0]
-    scale = retargeter.height_scale(stick3d[frames]) if retargeter is not None else 1.0
-    return stick3d[0, 0, 4].copy(), scale
 
 
 class ProjectDocument(QObject):
@@ -271,8 +267,10 @@ class ProjectDocument(QObject):
         """(pelvis (3,), height scale) that root motion is measured from (see
         `root_reference`). Pass both to `Retargeter.solve` to match the viewport."""
         if self._motion_reference is None:
+            from ..core.retarget import root_reference  # scipy: not at start-up
+
             self._motion_reference = root_reference(
-                self.evaluator, self._resolved_avatar()[2], self.key_frames()
+                self.evaluator.stick3d, self._resolved_avatar()[2], self.key_frames()
             )
         return self._motion_reference
 
@@ -532,7 +530,7 @@ class ProjectDocument(QObject):
     def set_settings(self, **changes) -> EditResult:
         """Change fps, duration_frames, interpolation, proportions and/or root_motion.
         Raises ValueError for an unknown setting or a bad value. A new fps keeps the
-        animation's timing (keys and duration rescaled, see `commands.settings_outcome`);
+        animation's timing (keys and duration rescaled, see `core.project.settings_outcome`);
         a shorter duration drops the keys past its end (undo restores them). Consecutive
         fps (or duration) changes merge into one command."""
         if not changes:
@@ -586,9 +584,8 @@ class ProjectDocument(QObject):
     ) -> None:
         """Replace everything. A relative avatar path is made absolute against the file the
         project was read from, so Save As elsewhere keeps pointing at the same file."""
-        if project.avatar is not None and read_from is not None:
-            absolute = resolve_avatar_path(project.avatar, read_from).absolute()
-            project.avatar = AvatarRef(str(absolute), project.avatar.mapping)
+        if read_from is not None:
+            project = with_absolute_avatar(project, read_from)
         self._stack.clear()
         self._exit_settled = False
         self._autosave_timer.start()
@@ -661,19 +658,8 @@ class ProjectDocument(QObject):
         return target
 
     def _project_for(self, target: Path) -> Project:
-        """The project as written to `target`: an avatar file inside the project's folder
-        (or below it) is written relative to it, so the folder can move as a whole; any
-        other avatar path is written absolute."""
-        project = self._project.copy()
-        ref = project.avatar
-        if ref is not None:
-            absolute = Path(ref.path)
-            try:
-                written = absolute.relative_to(target.parent.absolute()).as_posix()
-            except ValueError:
-                written = ref.path
-            project.avatar = AvatarRef(written, ref.mapping)
-        return project
+        """The project as written to `target` (`stickfile.with_avatar_relative_to`)."""
+        return with_avatar_relative_to(self._project, target)
 
     def _on_clean_changed(self, _clean: bool) -> None:
         self.changed.emit(Change(file=True))

@@ -11,9 +11,10 @@ from pathlib import Path
 import numpy as np
 
 from ..core.mapping import ROLES, Mapping, parse_name
-from ..core.retarget import AvatarMotion, Retargeter
+from ..core.retarget import AvatarMotion, Retargeter, root_reference
 from ..core.skeleton import Avatar
 from .avatar import AvatarError, default_avatar, load_humanoid
+from .stickfile import resolve_avatar_path
 
 _DIGITS = 7
 
@@ -39,47 +40,72 @@ def _rounded(array) -> list:
 
 
 def frames_avatar_section(
-    anim, avatar_path=None, frames: slice | None = None, stick3d=None, error=None
+    anim, avatar_path=None, frames: slice | None = None, stick3d=None, error=None, warn=None
 ) -> dict:
     """The frames export's "avatar" part for an `api.Animation`.
 
     The avatar is `avatar_path` (--avatar) if given, else the project's avatar (its path
     relative to the project file, with the project's mapping overrides), else the default.
-    `stick3d` (F, 5, 5, 3) is the whole animation; `frames` selects the exported range. The
-    root's reference is the first frame of the whole animation with a drawn pelvis, and the
-    height ratio is taken over the whole animation, so any range exports the same poses.
-    Raises AvatarError, or `error` with the same sentence when given."""
+    A project avatar that cannot be used falls back to the default, as in the app, and
+    `warn(sentence)` is told; an `avatar_path` that cannot be used is an error. `stick3d`
+    (F, 5, 5, 3) is the whole animation; `frames` selects the exported range. Root motion is
+    measured as in the app's view (`core.retarget.root_reference`, over the whole animation),
+    so any range exports the same poses the view shows. Raises AvatarError, or `error` with
+    the same sentence when given."""
     stick3d = anim.stick3d() if stick3d is None else np.asarray(stick3d, dtype=float)
     sel = frames if frames is not None else slice(None)
-    overrides: dict = {}
-    if avatar_path is not None:
-        source = Path(avatar_path)
-    elif getattr(anim.project, "avatar", None) is not None:
-        source = Path(anim.project.avatar.path)
-        if not source.is_absolute() and anim.path is not None:
-            source = Path(anim.path).parent / source
-        overrides = dict(anim.project.avatar.mapping or {})
-    else:
-        source = None
+    ref = getattr(anim.project, "avatar", None)
     try:
-        avatar, mapping = load_humanoid(
-            default_avatar() if source is None else source, overrides or None
-        )
+        if avatar_path is not None:
+            avatar, mapping = load_humanoid(Path(avatar_path))
+        elif ref is not None:
+            try:
+                avatar, mapping = load_humanoid(
+                    resolve_avatar_path(ref, anim.path), dict(ref.mapping or {}) or None
+                )
+            except AvatarError as exc:
+                if warn is None:
+                    raise
+                warn(f"{exc} Exported on the default avatar instead.")
+                avatar, mapping = load_humanoid(default_avatar())
+        else:
+            avatar, mapping = load_humanoid(default_avatar())
     except AvatarError as exc:
         if error is None:
             raise
         raise error(str(exc)) from None
-    retargeter = Retargeter(avatar, mapping)
-    pelvis = stick3d[:, 0, 4]
-    drawn = np.flatnonzero(np.isfinite(pelvis).all(axis=1))
-    reference = pelvis[drawn[0]] if len(drawn) else np.zeros(3)
-    eyes = np.asarray(anim.frames2d().eyes, dtype=float)
+    return solved_avatar_section(
+        avatar,
+        mapping,
+        Retargeter(avatar, mapping),
+        stick3d,
+        anim.frames2d().eyes,
+        sorted(anim.project.keys),
+        bool(anim.settings.root_motion),
+        sel,
+    )
+
+
+def solved_avatar_section(
+    avatar: Avatar,
+    mapping: Mapping,
+    retargeter: Retargeter,
+    stick3d: np.ndarray,
+    eyes: np.ndarray,
+    key_frames,
+    root_motion: bool,
+    frames: slice,
+) -> dict:
+    """The "avatar" part for an avatar already loaded (the app passes its document's): the
+    whole animation's stick3d (F, 5, 5, 3) and eyes (F, 2), solved on `frames` with root
+    motion measured as in the view (`core.retarget.root_reference`)."""
+    reference, scale = root_reference(stick3d, retargeter, key_frames)
     motion = retargeter.solve(
-        stick3d[sel],
-        eyes[sel],
-        root_motion=bool(anim.settings.root_motion),
+        stick3d[frames],
+        np.asarray(eyes, dtype=float)[frames],
+        root_motion=root_motion,
         reference_pelvis=reference,
-        height_scale=retargeter.height_scale(stick3d),
+        height_scale=scale,
     )
     return avatar_frames_section(avatar, motion, mapping)
 

@@ -55,7 +55,9 @@ class BVHMotion:
                 if c.lower().endswith("position"):
                     local_pos[:, i, "xyz".index(c[0].lower())] = values[:, k]
             if rot_cols:
-                local_rot[:, i] = Rotation.from_euler(rot_axes, values[:, rot_cols], degrees=True).as_matrix()
+                local_rot[:, i] = Rotation.from_euler(
+                    rot_axes, values[:, rot_cols], degrees=True
+                ).as_matrix()
             col += len(chans)
         world_rot = np.empty_like(local_rot)
         world_pos = np.empty_like(local_pos)
@@ -148,6 +150,14 @@ def parse_bvh(text: str, name: str = "the BVH file") -> BVHMotion:
     width = sum(len(c) for c in channels)
     values = np.array(tokens[pos : pos + frames * width], dtype=float) if width else np.zeros(0)
     if values.size != frames * width:
-        raise BVHError(f"{name} says it has {frames} frames but holds {values.size // max(width, 1)}")
-    return BVHMotion(names, np.array(parents), np.array(offsets, float), channels,
-                     values.reshape(frames, width), frame_time)
+        raise BVHError(
+            f"{name} says it has {frames} frames but holds {values.size // max(width, 1)}"
+        )
+    return BVHMotion(
+        names,
+        np.array(parents),
+        np.array(offsets, float),
+        channels,
+        values.reshape(frames, width),
+        frame_time,
+    )

@@ -5,11 +5,11 @@ from __future__ import annotations
 
 import json
 import os
-from pathlib import Path
 
 import numpy as np
 
 from ..core.pose import PART_NAMES
+from .stickfile import write_atomic
 
 
 def _rounded(array: np.ndarray, digits: int = 6) -> list:
@@ -18,8 +18,9 @@ def _rounded(array: np.ndarray, digits: int = 6) -> list:
     return np.where(np.isfinite(a), a, None).tolist()
 
 
-def frames_document(fps: int, frames2d, stick3d: np.ndarray, frames: slice | None = None,
-                    avatar: dict | None = None) -> dict:
+def frames_document(
+    fps: int, frames2d, stick3d: np.ndarray, frames: slice | None = None, avatar: dict | None = None
+) -> dict:
     """The export as a dict. frames2d: core.interpolate.Frames2D; stick3d (F, 5, 5, 3);
     `frames` selects a range; `avatar` is the already built 'avatar' section, or None."""
     sel = frames if frames is not None else slice(None)
@@ -42,15 +43,5 @@ def frames_document(fps: int, frames2d, stick3d: np.ndarray, frames: slice | Non
 
 
 def write_frames(doc: dict, path: str | os.PathLike) -> None:
-    """Write atomically (a temporary file renamed over the target)."""
-    target = Path(path)
-    tmp = target.with_name(f".{target.name}.tmp")
-    try:
-        with open(tmp, "w", encoding="utf-8") as fh:
-            json.dump(doc, fh, separators=(",", ":"), allow_nan=False)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, target)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+    """Write atomically (`stickfile.write_atomic`: a failed write leaves the old file)."""
+    write_atomic(path, json.dumps(doc, separators=(",", ":"), allow_nan=False).encode("utf-8"))

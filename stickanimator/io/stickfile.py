@@ -573,12 +573,18 @@ def backup_path(path: str | os.PathLike) -> Path:
 
 
 def write_project(project: Project, path: str | os.PathLike, backup: bool = True) -> None:
-    """Save atomically: the text goes to a temporary file in the same folder, is flushed to
-    disk, and then replaces `path` in one rename, so an interrupted save leaves the previous
-    file as it was. With `backup`, the previous file is also kept as ``name.stick.bak``.
-    Raises OSError when the folder cannot be written, ValueError for an unwritable project."""
-    data = dumps_project(project).encode("utf-8")
-    target = Path(os.path.realpath(path))  # through a symlink, replace what it points to
+    """Save atomically (`write_atomic`); with `backup`, the previous file is also kept as
+    ``name.stick.bak``. Raises OSError when the folder cannot be written, ValueError for an
+    unwritable project."""
+    write_atomic(path, dumps_project(project).encode("utf-8"), backup=backup)
+
+
+def write_atomic(path: str | os.PathLike, data: bytes, backup: bool = False) -> None:
+    """Write `data` atomically: to a temporary file in the same folder, flushed to disk, then
+    renamed over `path` in one step, so an interrupted write leaves the previous file as it
+    was. Through a symlink, what it points to is replaced. With `backup`, the previous file is
+    kept as ``name.bak``."""
+    target = Path(os.path.realpath(path))
     folder = target.parent
     temp = _write_temp(folder, "." + target.name, data, _mode_like(target))
     try:
@@ -653,6 +659,33 @@ def _remove_quietly(path: Path) -> None:
         os.unlink(path)
     except OSError:
         pass
+
+
+def with_absolute_avatar(project: Project, read_from: str | os.PathLike) -> Project:
+    """The project with its avatar path made absolute against the file it was read from, so a
+    save elsewhere keeps pointing at the same avatar file."""
+    if project.avatar is None:
+        return project
+    absolute = resolve_avatar_path(project.avatar, read_from).absolute()
+    project = project.copy()
+    project.avatar = AvatarRef(str(absolute), project.avatar.mapping)
+    return project
+
+
+def with_avatar_relative_to(project: Project, target: str | os.PathLike) -> Project:
+    """The project as written to `target`: an avatar file inside the project's folder (or
+    below it) is written relative to it, so the folder can move as a whole; any other avatar
+    path is written as it is."""
+    ref = project.avatar
+    if ref is None:
+        return project
+    try:
+        written = Path(ref.path).relative_to(Path(target).parent.absolute()).as_posix()
+    except ValueError:
+        written = ref.path
+    project = project.copy()
+    project.avatar = AvatarRef(written, ref.mapping)
+    return project
 
 
 def resolve_avatar_path(

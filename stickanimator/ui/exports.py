@@ -32,23 +32,23 @@ class Export:
 
 
 def _frames_avatar_section(doc, frames: slice, stick3d):
-    """The export's 'avatar' part when the avatar exporter is installed, else None."""
-    try:
-        from ..io import avatar_export
-    except ImportError:
-        return None
-    if not hasattr(avatar_export, "frames_avatar_section"):
-        return None
-    from ..api import Animation
+    """The export's 'avatar' part, for the avatar the document shows (the default one when
+    the project's cannot be loaded, as in the view), or None without an avatar."""
+    from ..io import avatar_export
 
-    class _Refused(Exception):
-        pass
-
-    anim = Animation(doc.project, doc.file_path)
-    try:
-        return avatar_export.frames_avatar_section(anim, None, frames, stick3d, _Refused)
-    except _Refused as exc:
-        raise ValueError(str(exc)) from None
+    retargeter = doc.avatar_retargeter
+    if retargeter is None:
+        return None
+    return avatar_export.solved_avatar_section(
+        doc.avatar,
+        doc.avatar_mapping,
+        retargeter,
+        stick3d,
+        doc.frames2d.eyes,
+        doc.key_frames(),
+        doc.settings.root_motion,
+        frames,
+    )
 
 
 def export_frames_json(doc, path: Path, progress: Progress) -> bool:

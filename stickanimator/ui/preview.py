@@ -14,7 +14,7 @@ import numpy as np
 
 from ..core.animation import Evaluator
 from ..core.pose import Pose
-from ..document.document import root_reference
+from ..core.retarget import root_reference
 
 
 class DragPreview:
@@ -40,7 +40,7 @@ class DragPreview:
         self._evaluator.set_keys(keys, changed_frames=[frame])
         stick3d = self._evaluator.stick3d_at(frame)
         if self._reference is None:  # the first key is being made: it is its own reference
-            self._reference = root_reference(self._evaluator, self._retargeter, [frame])
+            self._reference = root_reference(self._evaluator.stick3d, self._retargeter, [frame])
         reference, scale = self._reference
         eyes = np.asarray(pose.eyes, dtype=float)[None]
         return self._retargeter.solve(

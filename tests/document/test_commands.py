@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from stickanimator.core.pose import Pose
+from stickanimator.core.project import rescale_frame
 from stickanimator.document import Change, EditResult, MergeId
-from stickanimator.document import commands as cmd
 from stickanimator.io.stickfile import dumps_project
 
 from .conftest import TORSO, figure, limb_strokes
@@ -258,8 +258,8 @@ def test_fps_change_with_explicit_duration(doc):
 
 
 def test_rescale_frame_rounds_halves_up():
-    assert [cmd.rescale_frame(f, 2, 1) for f in range(6)] == [0, 1, 1, 2, 2, 3]
-    assert cmd.rescale_frame(179, 30, 60) == 358
+    assert [rescale_frame(f, 2, 1) for f in range(6)] == [0, 1, 1, 2, 2, 3]
+    assert rescale_frame(179, 30, 60) == 358
 
 
 def test_shorter_duration_drops_keys_and_undo_restores(doc):
