@@ -48,3 +48,35 @@ def test_refusals_come_back_as_results_not_exceptions():
     assert not results[0].accepted and anim.key(0) is None
     with pytest.raises(ValueError, match="outside"):
         anim.set_key(500, anim.pose_at(0))
+
+
+def test_settings_changes_keep_the_file_readable_and_the_timing(tmp_path):
+    anim = Animation.new(duration_frames=60)
+    anim.draw(0, strokes(20))
+    anim.draw(30, strokes(140))
+    anim.draw(59, strokes(20))
+    anim.set_settings(fps=60)  # timing kept: keys and duration rescaled as in the app
+    assert sorted(anim.project.keys) == [0, 60, 118] and anim.settings.duration_frames == 120
+    anim.set_settings(duration_frames=100)  # a shorter animation drops the key past its end
+    assert sorted(anim.project.keys) == [0, 60]
+    again = Animation.load(anim.save(tmp_path / "short.stick"))
+    assert sorted(again.project.keys) == [0, 60]
+
+
+def test_save_as_elsewhere_keeps_pointing_at_the_same_avatar(tmp_path):
+    from stickanimator.core.project import AvatarRef
+
+    (tmp_path / "proj").mkdir()
+    avatar = tmp_path / "proj" / "hero.glb"
+    avatar.write_bytes(b"not read here")
+    anim = Animation.new()
+    anim.draw(0, strokes(20))
+    anim.project.avatar = AvatarRef("hero.glb", {})
+    anim.save(tmp_path / "proj" / "wavé.stick")
+    moved = Animation.load(tmp_path / "proj" / "wavé.stick")
+    (tmp_path / "other").mkdir()
+    moved.save(tmp_path / "other" / "copy.stick")
+    from stickanimator.io.stickfile import read_project, resolve_avatar_path
+
+    copy = tmp_path / "other" / "copy.stick"
+    assert resolve_avatar_path(read_project(copy).avatar, copy).resolve() == avatar.resolve()

@@ -115,3 +115,29 @@ def test_a_refused_project_is_named_in_the_message(tmp_path):
     r = run("export", str(broken), "-o", str(tmp_path / "x.json"))
     assert r.returncode == 2
     assert "walk.stick" in r.stderr and "missing" in r.stderr
+
+
+def test_a_missing_project_avatar_exports_on_the_default_with_a_warning(project, tmp_path):
+    from stickanimator.core.project import AvatarRef
+
+    anim = Animation.load(project)
+    anim.project.avatar = AvatarRef("gone.glb", {})
+    anim.save(project)
+    out = tmp_path / "frames.json"
+    r = run("export", str(project), "-o", str(out))
+    assert r.returncode == 0, r.stderr
+    assert "warning" in r.stderr and "gone.glb" in r.stderr and "default" in r.stderr
+    assert json.loads(out.read_text())["avatar"]["source"] == "default"
+
+
+def test_the_exported_avatar_motion_is_what_the_app_shows(project, tmp_path, qapp):
+    from stickanimator.document.document import ProjectDocument
+
+    out = tmp_path / "frames.json"
+    assert main(["export", str(project), "-o", str(out)]) == 0
+    exported = np.array(json.loads(out.read_text())["avatar"]["world_positions"])
+    doc = ProjectDocument()
+    doc.open(project)
+    for frame in (0, 13, 27, 39):
+        shown = doc.avatar_motion_at(frame).world_positions[0]
+        assert np.allclose(exported[frame], shown, atol=1e-5)
