@@ -112,8 +112,15 @@ class Evaluator:
                     self._incomplete.discard(int(f))
                 else:
                     self._incomplete.add(int(f))
-        if changed_frames is None or self._frames2d is None or self._mode == "bspline":
-            # the B-spline is global in its control points: recompute it all
+        if (
+            changed_frames is None
+            or self._frames2d is None
+            or self._mode == "bspline"  # global in its control points
+            # a part missing from some keys has its own, sparser sequence of keys, which an
+            # edit reaches further into: recompute, now or when the edit completes a key
+            or self._incomplete
+            or any(int(f) in old and not old[int(f)].is_complete for f in changed_frames)
+        ):
             self._invalidate()
             return
         changed = sorted({int(f) for f in changed_frames})
@@ -125,13 +132,12 @@ class Evaluator:
             return
         window = self._window(lo, hi)
         kind = self._edit_kind(old, changed)
-        if kind is not None and window is not None:
-            if kind == 0:
-                self._update_torso(lo, hi, window)
-            else:
-                self._update_limb(kind, lo, hi, window)
+        if kind == 0:
+            self._update_torso(lo, hi, window)
+        elif kind is not None:
+            self._update_limb(kind, lo, hi, window)
         else:
-            self._update_range(lo, hi, window if window is not None else self.key_arrays)
+            self._update_range(lo, hi, window)
 
     def _influence(self, all_frames: list[int], changed: list[int]) -> tuple[int, int]:
         """[lo, hi) frames a change at `changed` can affect: two keys either side (PCHIP's
@@ -142,11 +148,9 @@ class Evaluator:
         hi = all_frames[hi_i] + 1 if hi_i < len(all_frames) else self._frame_count
         return max(lo, 0), min(hi, self._frame_count)
 
-    def _window(self, lo: int, hi: int) -> KeyArrays | None:
-        """The keys that decide frames [lo, hi): those inside plus two either side. Only when
-        every key is complete (a part missing from some keys has its own key sequence)."""
-        if self._incomplete:
-            return None
+    def _window(self, lo: int, hi: int) -> KeyArrays:
+        """The keys that decide frames [lo, hi): those inside plus two either side (every key
+        is complete here)."""
         frames = sorted(self._keys)
         a = max(int(np.searchsorted(frames, lo, side="right")) - 2, 0)
         b = int(np.searchsorted(frames, hi - 1, side="left")) + 2

@@ -201,3 +201,33 @@ def test_moving_a_torso_point_updates_like_evaluating_everything(index):
         assert np.allclose(ev.frames2d.parts, fresh.frames2d.parts, atol=1e-9)
         assert np.allclose(ev.frames2d.head_center, fresh.frames2d.head_center, atol=1e-9)
         assert np.allclose(ev.stick3d, fresh.stick3d, atol=1e-6)
+
+
+def test_edits_next_to_a_key_missing_a_part_update_like_evaluating_everything():
+    """A part erased on one key has its own, sparser sequence of keys: an edit of a
+    neighbouring key reaches further for that part (found by review on jumping-jacks)."""
+    rng = np.random.default_rng(8)
+    keys = random_keys(rng, count=9)
+    count = max(keys) + 10
+    frames = sorted(keys)
+    ev = Evaluator(keys, count)
+    ev.stick3d  # noqa: B018
+    current = ev.keys
+    current[frames[4]] = current[frames[4]].without_part("right_leg")
+    ev.set_keys(current, [frames[4]])
+    for k, part in ((frames[3], "right_leg"), (frames[5], "torso"), (frames[4], "left_arm")):
+        current = ev.keys
+        pose = current[k]
+        current[k] = pose.with_point(part, 3, pose.part(part)[3] + np.array([9.0, -4.0]))
+        ev.set_keys(current, [k])
+        fresh = Evaluator(current, count)
+        assert np.allclose(ev.frames2d.parts, fresh.frames2d.parts, atol=1e-9, equal_nan=True)
+        assert np.allclose(ev.stick3d, fresh.stick3d, atol=1e-6, equal_nan=True)
+    # and the part drawn again: the key is complete, the fast paths come back
+    current = ev.keys
+    current[frames[4]] = current[frames[4]].with_part(
+        "right_leg", keys[frames[4]].part("right_leg")
+    )
+    ev.set_keys(current, [frames[4]])
+    fresh = Evaluator(current, count)
+    assert np.allclose(ev.stick3d, fresh.stick3d, atol=1e-6, equal_nan=True)
