@@ -223,6 +223,7 @@ class SketchView(QGraphicsView):
         self._stroke: list[np.ndarray] = []
         self._drag_target: tuple[str, int] | None = None
         self._press_pos = QPointF()
+        self._press_frame = 0
         self._press_segment: tuple[str, int] | None = None
         self._pan_last = QPointF()
         self._shown_once = False
@@ -383,6 +384,8 @@ class SketchView(QGraphicsView):
         self.editStarted.emit()  # playback stops first: the edit is for the frame under it
         xy = self._canvas(event.position())
         self._press_pos = event.position()
+        # the gesture edits the frame it started on, even if the playhead moves meanwhile
+        self._press_frame = self._state.frame
         target = self._hit_point(xy)
         if target is not None and not self._starts_stroke_at(target):
             self._mode, self._drag_target = "point", target
@@ -428,9 +431,9 @@ class SketchView(QGraphicsView):
             self._raw.setPath(path)
         elif self._mode == "point":
             name, index = self._drag_target
-            self._show_preview(self._doc.pose_at(self._state.frame).with_point(name, index, xy))
+            self._show_preview(self._doc.pose_at(self._press_frame).with_point(name, index, xy))
         elif self._mode == "eyes":
-            pose = self._doc.pose_at(self._state.frame)
+            pose = self._doc.pose_at(self._press_frame)
             self._stroke.append(xy)
             if not pose.has("torso") and not self._hit_head(xy, slack=1.1):
                 # a drag that starts in the head and leaves it draws the torso (the engine
@@ -476,7 +479,7 @@ class SketchView(QGraphicsView):
         if self._mode is not None and event.button() != wanted:
             return
         mode, self._mode = self._mode, None
-        frame = self._state.frame
+        frame = self._press_frame
         if mode == "stroke":
             points = np.array(self._stroke)
             self._stroke = []

@@ -18,7 +18,7 @@ from PySide6.QtWidgets import (
 )
 
 MARGIN = 14  # pixels left and right of frames 0 and last
-KEY_HIT = 7  # pixels
+KEY_HIT = 5  # pixels: the key's diamond itself; beside it, a press scrubs
 
 
 class TimelineWidget(QWidget):

@@ -59,3 +59,41 @@ def test_a_part_is_shown_as_a_smooth_curve_through_its_five_points():
         after = segments[i + 1, 1] - segments[i + 1, 0]
         cos = before @ after / np.linalg.norm(before) / np.linalg.norm(after)
         assert cos > 0.99
+
+
+def test_a_drag_edits_the_frame_it_started_on_even_if_the_playhead_moves(qtbot, window):
+    """A keyboard shortcut can move the playhead mid-drag; the release must not land the
+    edit on another key (found in review)."""
+    from PySide6.QtCore import QPoint, Qt
+
+    from stickanimator.core.pose import PART_INDEX
+
+    from .conftest import view_pos
+
+    draw_figure(qtbot, window)
+    doc = window.doc
+    doc.duplicate_key(0, 30)
+    before30 = doc.key(30)
+    view = window.sketch
+    hand = view.pose.parts[PART_INDEX["left_arm"], 4]
+    start = view_pos(view, hand)
+    qtbot.mousePress(view.viewport(), Qt.MouseButton.LeftButton, pos=start)
+    for step in range(1, 7):
+        qtbot.mouseMove(view.viewport(), pos=start + QPoint(3 * step, -3 * step))
+    window.state.set_frame(30)  # e.g. Right arrow pressed during the drag
+    qtbot.mouseRelease(view.viewport(), Qt.MouseButton.LeftButton, pos=start + QPoint(18, -18))
+    assert doc.key(30) == before30
+    assert not np.allclose(doc.key(0).part("left_arm")[4], hand)
+
+
+def test_a_press_beside_a_key_on_the_timeline_scrubs_instead_of_moving_it(qtbot, window):
+    from PySide6.QtCore import QPoint
+
+    from .conftest import drag
+
+    draw_figure(qtbot, window)
+    timeline = window.timeline
+    x0 = round(timeline.x_of(0))
+    drag(qtbot, timeline, [QPoint(x0 + 7, 37), QPoint(x0 + 200, 37)])
+    assert window.doc.key_frames() == [0]
+    assert window.state.frame > 10
