@@ -17,6 +17,10 @@ from .pose import ATTACH_POINT, N_POINTS, PART_INDEX, Pose
 
 #: A stroke whose drawn length is below this many canvas units is a click, not a stroke.
 MIN_STROKE_LENGTH = 8.0
+#: The shortest torso, and how far a limb must reach from its joint, in head radii: a flick
+#: next to the head or a joint is a slip, and taking it would put every later stroke wrong.
+MIN_TORSO_LENGTH = 1.0
+MIN_LIMB_REACH = 0.6
 
 
 def arc_lengths(points: np.ndarray) -> np.ndarray:
@@ -123,7 +127,7 @@ class StrokeBuilder:
         if ends[1] < ends[0]:
             stroke = stroke[::-1]
         clipped = _clip_to_head(stroke, center, radius)
-        if clipped is None or arc_lengths(clipped)[-1] < MIN_STROKE_LENGTH:
+        if clipped is None or arc_lengths(clipped)[-1] < MIN_TORSO_LENGTH * radius:
             return self._refuse("The torso is too short: draw it down from the head.")
         torso = resample_polyline(clipped)
         pose = self.pose.with_part("torso", torso)
@@ -151,6 +155,8 @@ class StrokeBuilder:
         if end == 1:
             stroke = stroke[::-1]
         attach = joints[joint]
+        if np.linalg.norm(stroke - attach, axis=1).max() < MIN_LIMB_REACH * self.pose.head_radius:
+            return self._refuse(f"The {kind} is too short: pull it further out from the body.")
         if np.linalg.norm(stroke[0] - attach) > 0:
             stroke = np.vstack([attach, stroke])
         return self._place_limb(kind, resample_polyline(stroke))

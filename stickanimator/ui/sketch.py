@@ -47,9 +47,14 @@ HIT_RADIUS = 8.0  # screen pixels
 CLICK_SLOP = 4.0  # screen pixels a press may wander and still be a click
 
 
-def next_step_hint(pose: Pose | None) -> str:
-    """What to draw next, in the words of the drawing rules (empty when the pose is done)."""
-    if pose is None or pose.is_complete:
+def next_step_hint(pose: Pose | None, key_count: int = 0) -> str:
+    """What to do next, in the words of the drawing rules: the next part to draw, and after
+    the first pose, how to make the second (empty once there are two keys)."""
+    if pose is None:
+        return ""
+    if pose.is_complete:
+        if key_count == 1:
+            return "Pose done. Click further along the timeline, then drag a point to make the next key."
         return ""
     if not pose.has("torso"):
         return "Draw the body: start just below the head and pull downwards."
@@ -277,7 +282,9 @@ class SketchView(QGraphicsView):
         self._update_onion(frame)
 
     def _update_hint(self) -> None:
-        text = next_step_hint(self._pose)
+        text = next_step_hint(
+            self._pose, len(self._doc.key_frames()) if self._doc is not None else 0
+        )
         self._hint.setText(text)
         self._hint.setVisible(bool(text))
         if text and self._pose is not None:

@@ -122,3 +122,16 @@ def test_random_scribbles_never_raise():
             stroke[rng.integers(0, n)] = np.nan
         result = b.add(stroke)
         assert result.part in (None, *PART_NAMES)
+
+
+def test_a_flick_next_to_the_head_or_a_joint_is_not_a_part():
+    """A 12-unit slip below the head was once taken as the torso, and every later stroke
+    then went wrong (found by a usability test)."""
+    b = StrokeBuilder()
+    flick = b.add(line((0, 94), (2, 82)))
+    assert not flick.accepted and "too short" in flick.reason
+    assert b.add(line((0, 100), PELVIS)).accepted
+    shoulder = b.pose.part("torso")[1]
+    stub = b.add(line(shoulder, shoulder + [10, -5]))
+    assert not stub.accepted and "arm is too short" in stub.reason
+    assert b.add(line(shoulder, shoulder + [40, -30])).part == "left_arm"

@@ -97,3 +97,12 @@ def test_a_press_beside_a_key_on_the_timeline_scrubs_instead_of_moving_it(qtbot,
     drag(qtbot, timeline, [QPoint(x0 + 7, 37), QPoint(x0 + 200, 37)])
     assert window.doc.key_frames() == [0]
     assert window.state.frame > 10
+
+
+def test_after_the_first_pose_the_hint_says_how_to_make_the_next_key(qtbot, window):
+    draw_figure(qtbot, window)
+    hint = window.sketch._hint
+    assert hint.isVisible() and "timeline" in hint.text()
+    window.doc.duplicate_key(0, 30)
+    window.sketch.refresh()
+    assert not hint.isVisible()
