@@ -54,6 +54,38 @@ class Evaluator:
         self._proportions = proportions
         self._invalidate()
 
+    def copy(self) -> Evaluator:
+        """An independent evaluator with the same keys and the same caches (copied, so edits
+        of either leave the other alone): a scratch copy for a drag preview costs a few
+        array copies instead of evaluating every frame again."""
+        other = Evaluator.__new__(Evaluator)
+        other.__dict__.update(self.__dict__)
+        other._keys = dict(self._keys)
+        other._incomplete = set(self._incomplete)
+        f2d = self._frames2d
+        if f2d is not None:
+            xy = np.array(f2d.parts.transpose(3, 1, 2, 0))  # keep the points-major layout
+            other._frames2d = Frames2D(
+                xy.transpose(3, 1, 2, 0),
+                f2d.head_center.copy(),
+                f2d.head_radius.copy(),
+                f2d.eyes.copy(),
+                f2d.drawn.copy(),
+            )
+        if self._stick3d is not None:
+            other._stick3d = np.array(self._stick3d.transpose(3, 1, 2, 0)).transpose(3, 1, 2, 0)
+        if self._measure is not None:
+            m = self._measure
+            other._measure = Measure(
+                np.array(m.lengths.T).T,
+                np.array(m.split.T).T,
+                np.array(m.arc.transpose(1, 2, 0)).transpose(2, 0, 1),
+            )
+        for name in ("_lengths", "_block_max"):
+            value = getattr(self, name)
+            setattr(other, name, None if value is None else value.copy())
+        return other
+
     # -- options -----------------------------------------------------------------------------
     @property
     def frame_count(self) -> int:

@@ -231,3 +231,19 @@ def test_edits_next_to_a_key_missing_a_part_update_like_evaluating_everything():
     ev.set_keys(current, [frames[4]])
     fresh = Evaluator(current, count)
     assert np.allclose(ev.stick3d, fresh.stick3d, atol=1e-6, equal_nan=True)
+
+
+def test_a_copied_evaluator_is_independent_and_stays_exact():
+    rng = np.random.default_rng(12)
+    keys = random_keys(rng, count=8)
+    count = max(keys) + 10
+    ev = Evaluator(keys, count)
+    before = ev.stick3d.copy()
+    twin = ev.copy()
+    k = sorted(keys)[3]
+    edited = twin.keys
+    edited[k] = edited[k].with_point("left_arm", 4, edited[k].part("left_arm")[4] + 7)
+    twin.set_keys(edited, [k])
+    assert np.array_equal(ev.stick3d, before)  # the original is untouched
+    assert np.allclose(twin.stick3d, Evaluator(edited, count).stick3d, atol=1e-6)
+    assert not np.allclose(twin.stick3d, before, equal_nan=True)
