@@ -29,6 +29,7 @@ from .lift import (
     measure_limbs,
     signed_depths,
     torso_depths,
+    torso_rows,
 )
 from .pose import ATTACH_POINT, PART_INDEX, PART_NAMES, Pose
 from .proportions import upper_fraction
@@ -338,12 +339,9 @@ class Evaluator:
         if self._stick3d is None or self._measure is None:
             return
         m = self._measure
-        tx, ty = torso[..., 0], torso[..., 1]
-        seg = np.sqrt(np.diff(tx, axis=1) ** 2 + np.diff(ty, axis=1) ** 2)
-        m.arc[lo:hi, 0, 0] = 0.0
-        m.arc[lo:hi, 0, 1:] = np.cumsum(seg, axis=1)
-        m.lengths[lo:hi, 0] = seg[:, 0]
-        m.lengths[lo:hi, 1] = np.hypot(tx[:, 4] - tx[:, 1], ty[:, 4] - ty[:, 1])
+        arc, neck, trunk = torso_rows(torso[..., 0].T, torso[..., 1].T)
+        m.arc[lo:hi, 0] = arc.T
+        m.lengths[lo:hi, 0], m.lengths[lo:hi, 1] = neck, trunk
         changed = self._refresh_lengths(lo, hi)
         if changed.any():
             self._relift_changed(changed)

@@ -119,6 +119,15 @@ def measure_limbs(limbs: np.ndarray, upper_share: np.ndarray) -> tuple[np.ndarra
     return arc.transpose(2, 0, 1), split.T, np.stack([upper, lower], -1).transpose(1, 0, 2)
 
 
+def torso_rows(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The torso measured from its points' rows x, y (5, F): arc (5, F), and the drawn
+    lengths (F,) of the neck (points 0..1) and the trunk (1..4, shoulder to pelvis)."""
+    tx, ty = x[1:] - x[:-1], y[1:] - y[:-1]
+    seg = np.sqrt(tx * tx + ty * ty)
+    bx, by = x[4] - x[1], y[4] - y[1]
+    return _cumulative_rows(seg), seg[0], np.sqrt(bx * bx + by * by)
+
+
 def measure(parts: np.ndarray, proportions: str = "adult") -> Measure:
     """Measure parts (F, 5, 5, 2): drawn bone lengths and elbow/knee positions. The arrays
     of the result are points-major underneath, like the engine's."""
@@ -128,13 +137,8 @@ def measure(parts: np.ndarray, proportions: str = "adult") -> Measure:
     limb_arc, split, upper, lower = _limb_rows(x[1:], y[1:], upper_fraction(proportions))
     arc = np.empty(x.shape)
     arc[1:] = limb_arc
-    tx, ty = x[0, 1:] - x[0, :-1], y[0, 1:] - y[0, :-1]
-    seg = np.sqrt(tx * tx + ty * ty)
-    arc[0] = _cumulative_rows(seg)
     lengths = np.empty((len(BONE_NAMES), f))
-    lengths[0] = seg[0]
-    bx, by = x[0, 4] - x[0, 1], y[0, 4] - y[0, 1]
-    lengths[1] = np.sqrt(bx * bx + by * by)
+    arc[0], lengths[0], lengths[1] = torso_rows(x[0], y[0])
     lengths[2::2], lengths[3::2] = upper, lower
     return Measure(lengths.T, split.T, arc.transpose(2, 0, 1))
 
