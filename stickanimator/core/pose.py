@@ -97,12 +97,6 @@ class Pose:
         """(5, 2) points of a part (NaN when undrawn)."""
         return self.parts[PART_INDEX[name]]
 
-    def attach_point(self, name: str) -> np.ndarray | None:
-        """(2,) the torso point a limb hangs from, or None without a torso."""
-        if name == "torso" or not self.has("torso"):
-            return None
-        return self.parts[0, ATTACH_POINT[name]]
-
     # -- edits (each returns a new pose) ---------------------------------------------------
     def replace(self, **changes) -> Pose:
         values = {

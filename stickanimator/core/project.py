@@ -59,9 +59,6 @@ class Project:
     keys: dict[int, Pose] = field(default_factory=dict)
     extra: dict = field(default_factory=dict)
 
-    def sorted_frames(self) -> list[int]:
-        return sorted(self.keys)
-
     def copy(self) -> Project:
         return Project(self.settings, self.avatar, dict(self.keys), dict(self.extra))
 

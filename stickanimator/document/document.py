@@ -182,10 +182,10 @@ class ProjectDocument(QObject):
 
     # -- avatar -----------------------------------------------------------------------------------
     def _avatar_api(self):
-        try:
-            from ..io import avatar as avatar_io
-        except ImportError:
-            return None
+        """io.avatar, imported on first use: avatars need scipy and pygltflib, which the
+        window does not wait for."""
+        from ..io import avatar as avatar_io
+
         return avatar_io
 
     def _avatar_file(self, api, path: Path):
@@ -213,22 +213,18 @@ class ProjectDocument(QObject):
         api = self._avatar_api()
         avatar = mapping = None
         self._avatar_error = None
-        if api is not None:
-            if ref is not None:
-                try:
-                    avatar, mapping = self._humanoid(api, ref)
-                except api.AvatarError as error:
-                    self._avatar_error = str(error)
-            if avatar is None:
-                avatar, mapping = self._default_humanoid(api)
+        if ref is not None:
+            try:
+                avatar, mapping = self._humanoid(api, ref)
+            except api.AvatarError as error:
+                self._avatar_error = str(error)
+        if avatar is None:
+            avatar, mapping = self._default_humanoid(api)
         retargeter = None
         if avatar is not None and mapping is not None:
-            try:
-                from ..core.retarget import Retargeter
-            except ImportError:
-                retargeter = None
-            else:
-                retargeter = Retargeter(avatar, mapping)
+            from ..core.retarget import Retargeter
+
+            retargeter = Retargeter(avatar, mapping)
         self._avatar_state = (ref, avatar, mapping, retargeter)
         return avatar, mapping, retargeter
 
@@ -275,7 +271,8 @@ class ProjectDocument(QObject):
         return self._motion_reference
 
     def avatar_motion_at(self, frame: int):
-        """`core.retarget.AvatarMotion` with F = 1 for `frame`, or None without avatar code.
+        """`core.retarget.AvatarMotion` with F = 1 for `frame`, or None without an avatar
+        (only when even the built-in one cannot be loaded).
         Root motion is measured from `avatar_root_reference`, so frames solved one at a time
         agree with one solve of all frames given the same reference."""
         frame = self._clamp(frame)
@@ -548,11 +545,10 @@ class ProjectDocument(QObject):
         path = Path(path).expanduser().absolute()
         api = self._avatar_api()
         ref = AvatarRef(str(path), {})
-        if api is not None:
-            try:
-                self._humanoid(api, ref)
-            except api.AvatarError as error:
-                return refused(str(error))
+        try:
+            self._humanoid(api, ref)
+        except api.AvatarError as error:
+            return refused(str(error))
         return self._push(cmd.SetAvatarCommand(self, ref))
 
     def set_mapping(self, overrides: Mapping[str, list[str] | None]) -> EditResult:
@@ -571,11 +567,10 @@ class ProjectDocument(QObject):
                 mapping.pop(str(role), None)
         api = self._avatar_api()
         new_ref = AvatarRef(ref.path, mapping)
-        if api is not None:
-            try:
-                self._humanoid(api, new_ref)
-            except api.AvatarError as error:
-                return refused(str(error))
+        try:
+            self._humanoid(api, new_ref)
+        except api.AvatarError as error:
+            return refused(str(error))
         return self._push(cmd.SetMappingCommand(self, new_ref))
 
     # -- files -------------------------------------------------------------------------------------
@@ -606,11 +601,9 @@ class ProjectDocument(QObject):
         if ref is None:
             return
         path = resolve_avatar_path(ref, self._file_path)
-        if path is None or path.is_file():
-            problem = None
-            if self._avatar_api() is not None:
-                self._resolved_avatar()
-                problem = self._avatar_error
+        if path.is_file():
+            self._resolved_avatar()
+            problem = self._avatar_error
         else:
             problem = f"The avatar file {path} was not found."
             self._avatar_error = problem

@@ -159,21 +159,15 @@ def read_project(path: str | os.PathLike) -> Project:
         reason = error.strerror or str(error)
         raise StickFileError(f"the file could not be read ({reason})", path=path) from error
     try:
-        return loads_project(data, base_dir=path.parent)
+        return loads_project(data)
     except StickFileError as error:
         error.path = path
         raise
 
 
-def loads_project(
-    data: str | bytes | bytearray, base_dir: str | os.PathLike | None = None
-) -> Project:
-    """Parse a version-1 project from text or UTF-8 bytes.
-
-    `base_dir` is the folder the text came from. Relative avatar paths are kept as written
-    (see `resolve_avatar_path`), so the argument only matters to callers that resolve them.
-    """
-    del base_dir  # the model keeps paths as written; see resolve_avatar_path
+def loads_project(data: str | bytes | bytearray) -> Project:
+    """Parse a version-1 project from text or UTF-8 bytes. Relative avatar paths are kept as
+    written (`resolve_avatar_path` and `with_absolute_avatar` resolve them)."""
     raw = _parse_json(data)
     _check_header(raw)
     error = _first_schema_error(raw)
