@@ -5,6 +5,8 @@ transport bar (play/pause, loop, previous/next key, frame number).
 
 from __future__ import annotations
 
+from bisect import bisect_left, bisect_right
+
 from PySide6.QtCore import QPointF, QRectF, QSize, Qt, Signal
 from PySide6.QtGui import QColor, QFont, QPainter, QPen, QPolygonF
 from PySide6.QtWidgets import (
@@ -61,7 +63,7 @@ class TimelineWidget(QWidget):
         self.refresh()
 
     def refresh(self, *_args) -> None:
-        self._keys = sorted(self._doc.key_frames())
+        self._keys = self._doc.key_frames()  # sorted
         self._fps = self._doc.settings.fps
         self._state.set_selected_keys(set(self._state.selected_keys) & set(self._keys))
         self.update()
@@ -82,12 +84,19 @@ class TimelineWidget(QWidget):
 
     # -- painting --------------------------------------------------------------------------
     def paintEvent(self, event) -> None:  # noqa: N802
+        """Paint only what lies in the damaged rectangle: playback repaints two 16-pixel
+        strips per frame, and a 10-minute animation has 18,000 ticks and thousands of keys."""
         painter = QPainter(self)
         painter.setRenderHint(QPainter.RenderHint.Antialiasing)
         w, h = self.width(), self.height()
-        painter.fillRect(self.rect(), QColor(246, 246, 244))
+        rect = event.rect()
+        painter.fillRect(rect, QColor(246, 246, 244))
         count = self._state.frame_count
         fps = max(self._fps, 1)
+        # frames whose marks can reach into the rectangle (a diamond is 5 px wide, a label
+        # starts 3 px right of its line and runs further right)
+        first = self.frame_at(rect.left() - 8)
+        last = self.frame_at(rect.right() + 8)
         small = QFont(self.font())
         small.setPointSizeF(max(7.0, small.pointSizeF() * 0.8))
         painter.setFont(small)
@@ -95,25 +104,32 @@ class TimelineWidget(QWidget):
         px_per_frame = (w - 2 * MARGIN) / max(count - 1, 1)
         step = 1 if px_per_frame >= 4 else (5 if px_per_frame * 5 >= 4 else fps)
         painter.setPen(QPen(QColor(190, 190, 190), 1))
-        for f in range(0, count, step):
+        for f in range(-(-first // step) * step, last + 1, step):
             x = self.x_of(f)
             painter.drawLine(QPointF(x, 16), QPointF(x, 21))
         painter.setPen(QPen(QColor(90, 90, 90), 1))
-        for f in range(0, count, fps):
+        label_width = painter.fontMetrics().horizontalAdvance(f"{count // fps}s · {count}") + 3
+        label_first = self.frame_at(rect.left() - label_width)
+        for f in range(-(-label_first // fps) * fps, last + 1, fps):
             x = self.x_of(f)
             painter.drawLine(QPointF(x, 14), QPointF(x, h - 4))
             painter.drawText(QPointF(x + 3, 12), f"{f // fps}s · {f}")
         # key track
         track = QRectF(MARGIN, 28, w - 2 * MARGIN, 18)
-        painter.fillRect(track, QColor(232, 232, 228))
+        painter.fillRect(track.intersected(QRectF(rect)), QColor(232, 232, 228))
         selected = self._state.selected_keys
-        moving = set(self._drag["frames"]) if self._drag and self._drag.get("delta") else set()
-        for k in self._keys:
-            if k in moving:
-                self._paint_key(painter, k, QColor(0, 0, 0, 60), False)
-                self._paint_key(painter, k + self._drag["delta"], QColor(0, 0, 0), True)
-            else:
+        drag = self._drag if self._drag and self._drag.get("delta") else None
+        if drag is None:
+            for k in self._keys[bisect_left(self._keys, first) : bisect_right(self._keys, last)]:
                 self._paint_key(painter, k, QColor(0, 0, 0), k in selected)
+        else:  # a drag in progress repaints everything: the moved keys can be anywhere
+            moving = set(drag["frames"])
+            for k in self._keys:
+                if k in moving:
+                    self._paint_key(painter, k, QColor(0, 0, 0, 60), False)
+                    self._paint_key(painter, k + drag["delta"], QColor(0, 0, 0), True)
+                else:
+                    self._paint_key(painter, k, QColor(0, 0, 0), k in selected)
         # playhead
         x = self.x_of(self._state.frame)
         painter.setPen(QPen(QColor(220, 40, 40), 2))

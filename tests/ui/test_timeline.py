@@ -1,0 +1,80 @@
+"""The timeline and its transport bar: what a repaint paints, keys dropped on keys, the frame
+box and the keyboard."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from PySide6.QtCore import QPoint, QRect
+from PySide6.QtGui import QImage, QPainter, QRegion
+
+from stickanimator.resources import resource_path
+
+pytestmark = pytest.mark.gui
+
+
+def standing():
+    from stickanimator.io.stickfile import read_project
+
+    return read_project(resource_path("examples", "wave.stick")).keys[0]
+
+
+def long_animation(window, frames=18_000, keys=2_100):
+    doc = window.doc
+    doc.set_settings(duration_frames=frames)
+    pose = standing()
+    doc.paste_keys({round(i * (frames - 1) / (keys - 1)): pose for i in range(keys)})
+    return doc
+
+
+def rendered(widget, rect: QRect | None = None) -> QImage:
+    """`rect` of the widget (all of it by default) painted by one paint event for `rect`."""
+    rect = rect or widget.rect()
+    image = QImage(rect.size(), QImage.Format.Format_ARGB32)
+    image.fill(0)
+    painter = QPainter(image)
+    widget.render(painter, QPoint(0, 0), QRegion(rect))  # rect's corner lands at (0, 0)
+    painter.end()
+    return image
+
+
+def pixels(image: QImage) -> np.ndarray:
+    """(H, W, 4) int copy of an ARGB32 image."""
+    data = np.frombuffer(image.constBits(), np.uint8, image.sizeInBytes())
+    return data.reshape(image.height(), image.bytesPerLine() // 4, 4)[:, : image.width()].astype(
+        int
+    )
+
+
+def test_a_playhead_strip_repaint_paints_only_the_keys_in_it(qtbot, window, monkeypatch):
+    long_animation(window)
+    timeline = window.timeline
+    painted = []
+    original = type(timeline)._paint_key
+    monkeypatch.setattr(
+        type(timeline),
+        "_paint_key",
+        lambda self, painter, frame, *a: (
+            painted.append(frame),
+            original(self, painter, frame, *a),
+        ),
+    )
+    x = round(timeline.x_of(9000))
+    rendered(timeline, QRect(x - 8, 0, 16, timeline.height()))
+    assert painted, "the keys under the strip are painted"
+    assert len(painted) < 100  # of 2,100 (about 2.3 keys a pixel)
+    assert all(abs(timeline.x_of(f) - x) <= 17 for f in painted)
+
+
+@pytest.mark.parametrize("frame", [0, 30, 1234, 9000, 17_999])
+def test_a_strip_repaint_looks_like_the_same_strip_of_a_full_repaint(qtbot, window, frame):
+    long_animation(window)
+    timeline = window.timeline
+    window.state.set_selected_keys({window.doc.key_frames()[3]})
+    full = rendered(timeline)
+    x = round(timeline.x_of(frame))
+    strip = QRect(x - 8, 0, 16, timeline.height()).intersected(timeline.rect())
+    part = rendered(timeline, strip)
+    # text rasterised under another clip may differ by a level or two; a mark left out
+    # (a key, a tick, a label) differs by far more
+    assert np.abs(pixels(part) - pixels(full.copy(strip))).max() <= 8
