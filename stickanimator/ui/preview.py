@@ -1,9 +1,9 @@
 """The avatar's pose for a pose that is being dragged and is not in the document yet.
 
 While a point or the eyes are dragged the document is untouched (one command on release), but
-the avatar should follow the mouse. This keeps a scratch `Evaluator` with the document's keys
-and re-evaluates only the dragged frame's neighbourhood per move (about 4 ms on the default
-avatar), then solves the avatar for that one frame the way `ProjectDocument.avatar_motion_at`
+the avatar should follow the mouse. This keeps a scratch copy of the document's `Evaluator`
+(`Evaluator.copy`: its caches copied, nothing evaluated again) and re-evaluates only the
+dragged frame's neighbourhood per move (about 4 ms on the default avatar), then solves the avatar for that one frame the way `ProjectDocument.avatar_motion_at`
 does: the document's retargeter and root reference (`document.root_reference`) as they were
 when the drag began. On release the document's own answer replaces it.
 """
@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..core.animation import Evaluator
 from ..core.pose import Pose
 from ..core.retarget import root_reference
 
@@ -21,12 +20,9 @@ class DragPreview:
     """Built from a document when a drag starts; `motion(frame, pose)` per mouse move."""
 
     def __init__(self, doc) -> None:
-        settings = doc.settings
-        self._keys = {f: doc.key(f) for f in doc.key_frames()}
-        self._evaluator = Evaluator(
-            self._keys, doc.frame_count, settings.interpolation, settings.proportions
-        )
-        self._root_motion = settings.root_motion
+        self._evaluator = doc.evaluator.copy()
+        self._keys = self._evaluator.keys
+        self._root_motion = doc.settings.root_motion
         self._retargeter = doc.avatar_retargeter
         self._reference = doc.avatar_root_reference if self._keys else None
 
