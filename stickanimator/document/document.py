@@ -59,6 +59,7 @@ class ProjectDocument(QObject):
         # evaluation caches
         self._evaluator = None
         self._pending: set[int] | None = set()  # key frames changed since the evaluator saw them
+        self._sorted_keys: list[int] | None = None  # key_frames(), until the keys change
         self._pose_cache: dict[int, Pose] = {}
         self._motion_cache: dict[int, object] = {}
         self._motion_reference: tuple[np.ndarray, float] | None = None
@@ -125,7 +126,11 @@ class ProjectDocument(QObject):
 
     # -- keys -----------------------------------------------------------------------------------
     def key_frames(self) -> list[int]:
-        return sorted(self._keys)
+        """The key frames in order (a copy of a list kept until the keys change: views ask
+        on every playback frame)."""
+        if self._sorted_keys is None:
+            self._sorted_keys = sorted(self._keys)
+        return list(self._sorted_keys)
 
     def is_key(self, frame: int) -> bool:
         return int(frame) in self._keys
@@ -297,6 +302,7 @@ class ProjectDocument(QObject):
 
     # -- what commands call (the only code that changes the project) -------------------------------
     def _invalidate(self, frames: Iterable[int] | None) -> None:
+        self._sorted_keys = None
         self._pose_cache.clear()
         self._motion_cache.clear()
         self._motion_reference = None

@@ -31,8 +31,9 @@ from ..resources import resource_path
 from .avatar_view import AvatarView
 from .dialogs import AboutDialog, GuideDialog, MappingDialog, SettingsDialog, show_error
 from .exports import available_exports
+from .messages import plural
 from .sketch import SketchView
-from .state import EditorState, Player
+from .state import EditorState, Player, neighbour_keys
 from .timeline import TimelinePanel
 
 log = logging.getLogger(__name__)
@@ -66,6 +67,7 @@ class MainWindow(QMainWindow):
         self.state = EditorState(self)
         self.player = Player(self.state, self)
         self._clipboard: dict[int, object] = {}
+        self._enabled_for: tuple | None = None  # what the actions were last enabled for
         self.setAcceptDrops(True)
         self.setWindowIcon(QIcon(str(resource_path("icons", "stickanimator.svg"))))
         self.setWindowTitle(APP_NAME)
@@ -384,31 +386,43 @@ class MainWindow(QMainWindow):
         self.setWindowModified(bool(self.doc.is_dirty))
 
     def _update_enabled(self, *_args) -> None:
+        """Enable the actions that apply here and say where the playhead is. Runs on every
+        playback frame: the actions are touched only when what they depend on changed."""
         if self.doc is None:
             return
         frame = self.state.frame
-        keys = sorted(self.doc.key_frames())
+        keys = self.doc.key_frames()
+        is_key = self.doc.is_key(frame)
+        previous, following = neighbour_keys(keys, frame)
         pose = self.doc.pose_at(frame)  # the sketch may not have re-read it yet
-        selected = self.state.selected_keys or ({frame} if self.doc.is_key(frame) else set())
-        act = self.actions
-        act["copy"].setEnabled(bool(selected))
-        act["delete_keys"].setEnabled(bool(selected))
-        act["duplicate"].setEnabled(len(selected) == 1)
-        act["paste"].setEnabled(bool(self._clipboard))
-        act["prev_key"].setEnabled(any(k < frame for k in keys))
-        act["next_key"].setEnabled(any(k > frame for k in keys))
-        act["add_key"].setEnabled(not self.doc.is_key(frame))
-        drawn = pose.drawn if pose is not None else [False] * 5
-        act["clear_pose"].setEnabled(bool(any(drawn)))
-        for i, name in enumerate(PART_NAMES):
-            act[f"erase_{name}"].setEnabled(bool(drawn[i]))
-        act["swap_arms"].setEnabled(bool(drawn[1] or drawn[2]))
-        act["swap_legs"].setEnabled(bool(drawn[3] or drawn[4]))
-        count = int(sum(bool(d) for d in drawn))
-        where = "key" if self.doc.is_key(frame) else ("in-between" if keys else "no keys yet")
-        plural = "" if len(keys) == 1 else "s"
+        drawn = tuple(bool(d) for d in pose.drawn)
+        selected = len(self.state.selected_keys) or int(is_key)
+        wanted = (
+            selected,
+            bool(self._clipboard),
+            previous is not None,
+            following is not None,
+            is_key,
+            drawn,
+        )
+        if wanted != self._enabled_for:
+            self._enabled_for = wanted
+            act = self.actions
+            act["copy"].setEnabled(bool(selected))
+            act["delete_keys"].setEnabled(bool(selected))
+            act["duplicate"].setEnabled(selected == 1)
+            act["paste"].setEnabled(bool(self._clipboard))
+            act["prev_key"].setEnabled(previous is not None)
+            act["next_key"].setEnabled(following is not None)
+            act["add_key"].setEnabled(not is_key)
+            act["clear_pose"].setEnabled(any(drawn))
+            for i, name in enumerate(PART_NAMES):
+                act[f"erase_{name}"].setEnabled(drawn[i])
+            act["swap_arms"].setEnabled(drawn[1] or drawn[2])
+            act["swap_legs"].setEnabled(drawn[3] or drawn[4])
+        where = "key" if is_key else ("in-between" if keys else "no keys yet")
         self.part_label.setText(
-            f"Frame {frame} ({where}) · {count}/5 parts · {len(keys)} key{plural}"
+            f"Frame {frame} ({where}) · {sum(drawn)}/5 parts · {plural(len(keys), 'key')}"
         )
 
     def show_message(self, text: str) -> None:
@@ -707,14 +721,14 @@ class MainWindow(QMainWindow):
         self.show_message(f"Duplicated the key at frame {src} to frame {dst}.")
 
     def prev_key(self) -> None:
-        earlier = [k for k in self.doc.key_frames() if k < self.state.frame]
-        if earlier:
-            self.state.set_frame(max(earlier))
+        previous, _ = neighbour_keys(self.doc.key_frames(), self.state.frame)
+        if previous is not None:
+            self.state.set_frame(previous)
 
     def next_key(self) -> None:
-        later = [k for k in self.doc.key_frames() if k > self.state.frame]
-        if later:
-            self.state.set_frame(min(later))
+        _, following = neighbour_keys(self.doc.key_frames(), self.state.frame)
+        if following is not None:
+            self.state.set_frame(following)
 
     def _swap(self, pair: str) -> None:
         self.doc.swap_sides(self.state.frame, pair)

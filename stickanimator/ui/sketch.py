@@ -28,6 +28,7 @@ from .geometry import (
     scene_from_canvas,
     smooth_curve,
 )
+from .state import neighbour_keys
 
 INK = QColor(20, 20, 20)
 INBETWEEN = QColor(175, 175, 175)
@@ -232,6 +233,7 @@ class SketchView(QGraphicsView):
         self._press_segment: tuple[str, int] | None = None
         self._pan_last = QPointF()
         self._shown_once = False
+        self._onion_shown: tuple | None = None  # (previous key, next key) the onion shows
         self.paint_count = 0
         self.reset_view()
 
@@ -244,11 +246,13 @@ class SketchView(QGraphicsView):
         if self._doc is not None:
             self._doc.changed.disconnect(self._on_changed)
         self._doc = doc
+        self._onion_shown = None
         doc.changed.connect(self._on_changed)
         self.cancel_interaction()
         self.refresh()
 
     def _on_changed(self, change) -> None:
+        self._onion_shown = None  # the neighbouring keys may have changed
         if self._mode in ("point", "eyes"):
             # the document moved under a drag (an undo from the menu): drop the preview
             self.cancel_interaction()
@@ -294,13 +298,16 @@ class SketchView(QGraphicsView):
             self._hint.setPos(top.x() - width / 2, top.y() - 34)
 
     def _update_onion(self, frame: int) -> None:
-        keys = sorted(self._doc.key_frames()) if self._state.onion else []
-        before = [k for k in keys if k < frame]
-        after = [k for k in keys if k > frame]
-        for item, frames in ((self._onion_prev, before[-1:]), (self._onion_next, after[:1])):
-            item.setVisible(bool(frames))
-            if frames:
-                item.set_pose(self._doc.key(frames[0]))
+        """Show the keys either side faintly; playback crosses many frames between two keys,
+        so the figures are rebuilt only when the neighbours (or the document) change."""
+        shown = neighbour_keys(self._doc.key_frames(), frame) if self._state.onion else (None, None)
+        if shown == self._onion_shown:
+            return
+        self._onion_shown = shown
+        for item, key in zip((self._onion_prev, self._onion_next), shown, strict=True):
+            item.setVisible(key is not None)
+            if key is not None:
+                item.set_pose(self._doc.key(key))
 
     # -- view ------------------------------------------------------------------------------
     def reset_view(self) -> None:

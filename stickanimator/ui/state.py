@@ -6,7 +6,17 @@ Views share one `EditorState`; none of this is saved in the project or put on th
 
 from __future__ import annotations
 
+from bisect import bisect_left, bisect_right
+
 from PySide6.QtCore import QElapsedTimer, QObject, Qt, QTimer, Signal
+
+
+def neighbour_keys(keys: list[int], frame: int) -> tuple[int | None, int | None]:
+    """The last key before `frame` and the first after it in the sorted `keys` (None where
+    there is none); `frame` itself does not count."""
+    before = bisect_left(keys, frame)
+    after = bisect_right(keys, frame)
+    return (keys[before - 1] if before else None, keys[after] if after < len(keys) else None)
 
 
 class EditorState(QObject):

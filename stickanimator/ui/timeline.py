@@ -62,8 +62,13 @@ class TimelineWidget(QWidget):
         doc.changed.connect(self.refresh)
         self.refresh()
 
+    @property
+    def key_frames(self) -> list[int]:
+        """The document's key frames as last read (sorted; re-read on every change)."""
+        return self._keys
+
     def refresh(self, *_args) -> None:
-        self._keys = self._doc.key_frames()  # sorted
+        self._keys = self._doc.key_frames()
         self._fps = self._doc.settings.fps
         self._state.set_selected_keys(set(self._state.selected_keys) & set(self._keys))
         self.update()
@@ -284,7 +289,8 @@ class TimelinePanel(QWidget):
         if self._doc is not None:
             fps = self._doc.settings.fps
             total = self._doc.frame_count
-            kind = "key" if self._doc.is_key(frame) else "in-between"
-            if not self._doc.key_frames():
-                kind = "no keys yet"
+            if self._doc.is_key(frame):
+                kind = "key"
+            else:
+                kind = "in-between" if self.timeline.key_frames else "no keys yet"
             self.time_label.setText(f"{frame / fps:5.2f} s of {total / fps:.2f} s · {kind}")

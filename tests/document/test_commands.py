@@ -402,3 +402,32 @@ def test_clearing_the_only_key_still_evaluates(doc):
     assert doc.clear_pose(0)
     assert doc.pose_at(5).drawn_count == 0
     assert np.isnan(doc.stick3d_at(5)).all()
+
+
+def test_key_frames_follow_every_kind_of_change(doc, monkeypatch):
+    """key_frames() is kept sorted between changes (views ask on every playback frame), so
+    it must be renewed by key edits, undo, settings that drop or move keys, and new/open."""
+    import stickanimator.document.document as document_module
+
+    pose = figure()
+    with_keys(doc, {40: pose, 10: pose})
+    assert doc.key_frames() == [10, 40]
+    calls = []
+    monkeypatch.setattr(
+        document_module, "sorted", lambda v: (calls.append(1), sorted(v))[1], raising=False
+    )
+    doc.key_frames()
+    doc.key_frames().append(99)  # a copy: the caller cannot change the document's list
+    assert doc.key_frames() == [10, 40]
+    assert calls == []  # asked again without a change: nothing sorted
+    doc.move_key(40, 5)
+    assert doc.key_frames() == [5, 10]
+    doc.undo_stack.undo()
+    assert doc.key_frames() == [10, 40]
+    doc.set_settings(duration_frames=30)  # drops the key on 40
+    assert doc.key_frames() == [10]
+    doc.undo_stack.undo()
+    doc.set_settings(fps=60)  # keys keep their timing
+    assert doc.key_frames() == [20, 80]
+    doc.new()
+    assert doc.key_frames() == []
