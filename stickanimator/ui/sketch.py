@@ -79,7 +79,9 @@ def handle_points(pose: Pose) -> list[tuple[str, int]]:
 
 
 class FigureItem(QGraphicsItem):
-    """Draws one pose. Paths are built in `set_pose`, so paint only strokes them."""
+    """Draws one pose. Its geometry (paths, handles, the sampled curves the hit tests use) is
+    built in `set_pose`; colours and the selected handle are applied in `paint`, so restyling
+    or selecting rebuilds nothing."""
 
     def __init__(self, *, color: QColor = INK, width: float = 3.0, handles: bool = True):
         super().__init__()
@@ -88,49 +90,52 @@ class FigureItem(QGraphicsItem):
         self._handles = handles
         self._depth_colours = True
         self._pose: Pose | None = None
-        self._segments: list[tuple[QPainterPath, QColor]] = []
-        self._points: list[tuple[QPointF, bool]] = []
+        self._segments: list[tuple[QPainterPath, int]] = []  # (path, depth flag)
+        self._curves: list[tuple[str, int, np.ndarray]] = []  # (part, segment, samples)
+        self._points: list[tuple[QPointF, tuple[str, int]]] = []
         self._head = QRectF()
         self._eyes: list[QPointF] = []
         self._bounds = QRectF()
         self._selected: tuple[str, int] | None = None
 
     def set_style(self, color: QColor, *, depth_colours: bool = True) -> None:
-        self._color = QColor(color)
-        self._depth_colours = depth_colours
-        if self._pose is not None:
-            self.set_pose(self._pose)
+        if color != self._color or depth_colours != self._depth_colours:
+            self._color = QColor(color)
+            self._depth_colours = depth_colours
+            self.update()
 
     def set_selected_point(self, selection: tuple[str, int] | None) -> None:
-        self._selected = selection
-        if self._pose is not None:
-            self.set_pose(self._pose)
+        if selection != self._selected:
+            self._selected = selection
+            self.update()
 
     def pose(self) -> Pose | None:
         return self._pose
 
+    def curves(self) -> list[tuple[str, int, np.ndarray]]:
+        """(part name, segment, (M, 2) canvas samples) of every drawn segment, as painted."""
+        return self._curves
+
     def set_pose(self, pose: Pose | None) -> None:
         self.prepareGeometryChange()
         self._pose = pose
-        self._segments, self._points, self._eyes = [], [], []
+        self._segments, self._curves, self._points, self._eyes = [], [], [], []
         if pose is None:
             self._bounds = QRectF()
             self.update()
             return
-        colours = {DEPTH_TOWARD: TOWARD, DEPTH_AWAY: AWAY}
         for p in np.flatnonzero(pose.drawn):
             curve = smooth_curve(pose.parts[p])
             for s, samples in enumerate(curve):
                 path = QPainterPath(scene_from_canvas(samples[0]))
                 for xy in samples[1:]:
                     path.lineTo(scene_from_canvas(xy))
-                flag = int(pose.depth[p, s])
-                colour = colours.get(flag, self._color) if self._depth_colours else self._color
-                self._segments.append((path, colour))
+                self._segments.append((path, int(pose.depth[p, s])))
+                self._curves.append((PART_NAMES[p], s, samples))
         if self._handles:
             for name, i in handle_points(pose):
                 xy = pose.parts[PART_NAMES.index(name), i]
-                self._points.append((scene_from_canvas(xy), (name, i) == self._selected))
+                self._points.append((scene_from_canvas(xy), (name, i)))
         r = pose.head_radius
         c = scene_from_canvas(pose.head_center)
         self._head = QRectF(c.x() - r, c.y() - r, 2 * r, 2 * r)
@@ -154,8 +159,9 @@ class FigureItem(QGraphicsItem):
         painter.setBrush(Qt.BrushStyle.NoBrush)
         painter.setPen(pen)
         painter.drawEllipse(self._head)
-        for path, colour in self._segments:
-            pen.setColor(colour)
+        colours = {DEPTH_TOWARD: TOWARD, DEPTH_AWAY: AWAY} if self._depth_colours else {}
+        for path, flag in self._segments:
+            pen.setColor(colours.get(flag, self._color))
             painter.setPen(pen)
             painter.drawPath(path)
         painter.setPen(Qt.PenStyle.NoPen)
@@ -168,8 +174,8 @@ class FigureItem(QGraphicsItem):
             scale = painter.worldTransform().m11() or 1.0
             r = HANDLE_RADIUS / scale
             painter.setPen(QPen(self._color, 1.2 / scale))
-            for point, selected in self._points:
-                painter.setBrush(SELECTED if selected else QColor(255, 255, 255))
+            for point, handle in self._points:
+                painter.setBrush(SELECTED if handle == self._selected else QColor(255, 255, 255))
                 painter.drawEllipse(point, r, r)
 
 
@@ -355,15 +361,13 @@ class SketchView(QGraphicsView):
         return best
 
     def _hit_segment(self, xy: np.ndarray) -> tuple[str, int] | None:
-        pose = self._pose
-        if pose is None:
-            return None
+        """The segment drawn nearest `xy`, tested against the curve the figure painted
+        (the pose shown is always the figure's)."""
         best, best_d = None, HIT_RADIUS * self._pixels()
-        for p in np.flatnonzero(pose.drawn):
-            for s, samples in enumerate(smooth_curve(pose.parts[p])):
-                d = distance_to_polyline(xy, samples)
-                if d <= best_d:
-                    best, best_d = (PART_NAMES[p], s), d
+        for name, s, samples in self._figure.curves():
+            d = distance_to_polyline(xy, samples)
+            if d <= best_d:
+                best, best_d = (name, s), d
         return best
 
     def _hit_head(self, xy: np.ndarray, slack: float = 1.0) -> bool:
