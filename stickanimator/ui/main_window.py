@@ -31,7 +31,7 @@ from ..resources import resource_path
 from .avatar_view import AvatarView
 from .dialogs import AboutDialog, GuideDialog, MappingDialog, SettingsDialog, show_error
 from .exports import available_exports
-from .messages import plural
+from .messages import edit_message, plural
 from .sketch import SketchView
 from .state import EditorState, Player, neighbour_keys
 from .timeline import TimelinePanel
@@ -667,41 +667,42 @@ class MainWindow(QMainWindow):
             return sorted(selected)
         return [self.state.frame] if self.doc.is_key(self.state.frame) else []
 
+    def _report(self, result, done: str = "") -> bool:
+        """Put a document edit's answer in the status bar (its reason when refused, else
+        `done` and the document's note); True when the edit was made."""
+        text = edit_message(result, done)
+        if text:
+            self.show_message(text)
+        return bool(result.accepted)
+
     def add_key(self) -> None:
         frame = self.state.frame
-        if not self.doc.is_key(frame):
-            self.doc.add_key(frame)
-            self.show_message(f"Frame {frame} is now a key.")
+        self._report(self.doc.add_key(frame), f"Frame {frame} is now a key.")
 
     def delete_keys(self) -> None:
         frames = self._target_keys()
-        if frames:
-            self.doc.delete_keys(frames)
+        if self._report(self.doc.delete_keys(frames), f"Deleted {plural(len(frames), 'key')}."):
             self.state.set_selected_keys(())
-            self.show_message(f"Deleted {len(frames)} key{'s' if len(frames) > 1 else ''}.")
 
     def copy_keys(self) -> None:
         frames = self._target_keys()
         if frames:
             first = frames[0]
             self._clipboard = {f - first: self.doc.key(f) for f in frames}
-            self.show_message(f"Copied {len(frames)} key{'s' if len(frames) > 1 else ''}.")
+            self.show_message(f"Copied {plural(len(frames), 'key')}.")
             self._update_enabled()
 
     def paste_keys(self) -> None:
+        """Paste the copied keys from the playhead on; the document leaves out those that
+        would land past the end and says so."""
         if not self._clipboard:
             return
         start = self.state.frame
-        last = self.doc.frame_count - 1
-        poses = {start + off: pose for off, pose in self._clipboard.items() if start + off <= last}
-        if not poses:
-            self.show_message("Nothing pasted: the keys would land past the end.")
-            return
-        self.doc.paste_keys(poses)
-        self.state.set_selected_keys(poses)
-        self.show_message(
-            f"Pasted {len(poses)} key{'s' if len(poses) > 1 else ''} at frame {start}."
-        )
+        poses = {start + off: pose for off, pose in self._clipboard.items()}
+        result = self.doc.paste_keys(poses)
+        pasted = [f for f in poses if self.doc.is_key(f)] if result.accepted else []
+        if self._report(result, f"Pasted {plural(len(pasted), 'key')} at frame {start}."):
+            self.state.set_selected_keys(pasted)
 
     def duplicate_key(self) -> None:
         frames = self._target_keys()
@@ -715,10 +716,10 @@ class MainWindow(QMainWindow):
                 self.show_message("No free frame after this key to duplicate it to.")
                 return
             dst = free[0]
-        self.doc.duplicate_key(src, dst)
-        self.state.set_selected_keys({dst})
-        self.state.set_frame(dst)
-        self.show_message(f"Duplicated the key at frame {src} to frame {dst}.")
+        done = f"Duplicated the key at frame {src} to frame {dst}."
+        if self._report(self.doc.duplicate_key(src, dst), done):
+            self.state.set_selected_keys({dst})
+            self.state.set_frame(dst)
 
     def prev_key(self) -> None:
         previous, _ = neighbour_keys(self.doc.key_frames(), self.state.frame)

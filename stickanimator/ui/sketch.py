@@ -28,6 +28,7 @@ from .geometry import (
     scene_from_canvas,
     smooth_curve,
 )
+from .messages import edit_message
 from .state import neighbour_keys
 
 INK = QColor(20, 20, 20)
@@ -528,9 +529,8 @@ class SketchView(QGraphicsView):
         event.accept()
 
     def _commit_stroke(self, frame: int, points: np.ndarray) -> None:
-        result = self._doc.add_stroke(frame, points)
         # the engine's reason is a sentence for the status bar, accepted or not
-        self.message.emit(result.reason)
+        self._report(self._doc.add_stroke(frame, points))
         self.refresh()
 
     def cancel_interaction(self) -> None:
@@ -553,11 +553,8 @@ class SketchView(QGraphicsView):
 
     # -- edits from menus ------------------------------------------------------------------
     def _report(self, result, done: str = "") -> None:
-        """Put a document edit's answer in the status bar: its reason when refused, else
-        `done` (or the document's note)."""
-        accepted = getattr(result, "accepted", True)
-        reason = getattr(result, "reason", "")
-        text = reason if not accepted else (reason or done)
+        """Put a document edit's answer in the status bar (`messages.edit_message`)."""
+        text = edit_message(result, done)
         if text:
             self.message.emit(text)
 

@@ -19,6 +19,8 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
+from .messages import edit_message, plural
+
 MARGIN = 14  # pixels left and right of frames 0 and last
 KEY_HIT = 5  # pixels: the key's diamond itself; beside it, a press scrubs
 
@@ -205,20 +207,18 @@ class TimelineWidget(QWidget):
             self.update()
             return
         frames, delta = drag["frames"], drag["delta"]
-        others = set(self._keys) - set(frames)
-        if any(f + delta in others for f in frames):
-            self.message.emit("A key is already there: move the keys somewhere free.")
-            self.update()
-            return
+        # keys dropped on other keys replace them (undo brings them back): the document decides
         if len(frames) == 1:
-            self._doc.move_key(frames[0], frames[0] + delta)
+            result = self._doc.move_key(frames[0], frames[0] + delta)
         else:
-            self._doc.move_keys(frames, delta)
-        self._state.set_selected_keys({f + delta for f in frames})
-        self._state.set_frame(drag["start"] + delta)
+            result = self._doc.move_keys(frames, delta)
+        if result.accepted:
+            self._state.set_selected_keys({f + delta for f in frames})
+            self._state.set_frame(drag["start"] + delta)
         self.message.emit(
-            f"Moved {len(frames)} key{'s' if len(frames) > 1 else ''} by {delta:+d} frames."
+            edit_message(result, f"Moved {plural(len(frames), 'key')} by {delta:+d} frames.")
         )
+        self.update()
 
     def keyPressEvent(self, event) -> None:  # noqa: N802
         if event.key() == Qt.Key.Key_Escape and self._drag is not None:

@@ -78,3 +78,25 @@ def test_a_strip_repaint_looks_like_the_same_strip_of_a_full_repaint(qtbot, wind
     # text rasterised under another clip may differ by a level or two; a mark left out
     # (a key, a tick, a label) differs by far more
     assert np.abs(pixels(part) - pixels(full.copy(strip))).max() <= 8
+
+
+def test_a_key_dropped_on_another_key_replaces_it_and_undo_brings_it_back(qtbot, window):
+    from .conftest import drag
+
+    doc = window.doc
+    pose = standing()
+    doc.paste_keys({0: pose, 30: pose.with_point("left_arm", 4, (90.0, 40.0))})
+    replaced = doc.key(30)
+    timeline = window.timeline
+    drag(
+        qtbot, timeline, [QPoint(round(timeline.x_of(0)), 37), QPoint(round(timeline.x_of(30)), 37)]
+    )
+    assert doc.key_frames() == [30]
+    assert doc.key(30) == pose
+    message = window.statusBar().currentMessage()
+    assert "Moved 1 key by +30 frames." in message
+    assert "Replaced the key on frame 30." in message
+    assert window.state.selected_keys == {30}
+    doc.undo_stack.undo()
+    assert doc.key_frames() == [0, 30]
+    assert doc.key(30) == replaced
