@@ -62,24 +62,41 @@ def load_document(window, project_path: str | os.PathLike | None) -> None:
     """Create the document (importing the engine), offer crash recovery, open the project."""
     from .document.document import ProjectDocument
 
-    doc = ProjectDocument()
-    window.set_document(doc)
+    window.set_document(ProjectDocument())
+    start_session(window, project_path)
+
+
+def start_session(window, project_path: str | os.PathLike | None) -> None:
+    """Offer the newest autosave of a run that did not close properly, then open
+    `project_path` if given. Recovered work of that very file is kept instead of the file
+    (it is newer); over other recovered work, opening asks whether to save it first."""
+    recovered = _offer_recovery(window, window.doc)
     if project_path is None:
-        _offer_recovery(window, doc)
-    else:
-        window.open_path(Path(project_path), ask=False)
+        return
+    path = Path(project_path)
+    if recovered is not None and _same_file(recovered.original_path, path):
+        return
+    window.open_path(path, ask=recovered is not None)
 
 
-def _offer_recovery(window, doc) -> None:
-    """If autosaves from runs that did not close properly exist, offer the newest."""
+def _same_file(a: Path | None, b: Path) -> bool:
+    try:
+        return a is not None and a.resolve() == b.resolve()
+    except OSError:
+        return False
+
+
+def _offer_recovery(window, doc):
+    """If autosaves from runs that did not close properly exist, offer the newest; the
+    `RecoveredProject` when the user took it, else None."""
     try:
         found = doc.find_recovered()
     except OSError:
         log.exception("could not look for autosaved work")
-        return
+        return None
     if not found:
-        return
-    window.offer_recovery(found[0])
+        return None
+    return found[0] if window.offer_recovery(found[0]) else None
 
 
 def _close_on_interrupt(app: QApplication, window) -> None:
