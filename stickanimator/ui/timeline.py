@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from bisect import bisect_left, bisect_right
 
-from PySide6.QtCore import QPointF, QRectF, QSize, Qt, Signal
+from PySide6.QtCore import QEvent, QPointF, QRectF, QSize, Qt, Signal
 from PySide6.QtGui import QColor, QFont, QPainter, QPen, QPolygonF
 from PySide6.QtWidgets import (
     QHBoxLayout,
@@ -236,6 +236,27 @@ def tool_button(action) -> QToolButton:
     return button
 
 
+class FrameSpinBox(QSpinBox):
+    """The frame number box. A frame number has no spaces: Space is left to the window's
+    Play shortcut, so it plays and pauses here too instead of blanking the field."""
+
+    def event(self, event) -> bool:
+        if (
+            event.type() == QEvent.Type.ShortcutOverride
+            and event.key() == Qt.Key.Key_Space
+            and not event.modifiers()
+        ):
+            event.ignore()  # not ours: the shortcut may have it
+            return True
+        return super().event(event)
+
+    def keyPressEvent(self, event) -> None:  # noqa: N802
+        if event.key() == Qt.Key.Key_Space and not event.modifiers():
+            event.ignore()
+            return
+        super().keyPressEvent(event)
+
+
 class TimelinePanel(QWidget):
     """The transport bar above the timeline. Actions come from the main window, so the menu,
     the shortcut and the button are one thing."""
@@ -251,7 +272,7 @@ class TimelinePanel(QWidget):
             bar.addWidget(tool_button(actions[name]))
         bar.addSpacing(12)
         bar.addWidget(QLabel("Frame"))
-        self.frame_box = QSpinBox()
+        self.frame_box = FrameSpinBox()
         self.frame_box.setAccessibleName("Frame")
         self.frame_box.setKeyboardTracking(False)
         self.frame_box.valueChanged.connect(state.set_frame)

@@ -100,3 +100,22 @@ def test_a_key_dropped_on_another_key_replaces_it_and_undo_brings_it_back(qtbot,
     doc.undo_stack.undo()
     assert doc.key_frames() == [0, 30]
     assert doc.key(30) == replaced
+
+
+def test_space_in_the_frame_box_plays_and_pauses(qtbot, window):
+    from PySide6.QtCore import Qt
+
+    box = window.timeline_panel.frame_box
+    window.state.set_frame(12)
+    box.setFocus()
+    qtbot.waitUntil(box.hasFocus)
+    qtbot.keyClick(box, Qt.Key.Key_Space)
+    assert window.player.playing
+    qtbot.keyClick(box, Qt.Key.Key_Space)
+    assert not window.player.playing
+    assert box.text() == str(window.state.frame)  # not blanked by a typed space
+    # digits are still typed as usual
+    box.selectAll()
+    qtbot.keyClicks(box, "40")
+    qtbot.keyClick(box, Qt.Key.Key_Return)
+    assert window.state.frame == 40
