@@ -1,5 +1,5 @@
 """The exports offered under File ▸ Export, each run in steps so a progress dialog can show
-how far it got and stop it. An export is offered only when its io module is installed.
+how far it got and stop it.
 
 Each `run(doc, path, progress)` calls `progress(fraction)` between steps; when that returns
 False the export stops before writing anything and `run` returns False.
@@ -7,7 +7,6 @@ False the export stops before writing anything and `run` returns False.
 
 from __future__ import annotations
 
-import importlib.util
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -20,15 +19,7 @@ class Export:
     label: str  # menu text
     pattern: str  # file dialog filter
     suffix: str
-    module: str  # the io module it needs
     run: Callable[[object, Path, Progress], bool]
-
-    @property
-    def available(self) -> bool:
-        try:
-            return importlib.util.find_spec(self.module) is not None
-        except (ImportError, ValueError):
-            return False
 
 
 def _frames_avatar_section(doc, frames: slice, stick3d):
@@ -77,11 +68,6 @@ EXPORTS = (
         "Frames JSON…",
         "Frames JSON (*.json)",
         ".json",
-        "stickanimator.io.frames_export",
         export_frames_json,
     ),
 )
-
-
-def available_exports() -> list[Export]:
-    return [e for e in EXPORTS if e.available]

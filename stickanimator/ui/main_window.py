@@ -30,7 +30,7 @@ from ..core.pose import PART_NAMES
 from ..resources import resource_path
 from .avatar_view import AvatarView
 from .dialogs import AboutDialog, GuideDialog, MappingDialog, SettingsDialog, show_error
-from .exports import available_exports
+from .exports import EXPORTS
 from .messages import edit_message, plural
 from .sketch import SketchView
 from .state import EditorState, Player, neighbour_keys
@@ -326,8 +326,7 @@ class MainWindow(QMainWindow):
         if doc.parent() is None:
             doc.setParent(self)  # its signals must not outlive the views they drive
         doc.changed.connect(self._on_changed)
-        if hasattr(doc, "warning"):
-            doc.warning.connect(self.show_error)
+        doc.warning.connect(self.show_error)
         undo = doc.undo_stack.createUndoAction(self, "&Undo")
         undo.setShortcut(QKeySequence.StandardKey.Undo)
         redo = doc.undo_stack.createRedoAction(self, "&Redo")
@@ -769,11 +768,8 @@ class MainWindow(QMainWindow):
 
     # -- exports ---------------------------------------------------------------------------
     def _fill_exports(self) -> None:
-        exports = available_exports()
-        for export in exports:
+        for export in EXPORTS:
             self.export_menu.addAction(export.label, lambda e=export: self.export_dialog(e))
-        if not exports:
-            self.export_menu.addAction("(no export formats installed)").setEnabled(False)
 
     def ask_export_path(self, export) -> str:
         start = str(Path(self._last_dir()) / f"{self.doc.display_name}{export.suffix}")
@@ -888,6 +884,6 @@ class MainWindow(QMainWindow):
             return
         self.player.pause()
         self.save_layout()
-        if self.doc is not None and hasattr(self.doc, "discard_recovery"):
+        if self.doc is not None:
             self.doc.discard_recovery()
         event.accept()

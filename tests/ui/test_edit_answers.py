@@ -48,3 +48,15 @@ def test_adding_a_key_where_there_is_one_reports_the_refusal(qtbot, window):
     window.add_key()
     assert status(window) == "Frame 12 is now a key."
     assert window.doc.key_frames() == [0, 12]
+
+
+def test_the_status_bar_sentences():
+    from stickanimator.document import EditResult
+    from stickanimator.ui.messages import edit_message, plural
+
+    assert [plural(n, "key") for n in (0, 1, 2)] == ["0 keys", "1 key", "2 keys"]
+    assert edit_message(EditResult(False, "Nothing changed."), "Done.") == "Nothing changed."
+    assert edit_message(EditResult(True, ""), "Done.") == "Done."
+    assert edit_message(EditResult(True, "Replaced the key on frame 3."), "Moved.") == (
+        "Moved. Replaced the key on frame 3."
+    )

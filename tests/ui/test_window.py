@@ -21,7 +21,7 @@ from stickanimator.core.pose import Pose
 from stickanimator.core.project import Project
 from stickanimator.io.stickfile import write_project
 from stickanimator.resources import resource_path
-from stickanimator.ui.exports import available_exports
+from stickanimator.ui.exports import EXPORTS
 
 from .conftest import FIGURE, draw_figure
 
@@ -99,11 +99,11 @@ def test_drop_a_stick_file(qtbot, window, tmp_path):
 
 
 def test_export_frames_json_with_progress_and_cancel(qtbot, window, tmp_path):
-    exports = {e.label: e for e in available_exports()}
+    exports = {e.label: e for e in EXPORTS}
     assert "Frames JSON…" in exports
     export = exports["Frames JSON…"]
     labels = [a.text() for a in window.export_menu.actions()]
-    assert labels == [e.label for e in available_exports()]
+    assert labels == [e.label for e in EXPORTS]
     draw_figure(qtbot, window)
     out = tmp_path / "frames.json"
     assert not window.run_export(export, out, cancel_at=0.3)
