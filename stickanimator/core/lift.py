@@ -63,10 +63,10 @@ def _limb_rows(x: np.ndarray, y: np.ndarray, upper_share: np.ndarray) -> tuple[n
     upper and lower drawn bone lengths (L, F) each. Every step works on whole rows of frames,
     several times faster than on the small trailing axes of (F, L, 5, 2)."""
     dx, dy = x[:, 1:] - x[:, :-1], y[:, 1:] - y[:, :-1]
-    seg = np.sqrt(dx * dx + dy * dy)  # (L, 4, F); faster than np.hypot
+    seg = _norm(dx, dy)  # (L, 4, F)
     arc = _cumulative_rows(seg)
     cx, cy = x[:, 4] - x[:, 0], y[:, 4] - y[:, 0]
-    chord = np.maximum(np.sqrt(cx * cx + cy * cy), 1e-12)
+    chord = np.maximum(_norm(cx, cy), 1e-12)
     # each inner point's distance from the chord (L, 3, F), with few temporaries
     dist = x[:, 1:4] - x[:, :1]
     dist *= cy[:, None]
@@ -88,11 +88,18 @@ def _limb_rows(x: np.ndarray, y: np.ndarray, upper_share: np.ndarray) -> tuple[n
     with np.errstate(invalid="ignore", divide="ignore"):
         t /= np.where(seg > 0, seg, np.inf)
     np.clip(t, 0.0, 1.0, out=t)
-    t_dx, t_dy = t * dx, t * dy
-    kx = x[:, 0] + t_dx[:, 0] + t_dx[:, 1] + t_dx[:, 2] + t_dx[:, 3]
-    ky = y[:, 0] + t_dy[:, 0] + t_dy[:, 1] + t_dy[:, 2] + t_dy[:, 3]
-    ux, uy, lx, ly = kx - x[:, 0], ky - y[:, 0], x[:, 4] - kx, y[:, 4] - ky
-    return arc, split, np.sqrt(ux * ux + uy * uy), np.sqrt(lx * lx + ly * ly)
+    dx *= t  # dx, dy now hold the part of each segment before the knee
+    dy *= t
+    ux = dx[:, 0] + dx[:, 1] + dx[:, 2] + dx[:, 3]  # knee - point 0
+    uy = dy[:, 0] + dy[:, 1] + dy[:, 2] + dy[:, 3]
+    return arc, split, _norm(ux, uy), _norm(cx - ux, cy - uy)
+
+
+def _norm(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """sqrt(a² + b²) with one temporary (np.hypot is several times slower here)."""
+    out = a * a
+    out += b * b
+    return np.sqrt(out, out=out)
 
 
 def _cumulative_rows(seg: np.ndarray) -> np.ndarray:
