@@ -28,6 +28,18 @@ from .conftest import FIGURE, draw_figure
 pytestmark = pytest.mark.gui
 
 
+def child_env(tmp_path) -> dict:
+    """The environment for an app started in a child process: its settings, data and
+    autosave under tmp_path, never the user's."""
+    return dict(
+        os.environ,
+        XDG_CONFIG_HOME=str(tmp_path / "config"),
+        XDG_DATA_HOME=str(tmp_path / "data"),
+        XDG_STATE_HOME=str(tmp_path / "state"),
+        STICKANIMATOR_AUTOSAVE_DIR=str(tmp_path / "autosave"),
+    )
+
+
 def standing() -> Pose:
     """A drawn figure (the wave example's first key)."""
     from stickanimator.io.stickfile import read_project
@@ -216,13 +228,7 @@ def test_run_app_shows_the_window_and_opens_a_project(tmp_path):
         "QTimer.singleShot(2500, check)\n"
         f"sys.exit(app.run_app(sys.argv, {str(path)!r}))\n"
     )
-    env = dict(
-        os.environ,
-        XDG_CONFIG_HOME=str(tmp_path / "config"),
-        XDG_DATA_HOME=str(tmp_path / "data"),
-        XDG_STATE_HOME=str(tmp_path / "state"),
-        STICKANIMATOR_AUTOSAVE_DIR=str(tmp_path / "autosave"),
-    )
+    env = child_env(tmp_path)
     done = subprocess.run(
         [sys.executable, "-c", script], capture_output=True, text=True, env=env, timeout=60
     )
@@ -324,13 +330,7 @@ def test_ctrl_c_in_the_terminal_closes_the_window_cleanly(tmp_path):
     import signal
     import time
 
-    env = dict(
-        os.environ,
-        XDG_CONFIG_HOME=str(tmp_path / "config"),
-        XDG_DATA_HOME=str(tmp_path / "data"),
-        XDG_STATE_HOME=str(tmp_path / "state"),
-        STICKANIMATOR_AUTOSAVE_DIR=str(tmp_path / "autosave"),
-    )
+    env = child_env(tmp_path)
     child = subprocess.Popen(
         [
             sys.executable,
