@@ -47,12 +47,9 @@ STATUS_TIMEOUT_MS = 8000
 
 
 def app_version() -> str:
-    try:
-        from importlib.metadata import version
+    from .. import __version__  # the one place the version is written (packaging: i14)
 
-        return version("stickanimator")
-    except Exception:  # running from a source tree that was never installed
-        return "0.1.0"
+    return __version__
 
 
 class MainWindow(QMainWindow):

@@ -64,9 +64,102 @@ def test_default_avatar_is_a_clear_human_figure():
         assert mesh.base_color[3] == 1.0
 
 
+#: How far the generated default avatar's float data may drift from the shipped file: 0.01 mm
+#: on positions, 1e-5 on unit normals, weights and matrices. The generator is not bit-for-bit
+#: deterministic across numpy/trimesh releases and CPUs (trimesh 5.2.5 with numpy 2.4.6 on
+#: another machine changed 838 bytes of the binary chunk, the JSON identical), so the test
+#: compares what the file means, not its bytes.
+GLB_FLOAT_ATOL = 1e-5
+_GLTF_DTYPES = {5120: np.int8, 5121: np.uint8, 5122: np.int16, 5123: np.uint16,
+                5125: np.uint32, 5126: np.float32}  # fmt: skip
+_GLTF_WIDTHS = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT4": 16}
+
+
+def _glb_meaning(path: Path) -> tuple[dict, list[np.ndarray]]:
+    """A GLB's JSON (accessors' min/max set aside, they summarise float data) and every
+    accessor's data decoded to its type."""
+    import pygltflib
+
+    gltf = pygltflib.GLTF2().load_binary(str(path))
+    doc = json.loads(gltf.to_json())
+    blob = gltf.binary_blob()
+    arrays = []
+    for acc in doc["accessors"]:
+        view = doc["bufferViews"][acc["bufferView"]]
+        start = view.get("byteOffset", 0) + acc.get("byteOffset", 0)
+        width = _GLTF_WIDTHS[acc["type"]]
+        dtype = np.dtype(_GLTF_DTYPES[acc["componentType"]])
+        data = np.frombuffer(blob, dtype, acc["count"] * width, start)
+        arrays.append(data.reshape(acc["count"], width))
+    return doc, arrays
+
+
+def assert_glb_means_the_same(path: Path, expected: Path) -> None:
+    """The glTF JSON exactly (accessor min/max within GLB_FLOAT_ATOL), integer data (indices,
+    joints) exactly, float data (positions, normals, weights, matrices) within GLB_FLOAT_ATOL."""
+    made, made_arrays = _glb_meaning(path)
+    shipped, shipped_arrays = _glb_meaning(expected)
+    bounds = [[acc.pop(k, None) for k in ("min", "max")] for acc in made["accessors"]]
+    shipped_bounds = [[acc.pop(k, None) for k in ("min", "max")] for acc in shipped["accessors"]]
+    assert made == shipped
+    for index, (ours, theirs) in enumerate(zip(bounds, shipped_bounds, strict=True)):
+        for a, b in zip(ours, theirs, strict=True):
+            assert (a is None) == (b is None), f"accessor {index}"
+            if a is not None:
+                np.testing.assert_allclose(a, b, rtol=0, atol=GLB_FLOAT_ATOL, err_msg=f"{index}")
+    for index, (ours, theirs) in enumerate(zip(made_arrays, shipped_arrays, strict=True)):
+        if ours.dtype.kind == "f":
+            np.testing.assert_allclose(
+                ours, theirs, rtol=0, atol=GLB_FLOAT_ATOL, err_msg=f"{index}"
+            )
+        else:
+            np.testing.assert_array_equal(ours, theirs, err_msg=f"accessor {index}")
+
+
 def test_default_avatar_file_is_what_the_generator_writes(tmp_path):
-    out = write_default_avatar(tmp_path / "default.glb")
-    assert out.read_bytes() == resource_path("avatars", "default.glb").read_bytes()
+    """The shipped default.glb is what the generator writes, compared as what it means
+    (assert_glb_means_the_same), not byte for byte: see GLB_FLOAT_ATOL."""
+    made = write_default_avatar(tmp_path / "default.glb")
+    assert_glb_means_the_same(made, resource_path("avatars", "default.glb"))
+
+
+def _with_changed_data(path: Path, out: Path, accessor_kind, change) -> Path:
+    """A copy of the GLB `path` with `change` applied to the first value of the first
+    accessor for which accessor_kind(accessor) is true."""
+    import pygltflib
+
+    gltf = pygltflib.GLTF2().load_binary(str(path))
+    blob = bytearray(gltf.binary_blob())
+    acc = next(a for a in gltf.accessors if accessor_kind(a))
+    start = (gltf.bufferViews[acc.bufferView].byteOffset or 0) + (acc.byteOffset or 0)
+    dtype = np.dtype(_GLTF_DTYPES[acc.componentType])
+    value = np.frombuffer(bytes(blob[start : start + dtype.itemsize]), dtype)
+    blob[start : start + dtype.itemsize] = change(value).astype(dtype).tobytes()
+    gltf.set_binary_blob(bytes(blob))
+    gltf.save_binary(str(out))
+    return out
+
+
+def test_the_default_avatar_comparison_sees_real_changes_only(tmp_path):
+    """Float noise below the tolerance passes; a vertex moved by 0.1 mm or one changed
+    triangle index fails."""
+    made = write_default_avatar(tmp_path / "default.glb")
+    shipped = resource_path("avatars", "default.glb")
+
+    def positions(acc):
+        return acc.componentType == 5126 and acc.type == "VEC3"
+
+    def indices(acc):
+        return acc.componentType == 5123
+
+    noise = _with_changed_data(made, tmp_path / "noise.glb", positions, lambda v: v + 1e-7)
+    assert_glb_means_the_same(noise, shipped)
+    moved = _with_changed_data(made, tmp_path / "moved.glb", positions, lambda v: v + 1e-4)
+    with pytest.raises(AssertionError):
+        assert_glb_means_the_same(moved, shipped)
+    index = _with_changed_data(made, tmp_path / "index.glb", indices, lambda v: v + 1)
+    with pytest.raises(AssertionError):
+        assert_glb_means_the_same(index, shipped)
 
 
 def _validator_report(path: Path) -> dict:
