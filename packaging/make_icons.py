@@ -20,7 +20,7 @@ def main() -> int:
     from PySide6.QtGui import QGuiApplication, QImage, QPainter
     from PySide6.QtSvg import QSvgRenderer
 
-    QGuiApplication.setAttribute(Qt.ApplicationAttribute.AA_ShareOpenGLContexts)
+    # QPainter on images needs a GUI application; no screen is needed
     app = QGuiApplication.instance() or QGuiApplication(["make_icons", "-platform", "offscreen"])
     renderer = QSvgRenderer(str(ICONS / "stickanimator.svg"))
     if not renderer.isValid():
@@ -38,7 +38,7 @@ def main() -> int:
         if not image.save(str(out / f"stickanimator-{size}.png")):
             print(f"cannot write {out}", file=sys.stderr)
             return 1
-    del app
+    app.quit()
     print(f"wrote {len(ICON_SIZES)} PNG icons to {out}")
     return 0
 
