@@ -20,9 +20,13 @@ trap 'rm -rf "$work"' EXIT
 "$python" -m venv "$work/.venv"
 "$work/.venv/bin/pip" install --quiet --upgrade pip
 "$work/.venv/bin/pip" install --quiet --upgrade -e "$work[test]"
-"$work/.venv/bin/pip" list --format=freeze --exclude pip --exclude stickanimator | LC_ALL=C sort -f > "$work/latest.txt"
+"$work/.venv/bin/pip" list --format=freeze --exclude pip --exclude stickanimator \
+  | grep -v -i -E '^(setuptools|wheel)==' | LC_ALL=C sort -f > "$work/latest.txt"
+# the shared rigs and clips next to the checkout, as the suite there finds them
+assets=${STICKANIMATOR_ASSETS:-$root/../shared/assets}
 status=0
-(cd "$work" && .venv/bin/python -m pytest -q -p no:cacheprovider) > "$work/pytest.txt" 2>&1 || status=$?
+(cd "$work" && STICKANIMATOR_ASSETS=$assets .venv/bin/python -m pytest -q -p no:cacheprovider) \
+  > "$work/pytest.txt" 2>&1 || status=$?
 {
   echo "StickAnimator: the newest releases, $(date -u '+%Y-%m-%d %H:%M UTC'), $("$work/.venv/bin/python" -V)"
   echo
