@@ -1,14 +1,30 @@
-"""How well lifting recovers depth from real motion: CMU mocap clips projected onto the screen
-(front view), lifted, and compared with the true depth. Prints a Markdown table for
-docs/lifting.md.
+"""How well lifting recovers depth from real motion, drawn as people draw it.
 
-    python benchmarks/lifting_accuracy.py [--assets ../shared/assets]
+Every CMU clip in ../shared/assets/bvh is turned to face the viewer, projected onto the screen,
+resampled to 30 fps and traced as a user traces (tests/core/mocap.py). Two ways of keying:
+- **sparse**: a key every 15 frames (half a second), the in-betweens made by the engine's
+  spline, as in the app;
+- **every frame** a key.
+No depth flags are set. Depths are compared relative to each part's first point (the torso's
+to the pelvis), as a fraction of the figure's height, allowing one global mirror per clip and
+method (z -> -z over the whole clip, which projects onto the same drawing).
+
+Per clip it reports, at the keys: flat (z = 0), the app, the original's fixed rule (torso and
+arms away, legs toward, with the app's magnitudes); the decomposition (the true signs with the
+app's |dz|, and the app's signs with the true |dz|); the share of segments whose sign is right
+(of those deeper than 2 % of the height); and the error at the in-between frames (the spline's
+2D in-between against the true motion there). Subjects used to fit the pose prior
+(`stickanimator/core/pose_prior.json`, `benchmarks/fit_pose_prior.py`) are marked; the others
+are held out.
+
+    python benchmarks/lifting_accuracy.py [--assets ../shared/assets] [--markdown]
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -16,49 +32,170 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from stickanimator.core.lift import lift, segment_directions  # noqa: E402
+from stickanimator.core.animation import Evaluator  # noqa: E402
+from stickanimator.core.lift import segment_directions  # noqa: E402
+from stickanimator.core.pose import Pose  # noqa: E402
+from stickanimator.core.pose_prior import load_prior  # noqa: E402
 from stickanimator.io.bvh import read_bvh  # noqa: E402
-from tests.core.mocap import mocap_sticks, relative_depth  # noqa: E402
+from tests.core.mocap import mocap_sticks, relative_depth, subject  # noqa: E402
+
+#: Mocap frames per drawn frame (120 fps -> 30 fps) and drawn frames between sparse keys.
+STEP, SPARSE = 4, 15
+#: Segments shallower than this fraction of the height do not count for the share of signs.
+SIGN_DEPTH = 0.02
+#: The original StickAnimator's rule per part: torso and arms away, legs toward.
+FIXED_RULE = np.array([-1, -1, -1, 1, 1], dtype=np.int8)
 
 
-def depth_errors(truth: np.ndarray, height: float, key_step: int = 1) -> dict[str, float]:
-    """Mean |z error| / height over all points and frames, for: flat (z = 0), automatic
-    signs, and signs set by the user where the guess is wrong (the true signs at the keys)."""
-    frames = np.arange(len(truth))
-    keys = frames[::key_step]
-    parts = truth[..., :2]
+def clip_truth(path: Path) -> tuple[np.ndarray, float]:
+    """(F, 5, 5, 3) the traced truth at 30 fps and the figure's height."""
+    return mocap_sticks(read_bvh(path), step=STEP)
+
+
+def poses(truth: np.ndarray, frames: np.ndarray, height: float, flags: np.ndarray) -> dict:
+    """Keys at `frames` drawn from the truth's x, y, with depth flags (K, 5, 4)."""
+    radius = 0.06 * height
+    keys = {}
+    for k, f in enumerate(frames):
+        parts = truth[f, :, :, :2]
+        neck = parts[0, 0]
+        keys[int(f)] = Pose(
+            head_center=neck + (0.0, radius), head_radius=radius, parts=parts, depth=flags[k]
+        )
+    return keys
+
+
+def lifted(truth: np.ndarray, key_frames: np.ndarray, height: float, flags: np.ndarray):
+    """The app's 3D at every frame (relative depths) and its true lengths."""
+    ev = Evaluator(poses(truth, key_frames, height, flags), len(truth))
+    return relative_depth(ev.stick3d), ev
+
+
+@dataclass
+class Row:
+    clip: str
+    subject: str
+    frames: int
+    keys: int
+    flat: float
+    app: float
+    fixed: float
+    true_signs: float
+    true_mag: float
+    signs: float
+    fixed_signs: float
+    between_flat: float
+    between_app: float
+
+
+def _err(z: np.ndarray, tz: np.ndarray, height: float) -> float:
+    return float(np.nanmean(np.abs(z - tz)) / height)
+
+
+def _mirror(z: np.ndarray, tz: np.ndarray, at: np.ndarray) -> float:
+    """+1 or -1: the global mirror that suits z best at frames `at`."""
+    return 1.0 if np.nanmean(np.abs(z[at] - tz[at])) <= np.nanmean(np.abs(-z[at] - tz[at])) else -1.0
+
+
+def _from_segments(dz: np.ndarray) -> np.ndarray:
+    """Relative z (n, 5, 5) from per-segment dz (n, 5, 4): the torso ends at the pelvis."""
+    z = np.concatenate([np.zeros(dz.shape[:-1] + (1,)), np.cumsum(dz, -1)], -1)
+    z[:, 0] -= z[:, 0, 4:5]
+    return z
+
+
+def evaluate_clip(path: Path, key_step: int) -> Row:
+    truth, height = clip_truth(path)
+    n = len(truth)
+    frames = np.arange(n)
+    key_frames = frames[::key_step]
+    between = np.setdiff1d(frames, key_frames)
     tz = truth[..., 2]
-    auto = relative_depth(lift(parts, frames, keys, np.zeros((len(keys), 5, 4), np.int8)))
-    user = relative_depth(lift(parts, frames, keys, segment_directions(truth[keys])))
-    unsigned = np.abs(np.abs(np.diff(user, axis=-1)) - np.abs(np.diff(tz, axis=-1))).sum(-1)
-    return {
-        "flat": float(np.abs(tz).mean() / height),
-        "auto": float(np.abs(auto - tz).mean() / height),
-        "user": float(np.abs(user - tz).mean() / height),
-        "flat_p95": float(np.percentile(np.abs(tz), 95) / height),
-        "user_p95": float(np.percentile(np.abs(user - tz), 95) / height),
-        "unsigned": float(unsigned.mean() / height / 4),
-        "flat_unsigned": float(np.abs(np.diff(tz, axis=-1)).sum(-1).mean() / height / 4),
-    }
+    zero = np.zeros((len(key_frames), 5, 4), np.int8)
+    app, _ = lifted(truth, key_frames, height, zero)
+    s = _mirror(app, tz, key_frames)
+    app *= s
+    fixed_flags = np.broadcast_to(FIXED_RULE[:, None], zero.shape).astype(np.int8)
+    fixed, _ = lifted(truth, key_frames, height, fixed_flags)
+    fixed *= _mirror(fixed, tz, key_frames)
+    true_flags = segment_directions(truth[key_frames])
+    with_true_signs, _ = lifted(truth, key_frames, height, true_flags)
+    k = key_frames
+    seg_true = np.diff(tz[k], axis=-1)
+    seg_app = np.diff(app[k], axis=-1)
+    seg_fixed = np.diff(fixed[k], axis=-1)
+    true_mag = _from_segments(np.sign(seg_app) * np.abs(seg_true))
+    deep = np.abs(seg_true) > SIGN_DEPTH * height
+    return Row(
+        clip=path.stem.replace("cmu_", ""),
+        subject=subject(path),
+        frames=n,
+        keys=len(key_frames),
+        flat=_err(0.0, tz[k], height),
+        app=_err(app[k], tz[k], height),
+        fixed=_err(fixed[k], tz[k], height),
+        true_signs=_err(with_true_signs[k], tz[k], height),
+        true_mag=_err(true_mag, tz[k], height),
+        signs=float((np.sign(seg_app) == np.sign(seg_true))[deep].mean()),
+        fixed_signs=float((np.sign(seg_fixed) == np.sign(seg_true))[deep].mean()),
+        between_flat=_err(0.0, tz[between], height) if between.size else float("nan"),
+        between_app=_err(app[between], tz[between], height) if between.size else float("nan"),
+    )
+
+
+def clips(assets: Path) -> list[Path]:
+    return sorted((assets / "bvh").glob("*.bvh"))
+
+
+def table(rows: list[Row], fitted: set[str], title: str) -> str:
+    head = (
+        f"**{title}**\n\n"
+        "| clip | subject | keys | flat | app | app / flat | fixed rule | true signs, app \\|dz\\| "
+        "| app signs, true \\|dz\\| | signs right (fixed rule) | in-between flat / app |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|"
+    )
+    lines = [head]
+
+    def line(name: str, subj: str, keys: str, rs: list[Row]) -> str:
+        m = {f: float(np.mean([getattr(r, f) for r in rs])) for f in Row.__dataclass_fields__ if f not in ("clip", "subject")}
+        return (
+            f"| {name} | {subj} | {keys} | {m['flat']:.1%} | {m['app']:.1%} | {m['app'] / m['flat']:.2f} "
+            f"| {m['fixed']:.1%} | {m['true_signs']:.1%} | {m['true_mag']:.1%} "
+            f"| {m['signs']:.0%} ({m['fixed_signs']:.0%}) | {m['between_flat']:.1%} / {m['between_app']:.1%} |"
+        )
+
+    for r in rows:
+        tag = r.subject + (" (fit)" if r.subject in fitted else " **held out**")
+        lines.append(line(r.clip, tag, str(r.keys), [r]))
+    held = [r for r in rows if r.subject not in fitted]
+    fit = [r for r in rows if r.subject in fitted]
+    lines.append(line("**mean, all clips**", "", "", rows))
+    if fit:
+        lines.append(line("mean, fitted subjects", "", "", fit))
+    if held:
+        lines.append(line("**mean, held-out subjects**", "", "", held))
+    worst = max(rows, key=lambda r: r.app / r.flat)
+    lines.append(f"\nWorst clip against flat: {worst.clip} ({worst.app / worst.flat:.2f} of flat).")
+    return "\n".join(lines)
+
+
+def run(assets: Path, key_step: int) -> list[Row]:
+    return [evaluate_clip(p, key_step) for p in clips(assets)]
 
 
 def main() -> None:
     p = argparse.ArgumentParser()
     p.add_argument("--assets", default=str(ROOT.parent / "shared" / "assets"))
+    p.add_argument("--only", default="both", choices=("both", "sparse", "every"))
     args = p.parse_args()
-    print(
-        "| clip | frames | flat (z = 0) | automatic signs | automatic, keys every 8th frame | user-set signs | p95 flat | p95 user-set | per-segment |dz| error (flat) |"
-    )
-    print("|---|---|---|---|---|---|---|---|---|")
-    for clip in ("01_01", "01_03"):
-        motion = read_bvh(Path(args.assets) / "bvh" / f"{clip}.bvh")
-        truth, height = mocap_sticks(motion, step=4)
-        e = depth_errors(truth, height)
-        sparse = depth_errors(truth, height, key_step=8)
-        print(
-            f"| {clip} | {len(truth)} | {e['flat']:.1%} | {e['auto']:.1%} | {sparse['auto']:.1%} | {e['user']:.1%} | "
-            f"{e['flat_p95']:.1%} | {e['user_p95']:.1%} | {e['unsigned']:.1%} ({e['flat_unsigned']:.1%}) |"
-        )
+    fitted = set(load_prior().subjects)
+    if args.only in ("both", "sparse"):
+        rows = run(Path(args.assets), SPARSE)
+        print(table(rows, fitted, f"Sparse keys: one every {SPARSE} frames at 30 fps"))
+        print()
+    if args.only in ("both", "every"):
+        rows = run(Path(args.assets), 1)
+        print(table(rows, fitted, "Every frame a key (30 fps)"))
 
 
 if __name__ == "__main__":

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .pose import N_SEGMENTS
+from .pose_prior import cells, choose, load_prior, probabilities
 from .proportions import BONE_NAMES, bone_ratios, upper_fraction
 
 #: Default sign of each bone's depth along its part (+1 far end toward the viewer), for an
@@ -81,18 +82,41 @@ def _limb_rows(x: np.ndarray, y: np.ndarray, upper_share: np.ndarray) -> tuple[n
     far = np.maximum(np.maximum(d1, d2), d3)
     total = arc[:, 4]
     bent = far > STRAIGHT_TOLERANCE * np.maximum(total, 1e-12)
-    at_bend = np.where(d1 >= far, arc[:, 1], np.where(d2 >= far, arc[:, 2], arc[:, 3]))
-    split = np.where(bent, at_bend, total * np.asarray(upper_share)[:, None])
-    # the elbow/knee: each segment contributes the part of it that lies before the split
-    t = split[:, None] - arc[:, :-1]
+    # the elbow/knee of a bent limb: where the lines through the stroke's first and last
+    # segments meet (exact for a two-bone limb traced and resampled, wherever between the
+    # points the joint lies): p0 + a (p1 - p0) = p4 - b (p4 - p3)
+    ux, uy = dx[:, 0], dy[:, 0]
+    wx, wy = dx[:, 3], dy[:, 3]
+    det = ux * wy - uy * wx
     with np.errstate(invalid="ignore", divide="ignore"):
-        t /= np.where(seg > 0, seg, np.inf)
-    np.clip(t, 0.0, 1.0, out=t)
-    dx *= t  # dx, dy now hold the part of each segment before the knee
-    dy *= t
-    ux = dx[:, 0] + dx[:, 1] + dx[:, 2] + dx[:, 3]  # knee - point 0
-    uy = dy[:, 0] + dy[:, 1] + dy[:, 2] + dy[:, 3]
-    return arc, split, _norm(ux, uy), _norm(cx - ux, cy - uy)
+        a = (cx * wy - cy * wx) / det
+        b = (ux * cy - uy * cx) / det
+        # the lines must meet ahead of both end segments and not far off the stroke
+        good = bent & (a >= 1.0 - 1e-9) & (b >= 1.0 - 1e-9)
+        good &= a * seg[:, 0] + b * seg[:, 3] <= 1.5 * total
+    kx = np.where(good, x[:, 0] + a * ux, np.nan)
+    ky = np.where(good, y[:, 0] + a * uy, np.nan)
+    # otherwise the stroke point farthest from the chord (ties to the first, as argmax)
+    for k, d in ((3, d3), (2, d2), (1, d1)):
+        pick = bent & ~good & (d >= far)
+        kx = np.where(pick, x[:, k], kx)
+        ky = np.where(pick, y[:, k], ky)
+    upper = _norm(kx - x[:, 0], ky - y[:, 0])
+    lower = _norm(x[:, 4] - kx, y[:, 4] - ky)
+    # its arc position, between points 1 and 3 in proportion to the distances to them
+    to1 = _norm(kx - x[:, 1], ky - y[:, 1])
+    to3 = _norm(x[:, 3] - kx, y[:, 3] - ky)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        between = arc[:, 1] + (arc[:, 3] - arc[:, 1]) * to1 / (to1 + to3)
+    at_joint = np.where(good, between, np.where(d1 >= far, arc[:, 1], np.where(d2 >= far, arc[:, 2], arc[:, 3])))
+    # a limb drawn straight says nothing about where its elbow/knee is: it is marked by a
+    # negative split (the proportions' position, for the flags) and a negative lower length
+    # (the chord), and lifted as a whole (`signed_depths`, `limb_depths`)
+    chord_len = _norm(cx, cy)
+    split = np.where(bent, at_joint, -total * np.asarray(upper_share)[:, None])
+    upper = np.where(bent, upper, chord_len)
+    lower = np.where(bent, lower, -chord_len)
+    return arc, split, upper, lower
 
 
 def _norm(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -166,42 +190,74 @@ def true_lengths(
 STEADY_SPREAD = 0.02
 
 
+def limb_rows(key_lengths: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Each limb's drawings at the keys from their bone lengths (K, 10) (`Measure.lengths`):
+    upper and lower bone lengths (K, 4) where the limb is drawn bent (NaN elsewhere), and the
+    chord (K, 4) where it is drawn straight (NaN elsewhere)."""
+    rows = np.asarray(key_lengths, dtype=float)
+    up, lo = rows[:, 2::2], rows[:, 3::2]
+    straight = lo < 0
+    with np.errstate(invalid="ignore"):
+        bent = lo >= 0
+    return np.where(bent, up, np.nan), np.where(bent, lo, np.nan), np.where(straight, up, np.nan)
+
+
 def lengths_from_longest(
     longest: np.ndarray, proportions: str = "adult", key_lengths: np.ndarray | None = None
 ) -> np.ndarray:
-    """(10,) true bone lengths from each bone's longest drawn length (10,) and its drawn
-    lengths at the keys (K, 10).
+    """(10,) true bone lengths from the drawn bone lengths at the keys (K, 10) (`Measure.lengths`;
+    without keys, from each bone's longest drawing (10,) taken as one key), solved jointly.
 
-    A bone drawn at the same length in two or more keys is taken at that length: a bone turning
-    in depth would change its drawn length, and |dz| = sqrt(L² − l²) is so steep near l = L that
-    a 1 % overestimate gives a bone drawn flat a depth of 14 % of its length. Otherwise the
-    proportions may lengthen a bone beyond its longest drawing by at most 1 + 1/K² for K keys:
-    a bone seen in one key may be foreshortened by up to 60 degrees there, and the more keys
-    show it, the surer its longest drawing is its length (measured on CMU mocap in
-    docs/lifting.md)."""
-    key_lengths = np.empty((0, len(BONE_NAMES))) if key_lengths is None else np.asarray(key_lengths)
-    views = max(len(key_lengths), 1)
-    with np.errstate(all="ignore"):
-        seen = np.isfinite(key_lengths).sum(axis=0)
-        shortest = (
-            np.fmin.reduce(key_lengths, axis=0)
-            if len(key_lengths)
-            else np.full(len(BONE_NAMES), np.nan)
-        )
-        steady = (seen >= 2) & (shortest >= (1.0 - STEADY_SPREAD) * np.asarray(longest))
+    The same person is in every key. Each drawn length is at most its true length: a limb
+    drawn bent bounds its upper and lower bones, one drawn straight bounds their sum (where its
+    elbow or knee lies it does not tell); left and right share their lengths. A bone, or a
+    limb, drawn at the same length in two or more keys is taken at that length: a bone turning
+    in depth would change its drawn length, and |dz| = sqrt(L² − l²) is so steep near l = L
+    that a 1 % overestimate gives a bone drawn flat a depth of 14 % of its length. Otherwise
+    the proportions (one scale for the animation, the median over bones, so one odd stroke
+    does not inflate every depth) may lengthen a bone beyond its bound by at most 1 + 1/K² for
+    K keys: a bone seen in one key may be foreshortened by up to 60 degrees there, and the
+    more keys show it, the surer its longest drawing is its length (docs/lifting.md)."""
+    if key_lengths is None or len(key_lengths) == 0:
+        key_lengths = np.asarray(longest, dtype=float)[None]
+    rows = np.asarray(key_lengths, dtype=float)
+    views = len(rows)
     ratios = bone_ratios(proportions)
-    own = np.array(longest, dtype=float)
-    # left and right are the same person: each may take the longer of the two
-    shared = own.copy()
-    pairs = own[2:].reshape(2, 2, 2)  # (arm/leg, left/right, upper/lower)
+    share = upper_fraction(proportions)
     with np.errstate(all="ignore"):
-        shared[2:] = np.broadcast_to(np.fmax(pairs[:, :1], pairs[:, 1:]), pairs.shape).reshape(8)
-    scale_votes = shared / ratios
-    scale_votes = scale_votes[np.isfinite(scale_votes) & (scale_votes > 0)]
-    scale = float(np.median(scale_votes)) if scale_votes.size else 1.0
-    candidate = np.fmax(scale * ratios, shared)
-    cap = np.where(steady, own, own * (1.0 + 1.0 / views**2))
-    return np.fmax(np.fmin(candidate, cap), own)
+        up, lo, chord = limb_rows(rows)
+        total = np.where(np.isnan(chord), up + lo, chord)  # (K, 4) each limb's drawn reach
+        # left and right are the same person
+        both = lambda v: np.fmax(v[:, [0, 0, 2, 2]], v[:, [1, 1, 3, 3]])  # noqa: E731
+        bound_up = np.fmax.reduce(both(up), axis=0)
+        bound_lo = np.fmax.reduce(both(lo), axis=0)
+        reach = np.fmax(np.fmax.reduce(both(chord), axis=0), bound_up + bound_lo)
+        reach = np.where(np.isnan(reach), np.fmax.reduce(both(total), axis=0), reach)
+        bent_sum = bound_up + bound_lo
+        grow = np.where(bent_sum > 0, reach / bent_sum, np.nan)
+        limb_up = np.where(np.isfinite(grow), bound_up * grow, reach * share)
+        limb_lo = np.where(np.isfinite(grow), bound_lo * grow, reach * (1.0 - share))
+        own = np.empty(N_BONES)
+        own[:2] = np.fmax.reduce(rows[:, :2], axis=0)
+        own[2::2], own[3::2] = limb_up, limb_lo
+        # drawn the same in two or more keys: taken at that length
+        def steady_of(v: np.ndarray) -> np.ndarray:
+            seen = np.isfinite(v).sum(axis=0)
+            return (seen >= 2) & (
+                np.fmin.reduce(v, axis=0) >= (1.0 - STEADY_SPREAD) * np.fmax.reduce(v, axis=0)
+            )
+
+        steady = np.empty(N_BONES, dtype=bool)
+        steady[:2] = steady_of(rows[:, :2])
+        limb_steady = steady_of(total)
+        steady[2::2] = limb_steady | steady_of(up)
+        steady[3::2] = limb_steady | steady_of(lo)
+        scale_votes = own / ratios
+        scale_votes = scale_votes[np.isfinite(scale_votes) & (scale_votes > 0)]
+        scale = float(np.median(scale_votes)) if scale_votes.size else 1.0
+        candidate = np.fmax(scale * ratios, own)
+        cap = np.where(steady, own, own * (1.0 + 1.0 / views**2))
+        return np.fmax(np.fmin(candidate, cap), own)
 
 
 def facing_at_keys(key_parts: np.ndarray) -> np.ndarray:
@@ -216,15 +272,11 @@ def facing_at_keys(key_parts: np.ndarray) -> np.ndarray:
     return np.where(votes < 0, -1, 1).astype(np.int8)
 
 
-def automatic_signs(
-    key_parts: np.ndarray, key_lengths: np.ndarray, lengths: np.ndarray
-) -> np.ndarray:
-    """(K, 10) the guessed sign of each bone at the keys, from their drawing: parts
-    (K, 5, 5, 2), drawn bone lengths (K, 10) and true lengths (10,). DEFAULT_SIGNS, with the
-    trunk leaning forward where it is tilted out of the picture plane by more than it can lean
-    back (TRUNK_EXTENSION_DEG), all reversed where the figure turns its back (`facing_at_keys`:
-    reversing every depth turns a figure facing the viewer into one facing away, and the
-    drawing looks the same)."""
+def rule_signs(key_parts: np.ndarray, key_lengths: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+    """(K, 10) the fixed rule's guess at the keys, used where the pose prior has no data:
+    DEFAULT_SIGNS, with the trunk leaning forward where it is tilted out of the picture
+    plane by more than it can lean back (TRUNK_EXTENSION_DEG), all reversed where the figure
+    turns its back (`facing_at_keys`)."""
     k = len(key_parts)
     signs = np.broadcast_to(DEFAULT_SIGNS, (k, N_BONES)).copy()
     trunk = np.asarray(key_lengths, dtype=float)[:, 1]
@@ -233,6 +285,44 @@ def automatic_signs(
     with np.errstate(invalid="ignore"):
         signs[:, 1] = np.where(trunk < upright, -DEFAULT_SIGNS[1], DEFAULT_SIGNS[1])
     signs *= facing_at_keys(key_parts)[:, None]
+    return signs
+
+
+def sign_probabilities(
+    key_parts: np.ndarray, key_lengths: np.ndarray, lengths: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The pose prior's view of keys' parts (K, 5, 5, 2), drawn bone lengths (K, 10) and true
+    lengths (10,), in the keys' own frame: P(toward) of the torso's bones (K, 2), of each
+    limb's upper bone (K, 4) and of its lower bone given the upper away or toward (K, 4, 2)
+    (NaN where the prior has no data), and the rule's signs (K, 10) to fall back on."""
+    facing = facing_at_keys(key_parts)
+    c = cells(key_parts, key_lengths, lengths, facing)
+    torso, upper, lower = probabilities(load_prior(), c)
+    rule = rule_signs(key_parts, key_lengths, lengths)
+    back = (c.zflip < 0)[:, None]
+    # back to the keys' frame: a figure turned round has its depths reversed
+    torso = np.where(back, 1.0 - torso, torso)
+    upper = np.where(back, 1.0 - upper, upper)
+    lower = np.where(back[..., None], 1.0 - lower[..., ::-1], lower)
+    return torso, upper, lower, rule
+
+
+def automatic_signs(
+    key_parts: np.ndarray, key_lengths: np.ndarray, lengths: np.ndarray
+) -> np.ndarray:
+    """(K, 10) the guessed sign of each bone at the keys, from their drawing: parts
+    (K, 5, 5, 2), drawn bone lengths (K, 10) and true lengths (10,). Each bone takes the side
+    on which the pose prior (`pose_prior`, fitted on CMU mocap) puts more depth for a bone
+    drawn like it, a lower bone given its upper bone's sign; where the prior has no data,
+    the fixed rule (`rule_signs`). A limb's guess depends on its own drawing, its lengths and
+    the figure's facing only, the torso's on the torso only."""
+    torso, upper, lower, rule = sign_probabilities(key_parts, key_lengths, lengths)
+    signs = rule.copy()
+    signs[:, :2] = choose(torso, rule[:, :2])
+    up = choose(upper, rule[:, 2::2])
+    lo_p = np.where(up > 0, lower[..., 1], lower[..., 0])
+    signs[:, 2::2] = up
+    signs[:, 3::2] = choose(lo_p, rule[:, 3::2])
     return signs
 
 
@@ -258,7 +348,7 @@ def bone_signs_at_keys(
     signs[:, 0] = np.where(neck != 0, np.sign(neck), signs[:, 0])
     signs[:, 1] = np.where(trunk != 0, np.sign(trunk), signs[:, 1])
     mids = 0.5 * (key_arc[:, 1:, :-1] + key_arc[:, 1:, 1:])  # (K, 4 limbs, 4 segments)
-    in_upper = mids < key_split[..., None]
+    in_upper = mids < np.abs(key_split)[..., None]
     flags = key_depth[:, 1:].astype(int)
     upper = np.where(in_upper, flags, 0).sum(-1)
     lower = np.where(~in_upper, flags, 0).sum(-1)
@@ -311,6 +401,27 @@ def signs_over_time(
     return signs_f
 
 
+def bone_depths(drawn: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+    """|dz| (n, B) of B bones from their drawn lengths (n, B) (`Measure.lengths` columns) and
+    true lengths (B,): sqrt(L² − l²), and for a limb drawn straight (its lower column holds
+    minus its chord, its upper the chord) the limb's reach taken as straight in 3D too, both
+    bones foreshortened alike. Columns come in pairs (neck/trunk, upper/lower) from column 0."""
+    drawn = np.asarray(drawn, dtype=float)
+    lengths = np.asarray(lengths, dtype=float)
+    with np.errstate(invalid="ignore"):
+        abs_dz = np.sqrt(np.maximum(lengths**2 - drawn**2, 0.0))
+        abs_dz[np.isnan(drawn)] = np.nan
+        if drawn.shape[-1] >= 2:
+            lo = drawn[:, 1::2]
+            straight = lo < 0
+            if straight.any():
+                reach = lengths[0::2] + lengths[1::2]
+                f = np.sqrt(np.maximum(1.0 - (drawn[:, 0::2] / reach) ** 2, 0.0))
+                abs_dz[:, 0::2] = np.where(straight, lengths[0::2] * f, abs_dz[:, 0::2])
+                abs_dz[:, 1::2] = np.where(straight, lengths[1::2] * f, abs_dz[:, 1::2])
+    return abs_dz
+
+
 def signed_depths(
     drawn: np.ndarray,
     lengths: np.ndarray,
@@ -318,12 +429,22 @@ def signed_depths(
     key_frames: np.ndarray,
     key_signs: np.ndarray,
 ) -> np.ndarray:
-    """Signed depths dz (n, B) of B bones: |dz| = sqrt(L² − l²) from their drawn lengths
-    (n, B) and true lengths (B,), at `frames` (n,), with signs made consistent over time from
-    the keys' signs (K, B) by `signs_over_time`."""
-    with np.errstate(invalid="ignore"):
-        abs_dz = np.sqrt(np.maximum(lengths**2 - drawn**2, 0.0))
+    """Signed depths dz (n, B) of B bones (`bone_depths` of their drawn lengths (n, B) and true
+    lengths (B,)), at `frames` (n,), with signs made consistent over time from the keys' signs
+    (K, B) by `signs_over_time`."""
+    abs_dz = bone_depths(drawn, lengths)
     return abs_dz * signs_over_time(frames, key_frames, key_signs, abs_dz, lengths)
+
+
+def _effective_split(split: np.ndarray, total: np.ndarray, dz_up: np.ndarray, dz_lo: np.ndarray):
+    """The elbow/knee's arc position: `split` where the limb is drawn bent; where it is drawn
+    straight (negative split) in proportion to its bones' depths (as long as their lengths),
+    or at the proportions' position when it lies flat."""
+    au, al = np.abs(dz_up), np.abs(dz_lo)
+    both = au + al
+    with np.errstate(invalid="ignore", divide="ignore"):
+        straight = np.where(both > 0, total * au / np.where(both > 0, both, 1.0), -split)
+        return np.where(split < 0, straight, split)
 
 
 def lift_parts(parts: np.ndarray, m: Measure, dz: np.ndarray) -> np.ndarray:
@@ -338,8 +459,8 @@ def lift_parts(parts: np.ndarray, m: Measure, dz: np.ndarray) -> np.ndarray:
     z = out[2]
     z[0] = torso_depths(arc[0], dz[0], dz[1])
     # limbs: piecewise linear in arc length through the elbow or knee, from the torso joint
-    sp = m.split.T[:, None]  # (4, 1, F)
     limb_arc = arc[1:]
+    sp = _effective_split(m.split.T[:, None], limb_arc[:, 4:5], dz[2::2, None], dz[3::2, None])
     rest = limb_arc[:, 4:5] - sp
     with np.errstate(invalid="ignore", divide="ignore"):
         t_up = limb_arc / np.where(sp > 0, sp, 1.0)
@@ -374,7 +495,7 @@ def limb_depths(
     """z of limb points (F, L, 5): piecewise linear in arc length (F, L, 5) through the elbow or
     knee at `split` (F, L), with signed bone depths dz (F, L, 2), from the torso joint's z (F, L)."""
     total = arc[..., -1:]
-    sp = split[..., None]
+    sp = _effective_split(split[..., None], total, dz[..., :1], dz[..., 1:])
     with np.errstate(invalid="ignore", divide="ignore"):
         t_up = np.clip(arc / np.where(sp > 0, sp, 1.0), 0, 1)
         t_lo = np.clip((arc - sp) / np.where(total - sp > 0, total - sp, 1.0), 0, 1)

@@ -1,24 +1,65 @@
 """Stick figures made from real motion capture (CMU clips in ../shared/assets/bvh): the
-ground truth for lifting. Each part is the polyline over the body's joints, resampled by arc
-length to 5 points in 3D. Limbs run from the shoulder or hip joint itself: a stick figure has
-no shoulder width, so the comparison is made on each limb's depth relative to its first point
-(and the torso's relative to the pelvis), which is what foreshortening can tell."""
+ground truth for lifting, traced the way a person draws.
+
+The clip is turned about the vertical so that the performer faces the viewer on average
+(its left hip at +x), projected orthographically onto the screen, and traced: the torso
+from the head through the shoulders' midpoint to the hips' midpoint, each limb shoulder-elbow-
+wrist or hip-knee-ankle, each part resampled by arc length to 5 points. A stick figure has no
+shoulder width, so each drawn limb starts at its torso joint and the comparison is made on
+each limb's depth relative to its first point (and the torso's relative to the pelvis), which
+is what foreshortening can tell.
+
+Both of cgspeed's skeletons are read: MotionBuilder-friendly names (`Head`, `LeftArm`, ...) and
+Daz-friendly ones (`head`, `lShldr`, ...). The performer is the CMU subject, the file name's
+first number."""
 
 from __future__ import annotations
+
+import re
+from pathlib import Path
 
 import numpy as np
 
 from stickanimator.io.bvh import BVHMotion
 
-# "shoulders" and "hips" are the midpoints between the two shoulder and the two hip joints:
-# where a stick figure's arms and legs leave its torso.
-TORSO = ("Head", "shoulders", "Spine", "hips")
-LIMBS = {
-    "left_arm": ("LeftArm", "LeftForeArm", "LeftHand"),
-    "right_arm": ("RightArm", "RightForeArm", "RightHand"),
-    "left_leg": ("LeftUpLeg", "LeftLeg", "LeftFoot"),
-    "right_leg": ("RightUpLeg", "RightLeg", "RightFoot"),
+#: Our joint names -> (MotionBuilder name, Daz name). "shoulders" and "hips" are added as the
+#: midpoints of the two shoulder and the two hip joints: where a stick figure's arms and legs
+#: leave its torso.
+JOINTS = {
+    "head": ("Head", "head"),
+    "head_top": ("Head_end", None),
+    "neck": ("Neck", "neck"),
+    "spine": ("Spine", "abdomen"),
+    "l_shoulder": ("LeftArm", "lShldr"),
+    "l_elbow": ("LeftForeArm", "lForeArm"),
+    "l_wrist": ("LeftHand", "lHand"),
+    "r_shoulder": ("RightArm", "rShldr"),
+    "r_elbow": ("RightForeArm", "rForeArm"),
+    "r_wrist": ("RightHand", "rHand"),
+    "l_hip": ("LeftUpLeg", "lThigh"),
+    "l_knee": ("LeftLeg", "lShin"),
+    "l_ankle": ("LeftFoot", "lFoot"),
+    "l_toe": ("LeftToeBase", "lFoot_end"),
+    "r_hip": ("RightUpLeg", "rThigh"),
+    "r_knee": ("RightLeg", "rShin"),
+    "r_ankle": ("RightFoot", "rFoot"),
+    "r_toe": ("RightToeBase", "rFoot_end"),
 }
+TORSO = ("head", "shoulders", "spine", "hips")
+LIMBS = {
+    "left_arm": ("l_shoulder", "l_elbow", "l_wrist"),
+    "right_arm": ("r_shoulder", "r_elbow", "r_wrist"),
+    "left_leg": ("l_hip", "l_knee", "l_ankle"),
+    "right_leg": ("r_hip", "r_knee", "r_ankle"),
+}
+
+
+def subject(path: str | Path) -> str:
+    """The CMU performer of a clip file: '01' for 01_01.bvh or cmu_01_14_....bvh."""
+    m = re.search(r"(\d\d)_\d\d", Path(path).name)
+    if m is None:
+        raise ValueError(f"no CMU subject_trial in {Path(path).name}")
+    return m.group(1)
 
 
 def resample3d(poly: np.ndarray, fixed_first: int | None = None) -> np.ndarray:
@@ -40,25 +81,44 @@ def resample3d(poly: np.ndarray, fixed_first: int | None = None) -> np.ndarray:
     return out
 
 
+def _joints(motion: BVHMotion, step: int) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """World positions (F, 3) of our joints every `step` frames (the first frame, a T-pose
+    in cgspeed's MotionBuilder files, skipped), and those of the first frame."""
+    daz = "hip" in motion.names
+    w = motion.world_positions(slice(1, None, step))
+    first = motion.world_positions(slice(0, 1))
+    out: dict[str, np.ndarray] = {}
+    first_out: dict[str, np.ndarray] = {}
+    for ours, names in JOINTS.items():
+        name = names[1] if daz else names[0]
+        if name is None:
+            continue
+        out[ours], first_out[ours] = w[:, motion.index(name)], first[:, motion.index(name)]
+    if daz:  # no head-top end site: the head reaches as far above the head joint as the neck
+        for d in (out, first_out):
+            d["head_top"] = d["head"] + (d["head"] - d["neck"])
+    for d in (out, first_out):
+        d["shoulders"] = 0.5 * (d["l_shoulder"] + d["r_shoulder"])
+        d["hips"] = 0.5 * (d["l_hip"] + d["r_hip"])
+    return out, np.array([first_out["head_top"][0, 1], first_out["l_toe"][0, 1], first_out["r_toe"][0, 1]])
+
+
 def mocap_sticks(motion: BVHMotion, step: int = 4) -> tuple[np.ndarray, float]:
     """(F, 5, 5, 3) true 3D stick poses every `step` mocap frames, and the figure's height
-    (head top to toes in the first frame). z is relative: the torso's to the pelvis, each
-    limb's to its first point; compare with `relative_depth` of a lifted pose."""
-    w = motion.world_positions(slice(None, None, step))
-    idx = {n: motion.index(n) for n in motion.names}
-    mids = {"shoulders": ("LeftArm", "RightArm"), "hips": ("LeftUpLeg", "RightUpLeg")}
-    for name, (a, b) in mids.items():
-        idx[name] = w.shape[1]
-        w = np.concatenate([w, 0.5 * (w[:, idx[a]] + w[:, idx[b]])[:, None]], axis=1)
-    torso = resample3d(w[:, [idx[n] for n in TORSO]], fixed_first=1)
-    parts = [torso] + [resample3d(w[:, [idx[n] for n in LIMBS[p]]]) for p in LIMBS]
-    sticks = np.stack(parts, axis=1)
+    (head top to toes in the first frame). x and y are the drawing (limbs start at their
+    torso joint); z is relative: the torso's to the pelvis, each limb's to its first point;
+    compare with `relative_depth` of a lifted pose. The performer faces the viewer in the
+    first frame."""
+    j, top_toes = _joints(motion, step)
+    j = _facing_viewer(j)
+    torso = resample3d(np.stack([j[n] for n in TORSO], axis=1), fixed_first=1)
+    limbs = [resample3d(np.stack([j[n] for n in LIMBS[p]], axis=1)) for p in LIMBS]
+    sticks = np.stack([torso] + limbs, axis=1)
+    for p, attach in zip(range(1, 5), (1, 1, 4, 4), strict=True):  # no shoulder width
+        sticks[:, p, :, :2] += (sticks[:, 0, attach, :2] - sticks[:, p, 0, :2])[:, None]
     sticks[:, 0, :, 2] -= sticks[:, 0, 4:5, 2]  # torso: pelvis at z = 0
     sticks[:, 1:, :, 2] -= sticks[:, 1:, :1, 2]  # limbs: depth relative to their root
-    first = motion.world_positions(slice(0, 1))[0]
-    height = first[idx["Head_end"], 1] - min(
-        first[idx["LeftToeBase"], 1], first[idx["RightToeBase"], 1]
-    )
+    height = top_toes[0] - min(top_toes[1], top_toes[2])
     return sticks, float(height)
 
 
@@ -68,3 +128,28 @@ def relative_depth(stick3d: np.ndarray) -> np.ndarray:
     z[:, 0] -= z[:, 0, 4:5]
     z[:, 1:] -= z[:, 1:, :1]
     return z
+
+
+def bone_depths_truth(motion: BVHMotion, step: int = 4) -> np.ndarray:
+    """(F, 10) each bone's true signed depth (its far joint's z minus its near joint's, +z
+    toward the viewer) in proportions.BONE_NAMES order, at the frames of `mocap_sticks`:
+    the neck from the head to the shoulders' midpoint, the trunk from there to the hips'
+    midpoint, each limb's upper and lower bone."""
+    j, _ = _joints(motion, step)
+    j = _facing_viewer(j)
+    pairs = [("head", "shoulders"), ("shoulders", "hips")]
+    for limb in LIMBS.values():
+        pairs += [(limb[0], limb[1]), (limb[1], limb[2])]
+    return np.stack([j[b][:, 2] - j[a][:, 2] for a, b in pairs], axis=1)
+
+
+def _facing_viewer(j: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The joints turned about the vertical so that the performer faces the viewer on average
+    (its hips' left-right axis, averaged over the clip as a direction, along +x)."""
+    axis = j["l_hip"] - j["r_hip"]
+    axis = axis / np.maximum(np.linalg.norm(axis[:, [0, 2]], axis=1), 1e-12)[:, None]
+    across = axis.mean(axis=0)
+    yaw = np.arctan2(-across[2], across[0])  # rotate about y so that `across` points to +x
+    c, s = np.cos(yaw), np.sin(yaw)
+    rot = np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+    return {k: v @ rot.T for k, v in j.items()}

@@ -1,0 +1,205 @@
+"""Which way each bone points in depth, learned from motion capture.
+
+Foreshortening gives a bone's |dz|, not its sign. The prior says, for a bone drawn a given
+way, how much depth real people put toward the viewer and how much away. It is a table of
+depth mass (sum of true |dz| / bone length over the mocap frames that fall into a cell), so choosing the
+heavier side of a cell minimises the expected depth error. A cell is, per bone:
+- the torso's neck and trunk: the bone's drawn direction (8 sectors) and how foreshortened
+  it is (drawn / true length, 4 bands);
+- a limb's upper bone (arm or leg): its first segment's direction, and its foreshortening;
+- a limb's lower bone: its last segment's direction relative to the first's (8 sectors), its
+  foreshortening, and the sign chosen for the upper bone (the elbow and knee are hinges).
+
+Everything is looked up in a canonical frame, a figure facing the viewer with the limb on its
+left: a right limb is mirrored (x -> -x), and a figure that turns its back
+(`lift.facing_at_keys`) is turned round (x, z -> -x, -z, a half turn about the vertical), so
+left and right, front and back share their data. A cell with too little data falls back to
+the same cell without the foreshortening, then to the caller's default.
+
+The table is fitted offline by `scripts/fit_pose_prior.py` from CMU clips of some performers
+(`subjects`; the benchmark reports on the others) and shipped as `pose_prior.json`.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from functools import lru_cache
+from importlib import resources
+
+import numpy as np
+
+#: Sectors of direction and bands of foreshortening (drawn / true length).
+N_SECTORS = 8
+RATIO_EDGES = (0.5, 0.75, 0.9)
+N_BANDS = len(RATIO_EDGES) + 1
+#: A cell needs this much depth mass to be trusted (mass is |dz| in units of the bone's
+#: true length, so 2 is two frames of a bone pointing straight at or away from the viewer).
+MIN_MASS = 2.0
+#: The file shipped next to this module.
+DATA_FILE = "pose_prior.json"
+
+
+@dataclass(frozen=True)
+class PosePrior:
+    """Depth mass per cell, last axis (away, toward): torso (2 bones, sectors, bands, 2),
+    upper (2 kinds arm/leg, sectors, bands, 2), lower (2 kinds, sectors, bands, 2 upper
+    signs away/toward, 2). `subjects` are the CMU performers it was fitted on."""
+
+    torso: np.ndarray
+    upper: np.ndarray
+    lower: np.ndarray
+    subjects: tuple[str, ...]
+
+    def to_json(self) -> str:
+        return json.dumps(
+            {
+                "format": "stickanimator-pose-prior",
+                "version": 1,
+                "subjects": list(self.subjects),
+                "sectors": N_SECTORS,
+                "ratio_edges": list(RATIO_EDGES),
+                "torso": np.round(self.torso, 4).tolist(),
+                "upper": np.round(self.upper, 4).tolist(),
+                "lower": np.round(self.lower, 4).tolist(),
+            },
+            separators=(",", ":"),
+        )
+
+    @staticmethod
+    def from_json(text: str) -> PosePrior:
+        d = json.loads(text)
+        if d.get("format") != "stickanimator-pose-prior" or d.get("version") != 1:
+            raise ValueError("not a version 1 StickAnimator pose prior")
+        prior = PosePrior(
+            np.array(d["torso"], dtype=float),
+            np.array(d["upper"], dtype=float),
+            np.array(d["lower"], dtype=float),
+            tuple(d["subjects"]),
+        )
+        shapes = {
+            "torso": (2, N_SECTORS, N_BANDS, 2),
+            "upper": (2, N_SECTORS, N_BANDS, 2),
+            "lower": (2, N_SECTORS, N_BANDS, 2, 2),
+        }
+        for name, shape in shapes.items():
+            if getattr(prior, name).shape != shape:
+                raise ValueError(f"pose prior table {name} must have shape {shape}")
+        return prior
+
+    @staticmethod
+    def empty(subjects: tuple[str, ...] = ()) -> PosePrior:
+        return PosePrior(
+            np.zeros((2, N_SECTORS, N_BANDS, 2)),
+            np.zeros((2, N_SECTORS, N_BANDS, 2)),
+            np.zeros((2, N_SECTORS, N_BANDS, 2, 2)),
+            subjects,
+        )
+
+
+@lru_cache(maxsize=1)
+def load_prior() -> PosePrior:
+    """The shipped prior (package data of stickanimator.core)."""
+    text = resources.files(__package__).joinpath(DATA_FILE).read_text(encoding="utf-8")
+    return PosePrior.from_json(text)
+
+
+@dataclass(frozen=True)
+class Cells:
+    """Where each key's bones fall in the tables, and the canonical frame: torso sector and
+    band (K, 2) each; per limb (K, 4) the upper's sector and band, the lower's relative sector
+    and band; zflip (K,) +1 or -1 (canonical sign times zflip is the real sign)."""
+
+    torso_sector: np.ndarray
+    torso_band: np.ndarray
+    up_sector: np.ndarray
+    up_band: np.ndarray
+    lo_sector: np.ndarray
+    lo_band: np.ndarray
+    zflip: np.ndarray
+
+
+def _sector(dx: np.ndarray, dy: np.ndarray) -> np.ndarray:
+    """Direction -> sector 0..7, sector 0 centred on straight down (-y)."""
+    ang = np.arctan2(dx, -dy)  # 0 straight down, counter-clockwise positive
+    s = np.floor((ang / (2 * np.pi)) * N_SECTORS + 0.5).astype(int)
+    return np.mod(s, N_SECTORS)
+
+
+def _band(ratio: np.ndarray) -> np.ndarray:
+    return np.searchsorted(np.array(RATIO_EDGES), np.nan_to_num(ratio, nan=1.0))
+
+
+def cells(
+    key_parts: np.ndarray, key_lengths: np.ndarray, lengths: np.ndarray, facing: np.ndarray
+) -> Cells:
+    """Cells of keys' parts (K, 5, 5, 2) with their drawn bone lengths (K, 10)
+    (`lift.Measure.lengths`), the true lengths (10,) and the facing (K,) +1/-1."""
+    parts = np.asarray(key_parts, dtype=float)
+    rows = np.asarray(key_lengths, dtype=float)
+    lengths = np.asarray(lengths, dtype=float)
+    back = np.asarray(facing) < 0
+    xs = np.where(back, -1.0, 1.0)[:, None]  # (K, 1): x mirror of the torso
+    t = parts[:, 0]
+    neck = t[:, 1] - t[:, 0]
+    trunk = t[:, 4] - t[:, 1]
+    torso_sector = np.stack(
+        [_sector(xs[:, 0] * neck[:, 0], neck[:, 1]), _sector(xs[:, 0] * trunk[:, 0], trunk[:, 1])],
+        axis=1,
+    )
+    with np.errstate(invalid="ignore", divide="ignore"):
+        torso_band = _band(rows[:, :2] / lengths[:2])
+        # limbs: a right limb is mirrored, and so is any limb of a figure turned round
+        right = np.array([False, True, False, True])
+        mirror = np.where(right[None, :] ^ back[:, None], -1.0, 1.0)  # (K, 4)
+        limbs = parts[:, 1:]
+        first = limbs[:, :, 1] - limbs[:, :, 0]
+        last = limbs[:, :, 4] - limbs[:, :, 3]
+        up_sector = _sector(mirror * first[..., 0], first[..., 1])
+        a_first = np.arctan2(mirror * first[..., 0], first[..., 1])
+        a_last = np.arctan2(mirror * last[..., 0], last[..., 1])
+        rel = np.mod(a_last - a_first + np.pi / N_SECTORS, 2 * np.pi)
+        lo_sector = np.mod(np.floor(rel / (2 * np.pi) * N_SECTORS).astype(int), N_SECTORS)
+        up, lo = rows[:, 2::2], rows[:, 3::2]
+        straight = lo < 0
+        reach = lengths[2::2] + lengths[3::2]
+        up_ratio = np.where(straight, up / reach, up / lengths[2::2])
+        lo_ratio = np.where(straight, up / reach, lo / lengths[3::2])
+    zflip = np.where(back, -1, 1).astype(np.int8)
+    return Cells(
+        torso_sector, torso_band, up_sector, _band(up_ratio), lo_sector, _band(lo_ratio), zflip
+    )
+
+
+def _probability(mass: np.ndarray, coarse: np.ndarray) -> np.ndarray:
+    """P(toward) from a cell's mass (..., 2), else from its coarse cell's, else NaN."""
+    total = mass.sum(-1)
+    ctotal = coarse.sum(-1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(
+            total >= MIN_MASS,
+            mass[..., 1] / total,
+            np.where(ctotal >= MIN_MASS, coarse[..., 1] / ctotal, np.nan),
+        )
+
+
+def probabilities(prior: PosePrior, c: Cells) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Canonical P(toward): torso (K, 2); upper (K, 4); lower (K, 4, 2) given the upper
+    bone away or toward. NaN where the prior has too little data."""
+    tb = np.arange(2)[None, :]
+    torso = _probability(
+        prior.torso[tb, c.torso_sector, c.torso_band], prior.torso.sum(2)[tb, c.torso_sector]
+    )
+    kind = np.array([0, 0, 1, 1])[None, :]
+    upper = _probability(
+        prior.upper[kind, c.up_sector, c.up_band], prior.upper.sum(2)[kind, c.up_sector]
+    )
+    lower = _probability(
+        prior.lower[kind, c.lo_sector, c.lo_band], prior.lower.sum(2)[kind, c.lo_sector]
+    )
+    return torso, upper, lower
+
+
+def choose(p: np.ndarray, default: np.ndarray) -> np.ndarray:
+    """Signs (+1/-1) from P(toward) (...), `default` where it is NaN or one half."""
+    return np.where(np.isnan(p) | (p == 0.5), default, np.where(p > 0.5, 1, -1)).astype(np.int8)
