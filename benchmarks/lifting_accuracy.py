@@ -161,7 +161,7 @@ def table(rows: list[Row], fitted: set[str], title: str) -> str:
         return (
             f"| {name} | {subj} | {keys} | {m['flat']:.1%} | {m['app']:.1%} | {m['app'] / m['flat']:.2f} "
             f"| {m['fixed']:.1%} | {m['true_signs']:.1%} | {m['true_mag']:.1%} "
-            f"| {m['signs']:.0%} ({m['fixed_signs']:.0%}) | {m['between_flat']:.1%} / {m['between_app']:.1%} |"
+            f"| {m['signs']:.0%} ({m['fixed_signs']:.0%}) | {_between(m)} |"
         )
 
     for r in rows:
@@ -177,6 +177,12 @@ def table(rows: list[Row], fitted: set[str], title: str) -> str:
     worst = max(rows, key=lambda r: r.app / r.flat)
     lines.append(f"\nWorst clip against flat: {worst.clip} ({worst.app / worst.flat:.2f} of flat).")
     return "\n".join(lines)
+
+
+def _between(m: dict[str, float]) -> str:
+    if np.isnan(m["between_flat"]):
+        return "–"
+    return f"{m['between_flat']:.1%} / {m['between_app']:.1%}"
 
 
 def run(assets: Path, key_step: int) -> list[Row]:

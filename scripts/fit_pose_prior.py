@@ -45,7 +45,9 @@ def accumulate(prior: PosePrior, path: Path) -> None:
     tb = np.broadcast_to(np.arange(2), (len(parts), 2))
     np.add.at(prior.torso, (tb, c.torso_sector, c.torso_band, side[:, :2]), weight[:, :2])
     kind = np.broadcast_to(np.array([0, 0, 1, 1]), (len(parts), 4))
-    np.add.at(prior.upper, (kind, c.up_sector, c.up_band, side[:, 2::2]), weight[:, 2::2])
+    np.add.at(
+        prior.upper, (kind, c.up_sector, c.up_band, c.lo_sector, side[:, 2::2]), weight[:, 2::2]
+    )
     np.add.at(
         prior.lower,
         (kind, c.lo_sector, c.lo_band, side[:, 2::2], side[:, 3::2]),

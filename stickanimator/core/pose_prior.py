@@ -6,7 +6,8 @@ depth mass (sum of true |dz| / bone length over the mocap frames that fall into 
 heavier side of a cell minimises the expected depth error. A cell is, per bone:
 - the torso's neck and trunk: the bone's drawn direction (8 sectors) and how foreshortened
   it is (drawn / true length, 4 bands);
-- a limb's upper bone (arm or leg): its first segment's direction, and its foreshortening;
+- a limb's upper bone (arm or leg): its first segment's direction, its foreshortening, and
+  how the limb bends in the drawing (the last segment's direction relative to the first's);
 - a limb's lower bone: its last segment's direction relative to the first's (8 sectors), its
   foreshortening, and the sign chosen for the upper bone (the elbow and knee are hinges).
 
@@ -14,7 +15,8 @@ Everything is looked up in a canonical frame, a figure facing the viewer with th
 left: a right limb is mirrored (x -> -x), and a figure that turns its back
 (`lift.facing_at_keys`) is turned round (x, z -> -x, -z, a half turn about the vertical), so
 left and right, front and back share their data. A cell with too little data falls back to
-the same cell without the foreshortening, then to the caller's default.
+the same cell without the foreshortening (then, for an upper bone, without the bend), then
+to the caller's default.
 
 The table is fitted offline by `scripts/fit_pose_prior.py` from CMU clips of some performers
 (`subjects`; the benchmark reports on the others) and shipped as `pose_prior.json`.
@@ -43,7 +45,7 @@ DATA_FILE = "pose_prior.json"
 @dataclass(frozen=True)
 class PosePrior:
     """Depth mass per cell, last axis (away, toward): torso (2 bones, sectors, bands, 2),
-    upper (2 kinds arm/leg, sectors, bands, 2), lower (2 kinds, sectors, bands, 2 upper
+    upper (2 kinds arm/leg, sectors, bands, bend sectors, 2), lower (2 kinds, sectors, bands, 2 upper
     signs away/toward, 2). `subjects` are the CMU performers it was fitted on."""
 
     torso: np.ndarray
@@ -79,7 +81,7 @@ class PosePrior:
         )
         shapes = {
             "torso": (2, N_SECTORS, N_BANDS, 2),
-            "upper": (2, N_SECTORS, N_BANDS, 2),
+            "upper": (2, N_SECTORS, N_BANDS, N_SECTORS, 2),
             "lower": (2, N_SECTORS, N_BANDS, 2, 2),
         }
         for name, shape in shapes.items():
@@ -91,7 +93,7 @@ class PosePrior:
     def empty(subjects: tuple[str, ...] = ()) -> PosePrior:
         return PosePrior(
             np.zeros((2, N_SECTORS, N_BANDS, 2)),
-            np.zeros((2, N_SECTORS, N_BANDS, 2)),
+            np.zeros((2, N_SECTORS, N_BANDS, N_SECTORS, 2)),
             np.zeros((2, N_SECTORS, N_BANDS, 2, 2)),
             subjects,
         )
@@ -121,7 +123,7 @@ class Cells:
 
 def _sector(dx: np.ndarray, dy: np.ndarray) -> np.ndarray:
     """Direction -> sector 0..7, sector 0 centred on straight down (-y)."""
-    ang = np.arctan2(dx, -dy)  # 0 straight down, counter-clockwise positive
+    ang = np.nan_to_num(np.arctan2(dx, -dy))  # 0 straight down, counter-clockwise positive
     s = np.floor((ang / (2 * np.pi)) * N_SECTORS + 0.5).astype(int)
     return np.mod(s, N_SECTORS)
 
@@ -158,7 +160,7 @@ def cells(
         up_sector = _sector(mirror * first[..., 0], first[..., 1])
         a_first = np.arctan2(mirror * first[..., 0], first[..., 1])
         a_last = np.arctan2(mirror * last[..., 0], last[..., 1])
-        rel = np.mod(a_last - a_first + np.pi / N_SECTORS, 2 * np.pi)
+        rel = np.nan_to_num(np.mod(a_last - a_first + np.pi / N_SECTORS, 2 * np.pi))
         lo_sector = np.mod(np.floor(rel / (2 * np.pi) * N_SECTORS).astype(int), N_SECTORS)
         up, lo = rows[:, 2::2], rows[:, 3::2]
         straight = lo < 0
@@ -171,16 +173,15 @@ def cells(
     )
 
 
-def _probability(mass: np.ndarray, coarse: np.ndarray) -> np.ndarray:
-    """P(toward) from a cell's mass (..., 2), else from its coarse cell's, else NaN."""
-    total = mass.sum(-1)
-    ctotal = coarse.sum(-1)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(
-            total >= MIN_MASS,
-            mass[..., 1] / total,
-            np.where(ctotal >= MIN_MASS, coarse[..., 1] / ctotal, np.nan),
-        )
+def _probability(*masses: np.ndarray) -> np.ndarray:
+    """P(toward) from the first of a cell's masses (..., 2), finest first, that has data;
+    NaN where none has."""
+    out = np.full(masses[0].shape[:-1], np.nan)
+    for mass in masses[::-1]:
+        total = mass.sum(-1)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            out = np.where(total >= MIN_MASS, mass[..., 1] / total, out)
+    return out
 
 
 def probabilities(prior: PosePrior, c: Cells) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -192,7 +193,9 @@ def probabilities(prior: PosePrior, c: Cells) -> tuple[np.ndarray, np.ndarray, n
     )
     kind = np.array([0, 0, 1, 1])[None, :]
     upper = _probability(
-        prior.upper[kind, c.up_sector, c.up_band], prior.upper.sum(2)[kind, c.up_sector]
+        prior.upper[kind, c.up_sector, c.up_band, c.lo_sector],
+        prior.upper.sum(2)[kind, c.up_sector, c.lo_sector],
+        prior.upper.sum((2, 3))[kind, c.up_sector],
     )
     lower = _probability(
         prior.lower[kind, c.lo_sector, c.lo_band], prior.lower.sum(2)[kind, c.lo_sector]

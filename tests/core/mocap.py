@@ -149,7 +149,7 @@ def _facing_viewer(j: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     axis = j["l_hip"] - j["r_hip"]
     axis = axis / np.maximum(np.linalg.norm(axis[:, [0, 2]], axis=1), 1e-12)[:, None]
     across = axis.mean(axis=0)
-    yaw = np.arctan2(-across[2], across[0])  # rotate about y so that `across` points to +x
+    yaw = np.arctan2(across[2], across[0])  # rotate about y so that `across` points to +x
     c, s = np.cos(yaw), np.sin(yaw)
     rot = np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
     return {k: v @ rot.T for k, v in j.items()}
