@@ -94,7 +94,9 @@ def _err(z: np.ndarray, tz: np.ndarray, height: float) -> float:
 
 def _mirror(z: np.ndarray, tz: np.ndarray, at: np.ndarray) -> float:
     """+1 or -1: the global mirror that suits z best at frames `at`."""
-    return 1.0 if np.nanmean(np.abs(z[at] - tz[at])) <= np.nanmean(np.abs(-z[at] - tz[at])) else -1.0
+    return (
+        1.0 if np.nanmean(np.abs(z[at] - tz[at])) <= np.nanmean(np.abs(-z[at] - tz[at])) else -1.0
+    )
 
 
 def _from_segments(dz: np.ndarray) -> np.ndarray:
@@ -157,7 +159,11 @@ def table(rows: list[Row], fitted: set[str], title: str) -> str:
     lines = [head]
 
     def line(name: str, subj: str, keys: str, rs: list[Row]) -> str:
-        m = {f: float(np.mean([getattr(r, f) for r in rs])) for f in Row.__dataclass_fields__ if f not in ("clip", "subject")}
+        m = {
+            f: float(np.mean([getattr(r, f) for r in rs]))
+            for f in Row.__dataclass_fields__
+            if f not in ("clip", "subject")
+        }
         return (
             f"| {name} | {subj} | {keys} | {m['flat']:.1%} | {m['app']:.1%} | {m['app'] / m['flat']:.2f} "
             f"| {m['fixed']:.1%} | {m['true_signs']:.1%} | {m['true_mag']:.1%} "

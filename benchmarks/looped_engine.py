@@ -1,9 +1,10 @@
 """The engine's work done the original StickAnimator's way: a Python loop over frames and
 points, with plain floats and `math`. It computes what `core.animation.Evaluator` computes
-(spline in-betweens in rig space, elbow/knee detection, lifting by foreshortening) for
-complete keys without depth flags, of a figure facing the viewer with its trunk upright (so
-the automatic signs are DEFAULT_SIGNS at every key), so the benchmark compares the same work,
-and a test checks that both give the same numbers (a cross-check of two methods).
+(spline in-betweens in rig space, elbow/knee detection, lifting by foreshortening, signs
+made consistent between keys) for complete keys without depth flags, so the benchmark
+compares the same work, and a test checks that both give the same numbers (a cross-check of
+two methods). The keys' guessed signs come from core.lift.automatic_signs: a table lookup
+per key, not per frame.
 """
 
 from __future__ import annotations
@@ -14,7 +15,12 @@ import math
 import numpy as np
 from scipy.interpolate import PchipInterpolator
 
-from stickanimator.core.lift import DEFAULT_SIGNS, STRAIGHT_TOLERANCE, lengths_from_longest
+from stickanimator.core.lift import (
+    FLAT_FRACTION,
+    STRAIGHT_TOLERANCE,
+    automatic_signs,
+    lengths_from_longest,
+)
 from stickanimator.core.proportions import upper_fraction
 
 ATTACH = (None, 1, 1, 4, 4)
@@ -102,28 +108,47 @@ def looped_frames(keys: dict, frame_count: int, proportions: str = "adult") -> n
             ]
             best = max(range(3), key=lambda k: dists[k])
             if dists[best] > STRAIGHT_TOLERANCE * max(arc[4], 1e-12):
-                split = arc[best + 1]
-            else:
-                split = arc[4] * share[p - 1]
-            k = min(max(sum(a < split for a in arc) - 1, 0), 3)
-            t = (split - arc[k]) / (arc[k + 1] - arc[k]) if arc[k + 1] > arc[k] else 0.0
-            knee = (
-                pts[k][0] * (1 - t) + pts[k + 1][0] * t,
-                pts[k][1] * (1 - t) + pts[k + 1][1] * t,
-            )
-            lens += [math.dist(pts[0], knee), math.dist(knee, pts[4])]
+                # the elbow/knee where the lines through the first and last segments meet
+                ux, uy = pts[1][0] - pts[0][0], pts[1][1] - pts[0][1]
+                wx, wy = pts[4][0] - pts[3][0], pts[4][1] - pts[3][1]
+                det = ux * wy - uy * wx
+                a = (cx * wy - cy * wx) / det if det != 0 else -1.0
+                b = (ux * cy - uy * cx) / det if det != 0 else -1.0
+                seg0, seg3 = arc[1] - arc[0], arc[4] - arc[3]
+                if a >= 1 - 1e-9 and b >= 1 - 1e-9 and a * seg0 + b * seg3 <= 1.5 * arc[4]:
+                    knee = (pts[0][0] + a * ux, pts[0][1] + a * uy)
+                    to1, to3 = math.dist(knee, pts[1]), math.dist(pts[3], knee)
+                    split = arc[1] + (arc[3] - arc[1]) * to1 / (to1 + to3)
+                else:
+                    knee = (pts[best + 1][0], pts[best + 1][1])
+                    split = arc[best + 1]
+                lens += [math.dist(pts[0], knee), math.dist(knee, pts[4])]
+            else:  # drawn straight: lifted whole, marked by a negative split and lower length
+                split = -arc[4] * share[p - 1]
+                lens += [arc[4], -arc[4]]
             limbs.append((arc, split))
         for b in range(10):
             longest[b] = max(longest[b], lens[b])
         measured.append((t_arc, lens, limbs))
 
-    key_rows = [measured[int(f)][1] for f in x if int(f) < frame_count]
+    key_at = [int(f) for f in x if int(f) < frame_count]
+    key_rows = [measured[f][1] for f in key_at]
     true = lengths_from_longest(np.array(longest), proportions, np.array(key_rows)).tolist()
-    signs = DEFAULT_SIGNS.tolist()
+    # the keys' signs (a per-key guess from the pose prior; its table lookup is not per frame)
+    key_signs = automatic_signs(poses2d[key_at], np.array(key_rows), np.array(true)).tolist()
+    abs_dz = []
+    for _, lens, _ in measured:
+        row = [math.sqrt(max(true[b] ** 2 - lens[b] ** 2, 0.0)) for b in range(10)]
+        for b in (2, 4, 6, 8):
+            if lens[b + 1] < 0:  # a limb drawn straight: straight in 3D, both bones alike
+                f = math.sqrt(max(1.0 - (lens[b] / (true[b] + true[b + 1])) ** 2, 0.0))
+                row[b], row[b + 1] = true[b] * f, true[b + 1] * f
+        abs_dz.append(row)
+    signs_at = _signs_over_time(key_at, key_signs, abs_dz, true)
     out = np.empty((frame_count, 5, 5, 3))
-    for frame, (t_arc, lens, limbs) in enumerate(measured):
+    for frame, (t_arc, _, limbs) in enumerate(measured):
         parts = poses2d[frame].tolist()
-        dz = [math.sqrt(max(true[b] ** 2 - lens[b] ** 2, 0.0)) * signs[b] for b in range(10)]
+        dz = [abs_dz[frame][b] * signs_at[frame][b] for b in range(10)]
         span = t_arc[4] - t_arc[1]
         zt = [0.0] + [
             dz[0] + min(max((t_arc[i] - t_arc[1]) / (span if span > 0 else 1.0), 0.0), 1.0) * dz[1]
@@ -135,6 +160,9 @@ def looped_frames(keys: dict, frame_count: int, proportions: str = "adult") -> n
             arc, split = limbs[p - 1]
             attach_z = zt[ATTACH[p]]
             up, lo = dz[2 * p], dz[2 * p + 1]
+            if split < 0:  # straight: the joint where the bones' depths put it
+                both = abs(up) + abs(lo)
+                split = arc[4] * abs(up) / both if both > 0 else -split
             rest = arc[4] - split
             points = []
             for i in range(5):
@@ -143,4 +171,37 @@ def looped_frames(keys: dict, frame_count: int, proportions: str = "adult") -> n
                 points.append((*parts[p][i], attach_z + t_up * up + t_lo * lo))
             pose3d.append(points)
         out[frame] = pose3d
+    return out
+
+
+def _signs_over_time(
+    key_at: list[int], key_signs: list[list[int]], abs_dz: list[list[float]], true: list[float]
+) -> list[list[float]]:
+    """Per frame, per bone, the sign factor: a key's sign holds until the next key; where two
+    keys differ, the bone changes side at its flattest frame between them when it comes
+    within FLAT_FRACTION of its length of lying flat there, else turns over linearly."""
+    out = []
+    for frame in range(len(abs_dz)):
+        j = bisect.bisect_right(key_at, frame) - 1
+        if j < 0:
+            out.append([float(v) for v in key_signs[0]])
+            continue
+        if frame == key_at[j] or j == len(key_at) - 1:
+            out.append([float(v) for v in key_signs[j]])
+            continue
+        a, b = key_at[j], key_at[j + 1]
+        row = []
+        for bone in range(10):
+            sa, sb = key_signs[j][bone], key_signs[j + 1][bone]
+            if sa == sb:
+                row.append(float(sa))
+                continue
+            inside = list(range(a + 1, b))
+            depths = [abs_dz[f][bone] for f in inside]
+            flattest = min(range(len(inside)), key=lambda i: depths[i])
+            if depths[flattest] <= FLAT_FRACTION * true[bone]:
+                row.append(float(sb if frame - (a + 1) >= flattest else sa))
+            else:
+                row.append(sa + (sb - sa) * (frame - a) / (b - a))
+        out.append(row)
     return out

@@ -108,14 +108,16 @@ def _limb_rows(x: np.ndarray, y: np.ndarray, upper_share: np.ndarray) -> tuple[n
     to3 = _norm(x[:, 3] - kx, y[:, 3] - ky)
     with np.errstate(invalid="ignore", divide="ignore"):
         between = arc[:, 1] + (arc[:, 3] - arc[:, 1]) * to1 / (to1 + to3)
-    at_joint = np.where(good, between, np.where(d1 >= far, arc[:, 1], np.where(d2 >= far, arc[:, 2], arc[:, 3])))
+    at_joint = np.where(
+        good, between, np.where(d1 >= far, arc[:, 1], np.where(d2 >= far, arc[:, 2], arc[:, 3]))
+    )
     # a limb drawn straight says nothing about where its elbow/knee is: it is marked by a
     # negative split (the proportions' position, for the flags) and a negative lower length
-    # (the chord), and lifted as a whole (`signed_depths`, `limb_depths`)
-    chord_len = _norm(cx, cy)
+    # (minus its length along the stroke, which a bend just past STRAIGHT_TOLERANCE keeps,
+    # so the depth does not jump there), and lifted as a whole (`bone_depths`, `limb_depths`)
     split = np.where(bent, at_joint, -total * np.asarray(upper_share)[:, None])
-    upper = np.where(bent, upper, chord_len)
-    lower = np.where(bent, lower, -chord_len)
+    upper = np.where(bent, upper, total)
+    lower = np.where(bent, lower, -total)
     return arc, split, upper, lower
 
 
@@ -240,6 +242,7 @@ def lengths_from_longest(
         own = np.empty(N_BONES)
         own[:2] = np.fmax.reduce(rows[:, :2], axis=0)
         own[2::2], own[3::2] = limb_up, limb_lo
+
         # drawn the same in two or more keys: taken at that length
         def steady_of(v: np.ndarray) -> np.ndarray:
             seen = np.isfinite(v).sum(axis=0)
@@ -324,6 +327,67 @@ def automatic_signs(
     signs[:, 2::2] = up
     signs[:, 3::2] = choose(lo_p, rule[:, 3::2])
     return signs
+
+
+#: How likely the fixed rule's sign is taken to be where the pose prior has no data (for
+#: ordering the readings of `readings`).
+RULE_CONFIDENCE = 0.6
+
+
+def readings(
+    parts: np.ndarray, lengths: np.ndarray, part: int, proportions: str = "adult"
+) -> list[np.ndarray]:
+    """The readings of one part of a key, most likely first: each is that part's per-segment
+    depth flags (4,) int8 (+1 toward, -1 away), one per way its two bones (neck and trunk,
+    or upper and lower bone) can point. `parts` (5, 5, 2) is the key's drawing, `lengths`
+    (10,) the animation's true lengths (`Evaluator.true_lengths`). The first is the automatic
+    guess; readings that differ only in the sign of a bone lying flat look the same in 3D and
+    are given once. Likelihoods are the pose prior's (a lower bone given its upper bone's sign),
+    the fixed rule's at RULE_CONFIDENCE where it has no data."""
+    parts = np.asarray(parts, dtype=float)[None]
+    m = measure(parts, proportions)
+    torso, upper, lower, rule = sign_probabilities(parts, m.lengths, lengths)
+    rule_p = np.where(rule[0] > 0, RULE_CONFIDENCE, 1.0 - RULE_CONFIDENCE)
+    first, second = (0, 1) if part == 0 else (2 * part, 2 * part + 1)
+    abs_dz = bone_depths(m.lengths, lengths)[0]
+    flat = ~(abs_dz > 1e-6 * np.asarray(lengths, dtype=float))
+    choices: list[tuple[float, int, int]] = []
+    for s_a in (1, -1):
+        for s_b in (1, -1):
+            if part == 0:
+                p_a, p_b = torso[0, 0], torso[0, 1]
+            else:
+                p_a = upper[0, part - 1]
+                p_b = lower[0, part - 1, 1 if s_a > 0 else 0]
+            p_a = rule_p[first] if np.isnan(p_a) else p_a
+            p_b = rule_p[second] if np.isnan(p_b) else p_b
+            like = (p_a if s_a > 0 else 1 - p_a) * (p_b if s_b > 0 else 1 - p_b)
+            choices.append((float(like), s_a, s_b))
+    auto = automatic_signs(parts, m.lengths, lengths)[0]
+    # the automatic guess first (it may differ from the likeliest product where probabilities
+    # tie), then by likelihood
+    choices.sort(key=lambda c: (not (c[1] == auto[first] and c[2] == auto[second]), -c[0]))
+    out: list[np.ndarray] = []
+    seen: set[tuple[int, int]] = set()
+    for _, s_a, s_b in choices:
+        look = (0 if flat[first] else s_a, 0 if flat[second] else s_b)
+        if look in seen:
+            continue
+        seen.add(look)
+        out.append(_part_flags(m, part, s_a, s_b))
+    return out
+
+
+def _part_flags(m: Measure, part: int, s_a: int, s_b: int) -> np.ndarray:
+    """Per-segment flags (4,) of `part` of the single frame measured by `m` for its two
+    bones' signs: the neck is segment 0 of the torso, a limb's segments belong to the bone
+    their middle lies in."""
+    if part == 0:
+        return np.array([s_a, s_b, s_b, s_b], dtype=np.int8)
+    arc = m.arc[0, part]
+    mids = 0.5 * (arc[:-1] + arc[1:])
+    split = abs(float(m.split[0, part - 1]))
+    return np.where(mids < split, s_a, s_b).astype(np.int8)
 
 
 def bone_signs_at_keys(
@@ -436,7 +500,9 @@ def signed_depths(
     return abs_dz * signs_over_time(frames, key_frames, key_signs, abs_dz, lengths)
 
 
-def _effective_split(split: np.ndarray, total: np.ndarray, dz_up: np.ndarray, dz_lo: np.ndarray):
+def _effective_split(
+    split: np.ndarray, total: np.ndarray, dz_up: np.ndarray, dz_lo: np.ndarray
+) -> np.ndarray:
     """The elbow/knee's arc position: `split` where the limb is drawn bent; where it is drawn
     straight (negative split) in proportion to its bones' depths (as long as their lengths),
     or at the proportions' position when it lies flat."""

@@ -14,7 +14,8 @@ heavier side of a cell minimises the expected depth error. A cell is, per bone:
 Everything is looked up in a canonical frame, a figure facing the viewer with the limb on its
 left: a right limb is mirrored (x -> -x), and a figure that turns its back
 (`lift.facing_at_keys`) is turned round (x, z -> -x, -z, a half turn about the vertical), so
-left and right, front and back share their data. A cell with too little data falls back to
+left and right, front and back share their data; the torso's directions are folded onto
+the screen's right. A figure and its mirror image get mirrored depths. A cell with too little data falls back to
 the same cell without the foreshortening (then, for an upper bone, without the bend), then
 to the caller's default.
 
@@ -141,12 +142,12 @@ def cells(
     rows = np.asarray(key_lengths, dtype=float)
     lengths = np.asarray(lengths, dtype=float)
     back = np.asarray(facing) < 0
-    xs = np.where(back, -1.0, 1.0)[:, None]  # (K, 1): x mirror of the torso
+    # the torso is folded onto the screen's right (a lean to either side is the same lean)
     t = parts[:, 0]
     neck = t[:, 1] - t[:, 0]
     trunk = t[:, 4] - t[:, 1]
     torso_sector = np.stack(
-        [_sector(xs[:, 0] * neck[:, 0], neck[:, 1]), _sector(xs[:, 0] * trunk[:, 0], trunk[:, 1])],
+        [_sector(np.abs(neck[:, 0]), neck[:, 1]), _sector(np.abs(trunk[:, 0]), trunk[:, 1])],
         axis=1,
     )
     with np.errstate(invalid="ignore", divide="ignore"):

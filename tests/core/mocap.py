@@ -100,7 +100,9 @@ def _joints(motion: BVHMotion, step: int) -> tuple[dict[str, np.ndarray], np.nda
     for d in (out, first_out):
         d["shoulders"] = 0.5 * (d["l_shoulder"] + d["r_shoulder"])
         d["hips"] = 0.5 * (d["l_hip"] + d["r_hip"])
-    return out, np.array([first_out["head_top"][0, 1], first_out["l_toe"][0, 1], first_out["r_toe"][0, 1]])
+    return out, np.array(
+        [first_out["head_top"][0, 1], first_out["l_toe"][0, 1], first_out["r_toe"][0, 1]]
+    )
 
 
 def mocap_sticks(motion: BVHMotion, step: int = 4) -> tuple[np.ndarray, float]:

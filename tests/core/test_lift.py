@@ -7,6 +7,7 @@ from stickanimator.core.lift import (
     facing_at_keys,
     lift,
     measure,
+    rule_signs,
     segment_directions,
     true_lengths,
 )
@@ -159,11 +160,15 @@ def test_a_figure_with_its_left_limbs_on_the_left_has_turned_its_back():
     assert np.allclose(back[..., :2], front[:, [0, 2, 1, 4, 3]][..., :2])
     assert np.allclose(back[..., 2], -front[:, [0, 2, 1, 4, 3]][..., 2], atol=1e-9)
     i = PART_INDEX["right_arm"]  # the foreshortened arm, now named right
-    assert back[10, i, 1, 2] - back[10, i, 0, 2] > 5  # upper arm toward: facing away
+    guess = back[10, i, 1, 2] - back[10, i, 0, 2]
+    assert abs(guess) > 5
     flagged = lifted(
-        {0: _turned_round(full), 10: _turned_round(short).with_depth("right_arm", 0, -1)}
+        {
+            0: _turned_round(full),
+            10: _turned_round(short).with_depth("right_arm", 0, -int(np.sign(guess))),
+        }
     )
-    assert flagged[10, i, 1, 2] - flagged[10, i, 0, 2] < -5
+    assert (flagged[10, i, 1, 2] - flagged[10, i, 0, 2]) * np.sign(guess) < -5
 
 
 def test_one_crossed_pair_does_not_turn_the_figure_round():
@@ -184,30 +189,30 @@ def _squash_torso(pose, factor):
 
 
 @pytest.mark.parametrize(("factor", "leans_forward"), [(0.95, False), (0.8, True)])
-def test_a_trunk_tilted_further_than_it_can_lean_back_leans_forward(factor, leans_forward):
-    # drawn at 0.95 of its length it is tilted by 18 degrees: upright, the shoulders a little
-    # behind the hips; at 0.8, by 37 degrees, more than the trunk extends: bending forward
+def test_without_prior_data_a_trunk_tilted_further_than_it_can_lean_back_leans_forward(
+    factor, leans_forward
+):
+    # the fixed rule, where the pose prior has no data: drawn at 0.95 of its length the trunk
+    # is tilted by 18 degrees: upright, the shoulders a little behind the hips; at 0.8, by 37
+    # degrees, more than the trunk extends: bending forward
     upright = figure()
-    s3 = lifted({0: upright, 10: _squash_torso(upright, factor), 20: upright})
-    shoulder = s3[10, PART_INDEX["torso"], 1, 2]  # the pelvis is at z = 0
-    assert (shoulder > 1) if leans_forward else (shoulder < -1)
+    keys = {0: upright, 10: _squash_torso(upright, factor), 20: upright}
+    ev = Evaluator(keys, 21)
+    ka = ev.key_arrays
+    m = measure(ka.parts)
+    signs = rule_signs(ka.parts, m.lengths, ev.true_lengths)
+    assert signs[1, 1] == (-1 if leans_forward else 1)  # trunk: pelvis away = leaning forward
 
 
 @pytest.mark.parametrize("clip", ["01_01", "01_03"])
-def test_lifting_real_motion_beats_a_flat_answer_once_signs_are_right(clip):
-    """CMU mocap projected to the screen and lifted. Figures go to docs/lifting.md."""
-    from benchmarks.lifting_accuracy import depth_errors
-    from stickanimator.io.bvh import read_bvh
+def test_every_frame_a_key_real_motion_beats_a_flat_answer(clip):
+    """CMU mocap traced as a user traces, every frame a key (docs/lifting.md)."""
+    from benchmarks.lifting_accuracy import evaluate_clip
 
-    from .mocap import mocap_sticks
-
-    truth, height = mocap_sticks(read_bvh(asset("bvh", f"{clip}.bvh")), step=8)
-    e = depth_errors(truth, height)
-    print(clip, {k: round(v, 4) for k, v in e.items()})
-    assert e["user"] < e["flat"] * 1.02  # measured: 2.9 % vs 3.6 % and 2.3 % vs 2.4 %
-    # measured: 3.4 % (0.93 of flat) and 3.6 % (1.48 of flat; the old defaults: 4.7 %, 4.8 %)
-    assert e["auto"] < {"01_01": 1.0, "01_03": 1.6}[clip] * e["flat"]
-    assert e["unsigned"] < 0.03  # each segment's |dz|, per segment, as a fraction of height
+    row = evaluate_clip(asset("bvh", f"{clip}.bvh"), 1)
+    print(row)
+    assert row.app < {"01_01": 1.0, "01_03": 0.8}[clip] * row.flat
+    assert row.true_signs < 0.75 * row.flat
 
 
 def test_lift_handles_undrawn_parts():

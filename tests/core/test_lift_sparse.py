@@ -1,0 +1,197 @@
+"""Lifting drawn the way people draw: a key every half second, limbs bent anywhere along the
+stroke, no depth flags (issue 9). Figures for real motion are in docs/lifting.md."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from stickanimator.core.animation import Evaluator
+from stickanimator.core.lift import automatic_signs, measure, readings
+from stickanimator.core.pose import PART_INDEX, PART_NAMES
+from stickanimator.core.pose_prior import DATA_FILE, PosePrior, load_prior
+from stickanimator.io.stickfile import read_project
+
+from ..conftest import asset
+from .figures import figure
+
+SIX_POSES = Path(__file__).parent / "data" / "six-poses.stick"
+
+
+def _six_poses():
+    project = read_project(SIX_POSES)
+    s = project.settings
+    ev = Evaluator(project.keys, s.duration_frames, s.interpolation, s.proportions)
+    return project, ev
+
+
+def _figure_height(keys) -> float:
+    tops = [p.head_center[1] + p.head_radius for p in keys.values()]
+    feet = [np.nanmin(p.parts[3:, :, 1]) for p in keys.values()]
+    return float(np.mean(tops) - np.mean(feet))
+
+
+def test_six_poses_limbs_drawn_at_full_length_have_no_depth():
+    """Every key draws every limb at the same length (arms 100, legs 124), bent at different
+    points or straight: no limb is foreshortened, so none has depth."""
+    project, ev = _six_poses()
+    s3 = ev.stick3d
+    for f, pose in project.keys.items():
+        for p in range(1, 5):
+            drawn = np.linalg.norm(np.diff(pose.parts[p], axis=0), axis=1).sum()
+            lifted = np.linalg.norm(np.diff(s3[f, p], axis=0), axis=1).sum()
+            assert lifted == pytest.approx(drawn, rel=0.02), (f, PART_NAMES[p])
+
+
+def test_six_poses_arms_agree_and_parts_keep_their_length():
+    _, ev = _six_poses()
+    s3 = ev.stick3d
+    length = np.linalg.norm(np.diff(s3, axis=2), axis=-1).sum(-1)  # (F, 5) along the points
+    left, right = length[:, PART_INDEX["left_arm"]], length[:, PART_INDEX["right_arm"]]
+    assert np.all(np.abs(left - right) <= 0.05 * np.maximum(left, right))
+    assert np.all(length.max(axis=0) <= 1.05 * length.min(axis=0))
+
+
+def test_six_poses_depth_does_not_jump_between_frames():
+    """No frame-to-frame change of depth larger than 5 % of the figure's height, except
+    between keys whose own depths change sign (none here: nothing is foreshortened)."""
+    project, ev = _six_poses()
+    z = ev.stick3d[..., 2]
+    keys = sorted(project.keys)
+    signs = np.sign(np.round(np.diff(z[keys], axis=-1), 6))
+    height = _figure_height(project.keys)
+    step = np.abs(np.diff(z, axis=0))  # (F-1, 5, 5)
+    for a, b in zip(keys[:-1], keys[1:], strict=True):
+        changes = np.any(signs[keys.index(a)] * signs[keys.index(b)] < 0, axis=-1)  # per part
+        inside = step[a:b][:, ~changes]
+        assert inside.size == 0 or inside.max() <= 0.05 * height, (a, b)
+
+
+def _traced_arm(pose, upper: float, lower: float, bend_deg: float | None):
+    """The pose with its left arm traced over a real arm (upper arm out to the screen's right,
+    the forearm turned down by `bend_deg`, or straight) and resampled to 5 points, so that the
+    elbow falls between two of them."""
+    shoulder = pose.part("left_arm")[0]
+    if bend_deg is None:
+        poly = np.stack([shoulder, shoulder + [upper + lower, 0.0]])
+    else:
+        a = np.radians(bend_deg)
+        elbow = shoulder + [upper, 0.0]
+        poly = np.stack([shoulder, elbow, elbow + lower * np.array([np.cos(a), -np.sin(a)])])
+    s = np.concatenate([[0], np.cumsum(np.linalg.norm(np.diff(poly, axis=0), axis=1))])
+    t = np.linspace(0, s[-1], 5)
+    pts = np.stack([np.interp(t, s, poly[:, k]) for k in range(2)], -1)
+    for k in range(5):
+        pose = pose.with_point("left_arm", k, pts[k])
+    return pose
+
+
+def test_upper_and_lower_bones_drawn_longest_in_different_keys_do_not_add_up_past_the_limb():
+    """The issue's sparse-key failure: the elbow between two stroke points, at a different
+    place in each key, and each bone's longest drawing from another key. An arm of 40 + 50
+    drawn unforeshortened in every key, bent by different angles or straight: no depth."""
+    bends = (30.0, 60.0, 90.0, 120.0, None)
+    keys = {12 * i: _traced_arm(figure(), 40.0, 50.0, b) for i, b in enumerate(bends)}
+    ev = Evaluator(keys, 50)
+    arm = ev.stick3d[sorted(keys), PART_INDEX["left_arm"]]
+    depth = np.abs(arm[..., 2] - arm[:, :1, 2])
+    assert depth.max() < 0.02 * 90
+    assert ev.true_lengths[2:4] == pytest.approx([40.0, 50.0], rel=0.01)
+
+
+def test_the_elbow_between_two_stroke_points_is_found_where_the_bones_meet():
+    pose = figure()
+    shoulder = pose.part("left_arm")[0]
+    elbow = shoulder + [30.0, -30.0]  # upper arm 42.4, forearm 45 straight down
+    hand = elbow + [0.0, -45.0]
+    poly = np.vstack([np.linspace(shoulder, elbow, 50), np.linspace(elbow, hand, 50)])
+    s = np.concatenate([[0], np.cumsum(np.linalg.norm(np.diff(poly, axis=0), axis=1))])
+    pts = np.stack([np.interp(np.linspace(0, s[-1], 5), s, poly[:, k]) for k in range(2)], -1)
+    for k in range(5):
+        pose = pose.with_point("left_arm", k, pts[k])
+    m = measure(pose.parts[None])
+    assert m.lengths[0, 2] == pytest.approx(np.hypot(30, 30), rel=1e-6)
+    assert m.lengths[0, 3] == pytest.approx(45.0, rel=1e-6)
+
+
+def test_the_pose_prior_ships_with_the_package_and_names_its_performers():
+    prior = load_prior()
+    assert prior.subjects and set(prior.subjects) <= {"01", "02", "05", "06", "07", "10", "13"}
+    assert prior.upper.sum() > 0 and prior.lower.sum() > 0 and prior.torso.sum() > 0
+    text = prior.to_json()
+    assert PosePrior.from_json(text).subjects == prior.subjects
+    with pytest.raises(ValueError, match="pose prior"):
+        PosePrior.from_json('{"format": "something else", "version": 1}')
+    assert DATA_FILE.endswith(".json")
+
+
+def test_a_mirror_image_gets_the_mirror_image_of_its_depths():
+    """Left and right share the prior: the figure mirrored (x -> -x, left and right
+    swapped) is lifted to the mirror image of its 3D pose."""
+    rng = np.random.default_rng(9)
+    from .figures import random_figure
+
+    keys = {15 * i: random_figure(rng, min_arm=55.0) for i in range(5)}
+
+    def mirrored(pose):
+        pose = pose.swapped("arms").swapped("legs")
+        parts = pose.parts * [-1.0, 1.0]
+        for p, name in enumerate(PART_NAMES):
+            for k in range(5):
+                pose = pose.with_point(name, k, parts[p, k])
+        return pose
+
+    a = Evaluator(keys, 61).stick3d
+    b = Evaluator({f: mirrored(p) for f, p in keys.items()}, 61).stick3d
+    # sqrt(L² - l²) turns rounding of 1e-14 in a bone lying flat into ~1e-6
+    assert np.allclose(b[..., 2], a[:, [0, 2, 1, 4, 3]][..., 2], atol=1e-4)
+
+
+def test_readings_start_with_the_automatic_guess_and_each_lifts_differently():
+    full = figure(left_arm_deg=-30)
+    short = figure(left_arm_deg=-30, arm_length=48.0)
+    keys = {0: full, 10: short}
+    ev = Evaluator(keys, 11)
+    p = PART_INDEX["left_arm"]
+    options = readings(short.parts, ev.true_lengths, p)
+    assert 2 <= len(options) <= 4
+    m = measure(short.parts[None])
+    auto = automatic_signs(short.parts[None], m.lengths, ev.true_lengths)[0, 2 * p : 2 * p + 2]
+    lifted = []
+    for flags in options:
+        assert flags.shape == (4,) and set(flags.tolist()) <= {-1, 1}
+        pose = short
+        for seg in range(4):
+            pose = pose.with_depth("left_arm", seg, int(flags[seg]))
+        lifted.append(Evaluator({0: full, 10: pose}, 11).stick3d[10, p, :, 2])
+    # the first reading is what the app shows with no flags set
+    assert np.allclose(lifted[0], ev.stick3d[10, p, :, 2])
+    assert auto[0] == options[0][0]
+    for i in range(len(lifted)):
+        for j in range(i):
+            assert not np.allclose(lifted[i], lifted[j])
+
+
+def test_a_part_lying_flat_has_a_single_reading():
+    pose = figure()
+    ev = Evaluator({0: pose, 10: pose}, 11)
+    assert len(readings(pose.parts, ev.true_lengths, PART_INDEX["right_leg"])) == 1
+
+
+@pytest.mark.parametrize(
+    ("clip", "ratio", "signs"),
+    [
+        ("01_01.bvh", 1.0, 0.85),  # fitted performer; measured 0.93 of flat, 93 % of signs
+        ("cmu_06_14_basketball_dribble_shoot.bvh", 0.75, 0.8),  # held out: 0.58, 85 %
+        ("cmu_10_01_soccer_kick_daz.bvh", 0.9, 0.8),  # held out: 0.75, 86 %
+    ],
+)
+def test_sparse_keys_on_real_motion_beat_a_flat_answer(clip, ratio, signs):
+    """CMU mocap traced as a user traces, a key every 15 frames at 30 fps, no flags."""
+    from benchmarks.lifting_accuracy import SPARSE, evaluate_clip
+
+    row = evaluate_clip(asset("bvh", clip), SPARSE)
+    print(row)
+    assert row.app < ratio * row.flat
+    assert row.signs >= signs
+    assert row.true_signs < 0.75 * row.flat  # magnitudes: measured 0.70, 0.40, 0.35 of flat
