@@ -275,11 +275,16 @@ def facing_at_keys(key_parts: np.ndarray) -> np.ndarray:
     return np.where(votes < 0, -1, 1).astype(np.int8)
 
 
-def rule_signs(key_parts: np.ndarray, key_lengths: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+def rule_signs(
+    key_parts: np.ndarray,
+    key_lengths: np.ndarray,
+    lengths: np.ndarray,
+    facing: np.ndarray | None = None,
+) -> np.ndarray:
     """(K, 10) the fixed rule's guess at the keys, used where the pose prior has no data:
     DEFAULT_SIGNS, with the trunk leaning forward where it is tilted out of the picture
     plane by more than it can lean back (TRUNK_EXTENSION_DEG), all reversed where the figure
-    turns its back (`facing_at_keys`)."""
+    turns its back (`facing`, by default `facing_at_keys`)."""
     k = len(key_parts)
     signs = np.broadcast_to(DEFAULT_SIGNS, (k, N_BONES)).copy()
     trunk = np.asarray(key_lengths, dtype=float)[:, 1]
@@ -287,7 +292,7 @@ def rule_signs(key_parts: np.ndarray, key_lengths: np.ndarray, lengths: np.ndarr
     upright = np.cos(np.radians(TRUNK_EXTENSION_DEG)) * length
     with np.errstate(invalid="ignore"):
         signs[:, 1] = np.where(trunk < upright, -DEFAULT_SIGNS[1], DEFAULT_SIGNS[1])
-    signs *= facing_at_keys(key_parts)[:, None]
+    signs *= (facing_at_keys(key_parts) if facing is None else facing)[:, None]
     return signs
 
 
@@ -301,7 +306,7 @@ def sign_probabilities(
     facing = facing_at_keys(key_parts)
     c = cells(key_parts, key_lengths, lengths, facing)
     torso, upper, lower = probabilities(load_prior(), c)
-    rule = rule_signs(key_parts, key_lengths, lengths)
+    rule = rule_signs(key_parts, key_lengths, lengths, facing)
     back = (c.zflip < 0)[:, None]
     # back to the keys' frame: a figure turned round has its depths reversed
     torso = np.where(back, 1.0 - torso, torso)

@@ -54,6 +54,20 @@ class PosePrior:
     lower: np.ndarray
     subjects: tuple[str, ...]
 
+    def coarse(self) -> tuple[np.ndarray, ...]:
+        """The tables summed over what a cell may fall back from: the torso and the lower
+        bone without their band, the upper bone without its band, and without its bend."""
+        cached = self.__dict__.get("_coarse")
+        if cached is None:
+            cached = (
+                self.torso.sum(2),
+                self.upper.sum(2),
+                self.upper.sum((2, 3)),
+                self.lower.sum(2),
+            )
+            object.__setattr__(self, "_coarse", cached)
+        return cached
+
     def to_json(self) -> str:
         return json.dumps(
             {
@@ -124,13 +138,19 @@ class Cells:
 
 def _sector(dx: np.ndarray, dy: np.ndarray) -> np.ndarray:
     """Direction -> sector 0..7, sector 0 centred on straight down (-y)."""
-    ang = np.nan_to_num(np.arctan2(dx, -dy))  # 0 straight down, counter-clockwise positive
-    s = np.floor((ang / (2 * np.pi)) * N_SECTORS + 0.5).astype(int)
+    ang = np.arctan2(dx, -dy)  # 0 straight down, counter-clockwise positive
+    ang[np.isnan(ang)] = 0.0  # undrawn: any sector (its depth is NaN anyway)
+    s = np.floor(ang * (N_SECTORS / (2 * np.pi)) + 0.5).astype(int)
     return np.mod(s, N_SECTORS)
 
 
+_EDGES = np.array(RATIO_EDGES)
+
+
 def _band(ratio: np.ndarray) -> np.ndarray:
-    return np.searchsorted(np.array(RATIO_EDGES), np.nan_to_num(ratio, nan=1.0))
+    """Foreshortening band 0..3 of drawn / true length (NaN, undrawn: the last)."""
+    r = np.where(np.isnan(ratio), 1.0, ratio)
+    return np.searchsorted(_EDGES, r)
 
 
 def cells(
@@ -161,7 +181,8 @@ def cells(
         up_sector = _sector(mirror * first[..., 0], first[..., 1])
         a_first = np.arctan2(mirror * first[..., 0], first[..., 1])
         a_last = np.arctan2(mirror * last[..., 0], last[..., 1])
-        rel = np.nan_to_num(np.mod(a_last - a_first + np.pi / N_SECTORS, 2 * np.pi))
+        rel = np.mod(a_last - a_first + np.pi / N_SECTORS, 2 * np.pi)
+        rel[np.isnan(rel)] = 0.0
         lo_sector = np.mod(np.floor(rel / (2 * np.pi) * N_SECTORS).astype(int), N_SECTORS)
         up, lo = rows[:, 2::2], rows[:, 3::2]
         straight = lo < 0
@@ -188,19 +209,16 @@ def _probability(*masses: np.ndarray) -> np.ndarray:
 def probabilities(prior: PosePrior, c: Cells) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Canonical P(toward): torso (K, 2); upper (K, 4); lower (K, 4, 2) given the upper
     bone away or toward. NaN where the prior has too little data."""
+    torso_c, upper_c, upper_cc, lower_c = prior.coarse()
     tb = np.arange(2)[None, :]
-    torso = _probability(
-        prior.torso[tb, c.torso_sector, c.torso_band], prior.torso.sum(2)[tb, c.torso_sector]
-    )
+    torso = _probability(prior.torso[tb, c.torso_sector, c.torso_band], torso_c[tb, c.torso_sector])
     kind = np.array([0, 0, 1, 1])[None, :]
     upper = _probability(
         prior.upper[kind, c.up_sector, c.up_band, c.lo_sector],
-        prior.upper.sum(2)[kind, c.up_sector, c.lo_sector],
-        prior.upper.sum((2, 3))[kind, c.up_sector],
+        upper_c[kind, c.up_sector, c.lo_sector],
+        upper_cc[kind, c.up_sector],
     )
-    lower = _probability(
-        prior.lower[kind, c.lo_sector, c.lo_band], prior.lower.sum(2)[kind, c.lo_sector]
-    )
+    lower = _probability(prior.lower[kind, c.lo_sector, c.lo_band], lower_c[kind, c.lo_sector])
     return torso, upper, lower
 
 
