@@ -33,7 +33,7 @@ from importlib import resources
 import numpy as np
 
 #: Sectors of direction and bands of foreshortening (drawn / true length).
-N_SECTORS = 8
+N_SECTORS = 12
 RATIO_EDGES = (0.5, 0.75, 0.9)
 N_BANDS = len(RATIO_EDGES) + 1
 #: A cell needs this much depth mass to be trusted (mass is |dz| in units of the bone's
