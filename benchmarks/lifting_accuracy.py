@@ -17,7 +17,10 @@ app's |dz|, and the app's signs with the true |dz|); the share of segments whose
 (`stickanimator/core/pose_prior.json`, `benchmarks/fit_pose_prior.py`) are marked; the others
 are held out.
 
-    python benchmarks/lifting_accuracy.py [--assets ../shared/assets] [--markdown]
+    python benchmarks/lifting_accuracy.py [--assets ../shared/assets] [--only sparse|every|cross]
+
+`cross` (also part of the default run) refits the prior with each performer left out in turn
+and lifts that performer's clips with it, so every clip is measured held out.
 """
 
 from __future__ import annotations
@@ -175,8 +178,8 @@ def table(rows: list[Row], fitted: set[str], title: str) -> str:
         lines.append(line(r.clip, tag, str(r.keys), [r]))
     held = [r for r in rows if r.subject not in fitted]
     fit = [r for r in rows if r.subject in fitted]
-    lines.append(line("**mean, all clips**", "", "", rows))
     if fit:
+        lines.append(line("**mean, all clips**", "", "", rows))
         lines.append(line("mean, fitted subjects", "", "", fit))
     if held:
         lines.append(line("**mean, held-out subjects**", "", "", held))
@@ -195,12 +198,46 @@ def run(assets: Path, key_step: int) -> list[Row]:
     return [evaluate_clip(p, key_step) for p in clips(assets)]
 
 
+def cross_validated(assets: Path, key_step: int) -> list[Row]:
+    """Every clip lifted with a prior fitted on the other performers only (leave one
+    performer out): how the method generalises, on every clip."""
+    from scripts.fit_pose_prior import accumulate
+    from stickanimator.core import lift
+    from stickanimator.core.pose_prior import PosePrior
+
+    paths = clips(assets)
+    shipped = lift.load_prior
+    rows = []
+    try:
+        for performer in sorted({subject(p) for p in paths}):
+            others = tuple(sorted({subject(p) for p in paths} - {performer}))
+            prior = PosePrior.empty(others)
+            for path in paths:
+                if subject(path) != performer:
+                    accumulate(prior, path)
+            lift.load_prior = lambda prior=prior: prior  # type: ignore[assignment]
+            rows += [evaluate_clip(p, key_step) for p in paths if subject(p) == performer]
+    finally:
+        lift.load_prior = shipped
+    return sorted(rows, key=lambda r: r.clip)
+
+
 def main() -> None:
     p = argparse.ArgumentParser()
     p.add_argument("--assets", default=str(ROOT.parent / "shared" / "assets"))
-    p.add_argument("--only", default="both", choices=("both", "sparse", "every"))
+    p.add_argument("--only", default="both", choices=("both", "sparse", "every", "cross"))
     args = p.parse_args()
     fitted = set(load_prior().subjects)
+    if args.only in ("both", "cross"):
+        rows = cross_validated(Path(args.assets), SPARSE)
+        print(
+            table(
+                rows,
+                set(),
+                "Sparse keys, every performer held out in turn (prior fitted on the other six)",
+            )
+        )
+        print()
     if args.only in ("both", "sparse"):
         rows = run(Path(args.assets), SPARSE)
         print(table(rows, fitted, f"Sparse keys: one every {SPARSE} frames at 30 fps"))
