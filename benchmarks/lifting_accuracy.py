@@ -228,6 +228,8 @@ def main() -> None:
     p.add_argument("--only", default="both", choices=("both", "sparse", "every", "cross"))
     args = p.parse_args()
     fitted = set(load_prior().subjects)
+    if not clips(Path(args.assets)):
+        sys.exit(f"no BVH clips in {Path(args.assets) / 'bvh'} (pass --assets)")
     if args.only in ("both", "cross"):
         rows = cross_validated(Path(args.assets), SPARSE)
         print(
