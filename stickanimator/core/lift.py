@@ -2,20 +2,20 @@
 objects from point correspondences in a single uncalibrated image", CVIU 80, 2000).
 
 A bone of true length L drawn with length l has |dz| = sqrt(L² − l²) (0 where the drawing is
-longer than L). True lengths: the same character is in every frame, so a bone's longest drawn
-length bounds its true length from below; one scale for the whole animation turns the body
-proportions into lengths, fitted as the median over bones so one odd stroke, or a figure drawn
-with its own proportions, does not inflate every depth; each bone is then at least as long as
-its longest drawing, and left and right share a length.
+longer than L). Limbs have two bones, split at the elbow or knee: on a bent stroke where the
+lines through its first and last segments meet (exact for a traced limb, wherever between the
+five points the joint lies); a limb drawn straight is lifted as a whole, both bones
+foreshortened alike. True lengths are solved over the keys (`lengths_from_longest`): each
+drawn length at most its true length, the same person in every key, left equal to right, a
+length drawn the same in several keys taken as it is, and the proportions as a prior.
 
-Limbs have two bones, split at the elbow or knee: where the drawn stroke bends, or, on a stroke
-drawn straight, at the proportions' ratio. Depth signs come from the keys' flags (+1: the
-segment's far end comes toward the viewer) or are guessed from the key's drawing
-(`automatic_signs`: DEFAULT_SIGNS for a figure facing the viewer, with elbows and knees bending
-the way they bend and the trunk upright unless tilted further than it can lean back, all
-reversed for a figure whose left limbs are on the screen's left, i.e. that turns its back);
-between two keys whose signs differ, the sign changes where |dz| is smallest, i.e. where the
-bone is flattest, so depth never jumps.
+Depth signs come from the keys' flags (+1: the segment's far end comes toward the viewer) or
+are guessed from the key's drawing by a pose prior fitted on motion capture
+(`automatic_signs`, `core/pose_prior.py`), with the previous fixed rule (`rule_signs`) where
+the prior has no data; `readings` lists a part's alternatives, most likely first, for the
+user to cycle through. Between two keys whose signs differ, the sign changes where |dz| is
+smallest, i.e. where the bone is flattest, so depth never jumps. Method and figures:
+docs/lifting.md.
 """
 
 from __future__ import annotations
@@ -52,7 +52,10 @@ N_BONES = len(BONE_NAMES)
 class Measure:
     """The drawing measured per frame: lengths (F, 10) drawn bone lengths in BONE_NAMES order;
     split (F, 4) the arc-length position of each limb's elbow/knee; arc (F, 5, 5) cumulative
-    arc length of each part's points."""
+    arc length of each part's points. A limb drawn straight has no elbow/knee of its own: its
+    split is minus the proportions' position (used only to assign its segments' flags), its
+    upper length holds its length along the stroke and its lower length minus that
+    (`bone_depths` lifts it whole; `limb_rows` tells the two kinds apart)."""
 
     lengths: np.ndarray
     split: np.ndarray
