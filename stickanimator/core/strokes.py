@@ -21,6 +21,9 @@ MIN_STROKE_LENGTH = 8.0
 #: next to the head or a joint is a slip, and taking it would put every later stroke wrong.
 MIN_TORSO_LENGTH = 1.0
 MIN_LIMB_REACH = 0.6
+#: An arm's and a leg's expected length in torso lengths (adult proportions: upper arm +
+#: forearm, thigh + shank, over neck + trunk), to weigh how near a stroke end is to its joint.
+_EXPECTED_LENGTH = np.array([(0.186 + 0.146) / 0.340, (0.245 + 0.246) / 0.340])
 
 
 def arc_lengths(points: np.ndarray) -> np.ndarray:
@@ -141,12 +144,13 @@ class StrokeBuilder:
 
     def _add_limb(self, stroke: np.ndarray) -> StrokeResult:
         torso = self.pose.part("torso")
-        joints = torso[[1, 4]]  # shoulder, pelvis
+        joints = torso[[ATTACH_POINT["left_arm"], ATTACH_POINT["left_leg"]]]  # shoulder, pelvis
         # distance of each stroke end (rows) to each joint (columns)
         dist = np.linalg.norm(stroke[[0, -1], None, :] - joints[None, :, :], axis=2)
-        end, joint = np.unravel_index(np.argmin(dist), dist.shape)
-        if dist[end, joint] > self._joint_tolerance():
+        reading = self._attached_end(dist, float(arc_lengths(torso)[-1]))
+        if reading is None:
             return self._refuse("Start arms at the shoulder and legs at the pelvis.")
+        end, joint = reading
         kind = ("arm", "leg")[joint]
         free = [p for p in (f"left_{kind}", f"right_{kind}") if not self.pose.has(p)]
         if not free:
@@ -160,6 +164,23 @@ class StrokeBuilder:
         if np.linalg.norm(stroke[0] - attach) > 0:
             stroke = np.vstack([attach, stroke])
         return self._place_limb(kind, resample_polyline(stroke))
+
+    def _attached_end(self, dist: np.ndarray, torso_length: float) -> tuple[int, int] | None:
+        """Which stroke end (0 first, 1 last) is attached, and to which joint (0 shoulder,
+        1 pelvis), judged by both ends: `dist` is (2 ends, 2 joints) in canvas units.
+
+        Every end within the joint tolerance is a reading. A leg never ends at the shoulder,
+        so a stroke joining the pelvis to the shoulder is an arm whose hand hangs by the hip,
+        whichever end is nearer. Otherwise the end nearer its joint wins, measured against
+        that part's expected length (arms are shorter than legs), so a near miss at the
+        shoulder counts for more than the same miss at the pelvis."""
+        tol = self._joint_tolerance()
+        readings = [(int(e), int(j)) for e, j in zip(*np.nonzero(dist <= tol), strict=True)]
+        if not readings:
+            return None
+        plausible = [(e, j) for e, j in readings if not (j == 1 and dist[1 - e, 0] <= tol)]
+        expected = _EXPECTED_LENGTH * max(torso_length, 1e-9)
+        return min(plausible or readings, key=lambda r: (dist[r] / expected[r[1]], r))
 
     def _place_limb(self, kind: str, limb: np.ndarray) -> StrokeResult:
         """Left is the one further to the screen's right: compare with the other limb of the

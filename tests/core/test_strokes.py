@@ -135,3 +135,26 @@ def test_a_flick_next_to_the_head_or_a_joint_is_not_a_part():
     stub = b.add(line(shoulder, shoulder + [10, -5]))
     assert not stub.accepted and "arm is too short" in stub.reason
     assert b.add(line(shoulder, shoulder + [40, -30])).part == "left_arm"
+
+
+def test_an_arm_drawn_from_a_hand_by_the_hip_up_to_the_shoulder_is_an_arm():
+    b = StrokeBuilder()
+    b.add(line((0, 100), PELVIS))
+    torso = b.pose.part("torso")
+    shoulder, pelvis = torso[1], torso[4]
+    hand = pelvis + np.array([5.0, 0.0])  # 5 units from the pelvis
+    top = shoulder + np.array([6.0, -8.0])  # 10 units from the shoulder
+    result = b.add(line(hand, top))
+    assert result.accepted and result.part in ("left_arm", "right_arm")
+    arm = b.pose.part(result.part)
+    assert np.allclose(arm[0], shoulder)  # oriented from the shoulder
+    assert np.linalg.norm(arm[4] - hand) < 1e-9  # the hand stays by the hip
+
+
+def test_a_stroke_from_the_pelvis_far_down_is_a_leg_whichever_way_it_is_drawn():
+    for stroke in (line(PELVIS, (20, -110)), line((20, -110), (2, 3))):
+        b = StrokeBuilder()
+        b.add(line((0, 100), PELVIS))
+        result = b.add(stroke)
+        assert result.part == "left_leg"
+        assert np.allclose(b.pose.part("left_leg")[0], b.pose.part("torso")[4])
