@@ -1,0 +1,145 @@
+"""Which way a drawn figure faces: a yaw about +y, guessed from the drawing where the user has
+not set one.
+
+Yaw is in degrees: 0 faces the viewer (+z), +90 faces the screen's right (+x), -90 its left,
+180 turns the back. The evidence a stick drawing holds (see docs/lifting.md, "Facing"):
+
+- **Knees bend forward and elbows bend back.** In the picture plane, a bent knee or elbow can
+  only be seen when the figure is turned sideways; the side the bend points to says which
+  way. Seen from the front a bend points at the viewer and foreshortens instead.
+- **Which side the left limbs are on.** Strokes are named by screen side at a first key, so a
+  drawing names itself front-facing; traced or imported poses (mocap, video) carry their true
+  names, and a left arm on the screen's left means the back is turned.
+- **The eyes**: pushed to one side, the head (and by default the body) turns that way.
+- **The keys either side**: a key with no evidence of its own takes the nearest confident key's
+  facing.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+FRONT, RIGHT, BACK, LEFT = 0.0, 90.0, 180.0, -90.0
+#: Named facings for menus and shortcuts, in the order a user cycles through them.
+COMMON_FACINGS: dict[str, float] = {
+    "front": FRONT,
+    "three-quarter right": 45.0,
+    "profile right": RIGHT,
+    "back": BACK,
+    "profile left": LEFT,
+    "three-quarter left": -45.0,
+}
+
+#: The bend evidence (see `sideways_evidence`) above which a key is read as profile; below
+#: it the drawing says nothing sideways. Chosen on CMU subjects 01 and 02 only
+#: (benchmarks/facing_accuracy.py reports the held-out subjects).
+PROFILE_EVIDENCE = 0.7
+#: Confidence of a front or back reading when the arms and the legs agree on which side their
+#: left limb is.
+SIDES_CONFIDENCE = 0.5
+#: Eyes pushed this far to one side turn the figure a three-quarter way, and this far a profile.
+EYES_THREE_QUARTER, EYES_PROFILE = 0.35, 0.8
+#: Weights of a knee's and an elbow's bend: knees bend one way only, elbows are freer.
+KNEE_WEIGHT, ELBOW_WEIGHT = 1.0, 0.5
+
+
+def bend_areas(limbs: np.ndarray) -> np.ndarray:
+    """(K, 4) each limb's signed bend at its middle joint, from limbs (K, 4, 5, 2): the cross
+    product of root→middle and middle→end over the square of half the limb's full length (the
+    90th percentile over the keys of its pair's drawn length). 1 is a right-angle bend of a
+    limb drawn at full length; a bend whose outer bone points at the viewer (short on screen)
+    counts little, as it should: seen from the front a bend foreshortens. The middle joint is
+    the interior point furthest from the root-to-end chord. 0 where a limb is undrawn."""
+    limbs = np.asarray(limbs, dtype=float)
+    root, end = limbs[:, :, 0], limbs[:, :, -1]
+    chord = end - root
+    rel = limbs[:, :, 1:-1] - root[:, :, None]
+    off = np.abs(rel[..., 0] * chord[..., None, 1] - rel[..., 1] * chord[..., None, 0])
+    mid_index = np.argmax(np.nan_to_num(off, nan=-1.0), axis=-1)
+    mid = np.take_along_axis(limbs[:, :, 1:-1], mid_index[..., None, None], axis=2)[:, :, 0]
+    a, b = mid - root, end - mid
+    cross = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    drawn = np.linalg.norm(np.diff(limbs, axis=2), axis=-1).sum(axis=-1)  # (K, 4)
+    full = np.full(drawn.shape[1], np.nan)
+    for i, column in enumerate(drawn.T):  # 4 limbs
+        if np.isfinite(column).any():
+            full[i] = np.nanpercentile(column, 90)
+    pair = np.fmax(full[[0, 0, 2, 2]], full[[1, 1, 3, 3]])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        areas = cross / (pair / 2) ** 2
+    return np.where(np.isfinite(areas), areas, 0.0)
+
+
+def sideways_evidence(parts: np.ndarray) -> np.ndarray:
+    """(K,) how strongly each key's bends say the figure faces the screen's right (> 0) or
+    left (< 0), from parts (K, 5, 5, 2) in canvas units (+y up). A knee bent forward turns the
+    shank clockwise from the thigh when the figure faces right; an elbow bent the natural way
+    turns the forearm anticlockwise from the upper arm."""
+    areas = bend_areas(np.asarray(parts, dtype=float)[:, 1:])  # (K, 4): arms then legs
+    weights = np.array([ELBOW_WEIGHT, ELBOW_WEIGHT, -KNEE_WEIGHT, -KNEE_WEIGHT])
+    return (areas * weights).sum(axis=-1)
+
+
+def side_votes(parts: np.ndarray) -> np.ndarray:
+    """(K,) in -2..2: +1 for each pair (arms, legs) whose left limb lies on the screen's right
+    of its right limb (its points after the root, on average), -1 for each on the left.
+    Undrawn limbs do not vote. A figure facing the viewer has its left limbs at larger x."""
+    x = np.asarray(parts, dtype=float)[:, 1:, 1:, 0].mean(axis=-1)  # (K, 4 limbs)
+    return np.nan_to_num(np.sign(x[:, [0, 2]] - x[:, [1, 3]])).sum(axis=-1)
+
+
+def guess_facing(
+    parts: np.ndarray, eyes: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """The facing of each key from its drawing alone: yaw (K,) in degrees and confidence (K,)
+    in [0, 1] (0: nothing in the drawing says anything, the answer is front by default).
+
+    parts: (K, 5, 5, 2) canvas units, NaN for undrawn parts. eyes: (K, 2) in [-1, 1] or None.
+    Profile when the bends agree on a side (`sideways_evidence`); otherwise the eyes; otherwise
+    front or, when the limbs' names are on the other sides, back."""
+    parts = np.asarray(parts, dtype=float)
+    k = len(parts)
+    ex = np.zeros(k) if eyes is None else np.asarray(eyes, dtype=float).reshape(k, 2)[:, 0]
+    side = sideways_evidence(parts)
+    votes = side_votes(parts)
+    back = votes < 0
+    yaw = np.where(back, BACK, FRONT)
+    confidence = np.where(np.abs(votes) >= 2, SIDES_CONFIDENCE, 0.0)
+    eyes_side = np.abs(ex) >= EYES_THREE_QUARTER
+    eyes_yaw = np.where(np.abs(ex) >= EYES_PROFILE, RIGHT, 45.0) * np.sign(ex)
+    yaw = np.where(eyes_side, np.where(back, np.sign(ex) * 135.0, eyes_yaw), yaw)
+    confidence = np.where(eyes_side, np.abs(ex), confidence)
+    profile = np.abs(side) >= PROFILE_EVIDENCE
+    yaw = np.where(profile, np.where(side > 0, RIGHT, LEFT), yaw)
+    confidence = np.where(profile, np.clip(np.abs(side), 0.0, 1.0), confidence)
+    return yaw, confidence
+
+
+def facing_over_keys(yaw: np.ndarray, confidence: np.ndarray, threshold: float = 0.3) -> np.ndarray:
+    """(K,) yaw where each key without confident evidence of its own (confidence below
+    `threshold`) takes the facing of the nearest confident key (the earlier one on a tie):
+    the keys either side count, as a person reads a sequence. With no confident key, the
+    keys keep their own guesses."""
+    yaw = np.asarray(yaw, dtype=float)
+    sure = np.nonzero(np.asarray(confidence) >= threshold)[0]
+    if sure.size == 0:
+        return yaw.copy()
+    index = np.arange(len(yaw))
+    pos = np.searchsorted(sure, index)
+    before = sure[np.clip(pos - 1, 0, sure.size - 1)]
+    after = sure[np.clip(pos, 0, sure.size - 1)]
+    nearest = np.where(np.abs(index - before) <= np.abs(after - index), before, after)
+    return np.where(np.asarray(confidence) >= threshold, yaw, yaw[nearest])
+
+
+def wrap_degrees(yaw: np.ndarray | float) -> np.ndarray:
+    """Yaw wrapped to (-180, 180]."""
+    y = np.mod(np.asarray(yaw, dtype=float) + 180.0, 360.0) - 180.0
+    return np.where(y == -180.0, 180.0, y)
+
+
+def yaw_between(a: np.ndarray, b: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Interpolated yaw the short way round from a to b at t in [0, 1] (broadcasting)."""
+    a = np.asarray(a, dtype=float)
+    delta = wrap_degrees(np.asarray(b, dtype=float) - a)
+    return wrap_degrees(a + np.asarray(t, dtype=float) * delta)

@@ -1,0 +1,119 @@
+"""The facing guess: which way a drawn figure faces, from knees, elbows, names and eyes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from stickanimator.core.facing import (
+    BACK,
+    FRONT,
+    LEFT,
+    RIGHT,
+    facing_over_keys,
+    guess_facing,
+    wrap_degrees,
+    yaw_between,
+)
+
+from .figures import polyline
+
+
+def _parts(torso, arms, legs) -> np.ndarray:
+    """(5, 5, 2) from 5-point polylines: each given as a list of corners, resampled."""
+    from stickanimator.core.strokes import resample_polyline
+
+    return np.stack([resample_polyline(polyline(*p)) for p in (torso, *arms, *legs)])
+
+
+TORSO = [(0, 95), (0, 0)]
+SHOULDER, HIP = (0, 71.25), (0, 0)
+
+
+def profile_walk_key(facing: int, swing: float) -> np.ndarray:
+    """A walk key seen from the side, facing the screen's right (+1) or left (-1): knees bent
+    forward, elbows bent back (forearms forward), one leg `swing` units ahead."""
+    f = facing
+    arms = [
+        [SHOULDER, (f * -15, 35), (f * 10, 10)],  # elbow behind, hand forward
+        [SHOULDER, (f * 10, 35), (f * 35, 20)],
+    ]
+    legs = [
+        [HIP, (f * (swing + 15), -50), (f * swing, -100)],  # knee ahead of the shin
+        [HIP, (f * (-swing + 15), -50), (f * -swing, -100)],
+    ]
+    return _parts(TORSO, arms, legs)
+
+
+def front_key() -> np.ndarray:
+    arms = [[SHOULDER, (45, 40), (60, 0)], [SHOULDER, (-45, 40), (-60, 0)]]
+    legs = [[HIP, (20, -50), (25, -100)], [HIP, (-20, -50), (-25, -100)]]
+    return _parts(TORSO, arms, legs)
+
+
+@pytest.mark.parametrize("facing, expected", [(1, RIGHT), (-1, LEFT)])
+def test_bent_knees_say_which_side_a_profile_figure_faces(facing, expected):
+    keys = np.stack([profile_walk_key(facing, s) for s in (25, -25, 25)])
+    yaw, confidence = guess_facing(keys)
+    assert np.all(yaw == expected)
+    assert np.all(confidence > 0.3)
+
+
+def test_a_symmetric_front_figure_faces_the_viewer_and_swapped_names_turn_its_back():
+    key = front_key()
+    yaw, _ = guess_facing(key[None])
+    assert yaw[0] == FRONT
+    swapped = key[[0, 2, 1, 4, 3]]  # left limbs on the screen's left: seen from behind
+    yaw, confidence = guess_facing(swapped[None])
+    assert yaw[0] == BACK and confidence[0] > 0
+
+
+def test_eyes_pushed_to_a_side_turn_an_undecided_figure_that_way():
+    key = front_key()[None]
+    yaw, _ = guess_facing(key, np.array([[0.5, 0.0]]))
+    assert yaw[0] == 45.0
+    yaw, _ = guess_facing(key, np.array([[-1.0, 0.0]]))
+    assert yaw[0] == LEFT
+
+
+def test_a_key_with_no_evidence_takes_the_nearest_confident_keys_facing():
+    yaw = np.array([RIGHT, FRONT, FRONT, FRONT, LEFT])
+    confidence = np.array([0.9, 0.0, 0.0, 0.0, 0.9])
+    assert facing_over_keys(yaw, confidence).tolist() == [RIGHT, RIGHT, RIGHT, LEFT, LEFT]
+    none = np.zeros(5)
+    assert facing_over_keys(yaw, none).tolist() == yaw.tolist()
+
+
+def test_undrawn_limbs_do_not_break_the_guess():
+    key = profile_walk_key(1, 20)
+    key[[1, 2]] = np.nan  # no arms yet
+    yaw, _ = guess_facing(key[None])
+    assert yaw[0] == RIGHT
+    empty = np.full((1, 5, 5, 2), np.nan)
+    yaw, confidence = guess_facing(empty)
+    assert yaw[0] == FRONT and confidence[0] == 0
+
+
+def test_yaw_interpolates_the_short_way_round():
+    assert yaw_between(170.0, -170.0, 0.5) == pytest.approx(180.0)
+    assert yaw_between(-90.0, 60.0, 0.5) == pytest.approx(-15.0)
+    assert yaw_between(-150.0, 150.0, 0.25) == pytest.approx(-165.0)
+    assert wrap_degrees(540.0) == pytest.approx(180.0)
+    assert wrap_degrees(-190.0) == pytest.approx(170.0)
+
+
+@pytest.mark.assets
+@pytest.mark.parametrize("view", [RIGHT, LEFT, BACK])
+def test_on_a_walk_turned_to_the_side_or_away_the_guess_is_mostly_right(assets, view):
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
+    from benchmarks.facing_accuracy import accuracy
+    from stickanimator.io.bvh import read_bvh
+
+    # subject 07 is held out of the tuning of the thresholds
+    motion = read_bvh(assets / "bvh" / "cmu_07_01_walk.bvh")
+    _, right, keys = accuracy(motion, view)
+    assert keys >= 5
+    assert right >= 0.8
