@@ -8,7 +8,7 @@ at most. Nothing here raises on user input: `StrokeBuilder.add` answers with a `
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -84,10 +84,16 @@ def _clip_to_head(stroke: np.ndarray, center: np.ndarray, radius: float) -> np.n
 
 
 class StrokeBuilder:
-    """Builds a pose one stroke at a time. `add` never raises on user input."""
+    """Builds a pose one stroke at a time. `add` never raises on user input.
 
-    def __init__(self, pose: Pose | None = None) -> None:
+    `expected` is what the other keys say the figure looks like at this frame
+    (`expected_pose`): a limb stroke takes the name of the limb it continues there, so that
+    legs which pass each other in a walk keep their names. Without it, or when it lacks the
+    pair, screen side decides."""
+
+    def __init__(self, pose: Pose | None = None, expected: Pose | None = None) -> None:
         self.pose = pose if pose is not None else Pose()
+        self.expected = expected
 
     # -- tolerances, relative to the figure being drawn --------------------------------------
     def _head_tolerance(self) -> float:
@@ -183,31 +189,89 @@ class StrokeBuilder:
         return min(plausible or readings, key=lambda r: (dist[r] / expected[r[1]], r))
 
     def _place_limb(self, kind: str, limb: np.ndarray) -> StrokeResult:
-        """Left is the one further to the screen's right: compare with the other limb of the
-        pair when it is drawn, else with the torso joint."""
+        """Name a new limb of `kind` and, when its pair is drawn, re-decide the pair's names:
+        by the limbs they continue at the neighbouring keys when those hold the pair, else
+        left is the one further to the screen's right (compared with the other limb of the
+        pair, or with the torso joint)."""
         left, right = f"left_{kind}", f"right_{kind}"
         pose = self.pose
         other = right if pose.has(right) else left if pose.has(left) else None
-        if other is None:
-            ref_x = limb[0, 0]
-            name = left if limb[1:, 0].mean() >= ref_x else right
+        other_points = pose.part(other) if other is not None else None
+        continued = self._continued_name(kind, limb, other_points)
+        if other_points is None:
+            if continued is not None:
+                name = continued
+            else:
+                name = left if limb[1:, 0].mean() >= limb[0, 0] else right
             return self._accept(name, pose.with_part(name, limb))
-        other_points = pose.part(other)
-        if limb[1:, 0].mean() >= other_points[1:, 0].mean():
-            pose = pose.with_part(left, limb).with_part(right, other_points)
-            depth = pose.depth.copy()
-            depth[PART_INDEX[right]] = self.pose.depth[PART_INDEX[other]]
-            depth[PART_INDEX[left]] = 0
-            return self._accept(left, pose.replace(depth=depth))
-        pose = pose.with_part(right, limb).with_part(left, other_points)
+        if continued is not None:
+            stroke_is_left = continued == left
+        else:
+            stroke_is_left = bool(limb[1:, 0].mean() >= other_points[1:, 0].mean())
+        name, other_name = (left, right) if stroke_is_left else (right, left)
+        pose = pose.with_part(name, limb).with_part(other_name, other_points)
         depth = pose.depth.copy()
-        depth[PART_INDEX[left]] = self.pose.depth[PART_INDEX[other]]
-        depth[PART_INDEX[right]] = 0
-        return self._accept(right, pose.replace(depth=depth))
+        depth[PART_INDEX[other_name]] = self.pose.depth[PART_INDEX[other]]
+        depth[PART_INDEX[name]] = 0
+        return self._accept(name, pose.replace(depth=depth))
+
+    def _continued_name(self, kind: str, limb: np.ndarray, other: np.ndarray | None) -> str | None:
+        """The name (left_/right_ `kind`) the new limb continues in the expected pose, or None
+        when that does not hold both limbs of the pair. Limbs are compared by the path of
+        their points from their root (where the figure stands does not count); with the
+        pair's other limb drawn, the assignment of both names that matches best wins."""
+        left, right = f"left_{kind}", f"right_{kind}"
+        e = self.expected
+        if e is None or not (e.has(left) and e.has(right)):
+            return None
+        a, b = e.part(left), e.part(right)
+
+        def cost(points: np.ndarray, ref: np.ndarray) -> float:
+            return float(np.linalg.norm((points - points[0]) - (ref - ref[0]), axis=1).mean())
+
+        as_left = cost(limb, a) + (cost(other, b) if other is not None else 0.0)
+        as_right = cost(limb, b) + (cost(other, a) if other is not None else 0.0)
+        return left if as_left <= as_right else right
 
 
-def build_pose(strokes: Iterable, head: Pose | None = None) -> tuple[Pose, list[StrokeResult]]:
-    """Apply strokes in order to `head` (a pose with only a head, by default the standard one)."""
-    builder = StrokeBuilder(head)
+#: How far past the last key (in multiples of the gap between the last two) the keys' trend is
+#: extended to guess the next pose; beyond it the guess holds.
+_EXTRAPOLATE_LIMIT = 2.0
+
+
+def expected_pose(keys: Mapping[int, Pose], frame: int) -> Pose | None:
+    """What the keys other than `frame` say the figure's limbs look like at `frame`, for naming
+    a stroke drawn there: between two keys, their blend; past the last (or before the first)
+    of two or more, their trend carried on (up to _EXTRAPOLATE_LIMIT gaps); next to a single
+    key, that key. Only each limb's shape from its root is meaningful (roots sit at the
+    origin). None when there is no other key."""
+    frames = sorted(f for f in keys if f != frame)
+    if not frames:
+        return None
+    before = [f for f in frames if f < frame]
+    after = [f for f in frames if f > frame]
+    if before and after:
+        fa, fb = before[-1], after[0]
+    elif len(frames) == 1:
+        return keys[frames[0]]
+    elif before:
+        fa, fb = before[-2], before[-1]
+    else:
+        fa, fb = after[1], after[0]
+    t = float(np.clip((frame - fa) / (fb - fa), -_EXTRAPOLATE_LIMIT, 1 + _EXTRAPOLATE_LIMIT))
+    a, b = keys[fa].parts, keys[fb].parts
+    rel_a, rel_b = a - a[:, :1], b - b[:, :1]
+    blend = (1 - t) * rel_a + t * rel_b
+    # a part drawn at only one of the two keys is taken from that key
+    blend = np.where(np.isnan(rel_a), rel_b, np.where(np.isnan(rel_b), rel_a, blend))
+    return Pose(parts=blend)
+
+
+def build_pose(
+    strokes: Iterable, head: Pose | None = None, expected: Pose | None = None
+) -> tuple[Pose, list[StrokeResult]]:
+    """Apply strokes in order to `head` (a pose with only a head, by default the standard one),
+    naming limbs by the `expected` pose where it holds them (see StrokeBuilder)."""
+    builder = StrokeBuilder(head, expected)
     results = [builder.add(s) for s in strokes]
     return builder.pose, results

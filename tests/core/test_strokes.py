@@ -158,3 +158,37 @@ def test_a_stroke_from_the_pelvis_far_down_is_a_leg_whichever_way_it_is_drawn():
         result = b.add(stroke)
         assert result.part == "left_leg"
         assert np.allclose(b.pose.part("left_leg")[0], b.pose.part("torso")[4])
+
+
+def _profile_key(front_foot_x: float, back_foot_x: float, front_first: bool, expected=None):
+    """A figure facing the screen's right: torso, two arms hanging, and two legs from the pelvis
+    with the knees bent forward; the legs are drawn front one first or second."""
+    front = polyline(PELVIS, ((front_foot_x + 20) / 2 + 8, -50), (front_foot_x, -100))
+    back = polyline(PELVIS, ((back_foot_x) / 2 + 8, -50), (back_foot_x, -100))
+    legs = [front, back] if front_first else [back, front]
+    strokes = [line((0, 100), PELVIS), line((0, 72), (10, 0)), line((0, 72), (-5, 0)), *legs]
+    pose, results = build_pose(strokes, expected=expected)
+    assert all(r.accepted for r in results)
+    return pose
+
+
+def test_a_leg_drawn_at_a_new_key_takes_the_name_of_the_leg_it_continues():
+    from stickanimator.core.strokes import expected_pose
+
+    keys = {0: _profile_key(30, -30, front_first=True)}  # named by screen side: front = left
+    assert keys[0].part("left_leg")[4, 0] > 0
+    # passing position: the left leg stands straight under the body, the right swings past
+    keys[15] = _profile_key(2, -4, front_first=False, expected=expected_pose(keys, 15))
+    # contact again, the other leg in front: the trend of the last two keys names them, so
+    # the right leg is now the front one whichever is drawn first
+    for front_first in (True, False):
+        pose = _profile_key(30, -30, front_first, expected=expected_pose(keys, 30))
+        assert pose.part("right_leg")[4, 0] > 0 > pose.part("left_leg")[4, 0]
+
+
+def test_without_other_keys_screen_side_still_names_the_limbs():
+    from stickanimator.core.strokes import expected_pose
+
+    assert expected_pose({}, 0) is None
+    pose = _profile_key(30, -30, front_first=False, expected=None)
+    assert pose.part("left_leg")[4, 0] > 0
