@@ -191,6 +191,7 @@ class Retargeter:
         root_motion: bool = True,
         reference_pelvis=None,
         height_scale: float | None = None,
+        facing=None,
     ) -> AvatarMotion:
         """Pose the avatar for F lifted stick figures.
 
@@ -199,7 +200,10 @@ class Retargeter:
         root_motion: move the avatar with the drawn pelvis, relative to `reference_pelvis`
         (3,) canvas point (default: frame 0's pelvis) times `height_scale` (default: the
         ratio of the figures' heights). Pass both when solving one frame at a time so that
-        every frame uses the same reference.
+        every frame uses the same reference. facing: (F,) yaw in degrees about +y (0 faces
+        the viewer, 90 the screen's right, 180 away; core.facing) or None for 0: the whole
+        avatar turns about its root's vertical axis, and the drawn directions are met in the
+        turned frame, so a figure drawn in profile walks along its facing.
         """
         s3 = np.asarray(stick3d, dtype=float)
         if s3.shape == (5, 5, 3):
@@ -220,6 +224,11 @@ class Retargeter:
             )
             scale = self.height_scale(s3) if height_scale is None else float(height_scale)
             root = np.nan_to_num((pelvis - ref) * scale)
+        turn = None
+        if facing is not None:
+            yaw = np.nan_to_num(np.broadcast_to(np.asarray(facing, dtype=float), (F,)))
+            turn = Rotation.from_euler("y", yaw[:, None], degrees=True)
+            turn_m = turn.as_matrix()  # (F, 3, 3): the roots' parent frame
         sk = self.skeleton
         J = sk.n_joints
         local_q = np.broadcast_to(self._rest_q, (F, J, 4)).copy()
@@ -235,13 +244,18 @@ class Retargeter:
                 v = directions[:, bone.k]
                 if p >= 0:
                     v = np.einsum("fji,fj->fi", rot[p], v)  # into the parent's frame: R_p^T v
+                elif turn is not None:
+                    v = np.einsum("fji,fj->fi", turn_m, v)
                 a = np.broadcast_to(bone.rest_dir, v.shape)
                 delta = smallest_rotation_quats(a, v, np.broadcast_to(bone.fallback, v.shape))
                 delta[~valid] = (0.0, 0.0, 0.0, 1.0)
                 local_q[:, j] = delta @ self._after_rest[j]  # delta * rest, as a quaternion product
                 moved[j] = True
             if j == self.head:
-                local_q[:, j] = self._head_local(s3, eyes_arr, rot)
+                local_q[:, j] = self._head_local(s3, eyes_arr, rot, turn)
+                moved[j] = True
+            if p < 0 and turn is not None:
+                local_q[:, j] = (turn * Rotation.from_quat(local_q[:, j])).as_quat()
                 moved[j] = True
             if moved[j]:
                 r_local = Rotation.from_quat(local_q[:, j]).as_matrix()
@@ -273,12 +287,16 @@ class Retargeter:
         return self.skeleton.world_matrices(local_q, root_translation)
 
     def _head_local(
-        self, s3: np.ndarray, eyes: np.ndarray, rot: dict[int, np.ndarray]
+        self,
+        s3: np.ndarray,
+        eyes: np.ndarray,
+        rot: dict[int, np.ndarray],
+        turn: Rotation | None = None,
     ) -> np.ndarray:
         """(F, 4) head local rotations: the head keeps its rest orientation relative to the
         whole torso's lean (pelvis->neck, not the neck bone alone, so a rig whose neck
         leans forward at rest does not tip the face up when the torso is drawn straight),
-        then turns by the eyes' yaw and pitch."""
+        then turns by the body's facing (`turn`) and the eyes' yaw and pitch."""
         drawn = s3[:, 0, 0] - s3[:, 0, 4]  # pelvis -> neck
         n = np.linalg.norm(drawn, axis=1, keepdims=True)
         ok = np.isfinite(n[:, 0]) & (n[:, 0] > _EPS)
@@ -286,7 +304,8 @@ class Retargeter:
         a = np.broadcast_to(self._torso_rest_dir, d.shape)
         fallback = np.broadcast_to(_perpendicular(self._torso_rest_dir), d.shape)
         lean = Rotation.from_quat(smallest_rotation_quats(a, d, fallback)).as_matrix()
-        world = lean @ self.look_rotation(eyes).as_matrix() @ self._head_rest
+        look = self.look_rotation(eyes) if turn is None else turn * self.look_rotation(eyes)
+        world = lean @ look.as_matrix() @ self._head_rest
         p = int(self.skeleton.parents[self.head])
         local = np.swapaxes(rot[p], 1, 2) @ world if p >= 0 else world
         return Rotation.from_matrix(local).as_quat()

@@ -270,3 +270,49 @@ def test_height_scale_without_legs_uses_the_torsos():
     nothing = np.full((1, 5, 5, 3), np.nan)
     assert rt.height_scale(nothing) == 0.0
     assert np.all(rt.solve(nothing).root_translation == 0)
+
+
+def _hips_yaw(avatar, mapping, world_positions) -> np.ndarray:
+    """(F,) the way the avatar's hips face, in degrees (0 the viewer, 90 the screen's right),
+    from its left and right upper legs' positions."""
+    names = avatar.skeleton.names
+    left = names.index(mapping.names(avatar.skeleton)["left_leg"][0])
+    right = names.index(mapping.names(avatar.skeleton)["right_leg"][0])
+    across = world_positions[:, left] - world_positions[:, right]
+    return np.degrees(np.arctan2(-across[:, 2], across[:, 0]))
+
+
+@pytest.mark.parametrize("yaw", [90.0, -90.0, 180.0, 45.0])
+def test_the_avatar_turns_to_its_facing_and_still_follows_the_drawing(humanoid, yaw):
+    avatar, mapping = humanoid
+    stick = np.stack(ALL_POSES)
+    facing = np.full(len(stick), yaw)
+    motion = Retargeter(avatar, mapping).solve(stick, None, root_motion=False, facing=facing)
+    rest = avatar.skeleton.rest_world_positions()
+    bones = []
+    for f, pose in enumerate(ALL_POSES):
+        bones += pose_errors(rest, mapping, motion.world_positions[f], pose)[1]
+    assert np.median(bones) <= 3.0 and np.percentile(bones, 95) <= 10.0
+    # standing upright, the hips face the way the figure faces
+    upright = Retargeter(avatar, mapping).solve(figure()[None], None, False, facing=[yaw])
+    got = _hips_yaw(avatar, mapping, upright.world_positions)[0]
+    assert abs((got - yaw + 180) % 360 - 180) <= 20.0
+    # the exported representation (local rotations + root translation) says the same
+    again = avatar.skeleton.world_matrices(motion.local_rotations, motion.root_translation)
+    assert np.allclose(again, motion.world_matrices, atol=1e-6)
+
+
+def test_a_figure_seen_from_behind_turns_the_avatar_round_with_its_limbs_uncrossed():
+    avatar, mapping = load_humanoid(default_avatar())
+    drawn = figure(left_arm=((-1, -0.6, 0), (-1, -0.6, 0)), right_arm=((1, -0.6, 0), (1, -0.6, 0)))
+    motion = Retargeter(avatar, mapping).solve(drawn[None], None, False, facing=[180.0])
+    names = avatar.skeleton.names
+    hand = {
+        s: names.index(mapping.names(avatar.skeleton)[f"{s}_arm"][-1]) for s in ("left", "right")
+    }
+    w = motion.world_positions[0]
+    assert w[hand["left"], 0] < 0 < w[hand["right"], 0]  # the left hand is on the screen's left
+    # and on the avatar's own left: the shoulder it hangs from is there too, so nothing crosses
+    shoulder = {s: names.index(mapping.names(avatar.skeleton)[f"{s}_arm"][0]) for s in hand}
+    assert w[shoulder["left"], 0] < 0 < w[shoulder["right"], 0]
+    assert abs(_hips_yaw(avatar, mapping, motion.world_positions)[0]) > 160
