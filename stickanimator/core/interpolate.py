@@ -16,9 +16,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .pose import ATTACH_POINT, N_PARTS, N_POINTS, PART_INDEX, PART_NAMES, Pose
+from .pose import ATTACH_POINT, EASINGS, N_PARTS, N_POINTS, PART_INDEX, PART_NAMES, Pose
 
 MODES = ("spline", "linear", "bspline")
+#: KeyArrays.easing code of a key that follows the project's interpolation.
+EASE_DEFAULT = -1
 
 
 @dataclass(frozen=True)
@@ -40,7 +42,9 @@ class Frames2D:
 @dataclass(frozen=True)
 class KeyArrays:
     """Keys stacked as arrays, in frame order: frames (K,), parts (K, 5, 5, 2), drawn (K, 5),
-    head_center (K, 2), head_radius (K,), eyes (K, 2), depth (K, 5, 4)."""
+    head_center (K, 2), head_radius (K,), eyes (K, 2), depth (K, 5, 4); easing (K,) int8,
+    the index into EASINGS of each key's easing or EASE_DEFAULT; facing (K,) yaw in degrees,
+    NaN where the key leaves it to the guess."""
 
     frames: np.ndarray
     parts: np.ndarray
@@ -49,6 +53,8 @@ class KeyArrays:
     head_radius: np.ndarray
     eyes: np.ndarray
     depth: np.ndarray
+    easing: np.ndarray | None = None
+    facing: np.ndarray | None = None
 
     @staticmethod
     def from_keys(keys: Mapping[int, Pose]) -> KeyArrays:
@@ -72,6 +78,11 @@ class KeyArrays:
             np.array([p.head_radius for p in poses]),
             np.stack([p.eyes for p in poses]),
             np.stack([p.depth for p in poses]),
+            np.array(
+                [EASE_DEFAULT if p.easing is None else EASINGS.index(p.easing) for p in poses],
+                np.int8,
+            ),
+            np.array([np.nan if p.facing is None else p.facing for p in poses]),
         )
 
 
@@ -131,6 +142,41 @@ def interp_bspline(x: np.ndarray, y: np.ndarray, frames: np.ndarray) -> np.ndarr
 
 
 _INTERPOLATORS = {"spline": interp_pchip, "linear": interp_linear, "bspline": interp_bspline}
+
+
+def eased(interp, key_frames: np.ndarray, easing: np.ndarray | None):
+    """`interp` with each key's own easing applied to the motion leaving it: for frames
+    between key i and key i+1 (of the keys passed to the interpolator) whose key i has an
+    easing, the value is `linear`, `smooth` (smoothstep: at rest at both keys), `hold`
+    (key i's value) or `spline` (PCHIP) between the two keys' values instead. Keys are still
+    met exactly, and in rig space lengths stay between their keys'. key_frames (K,) and
+    easing (K,) are the whole key set's; the interpolator may be called with a subset."""
+    if easing is None or not (easing != EASE_DEFAULT).any():
+        return interp
+    key_frames = np.asarray(key_frames, dtype=float)
+    smooth, hold, spline = (EASINGS.index(n) for n in ("smooth", "hold", "spline"))
+
+    def interp_eased(x: np.ndarray, y: np.ndarray, frames: np.ndarray) -> np.ndarray:
+        out = interp(x, y, frames)
+        if len(x) < 2:
+            return out
+        codes = easing[np.searchsorted(key_frames, x)]
+        f = _hold_range(x, frames)
+        i = np.clip(np.searchsorted(x, f, side="right") - 1, 0, len(x) - 2)
+        code = codes[i]
+        own = (code != EASE_DEFAULT) & (f < x[-1])
+        if not own.any():
+            return out
+        shape = (-1,) + (1,) * (y.ndim - 1)
+        t = (f - x[i]) / (x[i + 1] - x[i])
+        w = np.where(code == smooth, t * t * (3.0 - 2.0 * t), np.where(code == hold, 0.0, t))
+        eased_values = y[i] * (1.0 - w.reshape(shape)) + y[i + 1] * w.reshape(shape)
+        if (own & (code == spline)).any():
+            pchip = out if interp is interp_pchip else interp_pchip(x, y, frames)
+            eased_values = np.where((code == spline).reshape(shape), pchip, eased_values)
+        return np.where(own.reshape(shape), eased_values, out)
+
+    return interp_eased
 
 
 # -- rig space ---------------------------------------------------------------------------------
@@ -228,7 +274,7 @@ def evaluate_limb(
     """One limb (n, 5, 2) at `frames`, hanging from `anchor` (n, 2), the torso joint already
     evaluated there: the fast path for an edit that touched only this limb. Every key must
     have a torso (in `spline`) and the limb; `bspline` is global, use `evaluate`."""
-    interp = _INTERPOLATORS[mode]
+    interp = eased(_INTERPOLATORS[mode], ka.frames, ka.easing)
     frames = np.asarray(frames, dtype=int).reshape(-1)
     x = ka.frames.astype(float)
     if mode != "spline":
@@ -245,7 +291,8 @@ def evaluate_torso(ka: KeyArrays, frames: np.ndarray) -> tuple[np.ndarray, np.nd
     t = PART_INDEX["torso"]
     _, channels = _spline_channels(ka, t, None)
     head = ka.head_center - ka.parts[:, t, 0]
-    v = interp_pchip(ka.frames.astype(float), np.concatenate([channels, head], axis=1), frames)
+    interp = eased(interp_pchip, ka.frames, ka.easing)
+    v = interp(ka.frames.astype(float), np.concatenate([channels, head], axis=1), frames)
     ch = np.ascontiguousarray(v.T)
     torso = np.empty((2, N_POINTS, len(frames)))
     for c in (0, 1):
@@ -277,7 +324,7 @@ def evaluate(keys: Mapping[int, Pose] | KeyArrays, frames, mode: str = "spline")
             np.zeros((count, 2)),
             drawn,
         )
-    interp = _INTERPOLATORS[mode]
+    interp = eased(_INTERPOLATORS[mode], ka.frames, ka.easing)
     x = ka.frames.astype(float)
     all_keys = np.ones(len(x), bool)
     present = [p for p in range(N_PARTS) if ka.drawn[:, p].any()]

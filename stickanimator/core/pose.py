@@ -25,6 +25,12 @@ DEFAULT_HEAD_RADIUS = 25.0
 #: Depth flags per segment: 0 infer, +1 the far end comes toward the viewer, -1 it goes away.
 DEPTH_AUTO, DEPTH_TOWARD, DEPTH_AWAY = 0, 1, -1
 
+#: How the motion leaves a key toward the next one: `spline` through the keys (PCHIP),
+#: `linear`, `smooth` (eases out of this key and into the next, at rest at both), `hold`
+#: (the pose stays until the next key: a step). A key without one follows the project's
+#: interpolation.
+EASINGS: tuple[str, ...] = ("spline", "linear", "smooth", "hold")
+
 
 def _frozen(array: np.ndarray) -> np.ndarray:
     array.setflags(write=False)
@@ -37,6 +43,9 @@ class Pose:
 
     head_center: (2,) canvas units, +y up.  head_radius: float.  eyes: (2,) in [-1, 1].
     parts: (5, 5, 2), NaN for an undrawn part.  depth: (5, 4) int8 flags.
+    facing: yaw in degrees about +y (0 faces the viewer, 90 the screen's right, 180 away;
+    core.facing), or None to guess it from the drawing.  easing: one of EASINGS for the
+    motion from this key to the next, or None for the project's interpolation.
     """
 
     head_center: np.ndarray = field(default_factory=lambda: np.array(DEFAULT_HEAD_CENTER))
@@ -44,6 +53,8 @@ class Pose:
     eyes: np.ndarray = field(default_factory=lambda: np.zeros(2))
     parts: np.ndarray = field(default_factory=lambda: np.full((N_PARTS, N_POINTS, 2), np.nan))
     depth: np.ndarray = field(default_factory=lambda: np.zeros((N_PARTS, N_SEGMENTS), np.int8))
+    facing: float | None = None
+    easing: str | None = None
 
     def __post_init__(self) -> None:
         center = np.array(self.head_center, dtype=float).reshape(-1)
@@ -70,6 +81,15 @@ class Pose:
         absent = np.isnan(parts).all(axis=(1, 2))
         if not np.all(finite | absent):
             raise ValueError("a part's points must all be finite numbers")
+        if self.facing is not None:
+            yaw = float(self.facing)
+            if not np.isfinite(yaw):
+                raise ValueError(f"facing must be a finite angle, got {self.facing}")
+            object.__setattr__(self, "facing", float((yaw + 180.0) % 360.0 - 180.0) or 0.0)
+            if self.facing == -180.0:
+                object.__setattr__(self, "facing", 180.0)
+        if self.easing is not None and self.easing not in EASINGS:
+            raise ValueError(f"easing must be one of {', '.join(EASINGS)}, got {self.easing!r}")
         object.__setattr__(self, "head_center", _frozen(center))
         object.__setattr__(self, "eyes", _frozen(np.clip(eyes, -1.0, 1.0)))
         object.__setattr__(self, "parts", _frozen(parts))
@@ -105,6 +125,8 @@ class Pose:
             "eyes": self.eyes,
             "parts": self.parts,
             "depth": self.depth,
+            "facing": self.facing,
+            "easing": self.easing,
         }
         values.update(changes)
         return Pose(**values)
@@ -158,9 +180,21 @@ class Pose:
         depth[[ia, ib]] = depth[[ib, ia]]
         return self.replace(parts=parts, depth=depth)
 
+    def with_facing(self, yaw: float | None) -> Pose:
+        return self.replace(facing=yaw)
+
+    def with_easing(self, easing: str | None) -> Pose:
+        return self.replace(easing=easing)
+
     def cleared(self) -> Pose:
-        """The empty pose: head where it was, eyes forward, no parts."""
-        return Pose(head_center=self.head_center, head_radius=self.head_radius)
+        """The empty pose: head where it was, eyes forward, no parts (the key's facing and
+        easing stay: they belong to the key's timing, not its drawing)."""
+        return Pose(
+            head_center=self.head_center,
+            head_radius=self.head_radius,
+            facing=self.facing,
+            easing=self.easing,
+        )
 
     # -- comparison ------------------------------------------------------------------------
     def __eq__(self, other: object) -> bool:
@@ -172,6 +206,8 @@ class Pose:
             and np.array_equal(self.eyes, other.eyes)
             and np.array_equal(self.parts, other.parts, equal_nan=True)
             and np.array_equal(self.depth, other.depth)
+            and self.facing == other.facing
+            and self.easing == other.easing
         )
 
     __hash__ = None  # type: ignore[assignment]
