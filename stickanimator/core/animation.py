@@ -17,6 +17,7 @@ from collections.abc import Iterable, Mapping
 
 import numpy as np
 
+from .facing import facing_at_frames, key_facings
 from .interpolate import Frames2D, KeyArrays, evaluate, evaluate_limb, evaluate_torso
 from .lift import (
     Measure,
@@ -82,7 +83,7 @@ class Evaluator:
                 np.array(m.split.T).T,
                 np.array(m.arc.transpose(1, 2, 0)).transpose(2, 0, 1),
             )
-        for name in ("_lengths", "_block_max"):
+        for name in ("_lengths", "_block_max", "_facing"):
             value = getattr(self, name)
             setattr(other, name, None if value is None else value.copy())
         return other
@@ -113,6 +114,7 @@ class Evaluator:
     def _invalidate(self) -> None:
         self._frames2d: Frames2D | None = None
         self._key_arrays: KeyArrays | None = None
+        self._facing: np.ndarray | None = None
         self._invalidate_3d()
 
     @property
@@ -136,6 +138,7 @@ class Evaluator:
         old = self._keys
         self._keys = dict(keys)
         self._key_arrays = None
+        self._facing = None  # a guess reads the keys either side: cheap to redo whole
         if changed_frames is None:
             self._incomplete = {f for f, p in self._keys.items() if not p.is_complete}
         else:  # only the named keys can have changed: keep the rest of the bookkeeping
@@ -400,6 +403,24 @@ class Evaluator:
         assert self._lengths is not None
         dz = signed_depths(m.lengths, self._lengths, frames, ka.frames, self._key_signs(ka))
         return lift_parts(parts, m, dz)
+
+    @property
+    def key_facing(self) -> np.ndarray:
+        """(K,) each key's yaw in degrees, in key order: set by the user or guessed from the
+        drawing (core.facing.key_facings)."""
+        ka = self.key_arrays
+        return key_facings(ka.parts, ka.eyes, ka.facing)
+
+    @property
+    def facing(self) -> np.ndarray:
+        """(F,) the figure's yaw in degrees at every frame (0 faces the viewer, 90 the
+        screen's right, 180 away), turning between keys the short way round."""
+        if self._facing is None:
+            ka = self.key_arrays
+            self._facing = facing_at_frames(
+                ka.frames, self.key_facing, np.arange(self._frame_count)
+            )
+        return self._facing
 
     # -- single frames -------------------------------------------------------------------------
     def pose_at(self, frame: int) -> Pose:

@@ -143,3 +143,40 @@ def yaw_between(a: np.ndarray, b: np.ndarray, t: np.ndarray) -> np.ndarray:
     a = np.asarray(a, dtype=float)
     delta = wrap_degrees(np.asarray(b, dtype=float) - a)
     return wrap_degrees(a + np.asarray(t, dtype=float) * delta)
+
+
+def key_facings(
+    parts: np.ndarray, eyes: np.ndarray | None, explicit: np.ndarray | None
+) -> np.ndarray:
+    """(K,) each key's yaw in degrees: the user's where set (`explicit` (K,), NaN where not),
+    else the guess from the drawing (`guess_facing`), with keys the guess is unsure of taking
+    the nearest key's that is sure, a key the user set counting as sure."""
+    parts = np.asarray(parts, dtype=float)
+    k = len(parts)
+    yaw, confidence = guess_facing(parts, eyes)
+    if explicit is not None:
+        set_ = np.isfinite(np.asarray(explicit, dtype=float))
+        yaw = np.where(set_, explicit, yaw)
+        confidence = np.where(set_, 1.0, confidence)
+    return facing_over_keys(yaw, confidence) if k else yaw
+
+
+def facing_at_frames(key_frames: np.ndarray, key_yaw: np.ndarray, frames: np.ndarray) -> np.ndarray:
+    """(F,) yaw in degrees at `frames` from the keys' yaw (K,) at key_frames (K,): each turn
+    between keys taken the short way round (a PCHIP over the unwrapped angle, so a turn eases
+    in and out and never overshoots), held before the first key and after the last."""
+    frames = np.asarray(frames, dtype=float)
+    key_frames = np.asarray(key_frames, dtype=float)
+    if len(key_frames) == 0:
+        return np.zeros(len(frames))
+    unwrapped = np.degrees(np.unwrap(np.radians(np.asarray(key_yaw, dtype=float))))
+    if len(key_frames) == 1:
+        return np.full(len(frames), wrap_degrees(unwrapped[0]))
+    f = np.clip(frames, key_frames[0], key_frames[-1])
+    if len(key_frames) == 2:
+        values = np.interp(f, key_frames, unwrapped)
+    else:
+        from scipy.interpolate import PchipInterpolator
+
+        values = PchipInterpolator(key_frames, unwrapped)(f)
+    return wrap_degrees(values)

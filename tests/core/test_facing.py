@@ -117,3 +117,23 @@ def test_on_a_walk_turned_to_the_side_or_away_the_guess_is_mostly_right(assets, 
     _, right, keys = accuracy(motion, view)
     assert keys >= 5
     assert right >= 0.8
+
+
+def test_the_evaluator_turns_the_figure_between_keys_the_short_way():
+    from stickanimator.core.animation import Evaluator
+
+    from .figures import figure
+
+    keys = {0: figure().with_facing(170.0), 10: figure().with_facing(-170.0), 20: figure()}
+    ev = Evaluator(keys, 30)
+    yaw = ev.facing
+    assert yaw[0] == pytest.approx(170.0) and yaw[10] == pytest.approx(-170.0)
+    # 170 -> -170 passes through 180, not through 0
+    assert np.all(np.abs(yaw[1:10]) >= 170.0 - 1e-9)
+    # the last key leaves it to the drawing: a front-facing figure
+    assert yaw[20] == pytest.approx(0.0) and yaw[29] == pytest.approx(0.0)
+    # a facing set at a key is an edit the evaluator sees
+    keys[20] = keys[20].with_facing(90.0)
+    ev.set_keys(keys, [20])
+    assert ev.facing[25] == pytest.approx(90.0)
+    assert ev.copy().facing[25] == pytest.approx(90.0)
