@@ -18,7 +18,14 @@ from collections.abc import Iterable, Mapping
 import numpy as np
 
 from .facing import facing_at_frames, key_facings
-from .interpolate import Frames2D, KeyArrays, evaluate, evaluate_limb, evaluate_torso
+from .interpolate import (
+    Frames2D,
+    KeyArrays,
+    cyclic_keys,
+    evaluate,
+    evaluate_limb,
+    evaluate_torso,
+)
 from .lift import (
     Measure,
     bone_signs_at_keys,
@@ -54,6 +61,7 @@ class Evaluator:
         self._frame_count = max(int(frame_count), 1)
         self._mode = mode
         self._proportions = proportions
+        self._cycle: tuple[int, int] | None = None
         self._invalidate()
 
     def copy(self) -> Evaluator:
@@ -110,6 +118,30 @@ class Evaluator:
         if proportions is not None:
             self._proportions = proportions
         self._invalidate()
+
+    @property
+    def cycle(self) -> tuple[int, int] | None:
+        """The looped range [start, end] whose in-betweens are cyclic, or None."""
+        return self._cycle
+
+    def set_cycle(self, cycle: tuple[int, int] | None) -> None:
+        """Make the in-betweens of frames [start, end] cyclic (a looped playback range: the
+        last key there flows into the first, core.interpolate.cyclic_keys), or None for none."""
+        if cycle is not None:
+            start, end = int(cycle[0]), int(cycle[1])
+            if not 0 <= start < end:
+                raise ValueError(f"a looped range needs 0 <= start < end, got {cycle}")
+            cycle = (start, end)
+        if cycle != self._cycle:
+            self._cycle = cycle
+            self._invalidate()
+
+    def _cycle_range(self) -> tuple[int, int] | None:
+        """[lo, hi) frames the cycle rewrites, clipped to the animation; None without one."""
+        if self._cycle is None:
+            return None
+        lo, hi = self._cycle[0], min(self._cycle[1] + 1, self._frame_count)
+        return (lo, hi) if lo < hi else None
 
     def _invalidate(self) -> None:
         self._frames2d: Frames2D | None = None
@@ -174,6 +206,11 @@ class Evaluator:
             self._update_limb(kind, lo, hi, window)
         else:
             self._update_range(lo, hi, window)
+        span = self._cycle_range()
+        if span is not None and self._cycle is not None and lo < span[1] and hi > span[0]:
+            # the keys inside a loop shape all of it (its ends see each other)
+            looped = cyclic_keys(self.key_arrays, *self._cycle)
+            self._update_range(*span, self.key_arrays, evaluate_from=looped)
 
     def _influence(self, all_frames: list[int], changed: list[int]) -> tuple[int, int]:
         """[lo, hi) frames a change at `changed` can affect: two keys either side (PCHIP's
@@ -233,7 +270,14 @@ class Evaluator:
     @property
     def frames2d(self) -> Frames2D:
         if self._frames2d is None:
-            self._frames2d = evaluate(self.key_arrays, np.arange(self._frame_count), self._mode)
+            f2d = evaluate(self.key_arrays, np.arange(self._frame_count), self._mode)
+            span = self._cycle_range()
+            looped = None if span is None else cyclic_keys(self.key_arrays, *self._cycle)
+            if span is not None and looped is not None:
+                new = evaluate(looped, np.arange(*span), self._mode)
+                for name in ("parts", "head_center", "head_radius", "eyes", "drawn"):
+                    getattr(f2d, name)[span[0] : span[1]] = getattr(new, name)
+            self._frames2d = f2d
         return self._frames2d
 
     @property
@@ -293,9 +337,14 @@ class Evaluator:
         for p in np.nonzero(changed[2:].reshape(4, 2).any(axis=1))[0] + 1:
             self._relift_limb(int(p), 0, self._frame_count, ka)
 
-    def _update_range(self, lo: int, hi: int, ka: KeyArrays) -> None:
+    def _update_range(
+        self, lo: int, hi: int, ka: KeyArrays, evaluate_from: KeyArrays | None = None
+    ) -> None:
+        """Re-evaluate, re-measure and re-lift frames [lo, hi). `ka` holds the keys deciding
+        them; `evaluate_from` replaces them for the 2D only (a loop's cyclic keys, whose
+        repeated keys lie outside the animation and carry no measure of their own)."""
         frames = np.arange(lo, hi)
-        new = evaluate(ka, frames, self._mode)
+        new = evaluate(ka if evaluate_from is None else evaluate_from, frames, self._mode)
         f2d = self.frames2d
         for name in ("parts", "head_center", "head_radius", "eyes", "drawn"):
             getattr(f2d, name)[lo:hi] = getattr(new, name)

@@ -86,6 +86,38 @@ class KeyArrays:
         )
 
 
+def cyclic_keys(ka: KeyArrays, start: int, end: int) -> KeyArrays | None:
+    """The keys inside the frames [start, end], repeated with the loop's period
+    (end - start + 1) as two extra keys either side, so that the in-betweens of a looped range
+    are cyclic: after its last key the motion flows into the first key's pose as it will be
+    at the loop's start again, with no pop at the seam. None with fewer than two keys inside
+    (one key is a still pose; no keys leave the range as it is)."""
+    inside = np.nonzero((ka.frames >= start) & (ka.frames <= end))[0]
+    if len(inside) < 2:
+        return None
+    period = end - start + 1
+    ghosts = min(2, len(inside))
+    order = np.concatenate([inside[-ghosts:], inside, inside[:ghosts]])
+    shift = np.concatenate(
+        [np.full(ghosts, -period), np.zeros(len(inside), int), np.full(ghosts, period)]
+    )
+
+    def take(a: np.ndarray | None) -> np.ndarray | None:
+        return None if a is None else a[order]
+
+    return KeyArrays(
+        ka.frames[order] + shift,
+        ka.parts[order],
+        ka.drawn[order],
+        ka.head_center[order],
+        ka.head_radius[order],
+        ka.eyes[order],
+        ka.depth[order],
+        take(ka.easing),
+        take(ka.facing),
+    )
+
+
 # -- one-dimensional interpolators over key frames, vectorised over channels -----------------
 def _hold_range(x: np.ndarray, frames: np.ndarray) -> np.ndarray:
     return np.clip(frames, x[0], x[-1]).astype(float)
