@@ -190,9 +190,9 @@ class StrokeBuilder:
 
     def _place_limb(self, kind: str, limb: np.ndarray) -> StrokeResult:
         """Name a new limb of `kind` and, when its pair is drawn, re-decide the pair's names:
-        by the limbs they continue at the neighbouring keys when those hold the pair, else
-        left is the one further to the screen's right (compared with the other limb of the
-        pair, or with the torso joint)."""
+        by the limbs they continue in the expected pose when it holds the pair, else left is
+        the one further to the screen's right (compared with the other limb of the pair, or
+        with the torso joint), or to its left on a key marked as turning its back."""
         left, right = f"left_{kind}", f"right_{kind}"
         pose = self.pose
         other = right if pose.has(right) else left if pose.has(left) else None
@@ -202,18 +202,25 @@ class StrokeBuilder:
             if continued is not None:
                 name = continued
             else:
-                name = left if limb[1:, 0].mean() >= limb[0, 0] else right
+                on_right = bool(limb[1:, 0].mean() >= limb[0, 0])
+                name = left if on_right == self._faces_viewer() else right
             return self._accept(name, pose.with_part(name, limb))
         if continued is not None:
             stroke_is_left = continued == left
         else:
-            stroke_is_left = bool(limb[1:, 0].mean() >= other_points[1:, 0].mean())
+            on_right = bool(limb[1:, 0].mean() >= other_points[1:, 0].mean())
+            stroke_is_left = on_right == self._faces_viewer()
         name, other_name = (left, right) if stroke_is_left else (right, left)
         pose = pose.with_part(name, limb).with_part(other_name, other_points)
         depth = pose.depth.copy()
         depth[PART_INDEX[other_name]] = self.pose.depth[PART_INDEX[other]]
         depth[PART_INDEX[name]] = 0
         return self._accept(name, pose.replace(depth=depth))
+
+    def _faces_viewer(self) -> bool:
+        """Whether screen side names the limbs as for a figure facing the viewer (its left on
+        the screen's right): true unless the key is marked as turning its back."""
+        return self.pose.facing is None or abs(self.pose.facing) <= 90.0
 
     def _continued_name(self, kind: str, limb: np.ndarray, other: np.ndarray | None) -> str | None:
         """The name (left_/right_ `kind`) the new limb continues in the expected pose, or None

@@ -137,3 +137,28 @@ def test_the_evaluator_turns_the_figure_between_keys_the_short_way():
     ev.set_keys(keys, [20])
     assert ev.facing[25] == pytest.approx(90.0)
     assert ev.copy().facing[25] == pytest.approx(90.0)
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_a_figure_drawn_from_behind_lifts_to_the_front_pose_turned_round(seed):
+    """The same pose seen from behind: its drawing is the front drawing mirrored (the left arm
+    now on the screen's left), marked as facing away. Its 3D pose is the front one turned a
+    half turn about the vertical (x and z reversed, relative to each part's root)."""
+    from stickanimator.core.animation import Evaluator
+
+    from .figures import random_figure
+    from .mocap import relative_depth
+
+    rng = np.random.default_rng(seed)
+    front = random_figure(rng)
+    axis_x = front.part("torso")[4, 0]
+    parts = front.parts.copy()
+    parts[..., 0] = 2 * axis_x - parts[..., 0]
+    back = front.replace(
+        parts=parts, head_center=[2 * axis_x - front.head_center[0], front.head_center[1]]
+    ).with_facing(180.0)
+    f3 = Evaluator({0: front}, 1).stick3d
+    b3 = Evaluator({0: back}, 1).stick3d
+    assert Evaluator({0: back}, 1).facing[0] == pytest.approx(180.0)
+    assert np.allclose(b3[..., 0], 2 * axis_x - f3[..., 0], atol=1e-9)
+    assert np.allclose(relative_depth(b3), -relative_depth(f3), atol=1e-6)

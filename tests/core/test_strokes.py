@@ -192,3 +192,12 @@ def test_without_other_keys_screen_side_still_names_the_limbs():
     assert expected_pose({}, 0) is None
     pose = _profile_key(30, -30, front_first=False, expected=None)
     assert pose.part("left_leg")[4, 0] > 0
+
+
+def test_on_a_key_marked_as_seen_from_behind_the_left_limbs_are_on_the_screens_left():
+    back = Pose().with_facing(180.0)
+    pose, results = build_pose(
+        [line((0, 100), PELVIS), line((0, 72), (70, 30)), line((0, 0), (-30, -100))], head=back
+    )
+    assert [r.part for r in results] == ["torso", "right_arm", "left_leg"]
+    assert pose.facing == 180.0
