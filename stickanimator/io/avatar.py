@@ -6,11 +6,12 @@ dialog or the command line; no traceback reaches the user.
 
 from __future__ import annotations
 
-import struct
+import os
 from pathlib import Path
 
 from ..core.mapping import Mapping, NotHumanoidError, apply_overrides, detect_mapping
 from ..core.skeleton import Avatar
+from .limits import UnreadableFile, read_head, shown, warnings_to_log
 
 SUPPORTED = (".gltf", ".glb", ".vrm", ".md5mesh")
 
@@ -23,62 +24,51 @@ def _kind(path: Path) -> str:
     ext = path.suffix.lower()
     if ext in SUPPORTED:
         return ext
-    head = path.read_bytes()[:16]
+    head = read_head(path, 16)
     if head[:4] == b"glTF":
         return ".glb"
     if head.startswith(b"MD5Version"):
         return ".md5mesh"
     if head.lstrip()[:1] == b"{":
         return ".gltf"
-    return ext or "(no extension)"
+    return shown(ext) or "(no extension)"
 
 
-def load_avatar(path) -> Avatar:
-    """Read a .gltf, .glb, .vrm or .md5mesh file. Raises AvatarError."""
+def load_avatar(path: str | os.PathLike[str]) -> Avatar:
+    """Read a .gltf, .glb, .vrm or .md5mesh file. Raises AvatarError.
+
+    Only the readers' own refusals (the file is bad) become AvatarError; any other
+    exception is a bug in a reader and is not dressed up as a damaged file. Library
+    warnings go to the log."""
     from .gltf import GltfFormatError, avatar_from_document, load_document
     from .md5 import Md5FormatError, load_md5mesh
     from .vrm import human_bones, turned_to_face_plus_z
 
     path = Path(path)
-    label = path.name
-    if not path.is_file():
-        raise AvatarError(f"{label} does not exist or is not a file.")
+    label = shown(path.name)
     try:
-        kind = _kind(path)
-        if kind == ".md5mesh":
-            avatar = load_md5mesh(path)
-        elif kind in (".gltf", ".glb", ".vrm"):
-            gltf = load_document(path)
-            bones, version = human_bones(gltf)
-            avatar, node_to_joint = avatar_from_document(gltf, path, set(bones.values()))
-            if bones:
-                avatar.named_mapping = {
-                    b: node_to_joint[n] for b, n in bones.items() if n in node_to_joint
-                }
-            if version == 0:
-                avatar = turned_to_face_plus_z(avatar)
-        else:
-            raise AvatarError(
-                f"{label} is not an avatar format StickAnimator reads ({kind}); use .gltf, .glb, .vrm or .md5mesh."
-            )
-    except (GltfFormatError, Md5FormatError) as exc:
+        with warnings_to_log():
+            kind = _kind(path)
+            if kind == ".md5mesh":
+                avatar = load_md5mesh(path)
+            elif kind in (".gltf", ".glb", ".vrm"):
+                gltf = load_document(path)
+                bones, version = human_bones(gltf)
+                avatar, node_to_joint = avatar_from_document(gltf, path, set(bones.values()))
+                if bones:
+                    avatar.named_mapping = {
+                        b: node_to_joint[n] for b, n in bones.items() if n in node_to_joint
+                    }
+                if version == 0:
+                    avatar = turned_to_face_plus_z(avatar)
+            else:
+                raise AvatarError(
+                    f"{label} is not an avatar format StickAnimator reads ({kind}); use .gltf, .glb, .vrm or .md5mesh."
+                )
+    except (GltfFormatError, Md5FormatError, UnreadableFile) as exc:
         raise AvatarError(f"{label} {exc}.") from None
-    except AvatarError:
-        raise
-    except (
-        OSError,
-        ValueError,
-        KeyError,
-        IndexError,
-        TypeError,
-        AttributeError,
-        struct.error,
-        RecursionError,
-    ) as exc:
-        # a damaged or invalid file: the reader tripped over data it could not make sense of
-        raise AvatarError(
-            f"{label} could not be read: it is damaged or not a valid avatar file ({type(exc).__name__})."
-        ) from None
+    except MemoryError:
+        raise AvatarError(f"{label} is too large for the memory available.") from None
     if avatar.skeleton.n_joints < 2:
         raise AvatarError(f"{label} has no skeleton (it has {avatar.skeleton.n_joints} joint).")
     return avatar
@@ -88,7 +78,7 @@ def load_humanoid(path, overrides: dict | None = None) -> tuple[Avatar, Mapping]
     """Load an avatar and find its limbs (then apply the project's overrides).
     Raises AvatarError for unreadable files and for skeletons that are not humanoid."""
     avatar = path if isinstance(path, Avatar) else load_avatar(path)
-    label = "The default avatar" if avatar.source == "default" else Path(avatar.source).name
+    label = "The default avatar" if avatar.source == "default" else shown(Path(avatar.source).name)
     detected: Mapping | None = None
     try:
         detected = detect_mapping(avatar)

@@ -8,15 +8,37 @@ meshes' vertices stay in bind space and are placed by joint matrices and inverse
 from __future__ import annotations
 
 import base64
-import io as _io
+import binascii
+import json
+import math
+import struct
 from collections.abc import Iterable
-from pathlib import Path
-from urllib.parse import unquote
+from pathlib import Path, PureWindowsPath
+from typing import Any
+from urllib.parse import unquote, unquote_to_bytes, urlsplit
 
 import numpy as np
 
 from ..core.skeleton import Avatar, Skeleton, SkinnedMesh, trs_from_matrix
 from ..core.skinning import vertex_normals
+from .gltf_checks import FLOAT, GltfFormatError, check_document, node_label
+from .limits import (
+    MAX_ACCESSOR_COMPONENTS,
+    MAX_AVATAR_COORDINATE,
+    MAX_AVATAR_FILE_BYTES,
+    MAX_AVATAR_TOTAL_BYTES,
+    MAX_DATA_URI_BYTES,
+    ImageRefused,
+    UnreadableFile,
+    decode_image,
+    log,
+    read_regular_file,
+    shown,
+    size_text,
+    warnings_to_log,
+)
+
+__all__ = ["GltfFormatError", "avatar_from_document", "load_document", "skeleton_from_nodes"]
 
 _COMPONENT = {
     5120: np.int8,
@@ -32,116 +54,355 @@ _TRIANGLES = 4
 _NORMALISED_MAX = {5120: 127.0, 5121: 255.0, 5122: 32767.0, 5123: 65535.0, 5125: 4294967295.0}
 
 
-class GltfFormatError(Exception):
-    """The file is not usable glTF; str is one sentence without the file name."""
-
-
 class _Reader:
-    """Buffer and accessor access for one loaded pygltflib document."""
+    """Buffer and accessor access for one checked pygltflib document (`load_document`).
 
-    def __init__(self, gltf, base_dir: Path) -> None:
+    Every read is bounded by what the file really holds: a bufferView must lie inside its
+    buffer's real bytes, an accessor inside its bufferView; external files must be regular
+    files inside the avatar's folder; float data must be finite."""
+
+    def __init__(self, gltf: Any, base_dir: Path) -> None:
         self.gltf = gltf
         self.base_dir = base_dir
         self._buffers: dict[int, bytes] = {}
+        self._views: dict[int, memoryview] = {}
+        self._bytes_read = 0
+        self._components = 0
+        # indices accessor -> the vertex count of the primitives that use it
+        self._index_limit: dict[int, int] = {}
+        for mesh in gltf.meshes or []:
+            for prim in mesh.primitives:
+                pos = prim.attributes.POSITION
+                if prim.indices is not None and pos is not None:
+                    count = gltf.accessors[pos].count
+                    self._index_limit[prim.indices] = min(
+                        count, self._index_limit.get(prim.indices, count)
+                    )
 
+    # -- files and URIs ---------------------------------------------------------------------
+    def _local_file(self, uri: str, what: str) -> Path:
+        """The file a relative URI names, inside the avatar's folder; refuses any other."""
+        parts = urlsplit(uri)
+        if parts.scheme and len(parts.scheme) > 1:
+            raise GltfFormatError(
+                f"has {what} at {shown(uri)}, an address StickAnimator does not read "
+                "(only files beside the avatar)"
+            )
+        rel = unquote(parts.path if not parts.scheme else uri)
+        if (
+            not rel
+            or "\0" in rel
+            or rel.startswith(("/", "\\"))
+            or PureWindowsPath(rel).is_absolute()
+            or PureWindowsPath(rel).drive
+        ):
+            raise GltfFormatError(
+                f"has {what} at {shown(uri)}, an absolute path; "
+                "StickAnimator reads only files inside the avatar's folder"
+            )
+        try:
+            base = self.base_dir.resolve()
+            target = (self.base_dir / rel).resolve()
+        except (OSError, RuntimeError, ValueError):
+            raise GltfFormatError(f"has {what} at {shown(uri)}, which cannot be found") from None
+        if not target.is_relative_to(base):
+            raise GltfFormatError(
+                f"has {what} at {shown(uri)}, outside the avatar's folder; "
+                "StickAnimator reads only files inside it"
+            )
+        return target
+
+    def _read_file(self, path: Path, what: str, uri: str) -> bytes:
+        left = MAX_AVATAR_TOTAL_BYTES - self._bytes_read
+        try:
+            data = read_regular_file(path, min(MAX_AVATAR_FILE_BYTES, max(left, 0)))
+        except UnreadableFile as exc:
+            raise GltfFormatError(f"has {what} at {shown(uri)}, which {exc}") from None
+        self._bytes_read += len(data)
+        return data
+
+    @staticmethod
+    def _data_uri(uri: str, what: str) -> bytes:
+        header, comma, payload = uri.partition(",")
+        if not comma:
+            raise GltfFormatError(f"has {what} whose data: address has no data")
+        if len(payload) // 4 * 3 > MAX_DATA_URI_BYTES:
+            raise GltfFormatError(
+                f"has {what} with more than {size_text(MAX_DATA_URI_BYTES)} of embedded data"
+            )
+        if header.endswith(";base64"):
+            try:
+                return base64.b64decode(payload, validate=True)
+            except (binascii.Error, ValueError):
+                raise GltfFormatError(f"has {what} whose embedded data is not base64") from None
+        return unquote_to_bytes(payload)
+
+    # -- buffers and views ------------------------------------------------------------------
     def buffer(self, index: int) -> bytes:
         if index not in self._buffers:
             buf = self.gltf.buffers[index]
+            what = f"buffer {index}"
             if buf.uri is None:
-                data = self.gltf.binary_blob()
+                data = self.gltf.binary_blob() if index == 0 else None
                 if data is None:
-                    raise GltfFormatError(f"buffer {index} has no data")
+                    raise GltfFormatError(f"has {what} with no data")
             elif buf.uri.startswith("data:"):
-                data = base64.b64decode(buf.uri.split(",", 1)[1])
+                data = self._data_uri(buf.uri, what)
             else:
-                path = self.base_dir / unquote(buf.uri)
-                if not path.is_file():
-                    raise GltfFormatError(f"its buffer file {buf.uri} is missing")
-                data = path.read_bytes()
+                path = self._local_file(buf.uri, f"the file of {what}")
+                if not path.exists():
+                    raise GltfFormatError(
+                        f"needs its buffer file {shown(buf.uri)}, which is missing"
+                    )
+                data = self._read_file(path, f"the file of {what}", buf.uri)
+            if len(data) < buf.byteLength:
+                raise GltfFormatError(
+                    f"has {what} holding {len(data)} bytes, fewer than the {buf.byteLength} "
+                    "it declares"
+                )
             self._buffers[index] = data
         return self._buffers[index]
 
-    def view_bytes(self, view_index: int) -> tuple[bytes, int, int | None, int]:
+    def view(self, view_index: int) -> memoryview:
+        """The bytes of one bufferView (decoded when it is EXT_meshopt_compression data)."""
+        if view_index not in self._views:
+            view = self.gltf.bufferViews[view_index]
+            meshopt = (view.extensions or {}).get("EXT_meshopt_compression")
+            if meshopt is not None:
+                self._views[view_index] = memoryview(self._meshopt(view_index, meshopt))
+            else:
+                data = self.buffer(view.buffer)
+                start = view.byteOffset or 0
+                self._views[view_index] = memoryview(data)[start : start + view.byteLength]
+        return self._views[view_index]
+
+    def _meshopt(self, view_index: int, ext: dict) -> bytes:
+        import meshopt
+
+        data = self.buffer(ext["buffer"])
+        start = ext.get("byteOffset", 0)
+        source = bytes(memoryview(data)[start : start + ext["byteLength"]])
+        try:
+            with warnings_to_log():
+                out = meshopt.decode_gltf_buffer(
+                    source, ext["count"], ext["byteStride"], ext["mode"], ext.get("filter", "NONE")
+                )
+        except ValueError:
+            raise GltfFormatError(
+                f"has bufferView {view_index} whose EXT_meshopt_compression data cannot be decoded"
+            ) from None
+        return np.ascontiguousarray(out).tobytes()
+
+    def view_bytes(self, view_index: int) -> tuple[memoryview, int, int | None, int]:
+        """(the view's bytes, 0, byteStride, byteLength): offsets are relative to the view."""
         view = self.gltf.bufferViews[view_index]
-        return self.buffer(view.buffer), view.byteOffset or 0, view.byteStride, view.byteLength
+        data = self.view(view_index)
+        return data, 0, view.byteStride, len(data)
+
+    # -- accessors --------------------------------------------------------------------------
+    def _rows(self, view_index: int, offset: int, count: int, row: int, stride: int) -> np.ndarray:
+        """(count, row) uint8: `count` rows of `row` bytes, `stride` apart, from a view."""
+        data = self.view(view_index)
+        need = offset + stride * (count - 1) + row
+        if need > len(data):
+            raise GltfFormatError(
+                f"has an accessor needing {need} bytes of bufferView {view_index}, "
+                f"which holds {len(data)}"
+            )
+        raw = np.frombuffer(data, np.uint8, count=need - offset, offset=offset)
+        return np.lib.stride_tricks.as_strided(raw, (count, row), (stride, 1))
 
     def accessor(self, index: int) -> np.ndarray:
-        """(count, width) array (float for normalised integers), sparse accessors applied."""
+        """(count, width) array (float for normalised integers), sparse accessors applied;
+        float data checked finite."""
         acc = self.gltf.accessors[index]
         dtype = np.dtype(_COMPONENT[acc.componentType])
         width = _WIDTH[acc.type]
+        self._components += acc.count * width
+        if self._components > MAX_ACCESSOR_COMPONENTS:
+            raise GltfFormatError(
+                f"has accessors holding more than {MAX_ACCESSOR_COMPONENTS // 1_000_000} "
+                "million numbers, more than an avatar StickAnimator reads"
+            )
+        row = dtype.itemsize * width
         if acc.bufferView is None:
             out = np.zeros((acc.count, width), dtype=dtype)
         else:
-            data, view_offset, stride, _ = self.view_bytes(acc.bufferView)
-            offset = view_offset + (acc.byteOffset or 0)
-            row = dtype.itemsize * width
-            if stride and stride != row:
-                raw = np.frombuffer(
-                    data, np.uint8, count=stride * (acc.count - 1) + row, offset=offset
-                )
-                raw = np.lib.stride_tricks.as_strided(raw, (acc.count, row), (stride, 1))
-                out = np.ascontiguousarray(raw).view(dtype).reshape(acc.count, width)
-            else:
-                out = np.frombuffer(data, dtype, count=acc.count * width, offset=offset)
-                out = out.reshape(acc.count, width).copy()
+            stride = self.gltf.bufferViews[acc.bufferView].byteStride or row
+            raw = self._rows(acc.bufferView, acc.byteOffset or 0, acc.count, row, stride)
+            out = np.ascontiguousarray(raw).view(dtype).reshape(acc.count, width)
         if acc.sparse is not None:
-            sp = acc.sparse
-            idata, ioff, _, _ = self.view_bytes(sp.indices.bufferView)
-            idx = np.frombuffer(
-                idata,
-                _COMPONENT[sp.indices.componentType],
-                count=sp.count,
-                offset=ioff + (sp.indices.byteOffset or 0),
-            )
-            vdata, voff, _, _ = self.view_bytes(sp.values.bufferView)
-            vals = np.frombuffer(
-                vdata, dtype, count=sp.count * width, offset=voff + (sp.values.byteOffset or 0)
-            )
-            out = out.copy()
-            out[idx.astype(np.int64)] = vals.reshape(sp.count, width)
+            out = self._apply_sparse(index, acc, out, dtype, width)
         if acc.normalized and acc.componentType in _NORMALISED_MAX:
             return np.maximum(out.astype(float) / _NORMALISED_MAX[acc.componentType], -1.0)
+        if acc.componentType == FLOAT:
+            self._check_finite(index, out)
+        limit = self._index_limit.get(index)
+        if limit is not None and len(out) and int(out.max()) >= limit:
+            raise GltfFormatError(
+                f"has triangle indices (accessor {index}) that refer past its {limit} vertices"
+            )
         return out
 
+    def _apply_sparse(self, index: int, acc: Any, out: np.ndarray, dtype: np.dtype, width: int):
+        sp = acc.sparse
+        ictype = np.dtype(_COMPONENT[sp.indices.componentType])
+        idx = self._rows(
+            sp.indices.bufferView,
+            sp.indices.byteOffset or 0,
+            sp.count,
+            ictype.itemsize,
+            ictype.itemsize,
+        )
+        idx = np.ascontiguousarray(idx).view(ictype).reshape(-1).astype(np.int64)
+        if len(idx) and int(idx.max()) >= acc.count:
+            raise GltfFormatError(f"has accessor {index} whose sparse indices reach past its end")
+        row = dtype.itemsize * width
+        vals = self._rows(sp.values.bufferView, sp.values.byteOffset or 0, sp.count, row, row)
+        out = out.copy()
+        out[idx] = np.ascontiguousarray(vals).view(dtype).reshape(sp.count, width)
+        return out
+
+    def _check_finite(self, index: int, out: np.ndarray) -> None:
+        bad = ~(np.isfinite(out) & (np.abs(out) <= MAX_AVATAR_COORDINATE))
+        if not bad.any():
+            return
+        row = int(np.flatnonzero(bad.any(axis=1))[0])
+        raise GltfFormatError(f"has {self._user_of(index, row)} that is not finite")
+
+    def _user_of(self, index: int, row: int) -> str:
+        """Who uses accessor `index` (row `row`), for a sentence: the joint node of an inverse
+        bind matrix, the mesh and node of a vertex attribute."""
+        gltf = self.gltf
+        nodes = [{"name": n.name} for n in gltf.nodes]
+        for skin in gltf.skins or []:
+            if skin.inverseBindMatrices == index and row < len(skin.joints):
+                return f"an inverse bind matrix, of {node_label(nodes, skin.joints[row])},"
+        for m, mesh in enumerate(gltf.meshes or []):
+            for prim in mesh.primitives:
+                for name, value in vars(prim.attributes).items():
+                    if value == index:
+                        users = [i for i, n in enumerate(gltf.nodes) if n.mesh == m]
+                        where = f" on {node_label(nodes, users[0])}" if users else ""
+                        mesh_name = f' ("{shown(mesh.name, 40)}")' if mesh.name else ""
+                        return f"a {name} value in mesh {m}{mesh_name}{where}"
+        return f"a value in accessor {index}"
+
+    # -- images -----------------------------------------------------------------------------
     def image(self, image_index: int) -> np.ndarray | None:
-        """(H, W, 4) uint8 or None when the image cannot be found or decoded."""
-        from PIL import Image
-
+        """(H, W, 4) uint8 or None when the image cannot be found or decoded; downscaled
+        past `limits.MAX_TEXTURE_SIDE`; refused (GltfFormatError) past MAX_TEXTURE_PIXELS."""
         img = self.gltf.images[image_index]
-        try:
-            if img.bufferView is not None:
-                data, off, _, length = self.view_bytes(img.bufferView)
-                raw = data[off : off + length]
-            elif img.uri and img.uri.startswith("data:"):
-                raw = base64.b64decode(img.uri.split(",", 1)[1])
-            elif img.uri:
-                path = self.base_dir / unquote(img.uri)
-                if not path.is_file():
-                    return None
-                raw = path.read_bytes()
-            else:
+        what = f"image {image_index}"
+        if img.bufferView is not None:
+            raw = bytes(self.view(img.bufferView))
+        elif img.uri and img.uri.startswith("data:"):
+            raw = self._data_uri(img.uri, what)
+        elif img.uri:
+            path = self._local_file(img.uri, f"the file of {what}")
+            if not path.is_file():
+                log.warning("texture %s is missing; the mesh is drawn without it", shown(img.uri))
                 return None
-            with Image.open(_io.BytesIO(raw)) as pic:
-                return np.asarray(pic.convert("RGBA"), dtype=np.uint8)
-        except (OSError, ValueError):
+            raw = self._read_file(path, f"the file of {what}", img.uri)
+        else:
             return None
+        try:
+            return decode_image(raw)
+        except ImageRefused as exc:
+            raise GltfFormatError(f"has {what}, which {exc}") from None
 
 
-def load_document(path: Path):
-    """The pygltflib document for a .gltf, .glb or .vrm (a GLB) file."""
+# -- the file -------------------------------------------------------------------------------------
+_GLB_HEADER = struct.Struct("<4sII")
+_GLB_CHUNK = struct.Struct("<I4s")
+
+
+def _glb_chunks(data: bytes) -> tuple[bytes, bytes | None]:
+    """(JSON chunk, BIN chunk or None) of a GLB file, every length checked against the file."""
+    if len(data) < _GLB_HEADER.size + _GLB_CHUNK.size:
+        raise GltfFormatError("is too short to be a GLB file")
+    _, version, length = _GLB_HEADER.unpack_from(data)
+    if version != 2:
+        raise GltfFormatError(f"is a GLB version {version} file; StickAnimator reads version 2")
+    if length > len(data):
+        raise GltfFormatError(
+            f"says it is {length} bytes long, but the file holds only {len(data)}"
+        )
+    chunks: list[tuple[bytes, bytes]] = []
+    pos = _GLB_HEADER.size
+    while pos + _GLB_CHUNK.size <= length:
+        size, kind = _GLB_CHUNK.unpack_from(data, pos)
+        pos += _GLB_CHUNK.size
+        if size > length - pos:
+            raise GltfFormatError(
+                f"has a GLB chunk of {size} bytes where only {length - pos} are left"
+            )
+        chunks.append((kind, data[pos : pos + size]))
+        pos += size
+    if not chunks or chunks[0][0] != b"JSON":
+        raise GltfFormatError("is a GLB file without its JSON chunk first")
+    blobs = [body for kind, body in chunks[1:] if kind == b"BIN\0"]
+    return chunks[0][1], blobs[0] if blobs else None
+
+
+def _refuse_constant(name: str) -> float:
+    raise GltfFormatError(f"holds {name}, which is not a number glTF allows")
+
+
+def _finite_float(text: str) -> float:
+    value = float(text)
+    if not math.isfinite(value):
+        raise GltfFormatError(f"holds the number {shown(text, 30)}, too large to be finite")
+    return value
+
+
+def load_document(path: Path) -> Any:
+    """The checked pygltflib document for a .gltf, .glb or .vrm (a GLB) file.
+
+    The file must be a regular file of at most `limits.MAX_AVATAR_FILE_BYTES`; a GLB's
+    chunk lengths must fit it; the JSON must pass `gltf_checks.check_document`. Textures
+    given by EXT_texture_webp are used as the textures' sources."""
     import pygltflib
 
-    head = path.read_bytes()[:4]
     try:
-        if head == b"glTF":
-            gltf = pygltflib.GLTF2().load_binary(str(path))
-        else:
-            gltf = pygltflib.GLTF2().load_json(str(path))
-    except (ValueError, KeyError, TypeError, UnicodeDecodeError) as exc:
-        raise GltfFormatError(f"is not a readable glTF file ({type(exc).__name__})") from None
-    if gltf is None or not str(getattr(gltf.asset, "version", "2.0")).startswith("2"):
-        raise GltfFormatError("is not a glTF 2.0 file")
+        data = read_regular_file(path, MAX_AVATAR_FILE_BYTES)
+    except UnreadableFile as exc:
+        raise GltfFormatError(str(exc)) from None
+    text_bytes, blob = _glb_chunks(data) if data[:4] == b"glTF" else (data, None)
+    del data
+    try:
+        text = text_bytes.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        raise GltfFormatError("is not a glTF file (its JSON is not UTF-8 text)") from None
+    try:
+        raw = json.loads(text, parse_constant=_refuse_constant, parse_float=_finite_float)
+    except RecursionError:
+        raise GltfFormatError("is not a glTF file (its JSON is nested too deeply)") from None
+    except json.JSONDecodeError as exc:
+        raise GltfFormatError(
+            f"is not a glTF file (its JSON is not valid: {exc.msg}, line {exc.lineno})"
+        ) from None
+    except ValueError:  # an integer with more digits than Python converts
+        raise GltfFormatError(
+            "is not a glTF file (it holds a number that cannot be read)"
+        ) from None
+    del text
+    check_document(raw)
+    for texture in raw.get("textures") or []:
+        webp = (texture.get("extensions") or {}).get("EXT_texture_webp")
+        if webp is not None:
+            texture["source"] = webp["source"]
+    try:
+        with warnings_to_log():
+            gltf = pygltflib.GLTF2.from_dict(raw, infer_missing=True)
+            for mesh in gltf.meshes:
+                for prim in mesh.primitives:
+                    if isinstance(prim.attributes, dict):
+                        prim.attributes = pygltflib.Attributes(**prim.attributes)
+    except (ValueError, TypeError, KeyError, AttributeError):
+        raise GltfFormatError("is not a readable glTF file") from None
+    if blob is not None:
+        gltf.set_binary_blob(blob)
     return gltf
 
 
@@ -184,10 +445,12 @@ def skeleton_from_nodes(gltf, joint_nodes: set[int]) -> tuple[Skeleton, dict[int
             visit(n)
     index = {node: j for j, node in enumerate(order)}
     trs = [_node_trs(gltf.nodes[n]) for n in order]
-    names = []
+    names: list[str] = []
+    taken: set[str] = set()  # a set, not the list: linear in the joint count
     for n in order:
         name = gltf.nodes[n].name or f"node_{n}"
-        names.append(name if name not in names else f"{name}_{n}")
+        names.append(name if name not in taken else f"{name}_{n}")
+        taken.add(names[-1])
     skeleton = Skeleton(
         names=names,
         parents=np.array(
