@@ -115,8 +115,10 @@ def _avatar_section(anim, args, frames: slice, stick3d) -> dict:
     (a project avatar that cannot be used falls back to the default, with a warning)."""
     from .io import avatar_export
 
+    from .io.limits import shown
+
     def warn(sentence: str) -> None:
-        print(f"\rstickanimator: warning: {sentence}", file=sys.stderr)
+        print(f"\rstickanimator: warning: {shown(sentence, 1000)}", file=sys.stderr)
 
     return avatar_export.frames_avatar_section(anim, args.avatar, frames, stick3d, BadInput, warn)
 
@@ -128,7 +130,7 @@ def cmd_inspect(args: argparse.Namespace) -> int:
     if args.json:
         import json
 
-        print(json.dumps(data, indent=2))
+        print(json.dumps(data, indent=2, allow_nan=False))  # a NaN here is a bug, never output
     else:
         print(text)
     return EXIT_OK
@@ -164,11 +166,15 @@ def main(argv: list[str] | None = None) -> int:
 
         return run_app(argv, argv[0] if argv else None)
     args = _parser().parse_args(argv)
+    from .io.limits import shown, warnings_to_log
+
     try:
         run = {"export": cmd_export, "inspect": cmd_inspect, "render": cmd_render}
-        return run[args.command](args)
+        with warnings_to_log():  # library warnings go to the log; stderr has one line
+            return run[args.command](args)
     except BadInput as exc:
-        print(f"stickanimator: {exc}", file=sys.stderr)
+        # a message may quote a file's name or contents: no terminal escapes reach stderr
+        print(f"stickanimator: {shown(exc, 1000)}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("stickanimator: interrupted", file=sys.stderr)

@@ -14,6 +14,10 @@ from .pose import Pose
 
 INTERPOLATIONS = ("spline", "linear", "bspline")
 PROPORTION_PRESETS = ("adult", "child", "cartoon")
+#: The longest animation: 20 minutes at 30 fps, 10 at 60. Evaluation holds every frame in
+#: memory (about 26 KB a frame with the avatar), so a longer one would need gigabytes; the
+#: .stick schema says the same (docs/reliability.md).
+MAX_DURATION_FRAMES = 36_000
 
 
 @dataclass(frozen=True)
@@ -27,9 +31,13 @@ class Settings:
     def __post_init__(self) -> None:
         if not (isinstance(self.fps, int) and 1 <= self.fps <= 240):
             raise ValueError(f"fps must be a whole number from 1 to 240, got {self.fps!r}")
-        if not (isinstance(self.duration_frames, int) and 1 <= self.duration_frames <= 1_000_000):
+        if not (
+            isinstance(self.duration_frames, int)
+            and 1 <= self.duration_frames <= MAX_DURATION_FRAMES
+        ):
             raise ValueError(
-                f"duration_frames must be a whole number from 1 to 1000000, got {self.duration_frames!r}"
+                f"duration_frames must be a whole number from 1 to {MAX_DURATION_FRAMES}, "
+                f"got {self.duration_frames!r}"
             )
         if self.interpolation not in INTERPOLATIONS:
             raise ValueError(f"interpolation must be one of {', '.join(INTERPOLATIONS)}")

@@ -14,6 +14,8 @@ import os
 import re
 import secrets
 import shutil
+import stat
+import time
 from functools import cache
 from pathlib import Path
 
@@ -21,15 +23,21 @@ import numpy as np
 
 from ..core.pose import N_PARTS, N_POINTS, N_SEGMENTS, PART_INDEX, PART_NAMES, Pose
 from ..core.project import AvatarRef, Project, Settings
+from .limits import UnreadableFile, read_regular_file, shown
 
 FORMAT_NAME = "stickanimator"
 VERSION = 1
 SUFFIX = ".stick"
 BACKUP_SUFFIX = ".bak"
 
-#: A project with a key on every frame of a 10-minute animation is about 25 MB; anything
-#: far larger is not a project, and refusing it early bounds the reader's memory.
-MAX_FILE_BYTES = 256 * 1024 * 1024
+#: A project with a key on every frame of the longest animation (36,000 frames) is about
+#: 45 MB; anything larger is not a project, and refusing it before reading bounds the
+#: reader's memory (docs/reliability.md gives the figures).
+MAX_FILE_BYTES = 64 * 1024 * 1024
+#: JSON values (counted as commas and opening brackets, before parsing) a project may hold:
+#: the longest animation keyed on every frame has about 3.5 million. Each parsed value
+#: costs 30 to 60 bytes, so this bounds the parsed tree to a few hundred MB.
+MAX_JSON_VALUES = 8_000_000
 #: Unknown top-level values are kept, but no deeper than this, so writing them back cannot
 #: overflow the encoder's recursion.
 MAX_EXTRA_DEPTH = 64
@@ -150,14 +158,13 @@ def _first_bad_bulk(raw: dict) -> int | None:
 
 # -- reading --------------------------------------------------------------------------------
 def read_project(path: str | os.PathLike) -> Project:
-    """Read a `.stick` file. Raises StickFileError (also for a file that cannot be read)."""
+    """Read a `.stick` file. Raises StickFileError (also for a file that cannot be read,
+    that is not a regular file, e.g. a FIFO, or that is larger than MAX_FILE_BYTES)."""
     path = Path(path)
     try:
-        with open(path, "rb") as f:
-            data = f.read(MAX_FILE_BYTES + 1)
-    except OSError as error:
-        reason = error.strerror or str(error)
-        raise StickFileError(f"the file could not be read ({reason})", path=path) from error
+        data = read_regular_file(path, MAX_FILE_BYTES)
+    except UnreadableFile as error:
+        raise StickFileError(f"the file {error}", path=path) from None
     try:
         return loads_project(data)
     except StickFileError as error:
@@ -199,8 +206,14 @@ def _parse_json(data: str | bytes | bytearray) -> object:
         raise TypeError(f"loads_project takes str or bytes, not {type(data).__name__}")
     if not text.strip():
         raise StickFileError("the file is empty")
+    values = text.count(",") + text.count("[") + text.count("{")
+    if values > MAX_JSON_VALUES:
+        raise StickFileError(
+            f"the file holds more than {MAX_JSON_VALUES // 1_000_000} million values, "
+            "too many for a project"
+        )
     try:
-        return json.loads(
+        raw = json.loads(
             text,
             parse_constant=_refuse_constant,
             parse_float=_finite_float,
@@ -216,6 +229,50 @@ def _parse_json(data: str | bytes | bytearray) -> object:
         raise StickFileError("the file's JSON is nested too deeply to be a project") from None
     except ValueError as error:  # e.g. an integer with more digits than Python converts
         raise StickFileError(f"the file holds a number that cannot be read ({error})") from None
+    if _MAYBE_SURROGATE.search(text):
+        _refuse_lone_surrogates(raw)
+    return raw
+
+
+#: A JSON escape of a surrogate, or a surrogate itself (in text given as str): only then is
+#: the parsed tree walked for an unpaired one.
+_MAYBE_SURROGATE = re.compile(r"\\u[dD][89a-fA-F]|[\ud800-\udfff]")
+
+
+def _refuse_lone_surrogates(raw: object) -> None:
+    """Refuse text holding an unpaired surrogate (e.g. an escaped \\ud800): it is not
+    Unicode, so the file could be opened but never saved again."""
+    stack: list[tuple[object, list]] = [(raw, [])]
+    while stack:
+        value, path = stack.pop()
+        if isinstance(value, str):
+            bad = _lone_surrogate(value)
+            if bad is not None:
+                where = _field(path) or "the project"
+                raise StickFileError(
+                    f"{where} holds text with a lone surrogate (\\u{ord(bad):04x}), which is "
+                    "not valid Unicode and could not be saved again",
+                    field=_field(path) or None,
+                )
+        elif isinstance(value, dict):
+            for key, child in value.items():
+                if _lone_surrogate(key) is not None:
+                    raise StickFileError(
+                        f"{_field(path) or 'the project'} has a key with a lone surrogate, "
+                        "which is not valid Unicode and could not be saved again",
+                        field=_field(path) or None,
+                    )
+                stack.append((child, [*path, key]))
+        elif isinstance(value, list):
+            stack.extend((child, [*path, i]) for i, child in enumerate(value))
+
+
+def _lone_surrogate(text: str) -> str | None:
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError as error:
+        return text[error.start]
+    return None
 
 
 def _refuse_constant(name: str):
@@ -319,23 +376,27 @@ def _semantic_error(raw: dict) -> StickFileError | None:
             )
         seen[frame] = i
     for key, value in raw.items():
-        if key not in _KNOWN_TOP and _depth(value) > MAX_EXTRA_DEPTH:
+        if key not in _KNOWN_TOP and _deeper_than(value, MAX_EXTRA_DEPTH):
             return StickFileError(
                 f"{_field([key])} is nested more than {MAX_EXTRA_DEPTH} levels deep", field=key
             )
     return None
 
 
-def _depth(value: object) -> int:
-    deepest, stack = 0, [(value, 1)]
+def _deeper_than(value: object, limit: int) -> bool:
+    """Whether lists and objects nest more than `limit` deep in `value`: a walk with one
+    iterator per level, so it costs memory for the depth (at most `limit`), not the size."""
+    stack = [iter((value,))]
     while stack:
-        item, level = stack.pop()
-        if isinstance(item, dict):
-            item = list(item.values())
-        if isinstance(item, list):
-            deepest = max(deepest, level)
-            stack.extend((child, level + 1) for child in item)
-    return deepest
+        for item in stack[-1]:
+            if isinstance(item, (dict, list)):
+                if len(stack) > limit:
+                    return True
+                stack.append(iter(item.values() if isinstance(item, dict) else item))
+                break
+        else:
+            stack.pop()
+    return False
 
 
 def _build_project(raw: dict) -> Project:
@@ -402,8 +463,9 @@ _PLAIN_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
 
 def _quote(text: str) -> str:
-    """Text in double quotes with control characters escaped, shortened to 40 characters."""
-    return json.dumps(_short(text), ensure_ascii=False)
+    """Text in double quotes with control and format characters escaped (`limits.shown`),
+    shortened to 40 characters."""
+    return '"' + shown(text, 40).replace('"', '\\"') + '"'
 
 
 def _kind(value: object) -> str:
@@ -573,13 +635,24 @@ def write_project(project: Project, path: str | os.PathLike, backup: bool = True
     write_atomic(path, dumps_project(project).encode("utf-8"), backup=backup)
 
 
+#: Hidden temporaries of an interrupted save (`.name.1a2b3c4d.tmp`, `.name.bak.1a2b3c4d.tmp`)
+#: older than this are removed by the next save of the same file; younger ones may belong
+#: to a save still running in another process.
+STALE_TEMP_SECONDS = 60.0
+
+
 def write_atomic(path: str | os.PathLike, data: bytes, backup: bool = False) -> None:
     """Write `data` atomically: to a temporary file in the same folder, flushed to disk, then
     renamed over `path` in one step, so an interrupted write leaves the previous file as it
     was. Through a symlink, what it points to is replaced. With `backup`, the previous file is
-    kept as ``name.bak``."""
+    kept as ``name.bak``; when the file already holds exactly `data`, nothing is written, so
+    the backup keeps the version before the last real change. Stale temporaries of earlier,
+    interrupted saves of the same file are removed."""
     target = Path(os.path.realpath(path))
     folder = target.parent
+    _remove_stale_temporaries(folder, target.name)
+    if backup and _holds(target, data):
+        return
     temp = _write_temp(folder, "." + target.name, data, _mode_like(target))
     try:
         if backup and target.exists():
@@ -589,6 +662,40 @@ def write_atomic(path: str | os.PathLike, data: bytes, backup: bool = False) -> 
         _remove_quietly(temp)
         raise
     _fsync_folder(folder)
+
+
+def _holds(target: Path, data: bytes) -> bool:
+    """Whether `target` is a regular file holding exactly `data` (compared only when the
+    sizes agree; a FIFO or device is never opened)."""
+    try:
+        info = os.stat(target)
+    except OSError:
+        return False
+    if not stat.S_ISREG(info.st_mode) or info.st_size != len(data):
+        return False
+    try:
+        return read_regular_file(target, len(data)) == data
+    except UnreadableFile:
+        return False
+
+
+def _remove_stale_temporaries(folder: Path, name: str) -> None:
+    pattern = re.compile(rf"\.{re.escape(name)}(?:{re.escape(BACKUP_SUFFIX)})?\.[0-9a-f]{{8}}\.tmp")
+    now = time.time()
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return
+    for entry in entries:
+        if not pattern.fullmatch(entry.name):
+            continue
+        try:
+            if entry.is_file(follow_symlinks=False) and (
+                now - entry.stat(follow_symlinks=False).st_mtime > STALE_TEMP_SECONDS
+            ):
+                os.unlink(entry.path)
+        except OSError:
+            pass  # gone already, or not ours to remove
 
 
 def _mode_like(target: Path) -> int:

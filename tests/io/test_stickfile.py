@@ -376,7 +376,7 @@ def test_oversized_input_refused(monkeypatch):
 def test_read_project_unreadable(tmp_path):
     with pytest.raises(StickFileError) as info:
         read_project(tmp_path / "missing.stick")
-    assert "could not be read" in sentence(info.value)
+    assert sentence(info.value) == "the file does not exist"
     assert info.value.path == tmp_path / "missing.stick"
 
 
@@ -461,8 +461,8 @@ class FailingOs(types.SimpleNamespace):
 
 
 def count_calls(monkeypatch, tmp_path, name: str) -> int:
-    """How many times one save over an existing file calls `os.<name>`."""
-    write_project(sample_project(), tmp_path / "probe.stick")
+    """How many times one save over an existing (different) file calls `os.<name>`."""
+    write_project(Project(), tmp_path / "probe.stick")
     probe = FailingOs(name, fail_at=-1)
     monkeypatch.setattr(stickfile, "os", probe)
     write_project(sample_project(), tmp_path / "probe.stick")
