@@ -114,7 +114,6 @@ def _avatar_section(anim, args, frames: slice, stick3d) -> dict:
     """The frames export's `avatar` part, for --avatar, the project's avatar or the default
     (a project avatar that cannot be used falls back to the default, with a warning)."""
     from .io import avatar_export
-
     from .io.limits import shown
 
     def warn(sentence: str) -> None:

@@ -10,7 +10,6 @@ from __future__ import annotations
 import base64
 import binascii
 import json
-import math
 import struct
 from collections.abc import Iterable
 from pathlib import Path, PureWindowsPath
@@ -345,15 +344,9 @@ def _glb_chunks(data: bytes) -> tuple[bytes, bytes | None]:
     return chunks[0][1], blobs[0] if blobs else None
 
 
-def _refuse_constant(name: str) -> float:
-    raise GltfFormatError(f"holds {name}, which is not a number glTF allows")
-
-
-def _finite_float(text: str) -> float:
-    value = float(text)
-    if not math.isfinite(value):
-        raise GltfFormatError(f"holds the number {shown(text, 30)}, too large to be finite")
-    return value
+def _constant(name: str) -> float:
+    """NaN and Infinity are read as numbers so that the checks can name where they are."""
+    return float(name.replace("Infinity", "inf"))
 
 
 def load_document(path: Path) -> Any:
@@ -375,7 +368,7 @@ def load_document(path: Path) -> Any:
     except UnicodeDecodeError:
         raise GltfFormatError("is not a glTF file (its JSON is not UTF-8 text)") from None
     try:
-        raw = json.loads(text, parse_constant=_refuse_constant, parse_float=_finite_float)
+        raw = json.loads(text, parse_constant=_constant)
     except RecursionError:
         raise GltfFormatError("is not a glTF file (its JSON is nested too deeply)") from None
     except json.JSONDecodeError as exc:

@@ -79,7 +79,9 @@ def _numbers(words: list[str], lineno: int, what: str) -> list[float]:
     except ValueError:
         raise Md5FormatError(f"has a {what} on line {lineno} that is not made of numbers") from None
     if not all(math.isfinite(v) and abs(v) <= _MAX_COORDINATE for v in values):
-        raise Md5FormatError(f"has a {what} on line {lineno} with a number that is not finite")
+        raise Md5FormatError(
+            f"has a {what} on line {lineno} with a number that is not finite or beyond ±1e7"
+        )
     return values
 
 
