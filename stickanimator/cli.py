@@ -131,7 +131,10 @@ def cmd_inspect(args: argparse.Namespace) -> int:
 
         print(json.dumps(data, indent=2, allow_nan=False))  # a NaN here is a bug, never output
     else:
-        print(text)
+        from .io.limits import shown
+
+        # joint names come from the file: no terminal escapes reach the terminal
+        print("\n".join(shown(line, 10_000) for line in text.splitlines()))
     return EXIT_OK
 
 
