@@ -300,7 +300,7 @@ class _Reader:
         elif img.uri:
             path = self._local_file(img.uri, f"the file of {what}")
             if not path.is_file():
-                log.warning("texture %s is missing; the mesh is drawn without it", shown(img.uri))
+                log.info("texture %s is missing; the mesh is drawn without it", shown(img.uri))
                 return None
             raw = self._read_file(path, f"the file of {what}", img.uri)
         else:

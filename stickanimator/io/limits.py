@@ -183,7 +183,7 @@ def warnings_to_log() -> Iterator[None]:
             yield
         finally:
             for w in caught:
-                log.warning("%s: %s", w.category.__name__, w.message)
+                log.info("%s: %s", w.category.__name__, w.message)
 
 
 # -- images -------------------------------------------------------------------------------------

@@ -416,7 +416,7 @@ def test_library_warnings_go_to_the_log(tmp_path, caplog):
     doc, blob = skinned_triangle()
     (tmp_path / "bomb.png").write_bytes(_png((10_000, 10_000)))
     path = write_gltf(tmp_path, with_texture(doc, "bomb.png"), blob)
-    with caplog.at_level("WARNING", logger="stickanimator.io"):
+    with caplog.at_level("INFO", logger="stickanimator.io"):
         refusal(path)  # pytest turns warnings into errors: none escapes the reader
     assert any("DecompressionBombWarning" in r.getMessage() for r in caplog.records)
 
