@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import base64
 import binascii
+import dataclasses
 import json
 import struct
 from collections.abc import Iterable
@@ -349,6 +350,13 @@ def _constant(name: str) -> float:
     return float(name.replace("Infinity", "inf"))
 
 
+def _plain(cls: Any, obj: dict) -> Any:
+    """A pygltflib dataclass of plain JSON fields from a checked object (unknown keys,
+    which glTF allows, dropped)."""
+    names = {f.name for f in dataclasses.fields(cls)}
+    return cls(**{k: v for k, v in obj.items() if k in names})
+
+
 def load_document(path: Path) -> Any:
     """The checked pygltflib document for a .gltf, .glb or .vrm (a GLB) file.
 
@@ -385,14 +393,36 @@ def load_document(path: Path) -> Any:
         webp = (texture.get("extensions") or {}).get("EXT_texture_webp")
         if webp is not None:
             texture["source"] = webp["source"]
+    # the long lists of plain fields (nodes, skins, accessors, views, buffers) are built
+    # directly: dataclasses_json's generic decoding costs about a millisecond an item
+    plain = {
+        "nodes": pygltflib.Node,
+        "skins": pygltflib.Skin,
+        "accessors": pygltflib.Accessor,
+        "bufferViews": pygltflib.BufferView,
+        "buffers": pygltflib.Buffer,
+    }
+    lists = {key: raw.pop(key, None) or [] for key in plain}
+    raw.pop("animations", None)  # no reader uses them; their channels can be many thousands
     try:
         with warnings_to_log():
             gltf = pygltflib.GLTF2.from_dict(raw, infer_missing=True)
+            for key, cls in plain.items():
+                setattr(gltf, key, [_plain(cls, item) for item in lists[key]])
+            for acc in gltf.accessors:
+                if acc.sparse is not None:
+                    sp = acc.sparse
+                    acc.sparse = pygltflib.Sparse(
+                        count=sp["count"],
+                        indices=_plain(pygltflib.AccessorSparseIndices, sp["indices"]),
+                        values=_plain(pygltflib.AccessorSparseValues, sp["values"]),
+                    )
             for mesh in gltf.meshes:
                 for prim in mesh.primitives:
                     if isinstance(prim.attributes, dict):
                         prim.attributes = pygltflib.Attributes(**prim.attributes)
-    except (ValueError, TypeError, KeyError, AttributeError):
+    except (ValueError, TypeError, KeyError, AttributeError, OverflowError):
+        # pygltflib's own parse of a value the checks do not look at (e.g. an unused field)
         raise GltfFormatError("is not a readable glTF file") from None
     if blob is not None:
         gltf.set_binary_blob(blob)

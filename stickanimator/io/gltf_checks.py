@@ -54,12 +54,22 @@ def _is_int(value: object) -> bool:
     return type(value) is int
 
 
+#: Items in each list decoded by pygltflib's generic (slow) decoder: meshes, materials,
+#: textures, images, samplers, scenes, animations, cameras.
+MAX_DECODED_ITEMS = 10_000
+_PLAIN_LISTS = ("nodes", "skins", "accessors", "bufferViews", "buffers")
+
+
 def _objects(raw: dict, key: str) -> list[dict]:
     value = raw.get(key, [])
     if value is None:
         return []
     if type(value) is not list or not all(type(item) is dict for item in value):
         raise _fail(f"has a {key} entry that is not a list of objects")
+    if key not in _PLAIN_LISTS and len(value) > MAX_DECODED_ITEMS:
+        raise _fail(
+            f"has more than {MAX_DECODED_ITEMS} {key}, more than an avatar StickAnimator reads"
+        )
     return value
 
 
@@ -129,6 +139,7 @@ def check_document(raw: object) -> None:
     skins = _objects(raw, "skins")
     for key in ("scenes", "samplers", "animations", "cameras"):
         _objects(raw, key)
+    _check_extension_objects(raw)
     _check_buffers(buffers)
     _check_views(views, buffers)
     _check_accessors(accessors, views)
@@ -139,7 +150,6 @@ def check_document(raw: object) -> None:
     _check_nodes(nodes, meshes, skins)
     _check_skins(skins, nodes, accessors)
     _check_vrm(raw.get("extensions") or {}, nodes)
-    _check_extension_objects(raw)
 
 
 def _check_extension_objects(raw: dict) -> None:
@@ -210,10 +220,10 @@ def _check_accessors(accessors: list[dict], views: list[dict]) -> None:
     for i, acc in enumerate(accessors):
         what = f"accessor {i}"
         ctype = acc.get("componentType")
-        if ctype not in COMPONENT_SIZE or type(ctype) is not int:
+        if type(ctype) is not int or ctype not in COMPONENT_SIZE:
             raise _fail(f"has {what} with an unknown componentType {shown(ctype, 20)}")
         kind = acc.get("type")
-        if kind not in WIDTH:
+        if not isinstance(kind, str) or kind not in WIDTH:
             raise _fail(f"has {what} with an unknown type {shown(kind, 20)}")
         count = _uint(acc, "count", what, default=None, low=1)
         offset = _uint(acc, "byteOffset", what)
@@ -256,7 +266,7 @@ def _check_sparse(sparse: Any, what: str, count: int, row: int, views: list[dict
         offset = _uint(obj, "byteOffset", f"{what}'s {part}")
         if size is None:
             ctype = obj.get("componentType")
-            if ctype not in (_UBYTE, _USHORT, _UINT) or type(ctype) is not int:
+            if type(ctype) is not int or ctype not in (_UBYTE, _USHORT, _UINT):
                 raise _fail(f"has {what} whose indices are not unsigned integers")
             size = COMPONENT_SIZE[ctype]
         if offset + size * n > views[v]["byteLength"]:
