@@ -30,7 +30,7 @@ write_project(Project(Settings(duration_frames=MAX_DURATION_FRAMES), None, keys)
         "from stickanimator.io.stickfile import read_project; read_project(tmp / 'p.stick')",
     ),
     "stick_64mb_extra": (
-        "a 64 MB file whose unknown field is one list of 7.9 million numbers, refused",
+        "a 64 MB file whose unknown field is one list of 7.9 million numbers (just under the value cap), read",
         """
 import json
 from stickanimator.core.project import Project
@@ -46,6 +46,19 @@ try:
 except StickFileError as e:
     print('refused:', e)
 """,
+    ),
+    "export_longest": (
+        "`export -o frames.json` of the longest animation (36,000 frames, a key every 15)",
+        """
+from stickanimator.api import Animation
+from stickanimator.core.project import MAX_DURATION_FRAMES
+from tests.core.figures import figure
+anim = Animation.new(duration_frames=MAX_DURATION_FRAMES)
+for f in range(0, MAX_DURATION_FRAMES, 15):
+    anim.set_key(f, figure(-60 + (f // 15) % 7 * 20))
+anim.save(tmp / "long.stick")
+""",
+        "from stickanimator.cli import main; print('exit', main(['export', str(tmp / 'long.stick'), '-o', str(tmp / 'f.json')]))",
     ),
     "stick_200mb": (
         "a 200 MB .stick (under the old 256 MB cap), refused before reading",

@@ -103,9 +103,9 @@ def _gltf_case(folder: Path, rng: np.random.Generator, bases) -> Path:
         doc["buffers"][0]["uri"] = "hero.bin"
         (folder / "hero.bin").write_bytes(blob)
     else:
-        doc["buffers"][0]["uri"] = "data:application/octet-stream;base64," + base64.b64encode(
-            blob
-        ).decode()
+        doc["buffers"][0]["uri"] = (
+            "data:application/octet-stream;base64," + base64.b64encode(blob).decode()
+        )
     path = folder / "hero.gltf"
     path.write_text(json.dumps(_mutate_json(doc, rng)), encoding="utf-8")
     return path
@@ -233,8 +233,12 @@ def run_cases(cases: list[tuple[str, Path]]) -> dict:
                      "by_kind": dict.fromkeys(KINDS, 0)}  # fmt: skip
     while pending:
         child = subprocess.run(
-            [sys.executable, "-c", "import sys, json; from tests.io.avatar_fuzz import _child;"
-             " _child(json.load(sys.stdin))"],  # fmt: skip
+            [
+                sys.executable,
+                "-c",
+                "import sys, json; from tests.io.avatar_fuzz import _child;"
+                " _child(json.load(sys.stdin))",
+            ],  # fmt: skip
             input=json.dumps(pending),
             capture_output=True,
             text=True,
@@ -261,8 +265,12 @@ def run_cases(cases: list[tuple[str, Path]]) -> dict:
             results["ran"] += 1
             results["by_kind"][kinds[started]] += 1
             results["failures"].append(
-                (kinds[started], started, f"the child died ({child.returncode}): "
-                 f"{child.stderr.strip().splitlines()[-1:]}")  # fmt: skip
+                (
+                    kinds[started],
+                    started,
+                    f"the child died ({child.returncode}): "
+                    f"{child.stderr.strip().splitlines()[-1:]}",
+                )  # fmt: skip
             )
             remaining.remove(started)
         elif remaining:
