@@ -10,6 +10,7 @@ from __future__ import annotations
 import base64
 import binascii
 import dataclasses
+import functools
 import json
 import struct
 from collections.abc import Iterable
@@ -353,8 +354,13 @@ def _constant(name: str) -> float:
 def _plain(cls: Any, obj: dict) -> Any:
     """A pygltflib dataclass of plain JSON fields from a checked object (unknown keys,
     which glTF allows, dropped)."""
-    names = {f.name for f in dataclasses.fields(cls)}
+    names = _field_names(cls)
     return cls(**{k: v for k, v in obj.items() if k in names})
+
+
+@functools.cache
+def _field_names(cls: Any) -> frozenset[str]:
+    return frozenset(f.name for f in dataclasses.fields(cls))
 
 
 def load_document(path: Path) -> Any:
