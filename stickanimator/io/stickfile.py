@@ -118,7 +118,7 @@ def _outline_validator():
 
 
 def _is_number(value: object, low: float, high: float) -> bool:
-    return type(value) in (int, float) and low <= value <= high
+    return isinstance(value, (int, float)) and type(value) is not bool and low <= value <= high
 
 
 def _points_ok(points: object) -> bool:
@@ -177,6 +177,7 @@ def loads_project(data: str | bytes | bytearray) -> Project:
     written (`resolve_avatar_path` and `with_absolute_avatar` resolve them)."""
     raw = _parse_json(data)
     _check_header(raw)
+    assert isinstance(raw, dict)  # _check_header refuses anything else
     error = _first_schema_error(raw)
     if error is not None:
         raise error
@@ -765,11 +766,13 @@ def _remove_quietly(path: Path) -> None:
 def with_absolute_avatar(project: Project, read_from: str | os.PathLike) -> Project:
     """The project with its avatar path made absolute against the file it was read from, so a
     save elsewhere keeps pointing at the same avatar file."""
-    if project.avatar is None:
+    ref = project.avatar
+    if ref is None:
         return project
-    absolute = resolve_avatar_path(project.avatar, read_from).absolute()
+    resolved = resolve_avatar_path(ref, read_from)
+    assert resolved is not None  # a reference always resolves
     project = project.copy()
-    project.avatar = AvatarRef(str(absolute), project.avatar.mapping)
+    project.avatar = AvatarRef(str(resolved.absolute()), ref.mapping)
     return project
 
 
