@@ -147,8 +147,8 @@ def test_structural_mutations_of_a_valid_file(data):
                 parent[data.draw(st.text(max_size=8))] = data.draw(json_values)
             else:
                 parent.append(data.draw(json_values))
-        except (KeyError, IndexError, TypeError):
-            continue  # an earlier mutation removed this path
+        except (KeyError, IndexError, TypeError, AttributeError):
+            continue  # an earlier mutation removed or replaced this path
     check(json.dumps(raw))
 
 
