@@ -113,11 +113,15 @@ class _Reader:
             )
         return target
 
-    def _read_file(self, path: Path, what: str, uri: str) -> bytes:
+    def _read_file(self, path: Path, what: str, uri: str, missing_ok: bool = False) -> bytes | None:
+        """The file's bytes (within the avatar's read budget); None for a missing file when
+        `missing_ok`."""
         left = MAX_AVATAR_TOTAL_BYTES - self._bytes_read
         try:
             data = read_regular_file(path, min(MAX_AVATAR_FILE_BYTES, max(left, 0)))
         except UnreadableFile as exc:
+            if exc.missing and missing_ok:
+                return None
             raise GltfFormatError(f"has {what} at {shown(uri)}, which {exc}") from None
         self._bytes_read += len(data)
         return data
@@ -151,11 +155,12 @@ class _Reader:
                 data = self._data_uri(buf.uri, what)
             else:
                 path = self._local_file(buf.uri, f"the file of {what}")
-                if not path.exists():
+                found = self._read_file(path, f"the file of {what}", buf.uri, missing_ok=True)
+                if found is None:
                     raise GltfFormatError(
                         f"needs its buffer file {shown(buf.uri)}, which is missing"
                     )
-                data = self._read_file(path, f"the file of {what}", buf.uri)
+                data = found
             if len(data) < buf.byteLength:
                 raise GltfFormatError(
                     f"has {what} holding {len(data)} bytes, fewer than the {buf.byteLength} "
@@ -301,10 +306,11 @@ class _Reader:
             raw = self._data_uri(img.uri, what)
         elif img.uri:
             path = self._local_file(img.uri, f"the file of {what}")
-            if not path.is_file():
+            found = self._read_file(path, f"the file of {what}", img.uri, missing_ok=True)
+            if found is None:
                 log.info("texture %s is missing; the mesh is drawn without it", shown(img.uri))
                 return None
-            raw = self._read_file(path, f"the file of {what}", img.uri)
+            raw = found
         else:
             return None
         try:

@@ -15,7 +15,6 @@ import stat
 import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
-from pathlib import Path
 
 import numpy as np
 
@@ -44,7 +43,11 @@ MAX_TEXTURE_SIDE = 4096
 
 class UnreadableFile(Exception):
     """A file that cannot or may not be read; str is a phrase to follow the file's name,
-    e.g. "is not a regular file (a FIFO)"."""
+    e.g. "is not a regular file (it is a FIFO)". `missing` is True when it does not exist."""
+
+    def __init__(self, phrase: str, missing: bool = False) -> None:
+        super().__init__(phrase)
+        self.missing = missing
 
 
 _KINDS = (
@@ -78,7 +81,9 @@ def _open_regular(path: str | os.PathLike[str]) -> tuple[int, os.stat_result]:
     try:
         fd = os.open(path, flags)
     except (OSError, ValueError) as error:
-        raise UnreadableFile(_os_reason(error)) from None
+        raise UnreadableFile(
+            _os_reason(error), missing=isinstance(error, FileNotFoundError)
+        ) from None
     try:
         info = os.fstat(fd)
     except OSError as error:
@@ -140,15 +145,6 @@ def _os_reason(error: Exception) -> str:
         return "has a name no file can have"
     reason = (getattr(error, "strerror", None) or type(error).__name__).lower()
     return f"could not be read ({reason})"
-
-
-def file_size(path: Path) -> int | None:
-    """The size of a regular file, or None when it is not one or cannot be looked at."""
-    try:
-        info = os.stat(path)
-    except (OSError, ValueError):
-        return None
-    return info.st_size if stat.S_ISREG(info.st_mode) else None
 
 
 # -- text fit to quote ------------------------------------------------------------------------

@@ -203,6 +203,15 @@ def test_paths_that_stat_refuses_give_one_sentence(tmp_path, kind):
     assert "could not be read" in refusal(path)
 
 
+def test_a_buffer_name_too_long_for_the_system_gives_one_sentence(tmp_path):
+    doc, blob = skinned_triangle()
+    doc["buffers"][0]["uri"] = "b" * 300 + ".bin"
+    assert "could not be read" in refusal(write_gltf(tmp_path, doc, None))
+    doc, blob = skinned_triangle()
+    doc = with_texture(doc, "t" * 300 + ".png")
+    assert "could not be read" in refusal(write_gltf(tmp_path, doc, blob))
+
+
 @pytest.mark.skipif(os.name != "posix" or os.geteuid() == 0, reason="root enters any folder")
 def test_an_avatar_in_a_folder_that_cannot_be_entered(tmp_path):
     doc, blob = skinned_triangle()
