@@ -1,4 +1,4 @@
-"""The command line: the desktop app, `export`, `inspect` and `render`.
+"""The command line: the desktop app, `export`, `inspect`, `render` and `import-bvh`.
 
 Exit status 0 on success, 2 for bad input (one plain line on stderr), 1 for a bug.
 """
@@ -31,18 +31,47 @@ def _parser() -> argparse.ArgumentParser:
         "-o",
         "--output",
         required=True,
-        help="output file; its extension picks the format (.json: the frames export)",
+        help="output file; its extension picks the format: .json (the frames export), .glb or "
+        ".gltf (the animated avatar), .bvh, .gif, .mp4, .png (a numbered sequence)",
     )
-    ex.add_argument("--avatar", help="avatar file to use instead of the project's")
+    ex.add_argument(
+        "--avatar",
+        action="append",
+        help="avatar file to use instead of the project's; give it several times for one "
+        "file per avatar (named OUT_AVATAR.ext)",
+    )
     ex.add_argument("--frames", help="frame range A:B (A included, B excluded)")
+    ex.add_argument(
+        "--skeleton",
+        choices=("avatar", "stick"),
+        default="avatar",
+        help=".bvh: the avatar's skeleton (default) or the lifted stick figure as a skeleton",
+    )
+    ex.add_argument(
+        "--view",
+        choices=("stick", "avatar", "both"),
+        default="stick",
+        help=".gif/.mp4/.png: the 2D stick figure (default), the avatar, or both side by side",
+    )
+    ex.add_argument("--size", help=".gif/.mp4/.png: picture size WxH of each view")
     ins = sub.add_parser("inspect", help="show the skeleton mapping detected in an avatar")
     ins.add_argument("avatar", help="a .glb, .gltf, .vrm or .md5mesh file")
     ins.add_argument("--json", action="store_true", help="machine-readable output")
     ren = sub.add_parser("render", help="draw the avatar at one frame into a PNG")
     ren.add_argument("project", help="the .stick project")
-    ren.add_argument("--frame", required=True, help="the frame to draw, 0..duration-1")
+    which = ren.add_mutually_exclusive_group(required=True)
+    which.add_argument("--frame", help="the frame to draw, 0..duration-1")
+    which.add_argument(
+        "--frames", help="frames A:B, one PNG each: give -o a pattern such as out_%%04d.png"
+    )
     ren.add_argument("-o", "--output", required=True, help="the .png file to write")
     ren.add_argument("--size", help="picture size WxH in pixels (default 960x720)")
+    imp = sub.add_parser("import-bvh", help="turn a BVH motion capture clip into a project's keys")
+    imp.add_argument("clip", help="the .bvh file")
+    imp.add_argument("-o", "--output", required=True, help="the .stick project to write")
+    imp.add_argument(
+        "--every", default="15", help="a key every N frames of the project, at 30 fps (default 15)"
+    )
     return p
 
 
@@ -79,16 +108,22 @@ def _progress(message: str) -> None:
         print(f"\r{message}", end="", file=sys.stderr, flush=True)
 
 
+EXPORT_SUFFIXES = (".json", ".glb", ".gltf", ".bvh", ".gif", ".mp4", ".png")
+
+
 def cmd_export(args: argparse.Namespace) -> int:
     from .api import Animation
     from .io.stickfile import StickFileError
 
     out = Path(args.output)
     ext = out.suffix.lower()
-    if ext != ".json":
+    if ext not in EXPORT_SUFFIXES:
         raise BadInput(
-            f"cannot export to {ext or 'a file without an extension'}: use .json (the frames export)"
+            f"cannot export to {ext or 'a file without an extension'}: use one of "
+            + ", ".join(EXPORT_SUFFIXES)
         )
+    if not out.parent.is_dir():
+        raise BadInput(f"cannot write {out}: the folder {out.parent} does not exist")
     try:
         anim = Animation.load(args.project)
     except StickFileError as exc:
@@ -97,28 +132,49 @@ def cmd_export(args: argparse.Namespace) -> int:
         raise BadInput(f"cannot read {args.project}: {exc.strerror or exc}") from None
     frames = parse_frames(args.frames, anim.settings.duration_frames)
     _progress("evaluating frames…")
-    frames2d, stick3d = anim.frames2d(), anim.stick3d()
-    avatar = _avatar_section(anim, args, frames, stick3d)
-    from .io.frames_export import frames_document, write_frames
+    anim.frames2d(), anim.stick3d()
+    from . import cli_exports
 
-    _progress("writing…")
-    try:
-        write_frames(frames_document(anim.settings.fps, frames2d, stick3d, frames, avatar), out)
-    except OSError as exc:
-        raise BadInput(f"cannot write {out}: {exc.strerror or exc}") from None
-    _progress(f"wrote {out}\n")
+    avatars = args.avatar or [None]
+    for avatar_path in avatars:
+        target = out if len(avatars) == 1 else cli_exports.per_avatar_path(out, avatar_path)
+        try:
+            cli_exports.export_one(anim, target, avatar_path, frames, args, BadInput, _bar(target))
+        except OSError as exc:
+            raise BadInput(f"cannot write {target}: {exc.strerror or exc}") from None
+        _progress(f"wrote {target}\n")
     return EXIT_OK
 
 
-def _avatar_section(anim, args, frames: slice, stick3d) -> dict:
-    """The frames export's `avatar` part, for --avatar, the project's avatar or the default
-    (a project avatar that cannot be used falls back to the default, with a warning)."""
-    from .io import avatar_export
+def _bar(target: Path):
+    """A progress callback drawing 'writing NAME  42%' on a terminal."""
 
-    def warn(sentence: str) -> None:
-        print(f"\rstickanimator: warning: {sentence}", file=sys.stderr)
+    def progress(fraction: float) -> bool:
+        _progress(f"writing {target.name} {int(100 * min(max(fraction, 0.0), 1.0)):3d}%")
+        return True
 
-    return avatar_export.frames_avatar_section(anim, args.avatar, frames, stick3d, BadInput, warn)
+    return progress
+
+
+def cmd_import_bvh(args: argparse.Namespace) -> int:
+    from . import cli_exports
+
+    out = Path(args.output)
+    if out.suffix.lower() != ".stick":
+        raise BadInput(f"import-bvh writes a project: give -o a .stick file, not {out.name}")
+    if not out.parent.is_dir():
+        raise BadInput(f"cannot write {out}: the folder {out.parent} does not exist")
+    try:
+        every = int(args.every)
+    except ValueError:
+        raise BadInput(f"--every must be a whole number, got {args.every!r}") from None
+    if every < 1:
+        raise BadInput(f"--every must be 1 or more, got {every}")
+    _progress("tracing…")
+    report = cli_exports.import_bvh(Path(args.clip), out, every, BadInput)
+    _progress("")
+    print(report)
+    return EXIT_OK
 
 
 def cmd_inspect(args: argparse.Namespace) -> int:
@@ -140,6 +196,8 @@ def cmd_render(args: argparse.Namespace) -> int:
         raise BadInput(f"render writes PNG: give -o a .png file, not {out.name}")
     if not out.parent.is_dir():
         raise BadInput(f"cannot write {out}: the folder {out.parent} does not exist")
+    if args.frames is not None:
+        return _render_range(args, out)
     try:
         frame = int(args.frame)
     except ValueError:
@@ -154,9 +212,36 @@ def cmd_render(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _render_range(args: argparse.Namespace, out: Path) -> int:
+    from .io.video_export import sequence_pattern
+    from .ui import render
+
+    text = args.frames
+    try:
+        a_text, b_text = text.split(":")
+        frames = slice(int(a_text), int(b_text))
+    except ValueError:
+        raise BadInput(f"--frames must look like A:B with whole numbers, got {text!r}") from None
+    pattern = sequence_pattern(out)
+    try:
+        pattern % 0
+    except (TypeError, ValueError):
+        raise BadInput(f"-o {out.name}: use one number field such as out_%04d.png") from None
+    size = parse_size(args.size, render.DEFAULT_SIZE, render.MIN_SIDE, render.MAX_SIDE)
+    count = frames.stop - frames.start
+
+    def progress(fraction: float) -> bool:
+        _progress(f"rendering {int(round(fraction * count))}/{count}")
+        return True
+
+    written = render.render_range(args.project, frames, pattern, size, BadInput, progress)
+    _progress(f"wrote {len(written)} pictures {pattern}\n")
+    return EXIT_OK
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    commands = {"export", "inspect", "render"}
+    commands = {"export", "inspect", "render", "import-bvh"}
     if not argv or (argv[0] not in commands and argv[0] not in ("-h", "--help")):
         if len(argv) > 1:
             _parser().parse_args(argv)  # reports the unknown words, exit 2
@@ -165,7 +250,12 @@ def main(argv: list[str] | None = None) -> int:
         return run_app(argv, argv[0] if argv else None)
     args = _parser().parse_args(argv)
     try:
-        run = {"export": cmd_export, "inspect": cmd_inspect, "render": cmd_render}
+        run = {
+            "export": cmd_export,
+            "inspect": cmd_inspect,
+            "render": cmd_render,
+            "import-bvh": cmd_import_bvh,
+        }
         return run[args.command](args)
     except BadInput as exc:
         print(f"stickanimator: {exc}", file=sys.stderr)

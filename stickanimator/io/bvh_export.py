@@ -148,10 +148,10 @@ def bvh_text(data: BVHData) -> str:
             end = data.end_sites[j]
             lines.extend(
                 [
-                f"{pad}  End Site",
-                f"{pad}  {{",
-                f"{pad}    OFFSET {vec(end if np.isfinite(end).all() else (0.0, 0.0, 0.0))}",
-                f"{pad}  }}",
+                    f"{pad}  End Site",
+                    f"{pad}  {{",
+                    f"{pad}    OFFSET {vec(end if np.isfinite(end).all() else (0.0, 0.0, 0.0))}",
+                    f"{pad}  }}",
                 ]
             )
         lines.append(f"{pad}}}")
@@ -176,13 +176,17 @@ def avatar_bvh(skeleton: Skeleton, motion: AvatarMotion, fps: float) -> BVHData:
     J = skeleton.n_joints
     F = motion.frame_count
     index = {j: k for k, j in enumerate(order)}
-    parents = np.array([index[int(skeleton.parents[j])] if skeleton.parents[j] >= 0 else -1 for j in order])
+    parents = np.array(
+        [index[int(skeleton.parents[j])] if skeleton.parents[j] >= 0 else -1 for j in order]
+    )
     scale = np.ones(J)
     for j in range(J):  # parents before children
         s = float(np.mean(skeleton.rest_scales[j]))
         p = int(skeleton.parents[j])
         scale[j] = s * (scale[p] if p >= 0 else 1.0)
-    parent_scale = np.array([scale[int(skeleton.parents[j])] if skeleton.parents[j] >= 0 else 1.0 for j in order])
+    parent_scale = np.array(
+        [scale[int(skeleton.parents[j])] if skeleton.parents[j] >= 0 else 1.0 for j in order]
+    )
     offsets = skeleton.rest_translations[order] * parent_scale[:, None]
     rotations = np.asarray(motion.local_rotations, dtype=float)[:, order]
     positions = np.full((F, J, 3), np.nan)
@@ -195,8 +199,12 @@ def avatar_bvh(skeleton: Skeleton, motion: AvatarMotion, fps: float) -> BVHData:
     has_child[parents[parents >= 0]] = True
     for k in np.flatnonzero(~has_child):
         j = order[k]
-        along = Rotation.from_quat(skeleton.rest_rotations[j]).inv().apply(offsets[k]) / max(scale[j], _EPS)
-        end_sites[k] = 0.5 * along if np.linalg.norm(along) > _EPS else (0.0, 0.05 / max(scale[j], _EPS), 0.0)
+        along = Rotation.from_quat(skeleton.rest_rotations[j]).inv().apply(offsets[k]) / max(
+            scale[j], _EPS
+        )
+        end_sites[k] = (
+            0.5 * along if np.linalg.norm(along) > _EPS else (0.0, 0.05 / max(scale[j], _EPS), 0.0)
+        )
     names = _safe_names([skeleton.names[j] for j in order])
     if len(roots) > 1:
         names = ["Root", *names]

@@ -64,7 +64,9 @@ def load_export_avatar(
         return load_humanoid(Path(avatar_path))
     if ref is not None:
         try:
-            return load_humanoid(resolve_avatar_path(ref, anim.path), dict(ref.mapping or {}) or None)
+            return load_humanoid(
+                resolve_avatar_path(ref, anim.path), dict(ref.mapping or {}) or None
+            )
         except AvatarError as exc:
             if warn is None:
                 raise

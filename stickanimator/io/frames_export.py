@@ -1,47 +1,153 @@
 """The frames export (CONVENTIONS.md): every evaluated frame as JSON, for scripts and for
-checking the engine from outside."""
+checking the engine from outside.
+
+The file is streamed: arrays are kept as numpy arrays (`Rounded`) until they are written, a
+block of frames at a time, so a 10-minute export never holds the whole text or a nested list
+of it in memory. The output is the same compact JSON `json.dumps` would make.
+"""
 
 from __future__ import annotations
 
 import json
 import os
+import secrets
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+from typing import IO, Any
 
 import numpy as np
 
 from ..core.pose import PART_NAMES
-from .stickfile import write_atomic
+
+#: digits kept: stick figures (canvas units) and avatar data (metres, quaternions)
+STICK_DIGITS, AVATAR_DIGITS = 6, 7
+#: frames converted to text at a time
+_BLOCK = 512
 
 
-def _rounded(array: np.ndarray, digits: int = 6) -> list:
-    """Nested lists with NaN (undrawn parts) as null, floats rounded to keep files small."""
-    a = np.round(np.asarray(array, dtype=float), digits)
-    return np.where(np.isfinite(a), a, None).tolist()
+@dataclass(frozen=True)
+class Rounded:
+    """An array written as nested lists, rounded to `digits`, NaN as null."""
+
+    values: np.ndarray
+    digits: int = STICK_DIGITS
+
+    def blocks(self) -> Iterator[str]:
+        """The JSON text of the array in pieces, a block of rows each."""
+        a = np.asarray(self.values, dtype=float)
+        if a.ndim == 0:
+            yield json.dumps(_as_lists(a, self.digits))
+            return
+        yield "["
+        for start in range(0, len(a), _BLOCK):
+            chunk = _as_lists(a[start : start + _BLOCK], self.digits)
+            text = json.dumps(chunk, separators=(",", ":"), allow_nan=False)[1:-1]
+            yield ("," if start else "") + text
+        yield "]"
+
+
+def _as_lists(a: np.ndarray, digits: int):
+    r = np.round(a, digits)
+    if np.isfinite(r).all():
+        return r.tolist()
+    return np.where(np.isfinite(r), r, None).tolist()
 
 
 def frames_document(
     fps: int, frames2d, stick3d: np.ndarray, frames: slice | None = None, avatar: dict | None = None
 ) -> dict:
-    """The export as a dict. frames2d: core.interpolate.Frames2D; stick3d (F, 5, 5, 3);
-    `frames` selects a range; `avatar` is the already built 'avatar' section, or None."""
+    """The export as a dict of plain values and `Rounded` arrays. frames2d:
+    core.interpolate.Frames2D; stick3d (F, 5, 5, 3); `frames` selects a range; `avatar` is
+    the already built 'avatar' section (plain lists or `Rounded` arrays), or None."""
     sel = frames if frames is not None else slice(None)
     parts = frames2d.parts[sel]
-    doc = {
+    return {
         "format": "stickanimator-frames",
         "version": 1,
         "fps": int(fps),
         "frame_count": int(parts.shape[0]),
         "first_frame": int(sel.start or 0),
         "parts": list(PART_NAMES),
-        "stick2d": _rounded(parts),
-        "head_center": _rounded(frames2d.head_center[sel]),
-        "head_radius": _rounded(frames2d.head_radius[sel]),
-        "eyes": _rounded(frames2d.eyes[sel]),
-        "stick3d": _rounded(stick3d[sel]),
+        "stick2d": Rounded(parts),
+        "head_center": Rounded(frames2d.head_center[sel]),
+        "head_radius": Rounded(frames2d.head_radius[sel]),
+        "eyes": Rounded(frames2d.eyes[sel]),
+        "stick3d": Rounded(stick3d[sel]),
         "avatar": avatar,
     }
-    return doc
 
 
-def write_frames(doc: dict, path: str | os.PathLike) -> None:
-    """Write atomically (`stickfile.write_atomic`: a failed write leaves the old file)."""
-    write_atomic(path, json.dumps(doc, separators=(",", ":"), allow_nan=False).encode("utf-8"))
+def avatar_section(avatar, motion, mapping) -> dict:
+    """The "avatar" object of the frames export (CONVENTIONS.md) with its arrays kept as
+    `Rounded`, the same layout as `avatar_export.avatar_frames_section`."""
+    sk = avatar.skeleton
+    return {
+        "source": avatar.source if avatar.source == "default" else str(avatar.source),
+        "joints": list(sk.names),
+        "parents": [int(p) for p in sk.parents],
+        "mapping": mapping.names(sk),
+        "local_rotations": Rounded(motion.local_rotations, AVATAR_DIGITS),
+        "root_translation": Rounded(motion.root_translation, AVATAR_DIGITS),
+        "world_positions": Rounded(motion.world_positions, AVATAR_DIGITS),
+    }
+
+
+def _pieces(value: Any) -> Iterator[str]:
+    if isinstance(value, Rounded):
+        yield from value.blocks()
+    elif isinstance(value, dict):
+        yield "{"
+        for k, (key, item) in enumerate(value.items()):
+            yield ("," if k else "") + json.dumps(str(key)) + ":"
+            yield from _pieces(item)
+        yield "}"
+    elif isinstance(value, np.ndarray):
+        yield from Rounded(value).blocks()
+    else:
+        yield json.dumps(value, separators=(",", ":"), allow_nan=False)
+
+
+def dumps_frames(doc: dict) -> str:
+    """The whole export as one string (for small exports and tests)."""
+    return "".join(_pieces(doc))
+
+
+@contextmanager
+def atomic_stream(path: str | os.PathLike) -> Iterator[IO[bytes]]:
+    """A binary file written beside `path` and renamed over it when the block ends without
+    an error: an interrupted export leaves any previous file as it was."""
+    target = Path(os.path.realpath(path))
+    temp = target.parent / f".{target.name}.{secrets.token_hex(4)}.tmp"
+    try:
+        with open(temp, "xb") as out:
+            yield out
+            out.flush()
+            os.fsync(out.fileno())
+        os.replace(temp, target)
+    finally:
+        temp.unlink(missing_ok=True)
+
+
+class _Cancelled(Exception):
+    pass
+
+
+def write_frames(
+    doc: dict, path: str | os.PathLike, progress: Callable[[float], bool] | None = None
+) -> bool:
+    """Stream the export to `path` atomically; False (nothing written) when
+    `progress(fraction)` returned False."""
+    total = max(int(doc.get("frame_count", 1)) // _BLOCK, 1) * 12
+    done = 0
+    try:
+        with atomic_stream(path) as out:
+            for piece in _pieces(doc):
+                out.write(piece.encode("utf-8"))
+                done += 1
+                if progress is not None and not progress(min(done / total, 0.99)):
+                    raise _Cancelled
+    except _Cancelled:
+        return False
+    return True

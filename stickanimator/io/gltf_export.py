@@ -49,7 +49,9 @@ class _Blob:
             self.chunks.append(b"\0" * pad)
             self.size += pad
         self.views.append(
-            pygltflib.BufferView(buffer=0, byteOffset=self.size, byteLength=len(data), target=target)
+            pygltflib.BufferView(
+                buffer=0, byteOffset=self.size, byteLength=len(data), target=target
+            )
         )
         self.chunks.append(data)
         self.size += len(data)
@@ -148,9 +150,7 @@ def animated_gltf(
     if F < 1:
         raise ValueError("there are no frames to export")
     if motion.local_rotations.shape != (F, J, 4):
-        raise ValueError(
-            f"the motion has {motion.local_rotations.shape[1]} joints, the avatar {J}"
-        )
+        raise ValueError(f"the motion has {motion.local_rotations.shape[1]} joints, the avatar {J}")
     b = _Builder()
     children: list[list[int]] = [[] for _ in range(J)]
     for j, p in enumerate(sk.parents):
@@ -213,12 +213,16 @@ def animated_gltf(
         )
         if mesh.texture is not None and mesh.uvs is not None:
             attributes.TEXCOORD_0 = b.accessor(mesh.uvs, "VEC2", target=_ARRAY_BUFFER)
-            images.append(pygltflib.Image(bufferView=b.blob.view(_png(mesh.texture)), mimeType="image/png"))
+            images.append(
+                pygltflib.Image(bufferView=b.blob.view(_png(mesh.texture)), mimeType="image/png")
+            )
             textures.append(pygltflib.Texture(sampler=0, source=len(images) - 1))
             pbr.baseColorTexture = pygltflib.TextureInfo(index=len(textures) - 1)
         alpha = "BLEND" if float(mesh.base_color[3]) < 1.0 else "OPAQUE"
         materials.append(
-            pygltflib.Material(name=mesh.name or f"material_{m_index}", pbrMetallicRoughness=pbr, alphaMode=alpha)
+            pygltflib.Material(
+                name=mesh.name or f"material_{m_index}", pbrMetallicRoughness=pbr, alphaMode=alpha
+            )
         )
         indices = np.asarray(mesh.indices, dtype=np.uint32).reshape(-1)
         index_type = _UINT16 if len(positions) <= 65535 else _UINT32
@@ -230,7 +234,9 @@ def animated_gltf(
         )
         meshes.append(pygltflib.Mesh(name=mesh.name or f"mesh_{m_index}", primitives=[prim]))
         nodes.append(
-            pygltflib.Node(name=mesh.name or f"mesh_{m_index}", mesh=len(meshes) - 1, skin=skin_of[key])
+            pygltflib.Node(
+                name=mesh.name or f"mesh_{m_index}", mesh=len(meshes) - 1, skin=skin_of[key]
+            )
         )
         mesh_nodes.append(len(nodes) - 1)
     if progress is not None and not progress(0.45):
@@ -246,7 +252,9 @@ def animated_gltf(
 
     def channel(node: int, path: str, values: np.ndarray, kind: str) -> None:
         out = b.accessor(values, kind)
-        samplers.append(pygltflib.AnimationSampler(input=time_acc, output=out, interpolation="LINEAR"))
+        samplers.append(
+            pygltflib.AnimationSampler(input=time_acc, output=out, interpolation="LINEAR")
+        )
         channels.append(
             pygltflib.AnimationChannel(
                 sampler=len(samplers) - 1,

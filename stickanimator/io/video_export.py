@@ -21,6 +21,8 @@ Progress = Callable[[float], bool]
 
 #: picture size when none is asked for
 DEFAULT_SIZE = (480, 360)
+#: default size of each view per format (side by side doubles the width)
+SIZE_FOR = {".gif": (480, 360), ".mp4": (1280, 720), ".png": (960, 720)}
 BACKGROUND = (255, 255, 255)
 INK = (20, 20, 24)
 #: part colours: torso, left arm, right arm, left leg, right leg (left limbs a little blue,
@@ -99,8 +101,10 @@ class StickPainter:
     def _xy(self, p: np.ndarray) -> np.ndarray:
         w, h = self.size
         q = (np.asarray(p, dtype=float) - self.center) * self.scale
-        return np.column_stack([w / 2 + q[..., 0], h / 2 - q[..., 1]]) if q.ndim > 1 else np.array(
-            [w / 2 + q[0], h / 2 - q[1]]
+        return (
+            np.column_stack([w / 2 + q[..., 0], h / 2 - q[..., 1]])
+            if q.ndim > 1
+            else np.array([w / 2 + q[0], h / 2 - q[1]])
         )
 
     def draw(self, frame: int) -> Image.Image:
@@ -131,7 +135,9 @@ class StickPainter:
             yield self.draw(i)
 
 
-def side_by_side(left: Iterable[Image.Image], right: Iterable[Image.Image]) -> Iterator[Image.Image]:
+def side_by_side(
+    left: Iterable[Image.Image], right: Iterable[Image.Image]
+) -> Iterator[Image.Image]:
     """Pairs of pictures of one height, joined left to right."""
     for a, b in zip(left, right, strict=True):
         out = Image.new("RGB", (a.width + b.width, max(a.height, b.height)), BACKGROUND)

@@ -22,6 +22,27 @@ class Export:
     run: Callable[[object, Path, Progress], bool]
 
 
+def document_motion(doc, frames: slice | None = None):
+    """The avatar's `core.retarget.AvatarMotion` on `frames` (default all) for the avatar
+    the document shows, or None without an avatar. The one place exports get the motion of
+    every frame from the document: after the AvatarSession lands this asks it instead."""
+    from ..io.export_motion import solve_motion
+
+    retargeter = doc.avatar_retargeter
+    if retargeter is None:
+        return None
+    return solve_motion(
+        doc.avatar,
+        doc.avatar_mapping,
+        retargeter,
+        doc.stick3d,
+        doc.frames2d.eyes,
+        doc.key_frames(),
+        doc.settings.root_motion,
+        frames if frames is not None else slice(0, doc.frame_count),
+    )
+
+
 def _frames_avatar_section(doc, frames: slice, stick3d):
     """The export's 'avatar' part, for the avatar the document shows (the default one when
     the project's cannot be loaded, as in the view), or None without an avatar."""
@@ -63,11 +84,126 @@ def export_frames_json(doc, path: Path, progress: Progress) -> bool:
     return True
 
 
+def _needs_avatar(doc):
+    motion = document_motion(doc)
+    if motion is None:
+        raise ValueError("no avatar could be loaded, so there is no avatar motion to export")
+    return motion
+
+
+def _scaled(progress: Progress, lo: float, hi: float) -> Progress:
+    return lambda f: progress(lo + (hi - lo) * f)
+
+
+def export_gltf(doc, path: Path, progress: Progress) -> bool:
+    """The avatar with the animation, as GLB (or glTF with embedded data, by suffix)."""
+    from ..io.gltf_export import write_animated_gltf
+
+    if not progress(0.02):
+        return False
+    motion = _needs_avatar(doc)
+    if not progress(0.3):
+        return False
+    return write_animated_gltf(
+        path, doc.avatar, motion, doc.settings.fps, doc.display_name, _scaled(progress, 0.3, 1.0)
+    )
+
+
+def export_avatar_bvh(doc, path: Path, progress: Progress) -> bool:
+    """The avatar's skeleton and its animation as BVH."""
+    from ..io.bvh_export import avatar_bvh, write_bvh
+
+    if not progress(0.02):
+        return False
+    motion = _needs_avatar(doc)
+    if not progress(0.5):
+        return False
+    data = avatar_bvh(doc.avatar.skeleton, motion, doc.settings.fps)
+    if not progress(0.8):
+        return False
+    write_bvh(path, data)
+    progress(1.0)
+    return True
+
+
+def export_stick_bvh(doc, path: Path, progress: Progress) -> bool:
+    """The lifted 3D stick figure as a BVH skeleton."""
+    from ..io.bvh_export import stick_bvh, write_bvh
+
+    if not progress(0.05):
+        return False
+    data = stick_bvh(doc.stick3d, doc.settings.fps)
+    if not progress(0.7):
+        return False
+    write_bvh(path, data)
+    progress(1.0)
+    return True
+
+
+VIEWS = {"stick": "Stick Figure", "avatar": "Avatar", "both": "Side by Side"}
+
+
+def document_pictures(doc, view: str, size: tuple[int, int], frames: slice | None = None):
+    """RGB pictures of `frames` (default all): the 2D stick figure, the avatar (rendered
+    offscreen as `stickanimator render` does) or both side by side, `size` each."""
+    from ..io.video_export import StickPainter, side_by_side
+    from . import render
+
+    sel = frames if frames is not None else slice(0, doc.frame_count)
+    f2 = doc.frames2d
+
+    def sticks():
+        return StickPainter(
+            f2.parts[sel], f2.head_center[sel], f2.head_radius[sel], f2.eyes[sel], size
+        ).frames()
+
+    def avatars():
+        no_gl = "the avatar cannot be drawn: this computer offers no OpenGL 3.3"
+        return render.avatar_pictures(doc, sel, size, no_gl, ValueError)
+
+    if view == "stick":
+        return sticks()
+    if view == "avatar":
+        return avatars()
+    return side_by_side(sticks(), avatars())
+
+
+def _picture_export(suffix: str, view: str):
+    def run(doc, path: Path, progress: Progress) -> bool:
+        from ..io import video_export
+
+        if not progress(0.01):
+            return False
+        width, height = video_export.SIZE_FOR[suffix]
+        pictures = document_pictures(doc, view, (width, height))
+        count = doc.frame_count
+        fps = doc.settings.fps
+        if suffix == ".gif":
+            return video_export.write_gif(path, pictures, count, fps, progress)
+        if suffix == ".mp4":
+            return video_export.write_mp4(path, pictures, count, fps, progress)
+        pattern = video_export.sequence_pattern(path)
+        written = video_export.write_png_sequence(pattern, pictures, range(count), count, progress)
+        return len(written) == count
+
+    run.__doc__ = f"{VIEWS[view]} pictures as {suffix}"
+    return run
+
+
+_PICTURE_FORMATS = (
+    (".gif", "GIF", "GIF animation (*.gif)"),
+    (".mp4", "MP4 Video", "MP4 video (*.mp4)"),
+    (".png", "PNG Sequence", "PNG pictures (*.png)"),
+)
+
 EXPORTS = (
-    Export(
-        "Frames JSON…",
-        "Frames JSON (*.json)",
-        ".json",
-        export_frames_json,
+    Export("Frames JSON…", "Frames JSON (*.json)", ".json", export_frames_json),
+    Export("Animated GLB (Avatar)…", "glTF binary (*.glb)", ".glb", export_gltf),
+    Export("BVH (Avatar Skeleton)…", "BVH motion (*.bvh)", ".bvh", export_avatar_bvh),
+    Export("BVH (Stick Figure Skeleton)…", "BVH motion (*.bvh)", ".bvh", export_stick_bvh),
+    *(
+        Export(f"{name} ({VIEWS[view]})…", pattern, suffix, _picture_export(suffix, view))
+        for suffix, name, pattern in _PICTURE_FORMATS
+        for view in VIEWS
     ),
 )

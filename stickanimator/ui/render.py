@@ -136,44 +136,163 @@ def _no_gl_sentence(app, project, frame: int, output: Path, size) -> str:
     )
 
 
-def _draw(avatar, mapping, world, size, no_gl: str, error) -> QImage:
-    """The avatar drawn by an `AvatarRenderer` into a framebuffer object of an offscreen
-    context; an RGB32 image, top row first."""
-    width, height = size
-    context = QOpenGLContext()
-    context.setFormat(surface_format())
-    if QGuiApplication.instance() is None or not context.create():
-        raise error(no_gl)
-    got = context.format()
-    if (got.majorVersion(), got.minorVersion()) < (3, 3):
-        raise error(f"{no_gl} (this one offers OpenGL {got.majorVersion()}.{got.minorVersion()})")
-    surface = QOffscreenSurface()
-    surface.setFormat(got)
-    surface.create()
-    if not surface.isValid() or not context.makeCurrent(surface):
-        surface.destroy()
-        raise error(no_gl)
-    try:
-        fbo = _framebuffer(width, height)
-        if fbo is None:
-            raise error(f"--size {width}x{height} is larger than this OpenGL can draw")
-        renderer = AvatarRenderer()
+class OffscreenAvatar:
+    """An offscreen GL context, framebuffer and `AvatarRenderer` kept for many frames:
+    `draw(world)` returns one RGB32 QImage, top row first. Use as a context manager."""
+
+    def __init__(self, avatar, mapping, size, no_gl: str, error) -> None:
+        self.size = (int(size[0]), int(size[1]))
+        self._avatar, self._mapping = avatar, mapping
+        self._no_gl, self._error = no_gl, error
+        self._context: QOpenGLContext | None = None
+        self._surface: QOffscreenSurface | None = None
+        self._fbo: QOpenGLFramebufferObject | None = None
+        self._renderer: AvatarRenderer | None = None
+
+    def __enter__(self) -> OffscreenAvatar:
+        width, height = self.size
+        context = QOpenGLContext()
+        context.setFormat(surface_format())
+        if QGuiApplication.instance() is None or not context.create():
+            raise self._error(self._no_gl)
+        got = context.format()
+        if (got.majorVersion(), got.minorVersion()) < (3, 3):
+            raise self._error(
+                f"{self._no_gl} (this one offers OpenGL {got.majorVersion()}.{got.minorVersion()})"
+            )
+        surface = QOffscreenSurface()
+        surface.setFormat(got)
+        surface.create()
+        if not surface.isValid() or not context.makeCurrent(surface):
+            surface.destroy()
+            raise self._error(self._no_gl)
+        self._context, self._surface = context, surface
         try:
-            fbo.bind()
-            renderer.initialize_gl()
-            renderer.set_avatar(avatar, mapping)
-            renderer.set_world(world)
-            renderer.paint(width, height, width / height)
-            context.functions().glFinish()
-            fbo.release()
-            image = fbo.toImage()  # resolves the multisampled buffer, flips to top row first
+            self._fbo = _framebuffer(width, height)
+            if self._fbo is None:
+                raise self._error(f"--size {width}x{height} is larger than this OpenGL can draw")
+            self._renderer = AvatarRenderer()
+            self._fbo.bind()
+            self._renderer.initialize_gl()
+            self._renderer.set_avatar(self._avatar, self._mapping)
+            self._fbo.release()
+        except BaseException:
+            self.__exit__(None, None, None)
+            raise
+        return self
+
+    def draw(self, world) -> QImage:
+        """The avatar posed by `world` (J, 4, 4) joint matrices."""
+        assert self._fbo is not None and self._renderer is not None and self._context is not None
+        width, height = self.size
+        self._fbo.bind()
+        self._renderer.set_world(world)
+        self._renderer.paint(width, height, width / height)
+        self._context.functions().glFinish()
+        self._fbo.release()
+        image = self._fbo.toImage()  # resolves the multisampled buffer, flips to top row first
+        return image.convertToFormat(QImage.Format.Format_RGB32)
+
+    def __exit__(self, *_exc) -> None:
+        if self._renderer is not None:
+            self._renderer.release_gl()
+            self._renderer = None
+        self._fbo = None  # its GL objects go while the context is current
+        if self._context is not None:
+            self._context.doneCurrent()
+        if self._surface is not None:
+            self._surface.destroy()
+        self._context = self._surface = None
+
+
+def _draw(avatar, mapping, world, size, no_gl: str, error) -> QImage:
+    """The avatar drawn once by an `OffscreenAvatar`; an RGB32 image, top row first."""
+    with OffscreenAvatar(avatar, mapping, size, no_gl, error) as offscreen:
+        return offscreen.draw(world)
+
+
+def pil_image(image: QImage):
+    """A QImage as an RGB PIL image (a copy)."""
+    from PIL import Image
+
+    rgb = image.convertToFormat(QImage.Format.Format_RGB888)
+    data = bytes(rgb.constBits())[: rgb.sizeInBytes()]
+    return Image.frombuffer(
+        "RGB", (rgb.width(), rgb.height()), data, "raw", "RGB", rgb.bytesPerLine(), 1
+    ).copy()
+
+
+def open_for_render(project, error):
+    """(QGuiApplication or None, the opened document) for rendering from the command line;
+    the caller calls `doc.discard_recovery()` when done."""
+    app = _application()
+    return app, _open_document(project, error)
+
+
+def posed_pictures(avatar, mapping, world_matrices, size, no_gl: str, error):
+    """RGB PIL images of `avatar` posed by each of `world_matrices` (F, J, 4, 4), drawn by
+    one offscreen renderer (a Qt GUI application must exist: `gui_application`)."""
+    with OffscreenAvatar(avatar, mapping, size, no_gl, error) as offscreen:
+        for world in world_matrices:
+            yield pil_image(offscreen.draw(world))
+
+
+def gui_application(error, command: str):
+    """The Qt GUI application offscreen rendering needs, made quietly; `error(sentence)`
+    when there is none. Returns the no-display sentence naming `command` for later use."""
+    with _quiet_qt():
+        app = _application()
+    platform = app.platformName() if app is not None else "none"
+    return (
+        f"this export needs a display with OpenGL 3.3 and found none (Qt platform "
+        f"{platform!r}); on a machine without a screen run it on a virtual one: "
+        f"xvfb-run -a {command}"
+    )
+
+
+def avatar_pictures(doc, frames: slice, size, no_gl: str, error, motion=None):
+    """The document's avatar posed at each of `frames`, as RGB PIL images. `motion` is an
+    `AvatarMotion` already solved on `frames`, else solved here (ui.exports.document_motion)."""
+    from .exports import document_motion
+
+    if motion is None:
+        motion = document_motion(doc, frames)
+    if doc.avatar is None or motion is None:
+        raise RuntimeError("the avatar code is not available (a broken installation)")
+    yield from posed_pictures(
+        doc.avatar, doc.avatar_mapping, motion.world_matrices, size, no_gl, error
+    )
+
+
+def render_range(
+    project: str | os.PathLike,
+    frames: slice,
+    pattern: str,
+    size: tuple[int, int] = DEFAULT_SIZE,
+    error: type[Exception] = ValueError,
+    progress=None,
+) -> list[Path]:
+    """`render --frames A:B -o out_%04d.png`: one PNG per frame, numbered by frame."""
+    from ..io.video_export import write_png_sequence
+
+    with _quiet_qt():
+        app, doc = open_for_render(project, error)
+        try:
+            if not (0 <= frames.start < frames.stop <= doc.frame_count):
+                raise error(
+                    f"--frames {frames.start}:{frames.stop} is outside the animation's frames "
+                    f"0:{doc.frame_count}"
+                )
+            if doc.avatar_error:
+                raise error(f"{project}: {doc.avatar_error}")
+            no_gl = _no_gl_sentence(app, project, frames.start, Path(pattern), size)
+            pictures = avatar_pictures(doc, frames, size, no_gl, error)
+            count = frames.stop - frames.start
+            return write_png_sequence(
+                pattern, pictures, range(frames.start, frames.stop), count, progress
+            )
         finally:
-            renderer.release_gl()
-            del fbo  # its GL objects go while the context is current
-    finally:
-        context.doneCurrent()
-        surface.destroy()
-    return image.convertToFormat(QImage.Format.Format_RGB32)
+            doc.discard_recovery()
 
 
 def _framebuffer(width: int, height: int) -> QOpenGLFramebufferObject | None:

@@ -1,0 +1,158 @@
+"""The work behind `stickanimator export` (every format, picked by suffix) and
+`stickanimator import-bvh`, kept out of cli.py so the argument handling stays small.
+
+Each function raises the CLI's `error` class (BadInput) with one sentence for bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+from .api import Animation
+
+Progress = Callable[[float], bool]
+
+
+def _warn(sentence: str) -> None:
+    print(f"\rstickanimator: warning: {sentence}", file=sys.stderr)
+
+
+def per_avatar_path(out: Path, avatar_path: str | None) -> Path:
+    """OUT.ext -> OUT_AVATAR.ext, for one file per --avatar."""
+    label = Path(avatar_path).stem if avatar_path else "default"
+    return out.with_name(f"{out.stem}_{label}{out.suffix}")
+
+
+def _posed(anim: Animation, avatar_path, frames: slice, error):
+    from .io.avatar import AvatarError
+    from .io.export_motion import posed_avatar
+
+    try:
+        return posed_avatar(anim, avatar_path, frames, _warn, anim.stick3d())
+    except AvatarError as exc:
+        raise error(str(exc)) from None
+
+
+def _project_name(anim: Animation) -> str:
+    return anim.path.stem if anim.path is not None else "Untitled"
+
+
+def export_one(
+    anim: Animation,
+    out: Path,
+    avatar_path: str | None,
+    frames: slice,
+    args: argparse.Namespace,
+    error: type[Exception],
+    progress: Progress,
+) -> None:
+    """Write one export of `anim` on `frames` to `out`, its format from the suffix."""
+    ext = out.suffix.lower()
+    fps = anim.settings.fps
+    try:
+        if ext == ".json":
+            from .io.frames_export import avatar_section, frames_document, write_frames
+
+            posed = _posed(anim, avatar_path, frames, error)
+            avatar = avatar_section(posed.avatar, posed.motion, posed.mapping)
+            doc = frames_document(fps, anim.frames2d(), anim.stick3d(), frames, avatar)
+            write_frames(doc, out, progress)
+        elif ext in (".glb", ".gltf"):
+            from .io.gltf_export import write_animated_gltf
+
+            posed = _posed(anim, avatar_path, frames, error)
+            write_animated_gltf(out, posed.avatar, posed.motion, fps, _project_name(anim), progress)
+        elif ext == ".bvh":
+            from .io.bvh_export import avatar_bvh, stick_bvh, write_bvh
+
+            if args.skeleton == "stick":
+                data = stick_bvh(anim.stick3d()[frames], fps)
+            else:
+                posed = _posed(anim, avatar_path, frames, error)
+                data = avatar_bvh(posed.avatar.skeleton, posed.motion, fps)
+            progress(0.5)
+            write_bvh(out, data)
+        else:
+            _export_pictures(anim, out, avatar_path, frames, args, error, progress)
+    except ValueError as exc:
+        if isinstance(exc, error):
+            raise
+        raise error(f"cannot export {out.name}: {exc}") from None
+    progress(1.0)
+
+
+def _export_pictures(anim, out: Path, avatar_path, frames: slice, args, error, progress) -> None:
+    from .cli import parse_size
+    from .io import video_export
+
+    ext = out.suffix.lower()
+    size = parse_size(args.size, video_export.SIZE_FOR[ext], 16, 8192)
+    if ext == ".mp4" and (size[0] % 2 or size[1] % 2):
+        raise error(f"--size {size[0]}x{size[1]}: an MP4 needs even sides")
+    f2 = anim.frames2d()
+
+    def sticks():
+        return video_export.StickPainter(
+            f2.parts[frames],
+            f2.head_center[frames],
+            f2.head_radius[frames],
+            f2.eyes[frames],
+            size,
+            mode="YCbCr" if ext == ".mp4" else "RGB",
+        ).frames()
+
+    def avatars():
+        from .ui import render
+
+        posed = _posed(anim, avatar_path, frames, error)
+        command = " ".join(["stickanimator", *sys.argv[1:]]) if sys.argv[1:] else "stickanimator"
+        no_gl = render.gui_application(error, command)
+        return render.posed_pictures(
+            posed.avatar, posed.mapping, posed.motion.world_matrices, size, no_gl, error
+        )
+
+    if args.view == "stick":
+        pictures = sticks()
+    elif args.view == "avatar":
+        pictures = avatars()
+    else:
+        pictures = video_export.side_by_side(sticks(), avatars())
+    count = frames.stop - frames.start
+    if ext == ".gif":
+        video_export.write_gif(out, pictures, count, anim.settings.fps, progress)
+    elif ext == ".mp4":
+        video_export.write_mp4(out, pictures, count, anim.settings.fps, progress)
+    else:
+        pattern = video_export.sequence_pattern(out)
+        video_export.write_png_sequence(
+            pattern, pictures, range(frames.start, frames.stop), count, progress
+        )
+
+
+def import_bvh(clip: Path, out: Path, every: int, error: type[Exception]) -> str:
+    """Trace `clip` into a project written to `out`; the report's text (keys, frames, the
+    re-lifted animation's error over every frame)."""
+    from .io.bvh import BVHError, read_bvh
+    from .io.bvh_import import TraceError, project_from_trace, relift_error, trace
+
+    try:
+        motion = read_bvh(clip)
+        traced = trace(motion)
+    except (BVHError, TraceError) as exc:
+        raise error(f"{clip.name}: {exc}" if isinstance(exc, TraceError) else str(exc)) from None
+    anim = Animation(project_from_trace(traced, every))
+    err = relift_error(traced, anim.stick3d())
+    try:
+        anim.save(out)
+    except OSError as exc:
+        raise error(f"cannot write {out}: {exc.strerror or exc}") from None
+    return (
+        f"wrote {out}: {len(anim.project.keys)} keys over {traced.frame_count} frames at "
+        f"{anim.settings.fps} fps (a key every {every}); the re-lifted animation is "
+        f"{err['mean_3d']:.1f} % of the figure's height from the clip on average "
+        f"(95 % of points within {err['p95_3d']:.1f} %; on the picture plane "
+        f"{err['mean_2d']:.1f} %, {err['p95_2d']:.1f} %)"
+    )
