@@ -239,8 +239,9 @@ def write_mp4(
 ) -> bool:
     """An H.264 MP4 (yuv420p, so every player opens it) at `fps`; the picture sides must be
     even. False when cancelled (nothing written)."""
-    import av
     from fractions import Fraction
+
+    import av
 
     path = Path(path)
     tmp = _temp_beside(path)

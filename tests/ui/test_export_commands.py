@@ -1,0 +1,161 @@
+"""`stickanimator export` by suffix, `render --frames`, `import-bvh`, and File ▸ Export's
+new formats with progress and cancel."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from stickanimator.api import Animation
+from stickanimator.cli import main
+from stickanimator.io.bvh import read_bvh
+from stickanimator.resources import resource_path
+from stickanimator.ui.exports import EXPORTS
+from tests.conftest import asset
+from tests.ui.test_render import assert_a_picture_of_the_avatar
+
+WAVE = resource_path("examples", "wave.stick")  # 90 frames
+
+
+@pytest.mark.parametrize("suffix", [".glb", ".gltf", ".bvh", ".gif", ".mp4", ".json"])
+def test_export_picks_the_format_by_suffix(tmp_path, suffix):
+    out = tmp_path / f"wave{suffix}"
+    assert main(["export", str(WAVE), "-o", str(out), "--frames", "10:40"]) == 0
+    head = out.read_bytes()[:16]
+    magic = {".glb": b"glTF", ".gltf": b"{", ".bvh": b"HIERARCHY", ".gif": b"GIF89a"}
+    if suffix in magic:
+        assert head.startswith(magic[suffix])
+    if suffix == ".mp4":
+        assert head[4:8] == b"ftyp"
+    if suffix == ".json":
+        assert json.loads(out.read_text())["frame_count"] == 30
+    if suffix == ".bvh":
+        assert read_bvh(out).frame_count == 30
+
+
+def test_png_sequence_is_numbered_by_frame(tmp_path):
+    out = tmp_path / "wave.png"
+    assert main(["export", str(WAVE), "-o", str(out), "--frames", "3:6", "--size", "64x48"]) == 0
+    names = sorted(p.name for p in tmp_path.glob("wave_*.png"))
+    assert names == ["wave_0003.png", "wave_0004.png", "wave_0005.png"]
+    with Image.open(tmp_path / names[0]) as picture:
+        assert picture.size == (64, 48)
+
+
+def test_stick_skeleton_bvh(tmp_path):
+    out = tmp_path / "stick.bvh"
+    assert main(["export", str(WAVE), "-o", str(out), "--skeleton", "stick"]) == 0
+    assert read_bvh(out).names[:2] == ["Hips", "Spine"]
+
+
+@pytest.mark.assets
+def test_one_file_per_avatar(tmp_path):
+    out = tmp_path / "wave.glb"
+    rig = asset("gltf", "rigged_figure.glb")
+    vrm = asset("vrm", "cryptovoxels.vrm")
+    args = ["export", str(WAVE), "-o", str(out), "--avatar", str(rig), "--avatar", str(vrm)]
+    assert main(args) == 0
+    assert sorted(p.name for p in tmp_path.glob("*.glb")) == [
+        "wave_cryptovoxels.glb",
+        "wave_rigged_figure.glb",
+    ]
+
+
+def test_bad_export_requests_are_one_sentence(tmp_path, capsys):
+    assert main(["export", str(WAVE), "-o", str(tmp_path / "x.avi")]) == 2
+    assert "use one of .json, .glb" in capsys.readouterr().err
+    assert main(["export", str(WAVE), "-o", str(tmp_path / "x.mp4"), "--size", "33x20"]) == 2
+    assert "even sides" in capsys.readouterr().err
+    missing = tmp_path / "none.glb"
+    assert main(["export", str(WAVE), "-o", str(tmp_path / "x.glb"), "--avatar", str(missing)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert not (tmp_path / "x.glb").exists()
+
+
+def test_render_a_range_writes_one_png_per_frame(qapp, tmp_path):
+    pattern = tmp_path / "out_%04d.png"
+    assert (
+        main(["render", str(WAVE), "--frames", "18:21", "-o", str(pattern), "--size", "160x120"])
+        == 0
+    )
+    names = sorted(p.name for p in tmp_path.glob("out_*.png"))
+    assert names == ["out_0018.png", "out_0019.png", "out_0020.png"]
+    with Image.open(tmp_path / names[0]) as picture:
+        assert_a_picture_of_the_avatar(np.asarray(picture.convert("RGB")).astype(int))
+
+
+def test_avatar_and_side_by_side_gif(qapp, tmp_path):
+    out = tmp_path / "both.gif"
+    args = ["export", str(WAVE), "-o", str(out), "--frames", "0:5", "--view", "both"]
+    assert main([*args, "--size", "160x120"]) == 0
+    with Image.open(out) as gif:
+        assert gif.size == (320, 120) and gif.n_frames == 5
+        rgb = np.asarray(gif.convert("RGB")).astype(int)
+    assert (rgb[:, :160].min(axis=2) < 100).sum() > 50  # the stick figure on the left
+    right = rgb[:60, 160:]  # above the horizon: sky and the avatar's coloured clothes
+    sky = right[2, 2]
+    avatar = (np.ptp(right, axis=2) > 60) & (np.abs(right - sky).sum(axis=2) > 90)
+    assert avatar.mean() > 0.03
+
+
+@pytest.mark.assets
+@pytest.mark.parametrize(
+    "clip", ["cmu_02_01_walk.bvh", "cmu_10_01_soccer_kick_daz.bvh", "01_01.bvh"]
+)
+def test_import_bvh_makes_an_ordinary_project(tmp_path, capsys, clip):
+    out = tmp_path / "walk.stick"
+    path = asset("bvh", clip)
+    assert main(["import-bvh", str(path), "-o", str(out), "--every", "10"]) == 0
+    report = capsys.readouterr().out
+    assert "re-lifted animation is" in report and "% of the figure's height" in report
+    anim = Animation.load(out)
+    motion = read_bvh(path)
+    seconds = (motion.frame_count - 1) * motion.frame_time
+    assert anim.settings.fps == 30
+    assert anim.settings.duration_frames == int(seconds * 30 + 1e-6) + 1
+    keys = sorted(anim.project.keys)
+    assert keys[:3] == [0, 10, 20] and keys[-1] == anim.settings.duration_frames - 1
+    # traced facing the viewer: the left arm and leg start on the screen's right
+    first = anim.project.keys[0]
+    assert (
+        first.parts[1, 4, 0] > first.parts[2, 4, 0] or first.parts[3, 4, 0] > first.parts[4, 4, 0]
+    )
+    assert any(np.any(k.depth != 0) for k in anim.project.keys.values())
+    # the project is editable as any other: a key can be deleted and the file saved again
+    anim.delete_key(keys[1])
+    anim.save(out)
+
+
+def test_import_bvh_refuses_a_bad_clip(tmp_path, capsys):
+    bad = tmp_path / "bad.bvh"
+    bad.write_text("HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n")
+    assert main(["import-bvh", str(bad), "-o", str(tmp_path / "x.stick")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("stickanimator: bad.bvh") and "Traceback" not in err
+    assert not (tmp_path / "x.stick").exists()
+
+
+# -- File ▸ Export -----------------------------------------------------------------------------
+@pytest.mark.parametrize(
+    "label",
+    [
+        "Animated GLB (Avatar)…",
+        "BVH (Avatar Skeleton)…",
+        "BVH (Stick Figure Skeleton)…",
+        "GIF (Stick Figure)…",
+        "MP4 Video (Side by Side)…",
+    ],
+)
+def test_file_export_formats_with_progress_and_cancel(window, tmp_path, label):
+    window.doc.open(WAVE)
+    export = {e.label: e for e in EXPORTS}[label]
+    assert label in [a.text() for a in window.export_menu.actions()]
+    out = tmp_path / f"wave{export.suffix}"
+    assert not window.run_export(export, out, cancel_at=0.5)
+    assert not out.exists()
+    assert window.run_export(export, out)
+    assert out.stat().st_size > 1000
