@@ -52,7 +52,9 @@ def _as_lists(a: np.ndarray, digits: int):
     r = np.round(a, digits)
     if np.isfinite(r).all():
         return r.tolist()
-    return np.where(np.isfinite(r), r, None).tolist()
+    out = r.astype(object)
+    out[~np.isfinite(r)] = None
+    return out.tolist()
 
 
 def frames_document(

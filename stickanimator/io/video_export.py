@@ -174,17 +174,15 @@ def _gif_palette(first: Image.Image) -> tuple[Image.Image, int, int]:
     return palette, corner, 254
 
 
-def write_gif(
-    path: str | os.PathLike,
-    pictures: Iterable[Image.Image],
-    count: int,
-    fps: float,
-    progress: Progress | None = None,
-) -> bool:
-    """An looping animated GIF of `count` pictures at `fps`; False when cancelled (nothing
-    written)."""
-    path = Path(path)
-    frames: list[Image.Image] = []
+class _Cancelled(Exception):
+    pass
+
+
+def _gif_frames(pictures: Iterable[Image.Image], count: int, progress: Progress | None):
+    """The pictures quantized to one palette made from the first; a repeated frame gets its
+    corner pixel under a twin palette index of the same colour, because GIF writers fold a
+    repeated frame into the one before, and then a hold would lose its frames in players
+    that count them."""
     palette: Image.Image | None = None
     corner = twin = 0
     previous = b""
@@ -199,32 +197,45 @@ def write_gif(
             corner, twin = (first, twin if first != twin else corner)
         raw = q.tobytes()
         if raw == previous and not flipped and q.getpixel((0, 0)) == corner:
-            # GIF writers fold a repeated frame into the one before; the corner pixel takes
-            # the same colour under another palette index, so every project frame stays a
-            # frame (a hold keeps its length in players that count frames)
             q.putpixel((0, 0), twin)
             flipped = True
         else:
             flipped = False
         previous = raw
-        frames.append(q)
+        yield q
         if not _tick(progress, i, count):
-            return False
-    if not frames:
+            raise _Cancelled
+
+
+def write_gif(
+    path: str | os.PathLike,
+    pictures: Iterable[Image.Image],
+    count: int,
+    fps: float,
+    progress: Progress | None = None,
+) -> bool:
+    """A looping animated GIF of `count` pictures at `fps`, one GIF frame per picture;
+    False when cancelled (nothing written)."""
+    path = Path(path)
+    frames = _gif_frames(pictures, count, progress)
+    first = next(frames, None)
+    if first is None:
         raise ValueError("there are no frames to export")
     tmp = _temp_beside(path)
     try:
-        frames[0].save(
+        first.save(
             tmp,
             "GIF",
             save_all=True,
-            append_images=frames[1:],
-            duration=gif_durations(len(frames), fps),
+            append_images=frames,  # consumed one by one while Pillow writes
+            duration=gif_durations(count, fps),
             loop=0,
             disposal=1,
             optimize=False,
         )
         os.replace(tmp, path)
+    except _Cancelled:
+        return False
     finally:
         tmp.unlink(missing_ok=True)
     return True

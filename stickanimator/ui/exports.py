@@ -207,3 +207,48 @@ EXPORTS = (
         for view in VIEWS
     ),
 )
+
+
+def import_motion(clip: Path, target: Path, every: int = 15) -> str:
+    """Trace a BVH clip into a project saved as `target` (io.bvh_import); the one-line
+    report of how close the re-lifted animation comes to the clip. Raises ValueError (the
+    BVH reader's and tracer's errors are ValueErrors) or OSError with one sentence."""
+    from ..api import Animation
+    from ..io.bvh import read_bvh
+    from ..io.bvh_import import project_from_trace, relift_error, trace
+
+    traced = trace(read_bvh(clip))
+    anim = Animation(project_from_trace(traced, every))
+    err = relift_error(traced, anim.stick3d())
+    anim.save(target)
+    return (
+        f"Imported {clip.name}: {len(anim.project.keys)} keys; the animation is "
+        f"{err['mean_3d']:.1f} % of the figure's height from the clip on average."
+    )
+
+
+def import_motion_dialog(window) -> None:
+    """File ▸ Import Motion (BVH): pick a clip, pick where its project goes, open it."""
+    from PySide6.QtWidgets import QApplication, QFileDialog
+
+    clip, _ = QFileDialog.getOpenFileName(
+        window, "Import Motion (BVH)", window._last_dir(), "BVH motion capture (*.bvh)"
+    )
+    if not clip:
+        return
+    suggestion = str(Path(clip).with_suffix(".stick"))
+    target, _ = QFileDialog.getSaveFileName(
+        window, "Save the Imported Motion as a Project", suggestion, "StickAnimator (*.stick)"
+    )
+    if not target:
+        return
+    target_path = Path(target if target.lower().endswith(".stick") else target + ".stick")
+    window.show_message(f"Tracing {Path(clip).name}…")
+    QApplication.processEvents()
+    try:
+        report = import_motion(Path(clip), target_path)
+    except (OSError, ValueError) as exc:
+        window.show_error(f"Could not import {Path(clip).name}: {exc}")
+        return
+    if window.open_path(target_path):
+        window.show_message(report)

@@ -30,7 +30,7 @@ from ..core.pose import PART_NAMES
 from ..resources import resource_path
 from .avatar_view import AvatarView
 from .dialogs import AboutDialog, GuideDialog, MappingDialog, SettingsDialog, show_error
-from .exports import EXPORTS
+from .exports import EXPORTS, import_motion_dialog
 from .messages import edit_message, plural
 from .sketch import SketchView
 from .state import EditorState, Player, neighbour_keys
@@ -277,6 +277,7 @@ class MainWindow(QMainWindow):
         file_menu.addActions([act["save"], act["save_as"]])
         file_menu.addSeparator()
         file_menu.addActions([act["import_avatar"], act["default_avatar"]])
+        file_menu.addAction("Import &Motion (BVH)…", lambda: import_motion_dialog(self))
         self.export_menu = file_menu.addMenu("&Export")
         self._fill_exports()
         file_menu.addSeparator()
