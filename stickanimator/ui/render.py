@@ -66,7 +66,7 @@ def render_png(
             doc.discard_recovery()  # nothing was edited: leave no autosave session behind
     if image.width() != width or image.height() != height:
         raise RuntimeError(f"the framebuffer gave {image.width()}x{image.height()} pixels")
-    if not image.save(str(output), "PNG")  # type: ignore[call-overload]:
+    if not image.save(str(output), "PNG"):  # type: ignore[call-overload]
         raise error(f"cannot write {output}")
     return output
 
