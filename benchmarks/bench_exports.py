@@ -111,7 +111,9 @@ def main() -> None:
     if len(sys.argv) > 1:
         print(json.dumps(run_case(sys.argv[1])))
         return
-    print(f"{'case':<20} {'frames':>6} {'evaluate':>9} {'solve':>7} {'write':>7} {'MB':>7} {'peak RSS':>9}")
+    print(
+        f"{'case':<20} {'frames':>6} {'evaluate':>9} {'solve':>7} {'write':>7} {'MB':>7} {'peak RSS':>9}"
+    )
     for name in CASES:
         done = subprocess.run(
             [sys.executable, __file__, name], capture_output=True, text=True, check=True

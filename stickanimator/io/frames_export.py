@@ -3,7 +3,7 @@ checking the engine from outside.
 
 The file is streamed: arrays are kept as numpy arrays (`Rounded`) until they are written, a
 block of frames at a time, so a 10-minute export never holds the whole text or a nested list
-of it in memory. The output is the same compact JSON `json.dumps` would make.
+of it in memory. Numbers are written by orjson (shortest round-trip form, NaN as null).
 """
 
 from __future__ import annotations
@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import IO, Any
 
 import numpy as np
+import orjson
 
 from ..core.pose import PART_NAMES
 
@@ -34,27 +35,25 @@ class Rounded:
     values: np.ndarray
     digits: int = STICK_DIGITS
 
-    def blocks(self) -> Iterator[str]:
-        """The JSON text of the array in pieces, a block of rows each."""
-        a = np.asarray(self.values, dtype=float)
+    def blocks(self) -> Iterator[bytes]:
+        """The JSON text of the array in pieces, a block of rows each (orjson writes numpy
+        arrays directly, NaN as null, each float in its shortest form)."""
+        a = np.asarray(self.values, dtype=np.float64)
         if a.ndim == 0:
-            yield json.dumps(_as_lists(a, self.digits))
+            yield _dumps(np.round(a, self.digits).reshape(1))[1:-1]
             return
-        yield "["
+        if len(a) == 0:
+            yield b"[]"
+            return
+        yield b"["
         for start in range(0, len(a), _BLOCK):
-            chunk = _as_lists(a[start : start + _BLOCK], self.digits)
-            text = json.dumps(chunk, separators=(",", ":"), allow_nan=False)[1:-1]
-            yield ("," if start else "") + text
-        yield "]"
+            chunk = np.ascontiguousarray(np.round(a[start : start + _BLOCK], self.digits)) + 0.0
+            yield (b"," if start else b"") + _dumps(chunk)[1:-1]
+        yield b"]"
 
 
-def _as_lists(a: np.ndarray, digits: int):
-    r = np.round(a, digits)
-    if np.isfinite(r).all():
-        return r.tolist()
-    out = r.astype(object)
-    out[~np.isfinite(r)] = None
-    return out.tolist()
+def _dumps(value: Any) -> bytes:
+    return orjson.dumps(value, option=orjson.OPT_SERIALIZE_NUMPY)
 
 
 def frames_document(
@@ -96,24 +95,24 @@ def avatar_section(avatar, motion, mapping) -> dict:
     }
 
 
-def _pieces(value: Any) -> Iterator[str]:
+def _pieces(value: Any) -> Iterator[bytes]:
     if isinstance(value, Rounded):
         yield from value.blocks()
     elif isinstance(value, dict):
-        yield "{"
+        yield b"{"
         for k, (key, item) in enumerate(value.items()):
-            yield ("," if k else "") + json.dumps(str(key)) + ":"
+            yield (b"," if k else b"") + _dumps(str(key)) + b":"
             yield from _pieces(item)
-        yield "}"
+        yield b"}"
     elif isinstance(value, np.ndarray):
         yield from Rounded(value).blocks()
     else:
-        yield json.dumps(value, separators=(",", ":"), allow_nan=False)
+        yield json.dumps(value, separators=(",", ":"), allow_nan=False).encode("utf-8")
 
 
 def dumps_frames(doc: dict) -> str:
     """The whole export as one string (for small exports and tests)."""
-    return "".join(_pieces(doc))
+    return b"".join(_pieces(doc)).decode("utf-8")
 
 
 @contextmanager
@@ -146,7 +145,7 @@ def write_frames(
     try:
         with atomic_stream(path) as out:
             for piece in _pieces(doc):
-                out.write(piece.encode("utf-8"))
+                out.write(piece)
                 done += 1
                 if progress is not None and not progress(min(done / total, 0.99)):
                     raise _Cancelled

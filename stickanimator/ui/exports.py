@@ -43,43 +43,29 @@ def document_motion(doc, frames: slice | None = None):
     )
 
 
-def _frames_avatar_section(doc, frames: slice, stick3d):
-    """The export's 'avatar' part, for the avatar the document shows (the default one when
-    the project's cannot be loaded, as in the view), or None without an avatar."""
-    from ..io import avatar_export
-
-    retargeter = doc.avatar_retargeter
-    if retargeter is None:
-        return None
-    return avatar_export.solved_avatar_section(
-        doc.avatar,
-        doc.avatar_mapping,
-        retargeter,
-        stick3d,
-        doc.frames2d.eyes,
-        doc.key_frames(),
-        doc.settings.root_motion,
-        frames,
-    )
+def _scaled(progress: Progress, lo: float, hi: float) -> Progress:
+    return lambda f: progress(lo + (hi - lo) * f)
 
 
 def export_frames_json(doc, path: Path, progress: Progress) -> bool:
-    """Every frame as the frames JSON of CONVENTIONS.md."""
-    from ..io.frames_export import frames_document, write_frames
+    """Every frame as the frames JSON of CONVENTIONS.md, streamed to the file."""
+    from ..io.frames_export import avatar_section, frames_document, write_frames
 
     if not progress(0.05):
         return False
     frames2d = doc.frames2d
-    if not progress(0.3):
+    if not progress(0.2):
         return False
     stick3d = doc.stick3d
-    if not progress(0.55):
+    if not progress(0.35):
         return False
-    frames = slice(0, doc.frame_count)
-    avatar = _frames_avatar_section(doc, frames, stick3d)
-    if not progress(0.8):
+    motion = document_motion(doc)
+    avatar = None if motion is None else avatar_section(doc.avatar, motion, doc.avatar_mapping)
+    if not progress(0.6):
         return False
-    write_frames(frames_document(doc.settings.fps, frames2d, stick3d, frames, avatar), path)
+    document = frames_document(doc.settings.fps, frames2d, stick3d, None, avatar)
+    if not write_frames(document, path, _scaled(progress, 0.6, 1.0)):
+        return False
     progress(1.0)
     return True
 
@@ -89,10 +75,6 @@ def _needs_avatar(doc):
     if motion is None:
         raise ValueError("no avatar could be loaded, so there is no avatar motion to export")
     return motion
-
-
-def _scaled(progress: Progress, lo: float, hi: float) -> Progress:
-    return lambda f: progress(lo + (hi - lo) * f)
 
 
 def export_gltf(doc, path: Path, progress: Progress) -> bool:

@@ -159,3 +159,20 @@ def test_file_export_formats_with_progress_and_cancel(window, tmp_path, label):
     assert not out.exists()
     assert window.run_export(export, out)
     assert out.stat().st_size > 1000
+
+
+@pytest.mark.assets
+def test_file_import_motion_opens_the_traced_project(window, tmp_path, monkeypatch):
+    from PySide6.QtWidgets import QFileDialog
+
+    from stickanimator.ui.exports import import_motion_dialog
+
+    clip = asset("bvh", "cmu_02_01_walk.bvh")
+    target = tmp_path / "walk.stick"
+    monkeypatch.setattr(QFileDialog, "getOpenFileName", lambda *a, **k: (str(clip), ""))
+    monkeypatch.setattr(QFileDialog, "getSaveFileName", lambda *a, **k: (str(target)[:-6], ""))
+    import_motion_dialog(window)
+    assert target.exists()
+    assert window.doc.frame_count == Animation.load(target).settings.duration_frames
+    assert len(window.doc.key_frames()) == len(Animation.load(target).project.keys) > 3
+    assert "from the clip" in window.statusBar().currentMessage()
