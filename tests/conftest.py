@@ -7,11 +7,7 @@ from pathlib import Path
 
 import pytest
 
-ASSETS = Path(
-    os.environ.get(
-        "STICKANIMATOR_ASSETS", Path(__file__).resolve().parents[1].parent / "shared" / "assets"
-    )
-)
+ASSETS = Path(os.environ.get("STICKANIMATOR_ASSETS", Path(__file__).resolve().parents[1].parent / "shared" / "assets"))
 
 
 @pytest.fixture(scope="session")

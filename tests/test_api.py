@@ -10,26 +10,15 @@ from .core.figures import PELVIS, line
 
 def strokes(hand_y):
     shoulder = (0, 71.25)
-    return [
-        line((0, 100), PELVIS),
-        line(shoulder, (70, hand_y)),
-        line(shoulder, (-70, 20)),
-        line(PELVIS, (25, -100)),
-        line(PELVIS, (-25, -100)),
-    ]
+    return [line((0, 100), PELVIS), line(shoulder, (70, hand_y)), line(shoulder, (-70, 20)),
+            line(PELVIS, (25, -100)), line(PELVIS, (-25, -100))]
 
 
 def test_draw_evaluate_save_and_reload(tmp_path):
     anim = Animation.new(fps=24, duration_frames=60)
     for frame, hand_y in ((0, 20), (30, 140), (59, 20)):
         results = anim.draw(frame, strokes(hand_y))
-        assert [r.part for r in results] == [
-            "torso",
-            "left_arm",
-            "right_arm",
-            "left_leg",
-            "right_leg",
-        ]
+        assert [r.part for r in results] == ["torso", "left_arm", "right_arm", "left_leg", "right_leg"]
     f2d = anim.frames2d()
     assert f2d.parts.shape == (60, 5, 5, 2)
     assert anim.stick3d().shape == (60, 5, 5, 3)

@@ -26,13 +26,8 @@ def project(tmp_path) -> Path:
 
 
 def run(*args):
-    return subprocess.run(
-        [sys.executable, "-m", "stickanimator", *args],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
+    return subprocess.run([sys.executable, "-m", "stickanimator", *args], cwd=ROOT,
+                          capture_output=True, text=True, timeout=120)
 
 
 def test_export_frames_json_matches_the_engine(project, tmp_path, capsys):
@@ -50,14 +45,7 @@ def test_export_frames_json_matches_the_engine(project, tmp_path, capsys):
     rot = np.array(avatar["local_rotations"])
     assert rot.shape == (40, len(avatar["joints"]), 4)
     assert np.allclose(np.linalg.norm(rot, axis=-1), 1.0, atol=1e-6)
-    assert set(avatar["mapping"]) >= {
-        "torso",
-        "left_arm",
-        "right_arm",
-        "left_leg",
-        "right_leg",
-        "head",
-    }
+    assert set(avatar["mapping"]) >= {"torso", "left_arm", "right_arm", "left_leg", "right_leg", "head"}
 
 
 def test_export_a_frame_range(project, tmp_path):
