@@ -167,6 +167,11 @@ def animated_gltf(
         for j in range(J)
     ]
     roots = [j for j in range(J) if sk.parents[j] < 0]
+    # a skin's joints need one common root: several skeleton roots hang under one plain node
+    top = roots[0]
+    if len(roots) > 1:
+        nodes.append(pygltflib.Node(name=f"{avatar.name or 'avatar'} skeleton", children=roots))
+        top = len(nodes) - 1
     # materials, textures, meshes, skins
     images: list[pygltflib.Image] = []
     textures: list[pygltflib.Texture] = []
@@ -178,8 +183,7 @@ def animated_gltf(
     for m_index, mesh in enumerate(avatar.meshes):
         if progress is not None and not progress(0.4 * m_index / max(len(avatar.meshes), 1)):
             return None
-        used = np.unique(np.asarray(mesh.joints)[np.asarray(mesh.weights) > 0])
-        skin_joints = np.arange(J) if len(used) == 0 else np.arange(J)
+        skin_joints = np.arange(J)  # the mesh's inverse binds are aligned with the skeleton
         ibm = np.asarray(mesh.inverse_bind, dtype=np.float64)[skin_joints]
         key = ibm.astype(np.float32).tobytes()
         if key not in skin_of:
@@ -188,7 +192,7 @@ def animated_gltf(
                 pygltflib.Skin(
                     inverseBindMatrices=acc,
                     joints=[int(j) for j in skin_joints],
-                    skeleton=roots[0] if len(roots) == 1 else None,
+                    skeleton=top,
                 )
             )
             skin_of[key] = len(skins) - 1
@@ -274,7 +278,7 @@ def animated_gltf(
     gltf = pygltflib.GLTF2(
         asset=pygltflib.Asset(generator="StickAnimator", version="2.0"),
         scene=0,
-        scenes=[pygltflib.Scene(name=name, nodes=roots + mesh_nodes)],
+        scenes=[pygltflib.Scene(name=name, nodes=[top, *mesh_nodes])],
         nodes=nodes,
         meshes=meshes,
         materials=materials,

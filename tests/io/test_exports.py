@@ -386,3 +386,38 @@ def test_undrawn_parts_are_null_in_the_frames_json(anim):
     s3[:, 3] = np.nan
     loaded = json.loads(dumps_frames(frames_document(30, f2, s3)))
     assert loaded["stick3d"][0][3][0] == [None, None, None]
+
+
+def test_a_skeleton_with_two_roots_exports_valid_glb_and_one_rooted_bvh(tmp_path):
+    import dataclasses
+
+    from stickanimator.core.retarget import AvatarMotion
+    from stickanimator.core.skeleton import Avatar, Skeleton
+    from stickanimator.io.avatar import default_avatar, load_humanoid
+
+    base, _ = load_humanoid(default_avatar())
+    sk = base.skeleton
+    two = Skeleton(
+        names=[*sk.names, "Prop"],
+        parents=np.append(sk.parents, -1),
+        rest_translations=np.vstack([sk.rest_translations, [0.5, 0.0, 0.0]]),
+        rest_rotations=np.vstack([sk.rest_rotations, [0.0, 0.0, 0.0, 1.0]]),
+        rest_scales=np.vstack([sk.rest_scales, [1.0, 1.0, 1.0]]),
+    )
+    meshes = [
+        dataclasses.replace(m, inverse_bind=np.concatenate([m.inverse_bind, np.eye(4)[None]]))
+        for m in base.meshes
+    ]
+    avatar = Avatar(name="two", source="two", skeleton=two, meshes=meshes)
+    q = np.tile(two.rest_rotations, (4, 1, 1))
+    root = np.linspace([0, 0, 0], [0.3, 0, 0], 4)
+    motion = AvatarMotion(q, root, two.world_matrices(q, root))
+    out = tmp_path / "two.glb"
+    write_animated_gltf(out, avatar, motion, 30, "two")
+    _assert_valid(out)
+    bvh_file = tmp_path / "two.bvh"
+    write_bvh(bvh_file, avatar_bvh(two, motion, 30))
+    back = read_bvh(bvh_file)
+    assert back.names[0] == "Root" and list(back.parents).count(-1) == 1
+    got = back.world_positions()[:, [back.index(n) for n in two.names]]
+    assert np.abs(got - motion.world_positions).max() < 1e-5
