@@ -13,6 +13,7 @@ from __future__ import annotations
 import io as _io
 import os
 import re
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -119,14 +120,11 @@ def bvh_text(data: BVHData) -> str:
             children[int(p)].append(j)
     lines: list[str] = ["HIERARCHY"]
     columns: list[np.ndarray] = []
-    eulers = np.degrees(
-        np.unwrap(
-            Rotation.from_quat(data.rotations.reshape(-1, 4))
-            .as_euler(EULER_ORDER, degrees=False)
-            .reshape(F, J, 3),
-            axis=0,
-        )
-    )
+    with warnings.catch_warnings():
+        # at gimbal lock scipy sets the third angle to zero: the rotation is still exact
+        warnings.filterwarnings("ignore", "Gimbal lock detected", UserWarning)
+        angles = Rotation.from_quat(data.rotations.reshape(-1, 4)).as_euler(EULER_ORDER)
+    eulers = np.degrees(np.unwrap(angles.reshape(F, J, 3), axis=0))
 
     def vec(v) -> str:
         return " ".join(f"{float(x):.6f}" for x in v)

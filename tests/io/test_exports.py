@@ -235,8 +235,8 @@ def _to_blender(points: np.ndarray) -> np.ndarray:
     return np.stack([points[..., 0], -points[..., 2], points[..., 1]], axis=-1)
 
 
-def _frames_export(anim, tmp_path) -> dict:
-    posed = posed_avatar(anim)
+def _frames_export(anim, tmp_path, avatar_path=None) -> dict:
+    posed = posed_avatar(anim, avatar_path)
     doc = frames_document(
         anim.settings.fps,
         anim.frames2d(),
@@ -266,10 +266,14 @@ def _assert_blender_agrees(probe: dict, names, want: np.ndarray, height: float, 
         assert err < 0.01 * height, (f, err, height)
 
 
-def test_blender_imports_the_glb_with_the_frames_export_motion(anim, tmp_path):
-    frames = _frames_export(anim, tmp_path)
+@pytest.mark.parametrize(
+    "rig", [None, ("gltf", "cesium_man_2017_unnamed.glb"), ("vrm", "cryptovoxels.vrm")]
+)
+def test_blender_imports_the_glb_with_the_frames_export_motion(anim, tmp_path, rig):
+    avatar_path = asset(*rig) if rig else None
+    frames = _frames_export(anim, tmp_path, avatar_path)
     names, want, height = _extremities(frames)
-    posed = posed_avatar(anim)
+    posed = posed_avatar(anim, avatar_path)
     out = tmp_path / "jacks.glb"
     write_animated_gltf(out, posed.avatar, posed.motion, anim.settings.fps, "jacks")
     probe = _blender("glb", out, anim.settings.fps, 0, names)
@@ -277,10 +281,12 @@ def test_blender_imports_the_glb_with_the_frames_export_motion(anim, tmp_path):
     _assert_blender_agrees(probe, names, want, height, frames["frame_count"])
 
 
-def test_blender_imports_the_avatar_bvh(anim, tmp_path):
-    frames = _frames_export(anim, tmp_path)
+@pytest.mark.parametrize("rig", [None, ("gltf", "cesium_man_2017_unnamed.glb")])
+def test_blender_imports_the_avatar_bvh(anim, tmp_path, rig):
+    avatar_path = asset(*rig) if rig else None
+    frames = _frames_export(anim, tmp_path, avatar_path)
     names, want, height = _extremities(frames)
-    posed = posed_avatar(anim)
+    posed = posed_avatar(anim, avatar_path)
     out = tmp_path / "avatar.bvh"
     write_bvh(out, avatar_bvh(posed.avatar.skeleton, posed.motion, anim.settings.fps))
     probe = _blender("bvh", out, anim.settings.fps, 1, names)
