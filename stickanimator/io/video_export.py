@@ -319,13 +319,18 @@ def write_png_sequence(
     count: int,
     progress: Progress | None = None,
 ) -> list[Path]:
-    """One PNG per picture, named `pattern % number`; stops (keeping what was written)
-    when cancelled. Returns the files written."""
+    """One PNG per picture, named `pattern % number`. Returns the files written; when
+    cancelled, the ones already written are removed and the list is empty."""
     written: list[Path] = []
-    for i, (pic, n) in enumerate(zip(pictures, numbers, strict=False)):
-        out = Path(pattern % n)
-        pic.save(out, "PNG", compress_level=3)
-        written.append(out)
-        if not _tick(progress, i, count):
-            break
+    try:
+        for i, (pic, n) in enumerate(zip(pictures, numbers, strict=False)):
+            out = Path(pattern % n)
+            pic.save(out, "PNG", compress_level=3)
+            written.append(out)
+            if not _tick(progress, i, count):
+                raise _Cancelled
+    except _Cancelled:
+        for path in written:
+            path.unlink(missing_ok=True)
+        return []
     return written

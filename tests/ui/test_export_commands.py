@@ -176,3 +176,12 @@ def test_file_import_motion_opens_the_traced_project(window, tmp_path, monkeypat
     assert window.doc.frame_count == Animation.load(target).settings.duration_frames
     assert len(window.doc.key_frames()) == len(Animation.load(target).project.keys) > 3
     assert "from the clip" in window.statusBar().currentMessage()
+
+
+def test_cancelled_png_sequence_leaves_no_pictures(window, tmp_path):
+    window.doc.open(WAVE)
+    export = {e.label: e for e in EXPORTS}["PNG Sequence (Stick Figure)…"]
+    assert not window.run_export(export, tmp_path / "wave.png", cancel_at=0.5)
+    assert list(tmp_path.glob("wave_*.png")) == []
+    assert window.run_export(export, tmp_path / "wave.png")
+    assert len(list(tmp_path.glob("wave_*.png"))) == window.doc.frame_count
