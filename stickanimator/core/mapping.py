@@ -13,7 +13,7 @@ checks, which is what refuses a quadruped whose bones happen to be called `LeftU
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -44,6 +44,13 @@ class Mapping:
     right_leg: tuple[int, ...]
     head: tuple[int, ...]
     method: str = "names"
+    #: role -> how sure detection is (0..1) and why, for `inspect` and the mapping editor
+    confidence: dict[str, float] = field(default_factory=dict, compare=False, hash=False)
+    reasons: dict[str, str] = field(default_factory=dict, compare=False, hash=False)
+    #: role -> other chains detection considered (best first), for the mapping editor
+    candidates: dict[str, list[tuple[int, ...]]] = field(
+        default_factory=dict, compare=False, hash=False
+    )
 
     def chains(self) -> dict[str, tuple[int, ...]]:
         return {role: getattr(self, role) for role in ROLES}
@@ -64,8 +71,6 @@ _NOISE = {
     "bip001",
     "b",
     "def",
-    "org",
-    "mch",
     "jnt",
     "joint",
     "bone",
@@ -93,16 +98,30 @@ _HELPER_WORDS = (
     "end",
     "null",
     "grip",
+    "fk",
+    "tweak",
+    "mch",
+    "org",
+    "mstr",
+    "parent",
+    "stretch",
+    "orient",
+    "aim",
+    "tracker",
+    "look",
 )
+#: Words of segment bones (Daz `lShldrBend`/`lShldrTwist`, Unreal `upperarm_twist_01_l`):
+#: dropped from the base word, so a segment counts as part of its limb bone.
+_SEGMENT_WORDS = {"bend", "twist", "roll", "share"}
 
 #: Slot -> base names in order of preference (first match wins).
-_ARM_UPPER = ("upperarm", "uparm", "humerus", "arm")
+_ARM_UPPER = ("upperarm", "uparm", "humerus", "shldr", "arm")
 _ARM_LOWER = ("lowerarm", "forearm", "loarm", "elbow", "radius", "ulna")
 _ARM_END = ("hand", "wrist")
-_LEG_UPPER = ("upperleg", "upleg", "thigh", "femur", "hip")
+_LEG_UPPER = ("upperleg", "upleg", "thigh", "femur", "hip", "leg")
 _LEG_LOWER = ("lowerleg", "leg", "shin", "calf", "knee", "loleg", "tibia")
 _LEG_END = ("foot", "ankle")
-_PELVIS = ("hips", "pelvis", "hip", "torso")
+_PELVIS = ("hips", "pelvis", "hip", "torso", "root")
 _VRM_CHAINS = {
     "arm": ("UpperArm", "LowerArm", "Hand"),
     "leg": ("UpperLeg", "LowerLeg", "Foot"),
@@ -130,14 +149,15 @@ def parse_name(name: str) -> _Name:
         elif tok.isdigit():
             if not after_noise and number is None:  # "Bip01": the digits belong to the prefix
                 number = int(tok)
-        elif low not in _NOISE:
+        elif low not in _NOISE and not (words and low in _SEGMENT_WORDS):
             words.append(low)
         after_noise = low in _NOISE
     return _Name(side, "".join(words), number)
 
 
 def _is_helper(name: str) -> bool:
-    words = [t.lower() for t in _TOKEN.findall(name)] + [name.lower()]
+    tail = re.split(r"[:|]", name)[-1]
+    words = [t.lower() for t in _TOKEN.findall(tail)] + [tail.lower()]
     return any(w in _HELPER_WORDS or w.startswith(("ik", "pole")) and len(w) <= 6 for w in words)
 
 
@@ -164,94 +184,212 @@ def _depths(parents: np.ndarray) -> np.ndarray:
     return depth
 
 
-def _limb_by_names(parsed, parents, depth, side, stem, upper, lower, end) -> tuple[int, ...] | None:
-    def pick(bases, below=None, numbered=None):
-        for base in bases:
-            cands = [
-                j
-                for j, n in enumerate(parsed)
-                if n.side == side
-                and n.base == base
-                and (numbered is None or (n.number is not None) == numbered)
-            ]
-            if below is not None:
-                cands = [j for j in cands if j != below and _path(parents, below, j)]
-            if cands:
-                return min(cands, key=lambda j: depth[j])
-        return None
+def _limb_by_names(
+    parsed: list[_Name],
+    parents: np.ndarray,
+    depth: np.ndarray,
+    usable: np.ndarray,
+    side: str,
+    stem: str,
+    upper: tuple[str, ...],
+    lower: tuple[str, ...],
+    end: tuple[str, ...],
+) -> list[tuple[int, ...]]:
+    """Candidate chains for one limb by names, best first: (upper, lower, hand/foot), or
+    (upper, lower) when the limb has no hand bone, or (upper, hand) for a one-bone limb."""
+
+    def cands(base: str, below: int | None = None) -> list[int]:
+        out = [
+            j
+            for j, n in enumerate(parsed)
+            if usable[j] and n.side == side and n.base == base and j != below
+        ]
+        if below is not None:
+            out = [j for j in out if _path(parents, below, j)]
+        return sorted(out, key=lambda j: depth[j])
 
     # numbered style: arm_joint_L_1, _2, _3 (upper arm, forearm, hand)
     numbered = sorted(
         (n.number, j)
         for j, n in enumerate(parsed)
-        if n.side == side and n.base == stem and n.number is not None
+        if usable[j] and n.side == side and n.base == stem and n.number is not None
     )
+    found: list[tuple[int, ...]] = []
     if len(numbered) >= 3:
         chain = tuple(j for _, j in numbered[:3])
         if _path(parents, chain[0], chain[1]) and _path(parents, chain[1], chain[2]):
-            return chain
-    top = pick(upper, numbered=None)
-    if top is None:
-        return None
-    mid = pick(lower, below=top)
-    if mid is None:
-        return None
-    # of a wrist and a hand joint, the one nearer the body is where the drawn hand goes
-    tips = [t for t in (pick((base,), below=mid) for base in end) if t is not None]
-    if not tips:
-        return None
-    return (top, mid, min(tips, key=lambda j: depth[j]))
+            found.append(chain)
+    for top_base in upper:
+        for top in cands(top_base):
+            for mid_base in lower:
+                for mid in cands(mid_base, below=top):
+                    # of a wrist and a hand joint, the one nearer the body takes the drawn hand
+                    tips = [c[0] for c in (cands(b, below=mid) for b in end) if c]
+                    if tips:
+                        found.append((top, mid, min(tips, key=lambda j: depth[j])))
+                    else:
+                        found.append((top, mid))
+            if not found:
+                tips = [c[0] for c in (cands(b, below=top) for b in end) if c]
+                if tips:
+                    found.append((top, min(tips, key=lambda j: depth[j])))
+        if found:
+            break
+    # complete chains first, then by how high up the chain starts
+    found.sort(key=lambda c: (-len(c), depth[c[0]]))
+    unique: list[tuple[int, ...]] = []
+    for c in found:
+        if c not in unique:
+            unique.append(c)
+    return unique
 
 
-def _clean_chain(chain: list[int], positions: np.ndarray) -> tuple[int, ...]:
-    """Drop joints that sit on their successor (zero-length bones have no direction)."""
+def _full_path(parents: np.ndarray, chain: tuple[int, ...], positions: np.ndarray) -> tuple[int, ...]:
+    """The chain with every joint between its named joints (twist segments such as
+    `upper_arm.L.001` join it), zero-length bones dropped."""
+    out: list[int] = [chain[0]]
+    for a, b in zip(chain, chain[1:], strict=False):
+        out += (_path(parents, a, b) or [a, b])[1:]
+    return _clean_chain(out, positions)
+
+
+def _clean_chain(chain: list[int], positions: np.ndarray, fraction: float = 0.0) -> tuple[int, ...]:
+    """Drop joints that sit on their successor (zero-length bones have no direction); with
+    `fraction`, also bones shorter than that fraction of the chain (a spine's aim helpers)."""
     out = [chain[0]]
     scale = max(float(np.ptp(positions, axis=0).max()), 1e-9)
+    total = float(np.linalg.norm(np.diff(positions[chain], axis=0), axis=1).sum())
+    least = max(1e-6 * scale, fraction * total)
     for j in chain[1:]:
-        if np.linalg.norm(positions[j] - positions[out[-1]]) > 1e-6 * scale:
+        if np.linalg.norm(positions[j] - positions[out[-1]]) > least:
             out.append(j)
+        elif j == chain[-1] and len(out) > 1:
+            out[-1] = j  # the chain's end joint stays: it is the named one
     return tuple(out)
 
 
-def _torso_by_names(parsed, parents, depth, positions) -> tuple[tuple[int, ...], int] | None:
-    heads = [j for j, n in enumerate(parsed) if n.base == "head" and n.side is None]
+def _head_above(
+    parents: np.ndarray, shoulders: int, arms: list[tuple[int, ...]], positions: np.ndarray,
+    usable: np.ndarray,
+) -> int:
+    """The head when no bone is called head or neck: from the arms' common joint, follow the
+    child that is not an arm and reaches highest, to its end (a metarig's `spine.006`)."""
+    arm_roots = {j for a in arms for j in _path(parents, shoulders, a[0]) or []} - {shoulders}
+    j = shoulders
+    while True:
+        kids = [
+            int(c)
+            for c in np.flatnonzero(parents == j)
+            if int(c) not in arm_roots and usable[int(c)]
+        ]
+        if not kids:
+            return j
+        j = max(kids, key=lambda c: positions[c, 1])
+
+
+def _torso_by_names(
+    parsed: list[_Name],
+    parents: np.ndarray,
+    depth: np.ndarray,
+    positions: np.ndarray,
+    usable: np.ndarray,
+    limbs: dict[str, tuple[int, ...]],
+) -> tuple[tuple[int, ...], int, str] | None:
+    """(torso chain, head joint, how it was found) from names, else from the limbs."""
+    how = "bones named as pelvis and head"
+    heads = [j for j, n in enumerate(parsed) if usable[j] and n.base == "head" and n.side is None]
     if not heads:
         necks = sorted(
-            (n.number or 0, j) for j, n in enumerate(parsed) if n.base == "neck" and n.side is None
+            (n.number or 0, j)
+            for j, n in enumerate(parsed)
+            if usable[j] and n.base == "neck" and n.side is None
         )
-        if not necks:
+        heads = [necks[-1][1]] if necks else []
+        how = "the highest neck bone"
+    if not heads:
+        arms = [limbs["left_arm"], limbs["right_arm"]]
+        shoulders = _lca(parents, arms[0][0], arms[1][0])
+        if shoulders < 0:
             return None
-        heads = [necks[-1][1]]
+        heads = [_head_above(parents, shoulders, arms, positions, usable)]
+        how = "the bones above the arms (no bone is called head)"
     head = min(heads, key=lambda j: depth[j])
+    pelvises: list[int] = []
     for base in _PELVIS:
-        cands = sorted(
-            (
+        pelvises += [
+            j
+            for _, _, j in sorted(
                 (n.number or 0, depth[j], j)
                 for j, n in enumerate(parsed)
-                if n.base == base and n.side is None
+                if usable[j] and n.base == base and n.side is None
             )
-        )
-        for _, _, j in cands:
-            path = _path(parents, j, head)
-            if path and len(path) >= 2:
-                return _clean_chain(path, positions), head
+        ]
+    hips = _lca(parents, limbs["left_leg"][0], limbs["right_leg"][0])
+    if hips >= 0:
+        pelvises.append(hips)
+    for j in pelvises:
+        path = _path(parents, j, head)
+        if path and len(path) >= 2:
+            if j == hips and j not in pelvises[:-1]:
+                how += "; the pelvis is where the legs meet"
+            return _clean_chain(path, positions, fraction=0.02), head, how
     return None
 
 
-def _by_names(skeleton: Skeleton, positions: np.ndarray) -> dict[str, tuple[int, ...]] | None:
+def _by_names(
+    skeleton: Skeleton, positions: np.ndarray, deforming: np.ndarray | None
+) -> dict[str, Any] | None:
     parsed = [parse_name(n) for n in skeleton.names]
     parents, depth = skeleton.parents, _depths(skeleton.parents)
-    torso = _torso_by_names(parsed, parents, depth, positions)
+    usable = np.array([not _is_helper(n) for n in skeleton.names])
+    if deforming is not None and deforming.any():
+        # bones that move no vertex (IK targets, controls, FK/IK copies) are never limbs
+        usable &= deforming | _carries_deforming(skeleton, deforming)
+    limbs: dict[str, tuple[int, ...]] = {}
+    alternatives: dict[str, list[tuple[int, ...]]] = {}
+    for side in ("left", "right"):
+        for limb, bases in (
+            ("arm", (_ARM_UPPER, _ARM_LOWER, _ARM_END)),
+            ("leg", (_LEG_UPPER, _LEG_LOWER, _LEG_END)),
+        ):
+            found = _limb_by_names(parsed, parents, depth, usable, side, limb, *bases)
+            if not found:
+                return None
+            limbs[f"{side}_{limb}"] = _full_path(parents, found[0], positions)
+            alternatives[f"{side}_{limb}"] = [_full_path(parents, c, positions) for c in found[1:]]
+    torso = _torso_by_names(parsed, parents, depth, positions, usable, limbs)
     if torso is None:
         return None
-    limbs = {}
-    for side in ("left", "right"):
-        arm = _limb_by_names(parsed, parents, depth, side, "arm", _ARM_UPPER, _ARM_LOWER, _ARM_END)
-        leg = _limb_by_names(parsed, parents, depth, side, "leg", _LEG_UPPER, _LEG_LOWER, _LEG_END)
-        if arm is None or leg is None:
-            return None
-        limbs[f"{side}_arm"], limbs[f"{side}_leg"] = arm, leg
-    return {"torso": torso[0], "head": (torso[1],), **limbs}
+    reasons = {
+        role: "bone names " + ", ".join(skeleton.names[j] for j in chain)
+        for role, chain in limbs.items()
+    }
+    reasons["torso"] = torso[2]
+    reasons["head"] = torso[2]
+    confidence = {role: 0.9 if len(chain) >= 3 else 0.7 for role, chain in limbs.items()}
+    confidence.update(torso=0.9 if "named" in torso[2] else 0.7)
+    confidence["head"] = confidence["torso"]
+    for role, chain in limbs.items():
+        if len(chain) < 3:
+            reasons[role] += " (one bone: follows the drawn limb from its root to its end)"
+    return {
+        "torso": torso[0],
+        "head": (torso[1],),
+        **limbs,
+        "_reasons": reasons,
+        "_confidence": confidence,
+        "_candidates": alternatives,
+    }
+
+
+def _carries_deforming(skeleton: Skeleton, deforming: np.ndarray) -> np.ndarray:
+    """(J,) bool: joints with a deforming joint below them (a spine's non-deforming waist)."""
+    below = deforming.copy()
+    for j in range(skeleton.n_joints - 1, 0, -1):
+        p = skeleton.parents[j]
+        if p >= 0 and below[j]:
+            below[p] = True
+    return below
 
 
 def _by_vrm(
@@ -265,14 +403,21 @@ def _by_vrm(
     torso = _path(skeleton.parents, named["hips"], named["head"])
     if torso is None:
         return None
-    out = {"torso": _clean_chain(torso, positions), "head": (named["head"],)}
+    out: dict[str, Any] = {"torso": _clean_chain(torso, positions), "head": (named["head"],)}
     for side in ("left", "right"):
         for limb, bones in _VRM_CHAINS.items():
             out[f"{side}_{limb}"] = tuple(named[f"{side}{b}"] for b in bones)
+    out["_reasons"] = {role: "the file's VRM humanoid map" for role in ROLES}
+    out["_confidence"] = {role: 1.0 for role in ROLES}
     return out
 
 
 # -- hierarchy shape --------------------------------------------------------------------------
+def relevant_joints(skeleton: Skeleton, deforming: np.ndarray | None) -> np.ndarray:
+    """(J,) bool: joints that matter for the body's shape (deforming ones, helpers left out)."""
+    return _relevant_tree(skeleton, deforming)[0]
+
+
 def _relevant_tree(skeleton: Skeleton, deforming: np.ndarray | None):
     """Parents in the tree of joints that matter (deforming, not helpers), compressed."""
     n = skeleton.n_joints
@@ -350,6 +495,9 @@ def _by_shape(skeleton: Skeleton, positions: np.ndarray, deforming) -> dict[str,
         )
     chains.sort(key=length, reverse=True)
     five = chains[:5]
+    # how clearly the five stand out: a sixth chain nearly as long as the fifth makes it a guess
+    rival = length(chains[5]) / max(length(five[4]), 1e-12) if len(chains) > 5 else 0.0
+    sure = round(0.7 * (1.0 - 0.5 * min(rival, 1.0)), 2)
     centres = np.array([positions[c].mean(axis=0) for c in five])
     t = int(np.argmin(np.linalg.norm(centres - centres.mean(axis=0), axis=1)))
     others = [k for k in range(5) if k != t]
@@ -391,7 +539,28 @@ def _by_shape(skeleton: Skeleton, positions: np.ndarray, deforming) -> dict[str,
     torso = _path(parents, pelvis, head)
     if torso is None or len(torso) < 2:
         raise NotHumanoidError("found no spine between the hips and the head")
-    return {"torso": _clean_chain(torso, positions), "head": (head,), "arms": arms, "legs": legs}
+    why = f"the hierarchy's shape: {{}} of the five longest chains ({len(chains)} in all)"
+    reasons = {
+        "torso": why.format("the central one"),
+        "head": "the highest joint above the arms that is not in an arm",
+        "arm": why.format("one of the two above the torso"),
+        "leg": why.format("one of the two below the torso"),
+    }
+    others = [tuple(c[:3]) for c in chains[5:8]]
+    return {
+        "torso": _clean_chain(torso, positions),
+        "head": (head,),
+        "arms": arms,
+        "legs": legs,
+        "_reasons": {
+            **{c: reasons["arm"] for c in arms},
+            **{c: reasons["leg"] for c in legs},
+            "torso": reasons["torso"],
+            "head": reasons["head"],
+        },
+        "_confidence": {"all": sure},
+        "_candidates": {"arm": others, "leg": others},
+    }
 
 
 # -- assembly and checks ----------------------------------------------------------------------
@@ -438,6 +607,20 @@ def _finish(found: dict, positions: np.ndarray, method: str) -> Mapping:
         legs = [found["left_leg"], found["right_leg"]]
     left_arm, right_arm = _sided(arms, positions)
     left_leg, right_leg = _sided(legs, positions)
+    sided = {"left_arm": left_arm, "right_arm": right_arm, "left_leg": left_leg}
+    sided["right_leg"] = right_leg
+    # reasons were given per chain (names say a side, position decides it): follow the chains
+    given_r, given_c = found.get("_reasons", {}), found.get("_confidence", {})
+    given_k = found.get("_candidates", {})
+    by_chain = {tuple(found[r]): r for r in LIMBS if r in found}
+    reasons, confidence, candidates = {}, {}, {}
+    for role in ROLES:
+        chain = tuple(sided.get(role, found.get(role, ())))
+        src = by_chain.get(chain, role)
+        limb = "arm" if "arm" in role else "leg" if "leg" in role else role
+        reasons[role] = given_r.get(src, given_r.get(chain, given_r.get(role, method)))
+        confidence[role] = float(given_c.get(src, given_c.get(role, given_c.get("all", 0.5))))
+        candidates[role] = list(given_k.get(src, given_k.get(limb, [])))
     mapping = Mapping(
         torso=tuple(int(j) for j in found["torso"]),
         left_arm=tuple(int(j) for j in left_arm),
@@ -446,6 +629,9 @@ def _finish(found: dict, positions: np.ndarray, method: str) -> Mapping:
         right_leg=tuple(int(j) for j in right_leg),
         head=tuple(int(j) for j in found["head"]),
         method=method,
+        confidence=confidence,
+        reasons=reasons,
+        candidates=candidates,
     )
     check_humanoid(mapping, positions)
     return mapping
@@ -473,9 +659,16 @@ def detect_mapping(avatar_or_skeleton: Avatar | Skeleton) -> Mapping:
         found = _by_vrm(named, skeleton, positions)
         if found is not None:
             return _finish(found, positions, "vrm")
-    found = _by_names(skeleton, positions)
+    found = _by_names(skeleton, positions, deforming)
     if found is not None:
-        return _finish(found, positions, "names")
+        try:
+            return _finish(found, positions, "names")
+        except NotHumanoidError as named_error:
+            # names that do not stand like a person: the shape may still; else say why
+            try:
+                return _finish(_by_shape(skeleton, positions, deforming), positions, "hierarchy")
+            except NotHumanoidError:
+                raise named_error from None
     return _finish(_by_shape(skeleton, positions, deforming), positions, "hierarchy")
 
 
@@ -508,3 +701,106 @@ def apply_overrides(mapping: Mapping | None, skeleton: Skeleton, overrides: dict
     if missing:
         raise NotHumanoidError(f"the mapping has no {', '.join(missing)}")
     return Mapping(**{r: chains[r] for r in ROLES}, method="override")
+
+
+#: A limb end needs at least this many vertices mostly bound to it to get a direction from them.
+_TIP_MIN_VERTICES = 4
+
+
+def _leaf_tip(avatar: Avatar, joint: int) -> np.ndarray | None:
+    """Where a leaf bone ends, from the vertices it deforms most: from the joint toward their
+    centroid, as far as the farthest of them reaches along that line."""
+    from .skinning import skin
+
+    world = avatar.skeleton.rest_world_matrices()
+    origin = world[joint, :3, 3]
+    pts = []
+    for mesh in avatar.meshes:
+        w = np.where(mesh.joints == joint, mesh.weights, 0.0).sum(axis=1)
+        mine = w >= 0.5
+        if mine.any():
+            pts.append(skin(mesh, world)[0][mine])
+    if not pts:
+        return None
+    verts = np.concatenate(pts)
+    if len(verts) < _TIP_MIN_VERTICES:
+        return None
+    d = verts.mean(axis=0) - origin
+    if np.linalg.norm(d) <= 1e-9:
+        return None
+    d /= np.linalg.norm(d)
+    reach = float(np.max((verts - origin) @ d))
+    return origin + d * reach if reach > 0 else None
+
+
+def complete_limbs(avatar: Avatar, mapping: Mapping) -> tuple[Avatar, Mapping]:
+    """Give limbs that end in a leaf bone (no hand or foot joint, or a one-bone limb) an end
+    point: a new joint at the tip of the vertices that leaf deforms, so the leaf bone follows
+    the drawn limb's last part. The avatar and mapping are returned unchanged when no limb
+    needs one."""
+    from .skeleton import SkinnedMesh
+
+    sk = avatar.skeleton
+    tips: dict[str, np.ndarray] = {}
+    for role in LIMBS:
+        chain = getattr(mapping, role)
+        end = chain[-1]
+        if len(chain) >= 3 or np.any(sk.parents == end):
+            continue
+        tip = _leaf_tip(avatar, end)
+        if tip is not None:
+            tips[role] = tip
+    if not tips:
+        return avatar, mapping
+    world = sk.rest_world_matrices()
+    names, parents = list(sk.names), list(sk.parents)
+    t, r, s = list(sk.rest_translations), list(sk.rest_rotations), list(sk.rest_scales)
+    chains = mapping.chains()
+    reasons = dict(mapping.reasons)
+    for role, tip in tips.items():
+        end = chains[role][-1]
+        local = np.linalg.solve(world[end], np.append(tip, 1.0))[:3]
+        name = f"{names[end]}_tip"
+        while name in names:
+            name += "_"
+        names.append(name)
+        parents.append(end)
+        t.append(local)
+        r.append(np.array([0.0, 0.0, 0.0, 1.0]))
+        s.append(np.ones(3))
+        chains[role] = (*chains[role], len(names) - 1)
+        reasons[role] = reasons.get(role, "") + "; its last bone points where its vertices reach"
+    skeleton = Skeleton(names, np.array(parents), np.array(t), np.array(r), np.array(s))
+    extra = len(names) - sk.n_joints
+    meshes = [
+        SkinnedMesh(
+            positions=m.positions,
+            normals=m.normals,
+            indices=m.indices,
+            joints=m.joints,
+            weights=m.weights,
+            inverse_bind=np.concatenate([m.inverse_bind, np.tile(np.eye(4), (extra, 1, 1))]),
+            base_color=m.base_color,
+            uvs=m.uvs,
+            texture=m.texture,
+            name=m.name,
+        )
+        for m in avatar.meshes
+    ]
+    completed = Avatar(
+        avatar.name,
+        avatar.source,
+        skeleton,
+        meshes,
+        avatar.named_mapping,
+        avatar.turned_degrees,
+        avatar.facing_reason,
+    )
+    mapping = Mapping(
+        **chains,
+        method=mapping.method,
+        confidence=dict(mapping.confidence),
+        reasons=reasons,
+        candidates=dict(mapping.candidates),
+    )
+    return completed, mapping

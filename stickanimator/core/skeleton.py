@@ -198,6 +198,9 @@ class Avatar:
     skeleton: Skeleton
     meshes: list[SkinnedMesh] = field(default_factory=list)
     named_mapping: dict[str, int] | None = None
+    #: how far the file's rig was turned about +y to face the viewer, and why (core.facing)
+    turned_degrees: float = 0.0
+    facing_reason: str = ""
 
     @property
     def vertex_count(self) -> int:
@@ -209,3 +212,44 @@ class Avatar:
         for mesh in self.meshes:
             used[mesh.joints[mesh.weights > 0]] = True
         return used
+
+
+def turned_about_y(avatar: Avatar, degrees: float) -> Avatar:
+    """The avatar turned `degrees` about +y (counter-clockwise seen from above).
+
+    The roots' local transforms, the bind-space vertices and normals and the inverse binds are
+    turned together, so skinning in any pose gives the turned mesh."""
+    turn = Rotation.from_euler("y", degrees, degrees=True)
+    m = np.eye(4)
+    m[:3, :3] = turn.as_matrix()
+    sk = avatar.skeleton
+    roots = sk.parents < 0
+    t = sk.rest_translations.copy()
+    r = sk.rest_rotations.copy()
+    t[roots] = turn.apply(t[roots])
+    r[roots] = (turn * Rotation.from_quat(r[roots])).as_quat()
+    skeleton = Skeleton(sk.names, sk.parents, t, r, sk.rest_scales)
+    meshes = [
+        SkinnedMesh(
+            positions=turn.apply(mesh.positions),
+            normals=turn.apply(mesh.normals),
+            indices=mesh.indices,
+            joints=mesh.joints,
+            weights=mesh.weights,
+            inverse_bind=mesh.inverse_bind @ m.T,
+            base_color=mesh.base_color,
+            uvs=mesh.uvs,
+            texture=mesh.texture,
+            name=mesh.name,
+        )
+        for mesh in avatar.meshes
+    ]
+    return Avatar(
+        avatar.name,
+        avatar.source,
+        skeleton,
+        meshes,
+        avatar.named_mapping,
+        avatar.turned_degrees + degrees,
+        avatar.facing_reason,
+    )

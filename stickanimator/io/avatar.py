@@ -9,7 +9,14 @@ from __future__ import annotations
 import struct
 from pathlib import Path
 
-from ..core.mapping import Mapping, NotHumanoidError, apply_overrides, detect_mapping
+from ..core.facing import face_viewer
+from ..core.mapping import (
+    Mapping,
+    NotHumanoidError,
+    apply_overrides,
+    complete_limbs,
+    detect_mapping,
+)
 from ..core.skeleton import Avatar
 
 SUPPORTED = (".gltf", ".glb", ".vrm", ".md5mesh")
@@ -81,6 +88,7 @@ def load_avatar(path) -> Avatar:
         ) from None
     if avatar.skeleton.n_joints < 2:
         raise AvatarError(f"{label} has no skeleton (it has {avatar.skeleton.n_joints} joint).")
+    avatar = face_viewer(avatar)  # any rig turned to face the viewer (+z)
     return avatar
 
 
@@ -96,7 +104,7 @@ def load_humanoid(path, overrides: dict | None = None) -> tuple[Avatar, Mapping]
         if not overrides:
             raise AvatarError(f"{label} is not a humanoid: {exc.reason}.") from None
     if not overrides and detected is not None:
-        return avatar, detected
+        return complete_limbs(avatar, detected)
     try:
         return avatar, apply_overrides(detected, avatar.skeleton, overrides or {})
     except NotHumanoidError as exc:

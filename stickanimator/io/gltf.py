@@ -8,6 +8,7 @@ meshes' vertices stay in bind space and are placed by joint matrices and inverse
 from __future__ import annotations
 
 import base64
+import logging
 import io as _io
 from collections.abc import Iterable
 from pathlib import Path
@@ -15,7 +16,14 @@ from urllib.parse import unquote
 
 import numpy as np
 
-from ..core.skeleton import Avatar, Skeleton, SkinnedMesh, trs_from_matrix
+from ..core.skeleton import (
+    Avatar,
+    Skeleton,
+    SkinnedMesh,
+    matrices_from_trs,
+    trs_from_matrix,
+    world_matrices_from_local,
+)
 from ..core.skinning import vertex_normals
 
 _COMPONENT = {
@@ -28,6 +36,7 @@ _COMPONENT = {
 }
 _WIDTH = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
 _TRIANGLES = 4
+_log = logging.getLogger(__name__)
 #: Largest value of each integer component type: normalised integers divide by it.
 _NORMALISED_MAX = {5120: 127.0, 5121: 255.0, 5122: 32767.0, 5123: 65535.0, 5125: 4294967295.0}
 
@@ -153,14 +162,30 @@ def _node_parents(gltf) -> np.ndarray:
     return parents
 
 
+#: Scales this close to uniform (or to 1) are float noise of the exporter and are made exact,
+#: so rotating a joint never changes a bone's length.
+_SCALE_NOISE = 1e-5
+
+
+def _clean_scale(s: np.ndarray, noise: float = _SCALE_NOISE) -> np.ndarray:
+    s = np.asarray(s, dtype=float).copy()
+    mean = float(np.abs(s).mean())
+    if mean > 0 and np.abs(np.abs(s) - mean).max() <= noise * mean:
+        s = np.sign(s) * mean
+    if np.abs(s - 1.0).max() <= noise:
+        s = np.ones(3)
+    return s
+
+
 def _node_trs(node) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     if node.matrix is not None and len(node.matrix) == 16:
         # glTF stores matrices column-major
-        return trs_from_matrix(np.asarray(node.matrix, dtype=float).reshape(4, 4).T)
+        t, r, s = trs_from_matrix(np.asarray(node.matrix, dtype=float).reshape(4, 4).T)
+        return t, r, _clean_scale(s)
     t = np.asarray(node.translation if node.translation is not None else (0, 0, 0), dtype=float)
     r = np.asarray(node.rotation if node.rotation is not None else (0, 0, 0, 1), dtype=float)
     s = np.asarray(node.scale if node.scale is not None else (1, 1, 1), dtype=float)
-    return t, r, s
+    return t, r, _clean_scale(s)
 
 
 def skeleton_from_nodes(gltf, joint_nodes: set[int]) -> tuple[Skeleton, dict[int, int]]:
@@ -289,6 +314,7 @@ def avatar_from_document(
         else:
             ibms.append(np.tile(np.eye(4), (len(skin.joints), 1, 1)))
     meshes: list[SkinnedMesh] = []
+    mesh_skins: list[int] = []
     for node in gltf.nodes:
         if node.mesh is None or node.skin is None:
             continue
@@ -306,4 +332,93 @@ def avatar_from_document(
             )
             if built is not None:
                 meshes.append(built)
+                mesh_skins.append(node.skin)
+    skins = [[node_to_joint[int(n)] for n in skin.joints] for skin in gltf.skins]
+    skeleton = _node_bind_pose(skeleton, skins, ibms, meshes, mesh_skins)
     return Avatar(name=path.stem, source=str(path), skeleton=skeleton, meshes=meshes), node_to_joint
+
+
+#: Largest relative difference between the skin's joint matrices in the node pose for which
+#: the node pose is taken as the bind pose (up to one transform of the whole mesh).
+_BIND_TOLERANCE = 1e-3
+
+
+def _node_bind_pose(
+    skeleton: Skeleton,
+    skins: list[list[int]],
+    ibms: list[np.ndarray],
+    meshes: list[SkinnedMesh],
+    mesh_skins: list[int],
+) -> Skeleton:
+    """The skeleton in the pose its skins were bound in.
+
+    In the rest pose every deforming joint's `world @ inverse_bind` must be one and the same
+    transform (the mesh placed as a whole). When the nodes hold another pose (an animation
+    frame, as Sketchfab exports do), the bind pose is rebuilt from the inverse bind matrices the
+    way Blender's importer does: joint j's world transform is `anchor @ inverse(IBM_j)`, where
+    the anchor is the world transform of the nodes above the skin (scale, Z-up matrices), so
+    the mesh keeps the size and orientation the file gives it. Other nodes keep their local
+    transforms relative to their (possibly moved) parents."""
+    if not skins:
+        return skeleton
+    world = skeleton.rest_world_matrices()
+    used = np.zeros(skeleton.n_joints, dtype=bool)
+    vertices = np.zeros(len(skins))
+    for mesh, s in zip(meshes, mesh_skins, strict=True):
+        used[mesh.joints[mesh.weights > 0]] = True
+        vertices[s] += len(mesh.positions)
+    size = max(float(np.ptp(world[:, :3, 3], axis=0).max()), 1e-9)
+    bind: dict[int, np.ndarray] = {}
+    posed = False
+    depth = np.zeros(skeleton.n_joints, dtype=np.int64)
+    for j, p in enumerate(skeleton.parents):
+        depth[j] = 0 if p < 0 else depth[p] + 1
+    for s in np.argsort(-vertices, kind="stable"):
+        joints = np.asarray(skins[s], dtype=np.int64)
+        if len(joints) == 0 or len(ibms[s]) != len(joints):
+            continue
+        inv = np.linalg.inv(ibms[s])
+        deform = used[joints]
+        if deform.any():
+            d = world[joints[deform]] @ ibms[s][deform]
+            ref = np.median(d, axis=0)
+            scale = max(float(np.abs(ref[:3, :3]).max()), 1e-12)
+            linear = np.abs(d[:, :3, :3] - ref[:3, :3]).max() / scale
+            shift = np.abs(d[:, :3, 3] - ref[:3, 3]).max() / (scale * size)
+            posed = posed or max(linear, shift) > _BIND_TOLERANCE
+        top = int(joints[np.argmin(depth[joints])])
+        parent = int(skeleton.parents[top])
+        anchor = world[parent] if parent >= 0 else np.eye(4)
+        for k, j in enumerate(joints):
+            bind.setdefault(int(j), anchor @ inv[k])
+    if not posed:
+        return skeleton
+    _log.debug("node pose is not the bind pose; rest pose rebuilt from the inverse binds")
+    local = skeleton.rest_local_matrices()
+    new_world = np.empty_like(world)
+    for j, p in enumerate(skeleton.parents):
+        if j in bind:
+            new_world[j] = bind[j]
+        else:
+            new_world[j] = local[j] if p < 0 else new_world[p] @ local[j]
+    trs = [
+        trs_from_matrix(new_world[j] if p < 0 else np.linalg.solve(new_world[p], new_world[j]))
+        for j, p in enumerate(skeleton.parents)
+    ]
+    # float32 inverse binds leave scales a hair off uniform; a uniform scale keeps bone
+    # lengths exact under rotation (and 1 stays 1)
+    scales = np.array([_clean_scale(sc, _BIND_TOLERANCE) for _, _, sc in trs])
+    rebuilt = Skeleton(
+        skeleton.names,
+        skeleton.parents,
+        np.array([t for t, _, _ in trs]),
+        np.array([r for _, r, _ in trs]),
+        scales,
+    )
+    check = world_matrices_from_local(
+        rebuilt.parents,
+        matrices_from_trs(rebuilt.rest_translations, rebuilt.rest_rotations, rebuilt.rest_scales),
+    )
+    if not np.isfinite(check).all():
+        return skeleton
+    return rebuilt

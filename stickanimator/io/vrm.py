@@ -6,10 +6,7 @@ VRM 0.x: `extensions.VRM.humanoid.humanBones = [{"bone": boneName, "node": i}, .
 
 from __future__ import annotations
 
-import numpy as np
-from scipy.spatial.transform import Rotation
-
-from ..core.skeleton import Avatar, Skeleton, SkinnedMesh
+from ..core.skeleton import Avatar, turned_about_y
 
 
 def human_bones(gltf) -> tuple[dict[str, int], int | None]:
@@ -35,29 +32,4 @@ def turned_to_face_plus_z(avatar: Avatar) -> Avatar:
 
     Roots' local transforms, bind-space vertices and inverse binds are all turned, so
     skinning in the rest pose gives the turned mesh."""
-    turn = Rotation.from_euler("y", 180, degrees=True)
-    m = np.eye(4)
-    m[:3, :3] = turn.as_matrix()
-    sk = avatar.skeleton
-    roots = sk.parents < 0
-    t = sk.rest_translations.copy()
-    r = sk.rest_rotations.copy()
-    t[roots] = turn.apply(t[roots])
-    r[roots] = (turn * Rotation.from_quat(r[roots])).as_quat()
-    skeleton = Skeleton(sk.names, sk.parents, t, r, sk.rest_scales)
-    meshes = [
-        SkinnedMesh(
-            positions=turn.apply(mesh.positions),
-            normals=turn.apply(mesh.normals),
-            indices=mesh.indices,
-            joints=mesh.joints,
-            weights=mesh.weights,
-            inverse_bind=mesh.inverse_bind @ m.T,
-            base_color=mesh.base_color,
-            uvs=mesh.uvs,
-            texture=mesh.texture,
-            name=mesh.name,
-        )
-        for mesh in avatar.meshes
-    ]
-    return Avatar(avatar.name, avatar.source, skeleton, meshes, avatar.named_mapping)
+    return turned_about_y(avatar, 180.0)

@@ -26,6 +26,12 @@ AVATARS = {
     "kaykit_t_pose": ("gltf", "kaykit_mannequin", "manny_med_mod.gltf"),
     "bob_md5": ("md5", "bob", "Bob.md5mesh"),
     "vrm_mapping_only": ("vrm", "VRMC_materials_mtoon_UV_Animation_Test.vrm"),
+    "vrm0_cryptovoxels_minus_z": ("vrm", "cryptovoxels.vrm"),
+    "rigify_metarig_plus_x": ("gltf", "orangejuice_male_base_mesh.glb"),
+    "unreal_names_mannequiny": ("gltf", "gdquest_mannequiny.glb"),
+    "ik_controls_robot": ("gltf", "godot_platformer_robot.glb"),
+    "unnamed_z_up_cesium": ("gltf", "cesium_man_2017_unnamed.glb"),
+    "mixamo_node_pose_not_bind": ("gltf", "sketchfab_mixamo_male_basemesh.glb"),
 }
 _CACHE: dict = {}
 

@@ -179,10 +179,11 @@ def test_vrm_0_humanoid_list_and_facing(tmp_path):
     avatar, mapping = load_humanoid(out)
     assert mapping.method == "vrm" and len(avatar.named_mapping) == 53
     pos = avatar.skeleton.rest_world_positions()
-    # the file faced +z; read as VRM 0.x (which faces -z) it is turned half round, so its
-    # upper_arm.L now sits at -x and the drawing's left arm drives upper_arm.R
-    assert pos[avatar.skeleton.index("upper_arm.L"), 0] < 0
-    assert mapping.names(avatar.skeleton)["left_arm"][0] == "upper_arm.R"
+    # the file faces +z although VRM 0.x files usually face -z: it is turned half round as
+    # VRM 0.x, then its toes say it faces away, so it is turned back to face the viewer
+    assert pos[avatar.skeleton.index("upper_arm.L"), 0] > 0
+    assert mapping.names(avatar.skeleton)["left_arm"][0] == "upper_arm.L"
+    assert avatar.turned_degrees % 360 == 0 and "feet" in avatar.facing_reason
 
 
 # -- refusals ----------------------------------------------------------------------------------
