@@ -23,7 +23,7 @@ from stickanimator.core.mapping import detect_mapping
 from stickanimator.core.retarget import _PART_OF_ROLE, Retargeter
 from stickanimator.core.skeleton import Skeleton, SkinnedMesh
 from stickanimator.core.skinning import skin
-from stickanimator.io.avatar import default_avatar, load_avatar
+from stickanimator.io.avatar import AvatarError, default_avatar, load_avatar, load_humanoid
 
 ASSETS = Path(
     os.environ.get(
@@ -37,7 +37,22 @@ ASSET_FILES = [
     "gltf/SimpleSkin.gltf",
     "md5/bob/Bob.md5mesh",
     "vrm/VRMC_materials_mtoon_UV_Animation_Test.vrm",
+    "vrm/cryptovoxels.vrm",
+    "gltf/orangejuice_male_base_mesh.glb",
+    "gltf/gdquest_mannequiny.glb",
+    "gltf/godot_platformer_robot.glb",
+    "gltf/cesium_man_2017_unnamed.glb",
+    "gltf/sketchfab_mixamo_male_basemesh.glb",
 ]
+
+
+def _load_and_map(path: Path) -> None:
+    """What opening an avatar costs: reading, bind pose, facing, and finding the limbs (a
+    refusal is part of the cost for the non-humanoids)."""
+    try:
+        load_humanoid(path)
+    except AvatarError:
+        pass
 
 
 def motion(frames: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
@@ -222,7 +237,14 @@ def bench_skinning(vertices: int = 20000, influences: int = 4) -> tuple[float, f
     return float(np.median(times)), float(np.percentile(times, 95))
 
 
-def bench_loading() -> list[tuple[str, float, float]]:
+def _parse_only(path: Path) -> None:
+    from stickanimator.io.gltf import load_document
+
+    if path.suffix.lower() in (".gltf", ".glb", ".vrm"):
+        load_document(path)
+
+
+def bench_loading() -> list[tuple[str, float, float, float]]:
     """(file, first load, best of 5) seconds; imports are warmed up by one load first."""
     default_glb = Path(__file__).resolve().parents[1] / "resources" / "avatars" / "default.glb"
     load_avatar(default_glb)
@@ -232,10 +254,11 @@ def bench_loading() -> list[tuple[str, float, float]]:
         if not path.exists():
             continue
         t0 = time.perf_counter()
-        load_avatar(path)
+        _load_and_map(path)
         first = time.perf_counter() - t0
-        rest = best_time(lambda path=path: load_avatar(path), repeat=5)
-        rows.append((rel, first, rest))
+        rest = best_time(lambda path=path: _load_and_map(path), repeat=5)
+        parse = best_time(lambda path=path: _parse_only(path), repeat=3)
+        rows.append((rel, first, rest, parse))
     return rows
 
 
@@ -265,13 +288,15 @@ def report(frames: int, loop_frames: int) -> str:
         "",
         f"median {skin_median * 1000:.2f} ms per frame, 95th percentile {skin_p95 * 1000:.2f} ms (200 posed frames).",
         "",
-        "## Loading (`load_avatar`, first call and best of 5)",
+        "## Loading (`load_humanoid`: read, bind pose, facing, mapping; first call and best of 5)",
         "",
-        "| file | first load | best of 5 |",
-        "|---|---|---|",
+        "| file | first load | best of 5 | of which pygltflib's JSON decoding (`load_document`) | the rest (skeleton, meshes, bind pose, facing, mapping) |",
+        "|---|---|---|---|---|",
     ]
-    for rel, first, rest in loading:
-        lines.append(f"| {rel} | {first * 1000:.1f} ms | {rest * 1000:.1f} ms |")
+    for rel, first, rest, parse in loading:
+        lines.append(
+            f"| {rel} | {first * 1000:.1f} ms | {rest * 1000:.1f} ms | {parse * 1000:.1f} ms | {max(rest - parse, 0) * 1000:.1f} ms |"
+        )
     return "\n".join(lines) + "\n"
 
 

@@ -244,7 +244,9 @@ def _limb_by_names(
     return unique
 
 
-def _full_path(parents: np.ndarray, chain: tuple[int, ...], positions: np.ndarray) -> tuple[int, ...]:
+def _full_path(
+    parents: np.ndarray, chain: tuple[int, ...], positions: np.ndarray
+) -> tuple[int, ...]:
     """The chain with every joint between its named joints (twist segments such as
     `upper_arm.L.001` join it), zero-length bones dropped."""
     out: list[int] = [chain[0]]
@@ -269,7 +271,10 @@ def _clean_chain(chain: list[int], positions: np.ndarray, fraction: float = 0.0)
 
 
 def _head_above(
-    parents: np.ndarray, shoulders: int, arms: list[tuple[int, ...]], positions: np.ndarray,
+    parents: np.ndarray,
+    shoulders: int,
+    arms: list[tuple[int, ...]],
+    positions: np.ndarray,
     usable: np.ndarray,
 ) -> int:
     """The head when no bone is called head or neck: from the arms' common joint, follow the

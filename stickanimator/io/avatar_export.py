@@ -177,6 +177,18 @@ def inspect_report(
     ]
     width = max(len(r) for r in ROLES)
     lines += [f"  {role:<{width}}  {' > '.join(names[role])}" for role in ROLES]
+    if mapping.confidence:
+        data["confidence"] = {r: round(mapping.confidence.get(r, 0.0), 2) for r in ROLES}
+        data["reasons"] = {r: mapping.reasons.get(r, "") for r in ROLES}
+        lines += [
+            f"  {role:<{width}}  {mapping.confidence.get(role, 0.0):.0%} sure: {mapping.reasons.get(role, '')}"
+            for role in ROLES
+        ]
+    if avatar.turned_degrees % 360:
+        data["turned_degrees"] = round(avatar.turned_degrees, 1)
+        lines.append(
+            f"turned {avatar.turned_degrees:.0f} degrees to face the viewer ({avatar.facing_reason})"
+        )
     if mirrored_labels(avatar, mapping):
         data["mirrored_side_labels"] = True
         lines.append(

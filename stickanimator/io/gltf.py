@@ -8,8 +8,8 @@ meshes' vertices stay in bind space and are placed by joint matrices and inverse
 from __future__ import annotations
 
 import base64
-import logging
 import io as _io
+import logging
 from collections.abc import Iterable
 from pathlib import Path
 from urllib.parse import unquote

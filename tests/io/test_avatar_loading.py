@@ -476,3 +476,33 @@ def test_names_and_hierarchy_shape_agree_on_the_assets(parts):
         assert getattr(by_shape, role) == getattr(by_names, role), role
     # the torso may start one joint lower by shape (Bob's pubis carries the legs)
     assert by_shape.torso[-len(by_names.torso) :] == by_names.torso
+
+
+def test_node_pose_that_is_not_the_bind_pose_is_replaced_by_the_inverse_binds(tmp_path):
+    # an exporter that writes an animation frame into the nodes (Sketchfab does): the rest
+    # pose must still be the pose the skin was bound in, as Blender and three.js read it
+    import pygltflib
+    from scipy.spatial.transform import Rotation
+
+    from stickanimator.resources import resource_path
+
+    src = resource_path("avatars", "default.glb")
+    reference = load_avatar(src)
+    doc = pygltflib.GLTF2().load_binary(str(src))
+    for node in doc.nodes:
+        if node.name in ("LeftUpperArm", "RightLowerLeg", "Spine"):
+            node.rotation = (
+                Rotation.from_euler("xyz", [40, 20, -30], degrees=True).as_quat().tolist()
+            )
+    out = tmp_path / "posed_nodes.glb"
+    doc.save_binary(str(out))
+    got = load_avatar(out)
+    np.testing.assert_allclose(
+        got.skeleton.rest_world_positions(), reference.skeleton.rest_world_positions(), atol=1e-5
+    )
+    rest = got.skeleton.rest_world_matrices()
+    np.testing.assert_allclose(
+        skin(got.meshes[0], rest)[0], reference.meshes[0].positions, atol=1e-5
+    )
+    avatar, mapping = load_humanoid(out)
+    assert mapping.names(avatar.skeleton)["left_arm"][0] == "LeftUpperArm"
