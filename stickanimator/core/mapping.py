@@ -140,7 +140,9 @@ def parse_name(name: str) -> _Name:
     'mixamorig:LeftUpLeg' -> (left, 'upleg'), 'arm_joint_L_1' -> (left, 'arm', 1)."""
     tail = re.split(r"[:|]", name)[-1]
     tokens = [t for part in re.split(r"[_.\s\-]+", tail) for t in _TOKEN.findall(part)]
-    side, words, number = None, [], None
+    side: str | None = None
+    words: list[str] = []
+    number: int | None = None
     after_noise = False
     for tok in tokens:
         low = tok.lower()
@@ -225,6 +227,9 @@ def _limb_by_names(
                 for mid in cands(mid_base, below=top):
                     # of a wrist and a hand joint, the one nearer the body takes the drawn hand
                     tips = [c[0] for c in (cands(b, below=mid) for b in end) if c]
+                    if not tips:
+                        # an IK rig's foot hangs off the root, not the shin: still the leg's end
+                        tips = [c[0] for c in (cands(b) for b in end) if c and c[0] != mid]
                     if tips:
                         found.append((top, mid, min(tips, key=lambda j: depth[j])))
                     else:
@@ -486,7 +491,9 @@ def _lca(parents: np.ndarray, a: int, b: int) -> int:
     return -1
 
 
-def _by_shape(skeleton: Skeleton, positions: np.ndarray, deforming) -> dict[str, Any]:
+def _by_shape(
+    skeleton: Skeleton, positions: np.ndarray, deforming, tips: set[int] | None = None
+) -> dict[str, Any]:
     keep, rel_parent = _relevant_tree(skeleton, deforming)
     chains = [c for c in _chains(keep, rel_parent) if len(c) >= 2]
 
@@ -538,7 +545,9 @@ def _by_shape(skeleton: Skeleton, positions: np.ndarray, deforming) -> dict[str,
     # the head: the highest chain hanging from the shoulders that is not an arm
     arm_joints = {j for a in arms for j in _path(parents, shoulders, a[0]) or []} - {shoulders}
     tops = [
-        j for j in np.flatnonzero(keep) if j not in arm_joints and _path(parents, shoulders, int(j))
+        j
+        for j in np.flatnonzero(keep)
+        if j not in arm_joints and j not in (tips or ()) and _path(parents, shoulders, int(j))
     ]
     head = int(max(tops, key=lambda j: positions[j, 1])) if tops else shoulders
     torso = _path(parents, pelvis, head)
@@ -551,7 +560,7 @@ def _by_shape(skeleton: Skeleton, positions: np.ndarray, deforming) -> dict[str,
         "arm": why.format("one of the two above the torso"),
         "leg": why.format("one of the two below the torso"),
     }
-    others = [tuple(c[:3]) for c in chains[5:8]]
+    rivals = [tuple(c[:3]) for c in chains[5:8]]
     return {
         "torso": _clean_chain(torso, positions),
         "head": (head,),
@@ -564,7 +573,7 @@ def _by_shape(skeleton: Skeleton, positions: np.ndarray, deforming) -> dict[str,
             "head": reasons["head"],
         },
         "_confidence": {"all": sure},
-        "_candidates": {"arm": others, "leg": others},
+        "_candidates": {"arm": rivals, "leg": rivals},
     }
 
 
@@ -648,8 +657,9 @@ def detect_mapping(avatar_or_skeleton: Avatar | Skeleton) -> Mapping:
         skeleton = avatar_or_skeleton.skeleton
         named = avatar_or_skeleton.named_mapping
         deforming = avatar_or_skeleton.deforming_joints() if avatar_or_skeleton.meshes else None
+        tips = avatar_or_skeleton.tip_joints
     else:
-        skeleton, named, deforming = avatar_or_skeleton, None, None
+        skeleton, named, deforming, tips = avatar_or_skeleton, None, None, set()
     if skeleton.n_joints < 5:
         raise NotHumanoidError(f"it has only {skeleton.n_joints} joints")
     positions = skeleton.rest_world_positions()
@@ -671,10 +681,12 @@ def detect_mapping(avatar_or_skeleton: Avatar | Skeleton) -> Mapping:
         except NotHumanoidError as named_error:
             # names that do not stand like a person: the shape may still; else say why
             try:
-                return _finish(_by_shape(skeleton, positions, deforming), positions, "hierarchy")
+                return _finish(
+                    _by_shape(skeleton, positions, deforming, tips), positions, "hierarchy"
+                )
             except NotHumanoidError:
                 raise named_error from None
-    return _finish(_by_shape(skeleton, positions, deforming), positions, "hierarchy")
+    return _finish(_by_shape(skeleton, positions, deforming, tips), positions, "hierarchy")
 
 
 def apply_overrides(mapping: Mapping | None, skeleton: Skeleton, overrides: dict) -> Mapping:
@@ -705,31 +717,55 @@ def apply_overrides(mapping: Mapping | None, skeleton: Skeleton, overrides: dict
     missing = [r for r in ROLES if r not in chains]
     if missing:
         raise NotHumanoidError(f"the mapping has no {', '.join(missing)}")
-    return Mapping(**{r: chains[r] for r in ROLES}, method="override")
+    return _mapping_of(chains, method="override")
+
+
+def _mapping_of(chains: dict[str, tuple[int, ...]], **extra: Any) -> Mapping:
+    return Mapping(
+        torso=chains["torso"],
+        left_arm=chains["left_arm"],
+        right_arm=chains["right_arm"],
+        left_leg=chains["left_leg"],
+        right_leg=chains["right_leg"],
+        head=chains["head"],
+        **extra,
+    )
 
 
 #: A limb end needs at least this many vertices mostly bound to it to get a direction from them.
 _TIP_MIN_VERTICES = 4
 
 
-def _leaf_tip(avatar: Avatar, joint: int) -> np.ndarray | None:
-    """Where a leaf bone ends, from the vertices it deforms most: from the joint toward their
-    centroid, as far as the farthest of them reaches along that line."""
+def _bound_vertices(avatar: Avatar) -> tuple[np.ndarray, np.ndarray]:
+    """Rest-pose vertices (N, 3) of all meshes and the joint each is mostly bound to (N,)
+    (-1 where no joint holds half its weight)."""
     from .skinning import skin
 
     world = avatar.skeleton.rest_world_matrices()
-    origin = world[joint, :3, 3]
-    pts = []
+    pts, owner = [], []
     for mesh in avatar.meshes:
-        w = np.where(mesh.joints == joint, mesh.weights, 0.0).sum(axis=1)
-        mine = w >= 0.5
-        if mine.any():
-            pts.append(skin(mesh, world)[0][mine])
+        if not len(mesh.positions):
+            continue
+        k = np.argmax(mesh.weights, axis=1)
+        rows = np.arange(len(k))
+        best = mesh.joints[rows, k]
+        pts.append(skin(mesh, world)[0])
+        owner.append(np.where(mesh.weights[rows, k] >= 0.5, best, -1))
     if not pts:
-        return None
-    verts = np.concatenate(pts)
+        return np.zeros((0, 3)), np.zeros(0, dtype=np.int64)
+    return np.concatenate(pts), np.concatenate(owner)
+
+
+def _leaf_tip(
+    avatar: Avatar, joint: int, bound: tuple[np.ndarray, np.ndarray] | None = None
+) -> np.ndarray | None:
+    """Where a leaf bone ends, from the vertices it deforms most: from the joint toward their
+    centroid, as far as the farthest of them reaches along that line."""
+    points, owner = bound if bound is not None else _bound_vertices(avatar)
+    verts = points[owner == joint]
     if len(verts) < _TIP_MIN_VERTICES:
         return None
+    origin = avatar.skeleton.rest_world_positions()[joint]
     d = verts.mean(axis=0) - origin
     if np.linalg.norm(d) <= 1e-9:
         return None
@@ -738,43 +774,39 @@ def _leaf_tip(avatar: Avatar, joint: int) -> np.ndarray | None:
     return origin + d * reach if reach > 0 else None
 
 
-def complete_limbs(avatar: Avatar, mapping: Mapping) -> tuple[Avatar, Mapping]:
-    """Give limbs that end in a leaf bone (no hand or foot joint, or a one-bone limb) an end
-    point: a new joint at the tip of the vertices that leaf deforms, so the leaf bone follows
-    the drawn limb's last part. The avatar and mapping are returned unchanged when no limb
-    needs one."""
+def _leaf_bones(avatar: Avatar) -> list[int]:
+    """Deforming joints with no deforming joint below them (sockets and helpers below a bone
+    do not give it a direction)."""
+    sk = avatar.skeleton
+    deforming = avatar.deforming_joints()
+    below = np.zeros(sk.n_joints, dtype=bool)
+    for j in range(sk.n_joints - 1, 0, -1):
+        p = sk.parents[j]
+        if p >= 0 and (deforming[j] or below[j]):
+            below[p] = True
+    return [int(j) for j in np.flatnonzero(deforming & ~below)]
+
+
+def _with_tips(avatar: Avatar, tips: dict[int, np.ndarray]) -> tuple[Avatar, dict[int, int]]:
+    """The avatar with a new leaf joint `<name>_tip` under each joint of `tips` (joint ->
+    world point), deforming nothing; returns it and joint -> its tip's index."""
     from .skeleton import SkinnedMesh
 
     sk = avatar.skeleton
-    tips: dict[str, np.ndarray] = {}
-    for role in LIMBS:
-        chain = getattr(mapping, role)
-        end = chain[-1]
-        if len(chain) >= 3 or np.any(sk.parents == end):
-            continue
-        tip = _leaf_tip(avatar, end)
-        if tip is not None:
-            tips[role] = tip
-    if not tips:
-        return avatar, mapping
     world = sk.rest_world_matrices()
     names, parents = list(sk.names), list(sk.parents)
     t, r, s = list(sk.rest_translations), list(sk.rest_rotations), list(sk.rest_scales)
-    chains = mapping.chains()
-    reasons = dict(mapping.reasons)
-    for role, tip in tips.items():
-        end = chains[role][-1]
-        local = np.linalg.solve(world[end], np.append(tip, 1.0))[:3]
+    made: dict[int, int] = {}
+    for end, tip in tips.items():
         name = f"{names[end]}_tip"
         while name in names:
             name += "_"
         names.append(name)
         parents.append(end)
-        t.append(local)
+        t.append(np.linalg.solve(world[end], np.append(tip, 1.0))[:3])
         r.append(np.array([0.0, 0.0, 0.0, 1.0]))
         s.append(np.ones(3))
-        chains[role] = (*chains[role], len(names) - 1)
-        reasons[role] = reasons.get(role, "") + "; its last bone points where its vertices reach"
+        made[end] = len(names) - 1
     skeleton = Skeleton(names, np.array(parents), np.array(t), np.array(r), np.array(s))
     extra = len(names) - sk.n_joints
     meshes = [
@@ -792,7 +824,7 @@ def complete_limbs(avatar: Avatar, mapping: Mapping) -> tuple[Avatar, Mapping]:
         )
         for m in avatar.meshes
     ]
-    completed = Avatar(
+    out = Avatar(
         avatar.name,
         avatar.source,
         skeleton,
@@ -801,11 +833,98 @@ def complete_limbs(avatar: Avatar, mapping: Mapping) -> tuple[Avatar, Mapping]:
         avatar.turned_degrees,
         avatar.facing_reason,
     )
-    mapping = Mapping(
-        **chains,
+    out.tip_joints = set(avatar.tip_joints) | set(made.values())
+    return out, made
+
+
+def complete_limbs(avatar: Avatar, mapping: Mapping) -> tuple[Avatar, Mapping]:
+    """Make every limb a chain the retargeter can pose:
+
+    - a hand or foot that does not hang below its limb (an IK rig's foot under the root) is
+      hung below the limb's previous joint, keeping its rest pose, so it follows the limb;
+    - a limb that ends in a leaf bone (no hand or foot joint, or a one-bone limb) gets an end
+      point: a new joint at the tip of the vertices that leaf deforms, so the leaf bone follows
+      the drawn limb's last part.
+
+    The avatar and mapping are returned unchanged when no limb needs either."""
+    from .skeleton import reparented
+
+    moves = {
+        chain[-1]: chain[-2]
+        for chain in (getattr(mapping, r) for r in LIMBS)
+        if len(chain) >= 2 and _path(avatar.skeleton.parents, chain[-2], chain[-1]) is None
+    }
+    if moves:
+        avatar, new_index = reparented(avatar, moves)
+        chains = {r: tuple(int(new_index[j]) for j in c) for r, c in mapping.chains().items()}
+        mapping = _mapping_of(
+            chains,
+            method=mapping.method,
+            confidence=dict(mapping.confidence),
+            reasons={
+                r: why
+                + (
+                    "; its end hangs off another bone and now follows the limb"
+                    if r in LIMBS and getattr(mapping, r)[-1] in moves
+                    else ""
+                )
+                for r, why in mapping.reasons.items()
+            },
+            candidates={
+                r: [tuple(int(new_index[j]) for j in c) for c in cs]
+                for r, cs in mapping.candidates.items()
+            },
+        )
+    leaves = set(_leaf_bones(avatar))
+    bound = _bound_vertices(avatar)
+    tips: dict[int, np.ndarray] = {}
+    for role in LIMBS:
+        chain = getattr(mapping, role)
+        end = chain[-1]
+        if len(chain) >= 3 or end not in leaves:
+            continue
+        tip = _leaf_tip(avatar, end, bound)
+        if tip is not None:
+            tips[end] = tip
+    if not tips:
+        return avatar, mapping
+    avatar, made = _with_tips(avatar, tips)
+    chains = mapping.chains()
+    reasons = dict(mapping.reasons)
+    for role in LIMBS:
+        if chains[role][-1] in made:
+            chains[role] = (*chains[role], made[chains[role][-1]])
+            reasons[role] = (
+                reasons.get(role, "") + "; its last bone points where its vertices reach"
+            )
+    mapping = _mapping_of(
+        chains,
         method=mapping.method,
         confidence=dict(mapping.confidence),
         reasons=reasons,
         candidates=dict(mapping.candidates),
     )
-    return completed, mapping
+    return avatar, mapping
+
+
+def find_humanoid(avatar: Avatar) -> tuple[Avatar, Mapping]:
+    """Detect the mapping and complete the limbs (`complete_limbs`). A rig whose limbs are
+    single leaf bones (no elbows or knees: the hierarchy has too few chains) is tried again
+    with every such leaf given an end point from the vertices it deforms. Raises
+    NotHumanoidError with the first reason when neither works."""
+    try:
+        return complete_limbs(avatar, detect_mapping(avatar))
+    except NotHumanoidError as first:
+        if not avatar.meshes or "chain" not in first.reason:
+            raise
+        leaves = _leaf_bones(avatar)
+        bound = _bound_vertices(avatar)
+        tips = {j: tip for j in leaves if (tip := _leaf_tip(avatar, j, bound)) is not None}
+        if not tips:
+            raise
+        tipped, _ = _with_tips(avatar, tips)
+        try:
+            mapping = detect_mapping(tipped)
+        except NotHumanoidError:
+            raise first from None
+        return complete_limbs(tipped, mapping)

@@ -201,6 +201,9 @@ class Avatar:
     #: how far the file's rig was turned about +y to face the viewer, and why (core.facing)
     turned_degrees: float = 0.0
     facing_reason: str = ""
+    #: joints added as limb end points (core.mapping): they deform nothing but count as the
+    #: body's shape
+    tip_joints: set[int] = field(default_factory=set)
 
     @property
     def vertex_count(self) -> int:
@@ -211,6 +214,7 @@ class Avatar:
         used = np.zeros(self.skeleton.n_joints, dtype=bool)
         for mesh in self.meshes:
             used[mesh.joints[mesh.weights > 0]] = True
+        used[list(self.tip_joints)] = True
         return used
 
 
@@ -252,4 +256,83 @@ def turned_about_y(avatar: Avatar, degrees: float) -> Avatar:
         avatar.named_mapping,
         avatar.turned_degrees + degrees,
         avatar.facing_reason,
+        set(avatar.tip_joints),
     )
+
+
+def reparented(avatar: Avatar, moves: dict[int, int]) -> tuple[Avatar, np.ndarray]:
+    """The avatar with joints hung under new parents ({joint: new parent}), each keeping its
+    rest world transform (so the rest mesh is unchanged) and taking its subtree with it.
+    Joints are re-sorted parents first; returns the avatar and old -> new joint indices."""
+    sk = avatar.skeleton
+    world = sk.rest_world_matrices()
+    parents = sk.parents.copy()
+    for joint, parent in moves.items():
+        if joint == parent or joint in _ancestor_set(parents, parent):
+            raise ValueError(f"joint {sk.names[joint]} cannot hang below its own descendant")
+        parents[joint] = parent
+    kids: dict[int, list[int]] = {j: [] for j in range(sk.n_joints)}
+    for j, p in enumerate(parents):
+        if p >= 0:
+            kids[int(p)].append(j)
+    order: list[int] = []
+    stack = [j for j in range(sk.n_joints) if parents[j] < 0][::-1]
+    while stack:
+        j = stack.pop()
+        order.append(j)
+        stack.extend(kids[j][::-1])
+    new_index = np.empty(sk.n_joints, dtype=np.int64)
+    new_index[order] = np.arange(len(order))
+    local = np.array(
+        [
+            world[j] if parents[j] < 0 else np.linalg.solve(world[parents[j]], world[j])
+            for j in order
+        ]
+    )
+    trs = [trs_from_matrix(m) for m in local]
+    skeleton = Skeleton(
+        [sk.names[j] for j in order],
+        np.array([new_index[parents[j]] if parents[j] >= 0 else -1 for j in order]),
+        np.array([t for t, _, _ in trs]),
+        np.array([r for _, r, _ in trs]),
+        np.array([s for _, _, s in trs]),
+    )
+    meshes = [
+        SkinnedMesh(
+            positions=m.positions,
+            normals=m.normals,
+            indices=m.indices,
+            joints=new_index[m.joints],
+            weights=m.weights,
+            inverse_bind=m.inverse_bind[order],
+            base_color=m.base_color,
+            uvs=m.uvs,
+            texture=m.texture,
+            name=m.name,
+        )
+        for m in avatar.meshes
+    ]
+    named = (
+        {k: int(new_index[v]) for k, v in avatar.named_mapping.items()}
+        if avatar.named_mapping
+        else avatar.named_mapping
+    )
+    moved = Avatar(
+        avatar.name,
+        avatar.source,
+        skeleton,
+        meshes,
+        named,
+        avatar.turned_degrees,
+        avatar.facing_reason,
+        {int(new_index[j]) for j in avatar.tip_joints},
+    )
+    return moved, new_index
+
+
+def _ancestor_set(parents: np.ndarray, j: int) -> set[int]:
+    out: set[int] = set()
+    while j >= 0:
+        out.add(int(j))
+        j = int(parents[j])
+    return out

@@ -14,8 +14,7 @@ from ..core.mapping import (
     Mapping,
     NotHumanoidError,
     apply_overrides,
-    complete_limbs,
-    detect_mapping,
+    find_humanoid,
 )
 from ..core.skeleton import Avatar
 
@@ -99,12 +98,12 @@ def load_humanoid(path, overrides: dict | None = None) -> tuple[Avatar, Mapping]
     label = "The default avatar" if avatar.source == "default" else Path(avatar.source).name
     detected: Mapping | None = None
     try:
-        detected = detect_mapping(avatar)
+        avatar, detected = find_humanoid(avatar)  # limbs completed: IK feet, leaf-bone ends
     except NotHumanoidError as exc:
         if not overrides:
             raise AvatarError(f"{label} is not a humanoid: {exc.reason}.") from None
     if not overrides and detected is not None:
-        return complete_limbs(avatar, detected)
+        return avatar, detected
     try:
         return avatar, apply_overrides(detected, avatar.skeleton, overrides or {})
     except NotHumanoidError as exc:

@@ -402,3 +402,72 @@ def test_a_rig_facing_any_way_is_turned_to_face_the_viewer(degrees, named):
     assert pos[list(mapping.left_arm), 0].mean() > 0.1  # the rig's own left, seen on the right
     if named:
         assert mapping.names(turned.skeleton)["left_arm"][0] == "upperarm_l"
+
+
+def test_a_foot_hanging_off_the_root_is_the_legs_end_and_follows_the_leg():
+    from stickanimator.core.retarget import Retargeter
+    from tests.io.avatar_poses import POSES
+
+    names = CONVENTIONS["unreal"]
+    base = make_skeleton(names)
+    pos = base.rest_world_positions()
+    parents = list(base.parents)
+    for s in ("l", "r"):
+        parents[base.index(f"foot_{s}")] = base.index("pelvis")  # IK style: foot under the root
+    sk = _skeleton_from_world(base.names, parents, pos)
+    avatar = _avatar(sk)
+    mapping = detect_mapping(avatar)
+    assert mapping.names(sk)["left_leg"] == ["thigh_l", "calf_l", "foot_l"]
+    done, full = complete_limbs(avatar, mapping)
+    dsk = done.skeleton
+    assert dsk.names[dsk.parents[dsk.index("foot_l")]] == "calf_l"
+    assert dsk.names[dsk.parents[dsk.index("ball_l")]] == "foot_l"  # the toe comes along
+    np.testing.assert_allclose(
+        skin(done.meshes[0], dsk.rest_world_matrices())[0], avatar.meshes[0].positions, atol=1e-9
+    )
+    # posed, the foot stays at the shin's end
+    motion = Retargeter(done, full).solve(POSES["side_kick"][None], root_motion=False)
+    p = motion.world_positions[0]
+    calf, foot = dsk.index("calf_l"), dsk.index("foot_l")
+    rest = dsk.rest_world_positions()
+    assert np.linalg.norm(p[foot] - p[calf]) == pytest.approx(
+        np.linalg.norm(rest[foot] - rest[calf])
+    )
+    assert not np.allclose(p[foot], rest[foot], atol=1e-3)
+
+
+def test_one_bone_limbs_without_names_map_by_shape_with_ends_from_the_vertices():
+    from stickanimator.core.mapping import find_humanoid
+
+    world = {
+        "a": (-1, (0, 1.0, 0)),  # hips
+        "b": (0, (0, 1.05, 0)),
+        "c": (1, (0, 1.45, 0)),  # chest
+        "d": (2, (0, 1.5, 0)),  # neck
+        "e": (3, (0, 1.58, 0)),  # head (leaf)
+        "f": (2, (0.18, 1.45, 0)),  # one-bone arms
+        "g": (2, (-0.18, 1.45, 0)),
+        "h": (0, (0.1, 0.95, 0)),  # one-bone legs
+        "i": (0, (-0.1, 0.95, 0)),
+        "s1": (5, (0.5, 1.45, 0.1)),  # sockets that deform nothing
+        "s2": (6, (-0.5, 1.45, 0.1)),
+    }
+    keys = list(world)
+    sk = _skeleton_from_world(keys, [p for p, _ in world.values()], [w for _, w in world.values()])
+    line = np.linspace(0.1, 1.0, 8)[:, None]
+    leaf = {
+        "f": np.array([0.18, 1.45, 0]) + line * np.array([0.5, -0.1, 0]),
+        "g": np.array([-0.18, 1.45, 0]) + line * np.array([-0.5, -0.1, 0]),
+        "h": np.array([0.1, 0.95, 0]) + line * np.array([0.02, -0.9, 0]),
+        "i": np.array([-0.1, 0.95, 0]) + line * np.array([-0.02, -0.9, 0]),
+        "e": np.array([0, 1.58, 0]) + line * np.array([0, 0.22, 0]),
+    }
+    avatar = _avatar(sk, deforming=set("abcdefghi"), leaf_vertices=leaf)
+    with pytest.raises(Exception, match="found only"):
+        detect_mapping(avatar)
+    done, mapping = find_humanoid(avatar)
+    got = mapping.names(done.skeleton)
+    assert got["left_arm"] == ["f", "f_tip"] and got["right_leg"] == ["i", "i_tip"]
+    assert got["head"] == ["e"] and got["torso"][0] == "a"
+    tip = done.skeleton.rest_world_positions()[done.skeleton.index("h_tip")]
+    np.testing.assert_allclose(tip, [0.12, 0.05, 0.0], atol=0.02)
