@@ -276,3 +276,31 @@ def test_height_scale_without_legs_uses_the_torsos():
     nothing = np.full((1, 5, 5, 3), np.nan)
     assert rt.height_scale(nothing) == 0.0
     assert np.all(rt.solve(nothing).root_translation == 0)
+
+
+def test_skinned_mesh_stays_within_its_rest_size_and_is_not_mirrored(humanoid):
+    avatar, mapping = humanoid
+    if not avatar.meshes:
+        pytest.skip(f"{avatar.name} has no skinned mesh (mapping only)")
+    rest_world = avatar.skeleton.rest_world_matrices()
+    rest = np.concatenate([skin(m, rest_world)[0] for m in avatar.meshes])
+    rest_size = np.linalg.norm(np.ptp(rest, axis=0))
+    motion = Retargeter(avatar, mapping).solve(np.stack(list(POSES.values())), root_motion=False)
+    for f in range(motion.frame_count):
+        posed = np.concatenate([skin(m, motion.world_matrices[f])[0] for m in avatar.meshes])
+        assert np.isfinite(posed).all()
+        assert np.linalg.norm(np.ptp(posed, axis=0)) <= 1.2 * rest_size
+        for mesh in avatar.meshes:
+            used = np.unique(mesh.joints[mesh.weights > 0])
+            linear = (motion.world_matrices[f][used] @ mesh.inverse_bind[used])[:, :3, :3]
+            assert (np.linalg.det(linear) > 0).all()  # no joint turns the mesh inside out
+
+
+def test_every_rig_faces_the_viewer_after_loading(humanoid):
+    from stickanimator.core.facing import facing_of
+
+    avatar, mapping = humanoid
+    assert facing_of(avatar).degrees == 0.0
+    pos = avatar.skeleton.rest_world_positions()
+    # the mapped left arm is on the viewer's right (+x)
+    assert pos[list(mapping.left_arm), 0].mean() > pos[list(mapping.right_arm), 0].mean()
