@@ -227,6 +227,8 @@ def test_avatar_and_mapping_edits_undo_to_the_same_bytes(qapp, steps):
         else:
             apply(doc, step)
         index = doc.undo_stack.index()
+        # a pushed command drops the redo tail: keep one state per command on the stack
+        states = states[: doc.undo_stack.count() + 1]
         if name in ("undo", "redo") or text(doc) == states[min(index, len(states) - 1)]:
             assert text(doc) == states[index]
         else:

@@ -506,3 +506,22 @@ def test_node_pose_that_is_not_the_bind_pose_is_replaced_by_the_inverse_binds(tm
     )
     avatar, mapping = load_humanoid(out)
     assert mapping.names(avatar.skeleton)["left_arm"][0] == "LeftUpperArm"
+
+
+def test_sketchfab_mixamo_rest_pose_is_the_bind_pose_under_its_scaled_z_up_ancestors():
+    # the nodes hold an animation frame under two cancelling Z-up matrices and a x100 scale
+    avatar, mapping = load_humanoid(asset("gltf", "sketchfab_mixamo_male_basemesh.glb"))
+    world = avatar.skeleton.rest_world_matrices()
+    for mesh in avatar.meshes:
+        used = np.unique(mesh.joints[mesh.weights > 0])
+        joint_matrices = world[used] @ mesh.inverse_bind[used]
+        np.testing.assert_allclose(
+            joint_matrices,
+            np.broadcast_to(joint_matrices[0], joint_matrices.shape),
+            atol=1e-3 * 100,
+        )
+    pos = avatar.skeleton.rest_world_positions()
+    for role in ("left_arm", "right_arm"):
+        arm = pos[list(getattr(mapping, role))]
+        drop = np.degrees(np.arctan2(arm[0, 1] - arm[-1, 1], abs(arm[-1, 0] - arm[0, 0])))
+        assert abs(drop) < 15  # the bind T-pose, not the animation frame's arms
