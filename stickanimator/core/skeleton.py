@@ -198,6 +198,12 @@ class Avatar:
     skeleton: Skeleton
     meshes: list[SkinnedMesh] = field(default_factory=list)
     named_mapping: dict[str, int] | None = None
+    #: how far the file's rig was turned about +y to face the viewer, and why (core.rig_facing)
+    turned_degrees: float = 0.0
+    facing_reason: str = ""
+    #: joints added as limb end points (core.mapping): they deform nothing but count as the
+    #: body's shape
+    tip_joints: set[int] = field(default_factory=set)
 
     @property
     def vertex_count(self) -> int:
@@ -208,4 +214,125 @@ class Avatar:
         used = np.zeros(self.skeleton.n_joints, dtype=bool)
         for mesh in self.meshes:
             used[mesh.joints[mesh.weights > 0]] = True
+        used[list(self.tip_joints)] = True
         return used
+
+
+def turned_about_y(avatar: Avatar, degrees: float) -> Avatar:
+    """The avatar turned `degrees` about +y (counter-clockwise seen from above).
+
+    The roots' local transforms, the bind-space vertices and normals and the inverse binds are
+    turned together, so skinning in any pose gives the turned mesh."""
+    turn = Rotation.from_euler("y", degrees, degrees=True)
+    m = np.eye(4)
+    m[:3, :3] = turn.as_matrix()
+    sk = avatar.skeleton
+    roots = sk.parents < 0
+    t = sk.rest_translations.copy()
+    r = sk.rest_rotations.copy()
+    t[roots] = turn.apply(t[roots])
+    r[roots] = (turn * Rotation.from_quat(r[roots])).as_quat()
+    skeleton = Skeleton(sk.names, sk.parents, t, r, sk.rest_scales)
+    meshes = [
+        SkinnedMesh(
+            positions=turn.apply(mesh.positions),
+            normals=turn.apply(mesh.normals),
+            indices=mesh.indices,
+            joints=mesh.joints,
+            weights=mesh.weights,
+            inverse_bind=mesh.inverse_bind @ m.T,
+            base_color=mesh.base_color,
+            uvs=mesh.uvs,
+            texture=mesh.texture,
+            name=mesh.name,
+        )
+        for mesh in avatar.meshes
+    ]
+    return Avatar(
+        avatar.name,
+        avatar.source,
+        skeleton,
+        meshes,
+        avatar.named_mapping,
+        avatar.turned_degrees + degrees,
+        avatar.facing_reason,
+        set(avatar.tip_joints),
+    )
+
+
+def reparented(avatar: Avatar, moves: dict[int, int]) -> tuple[Avatar, np.ndarray]:
+    """The avatar with joints hung under new parents ({joint: new parent}), each keeping its
+    rest world transform (so the rest mesh is unchanged) and taking its subtree with it.
+    Joints are re-sorted parents first; returns the avatar and old -> new joint indices."""
+    sk = avatar.skeleton
+    world = sk.rest_world_matrices()
+    parents = sk.parents.copy()
+    for joint, parent in moves.items():
+        if joint == parent or joint in _ancestor_set(parents, parent):
+            raise ValueError(f"joint {sk.names[joint]} cannot hang below its own descendant")
+        parents[joint] = parent
+    kids: dict[int, list[int]] = {j: [] for j in range(sk.n_joints)}
+    for j, p in enumerate(parents):
+        if p >= 0:
+            kids[int(p)].append(j)
+    order: list[int] = []
+    stack = [j for j in range(sk.n_joints) if parents[j] < 0][::-1]
+    while stack:
+        j = stack.pop()
+        order.append(j)
+        stack.extend(kids[j][::-1])
+    new_index = np.empty(sk.n_joints, dtype=np.int64)
+    new_index[order] = np.arange(len(order))
+    local = np.array(
+        [
+            world[j] if parents[j] < 0 else np.linalg.solve(world[parents[j]], world[j])
+            for j in order
+        ]
+    )
+    trs = [trs_from_matrix(m) for m in local]
+    skeleton = Skeleton(
+        [sk.names[j] for j in order],
+        np.array([new_index[parents[j]] if parents[j] >= 0 else -1 for j in order]),
+        np.array([t for t, _, _ in trs]),
+        np.array([r for _, r, _ in trs]),
+        np.array([s for _, _, s in trs]),
+    )
+    meshes = [
+        SkinnedMesh(
+            positions=m.positions,
+            normals=m.normals,
+            indices=m.indices,
+            joints=new_index[m.joints],
+            weights=m.weights,
+            inverse_bind=m.inverse_bind[order],
+            base_color=m.base_color,
+            uvs=m.uvs,
+            texture=m.texture,
+            name=m.name,
+        )
+        for m in avatar.meshes
+    ]
+    named = (
+        {k: int(new_index[v]) for k, v in avatar.named_mapping.items()}
+        if avatar.named_mapping
+        else avatar.named_mapping
+    )
+    moved = Avatar(
+        avatar.name,
+        avatar.source,
+        skeleton,
+        meshes,
+        named,
+        avatar.turned_degrees,
+        avatar.facing_reason,
+        {int(new_index[j]) for j in avatar.tip_joints},
+    )
+    return moved, new_index
+
+
+def _ancestor_set(parents: np.ndarray, j: int) -> set[int]:
+    out: set[int] = set()
+    while j >= 0:
+        out.add(int(j))
+        j = int(parents[j])
+    return out

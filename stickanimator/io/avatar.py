@@ -9,7 +9,13 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from ..core.mapping import Mapping, NotHumanoidError, apply_overrides, detect_mapping
+from ..core.rig_facing import face_viewer
+from ..core.mapping import (
+    Mapping,
+    NotHumanoidError,
+    apply_overrides,
+    find_humanoid,
+)
 from ..core.skeleton import Avatar
 from .limits import UnreadableFile, read_head, shown, warnings_to_log
 
@@ -71,6 +77,7 @@ def load_avatar(path: str | os.PathLike[str]) -> Avatar:
         raise AvatarError(f"{label} is too large for the memory available.") from None
     if avatar.skeleton.n_joints < 2:
         raise AvatarError(f"{label} has no skeleton (it has {avatar.skeleton.n_joints} joint).")
+    avatar = face_viewer(avatar)  # any rig turned to face the viewer (+z)
     return avatar
 
 
@@ -81,7 +88,7 @@ def load_humanoid(path, overrides: dict | None = None) -> tuple[Avatar, Mapping]
     label = "The default avatar" if avatar.source == "default" else shown(Path(avatar.source).name)
     detected: Mapping | None = None
     try:
-        detected = detect_mapping(avatar)
+        avatar, detected = find_humanoid(avatar)  # limbs completed: IK feet, leaf-bone ends
     except NotHumanoidError as exc:
         if not overrides:
             raise AvatarError(f"{label} is not a humanoid: {exc.reason}.") from None

@@ -26,6 +26,12 @@ AVATARS = {
     "kaykit_t_pose": ("gltf", "kaykit_mannequin", "manny_med_mod.gltf"),
     "bob_md5": ("md5", "bob", "Bob.md5mesh"),
     "vrm_mapping_only": ("vrm", "VRMC_materials_mtoon_UV_Animation_Test.vrm"),
+    "vrm0_cryptovoxels_minus_z": ("vrm", "cryptovoxels.vrm"),
+    "rigify_metarig_plus_x": ("gltf", "orangejuice_male_base_mesh.glb"),
+    "unreal_names_mannequiny": ("gltf", "gdquest_mannequiny.glb"),
+    "ik_controls_robot": ("gltf", "godot_platformer_robot.glb"),
+    "unnamed_z_up_cesium": ("gltf", "cesium_man_2017_unnamed.glb"),
+    "mixamo_node_pose_not_bind": ("gltf", "sketchfab_mixamo_male_basemesh.glb"),
 }
 _CACHE: dict = {}
 
@@ -316,3 +322,31 @@ def test_a_figure_seen_from_behind_turns_the_avatar_round_with_its_limbs_uncross
     shoulder = {s: names.index(mapping.names(avatar.skeleton)[f"{s}_arm"][0]) for s in hand}
     assert w[shoulder["left"], 0] < 0 < w[shoulder["right"], 0]
     assert abs(_hips_yaw(avatar, mapping, motion.world_positions)[0]) > 160
+
+
+def test_skinned_mesh_stays_within_its_rest_size_and_is_not_mirrored(humanoid):
+    avatar, mapping = humanoid
+    if not avatar.meshes:
+        pytest.skip(f"{avatar.name} has no skinned mesh (mapping only)")
+    rest_world = avatar.skeleton.rest_world_matrices()
+    rest = np.concatenate([skin(m, rest_world)[0] for m in avatar.meshes])
+    rest_size = np.linalg.norm(np.ptp(rest, axis=0))
+    motion = Retargeter(avatar, mapping).solve(np.stack(list(POSES.values())), root_motion=False)
+    for f in range(motion.frame_count):
+        posed = np.concatenate([skin(m, motion.world_matrices[f])[0] for m in avatar.meshes])
+        assert np.isfinite(posed).all()
+        assert np.linalg.norm(np.ptp(posed, axis=0)) <= 1.2 * rest_size
+        for mesh in avatar.meshes:
+            used = np.unique(mesh.joints[mesh.weights > 0])
+            linear = (motion.world_matrices[f][used] @ mesh.inverse_bind[used])[:, :3, :3]
+            assert (np.linalg.det(linear) > 0).all()  # no joint turns the mesh inside out
+
+
+def test_every_rig_faces_the_viewer_after_loading(humanoid):
+    from stickanimator.core.rig_facing import facing_of
+
+    avatar, mapping = humanoid
+    assert facing_of(avatar).degrees == 0.0
+    pos = avatar.skeleton.rest_world_positions()
+    # the mapped left arm is on the viewer's right (+x)
+    assert pos[list(mapping.left_arm), 0].mean() > pos[list(mapping.right_arm), 0].mean()

@@ -272,10 +272,11 @@ def test_vrm_0_humanoid_list_and_facing(tmp_path):
     avatar, mapping = load_humanoid(out)
     assert mapping.method == "vrm" and len(avatar.named_mapping) == 53
     pos = avatar.skeleton.rest_world_positions()
-    # the file faced +z; read as VRM 0.x (which faces -z) it is turned half round, so its
-    # upper_arm.L now sits at -x and the drawing's left arm drives upper_arm.R
-    assert pos[avatar.skeleton.index("upper_arm.L"), 0] < 0
-    assert mapping.names(avatar.skeleton)["left_arm"][0] == "upper_arm.R"
+    # the file faces +z although VRM 0.x files usually face -z: it is turned half round as
+    # VRM 0.x, then its toes say it faces away, so it is turned back to face the viewer
+    assert pos[avatar.skeleton.index("upper_arm.L"), 0] > 0
+    assert mapping.names(avatar.skeleton)["left_arm"][0] == "upper_arm.L"
+    assert avatar.turned_degrees % 360 == 0 and "feet" in avatar.facing_reason
 
 
 # -- refusals ----------------------------------------------------------------------------------
@@ -568,3 +569,52 @@ def test_names_and_hierarchy_shape_agree_on_the_assets(parts):
         assert getattr(by_shape, role) == getattr(by_names, role), role
     # the torso may start one joint lower by shape (Bob's pubis carries the legs)
     assert by_shape.torso[-len(by_names.torso) :] == by_names.torso
+
+
+def test_node_pose_that_is_not_the_bind_pose_is_replaced_by_the_inverse_binds(tmp_path):
+    # an exporter that writes an animation frame into the nodes (Sketchfab does): the rest
+    # pose must still be the pose the skin was bound in, as Blender and three.js read it
+    import pygltflib
+    from scipy.spatial.transform import Rotation
+
+    from stickanimator.resources import resource_path
+
+    src = resource_path("avatars", "default.glb")
+    reference = load_avatar(src)
+    doc = pygltflib.GLTF2().load_binary(str(src))
+    for node in doc.nodes:
+        if node.name in ("LeftUpperArm", "RightLowerLeg", "Spine"):
+            node.rotation = (
+                Rotation.from_euler("xyz", [40, 20, -30], degrees=True).as_quat().tolist()
+            )
+    out = tmp_path / "posed_nodes.glb"
+    doc.save_binary(str(out))
+    got = load_avatar(out)
+    np.testing.assert_allclose(
+        got.skeleton.rest_world_positions(), reference.skeleton.rest_world_positions(), atol=1e-5
+    )
+    rest = got.skeleton.rest_world_matrices()
+    np.testing.assert_allclose(
+        skin(got.meshes[0], rest)[0], reference.meshes[0].positions, atol=1e-5
+    )
+    avatar, mapping = load_humanoid(out)
+    assert mapping.names(avatar.skeleton)["left_arm"][0] == "LeftUpperArm"
+
+
+def test_sketchfab_mixamo_rest_pose_is_the_bind_pose_under_its_scaled_z_up_ancestors():
+    # the nodes hold an animation frame under two cancelling Z-up matrices and a x100 scale
+    avatar, mapping = load_humanoid(asset("gltf", "sketchfab_mixamo_male_basemesh.glb"))
+    world = avatar.skeleton.rest_world_matrices()
+    for mesh in avatar.meshes:
+        used = np.unique(mesh.joints[mesh.weights > 0])
+        joint_matrices = world[used] @ mesh.inverse_bind[used]
+        np.testing.assert_allclose(
+            joint_matrices,
+            np.broadcast_to(joint_matrices[0], joint_matrices.shape),
+            atol=1e-3 * 100,
+        )
+    pos = avatar.skeleton.rest_world_positions()
+    for role in ("left_arm", "right_arm"):
+        arm = pos[list(getattr(mapping, role))]
+        drop = np.degrees(np.arctan2(arm[0, 1] - arm[-1, 1], abs(arm[-1, 0] - arm[0, 0])))
+        assert abs(drop) < 15  # the bind T-pose, not the animation frame's arms
