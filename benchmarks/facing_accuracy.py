@@ -29,7 +29,7 @@ sys.path.insert(0, str(ROOT))
 
 from stickanimator.core.facing import facing_over_keys, guess_facing, wrap_degrees  # noqa: E402
 from stickanimator.io.bvh import BVHMotion, read_bvh  # noqa: E402
-from tests.core.mocap import resample3d  # noqa: E402
+from tests.core.mocap import mocap_sticks, resample3d  # noqa: E402
 
 TUNING_SUBJECTS = ("01", "02")
 VIEWS = {"front": 0.0, "profile right": 90.0, "profile left": -90.0, "back": 180.0}
@@ -98,6 +98,20 @@ def accuracy(motion: BVHMotion, view_yaw: float) -> tuple[float, float, int]:
     return float(right.mean()), float(right_over.mean()), len(parts)
 
 
+def depth_by_view(path: Path, view_yaw: float, every: int = 15) -> tuple[float, float]:
+    """Mean depth error at the keys, as a fraction of the figure's height, of the app's lift
+    (facing guessed, no flags set) and of answering flat, for the clip turned `view_yaw`
+    from facing the viewer; one global mirror allowed, as in lifting_accuracy.py."""
+    from benchmarks.lifting_accuracy import STEP, _err, _mirror, lifted
+
+    truth, height = mocap_sticks(read_bvh(path), step=STEP, view_yaw=view_yaw)
+    keys = np.arange(0, len(truth), every)
+    tz = truth[..., 2]
+    app, _ = lifted(truth, keys, height, np.zeros((len(keys), 5, 4), np.int8))
+    app *= _mirror(app, tz, keys)
+    return _err(app[keys], tz[keys], height), _err(0.0, tz[keys], height)
+
+
 def main() -> None:
     p = argparse.ArgumentParser()
     p.add_argument("--assets", default=str(ROOT.parent / "shared" / "assets"))
@@ -123,6 +137,24 @@ def main() -> None:
         if by_view:
             means = " | ".join(f"**{np.mean(by_view[v]):.0%}**" for v in VIEWS)
             print(f"| mean, {group} | | | {means} |")
+    print()
+    print("Depth error at the keys (% of height), app / flat, keys every 15 frames, no flags:")
+    print()
+    print("| clip | " + " | ".join(VIEWS) + " |")
+    print("|---|" + "---|" * len(VIEWS))
+    sums: dict[str, list[tuple[float, float]]] = {v: [] for v in VIEWS}
+    for clip in clips:
+        cells = []
+        for view, yaw in VIEWS.items():
+            app, flat = depth_by_view(clip, yaw)
+            sums[view].append((app, flat))
+            cells.append(f"{app:.1%} / {flat:.1%}")
+        print(f"| {clip.stem} | " + " | ".join(cells) + " |")
+    means = " | ".join(
+        f"**{np.mean([a for a, _ in sums[v]]):.1%} / {np.mean([f for _, f in sums[v]]):.1%}**"
+        for v in VIEWS
+    )
+    print(f"| mean | {means} |")
 
 
 if __name__ == "__main__":

@@ -105,14 +105,23 @@ def _joints(motion: BVHMotion, step: int) -> tuple[dict[str, np.ndarray], np.nda
     )
 
 
-def mocap_sticks(motion: BVHMotion, step: int = 4) -> tuple[np.ndarray, float]:
+def mocap_sticks(
+    motion: BVHMotion, step: int = 4, view_yaw: float = 0.0
+) -> tuple[np.ndarray, float]:
     """(F, 5, 5, 3) true 3D stick poses every `step` mocap frames, and the figure's height
     (head top to toes in the first frame). x and y are the drawing (limbs start at their
     torso joint); z is relative: the torso's to the pelvis, each limb's to its first point;
-    compare with `relative_depth` of a lifted pose. The performer faces the viewer in the
-    first frame."""
+    compare with `relative_depth` of a lifted pose. The performer faces the viewer on
+    average, or is turned `view_yaw` degrees from there about the vertical (90: facing the
+    screen's right, 180: away)."""
     j, top_toes = _joints(motion, step)
     j = _facing_viewer(j)
+    if view_yaw:
+        a = np.radians(view_yaw)
+        turn = np.array(
+            [[np.cos(a), 0.0, np.sin(a)], [0.0, 1.0, 0.0], [-np.sin(a), 0.0, np.cos(a)]]
+        )
+        j = {k: v @ turn.T for k, v in j.items()}
     torso = resample3d(np.stack([j[n] for n in TORSO], axis=1), fixed_first=1)
     limbs = [resample3d(np.stack([j[n] for n in LIMBS[p]], axis=1)) for p in LIMBS]
     sticks = np.stack([torso] + limbs, axis=1)
