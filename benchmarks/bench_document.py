@@ -74,7 +74,7 @@ def main() -> int:
         keys = doc.key_frames()
         t = time.perf_counter()
         doc.stick3d_at(0)
-        has_avatar = doc.avatar_motion_at(0) is not None
+        has_avatar = doc.avatar_session.motion_at(0) is not None
         t_first = time.perf_counter() - t
 
         rng = np.random.default_rng(2)
@@ -93,7 +93,7 @@ def main() -> int:
                 t2 = time.perf_counter()
                 doc.stick3d_at(current)
                 t3 = time.perf_counter()
-                doc.avatar_motion_at(current)
+                doc.avatar_session.motion_at(current)
                 t4 = time.perf_counter()
                 out.append((t2 - t, t3 - t, t4 - t))
             return np.array(out)

@@ -20,8 +20,9 @@ import numpy as np
 from .core.animation import Evaluator
 from .core.interpolate import Frames2D
 from .core.pose import Pose
-from .core.project import Project, Settings, settings_outcome
+from .core.project import AvatarRef, Project, Settings, settings_outcome
 from .core.strokes import StrokeBuilder, StrokeResult
+from .document.avatar_session import AvatarSession
 from .io.stickfile import read_project, with_absolute_avatar, with_avatar_relative_to, write_project
 
 
@@ -32,6 +33,7 @@ class Animation:
         self.project = project if project is not None else Project()
         self.path = Path(path) if path is not None else None
         self._evaluator: Evaluator | None = None
+        self._avatar = AvatarSession(self)
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> Animation:
@@ -48,6 +50,9 @@ class Animation:
     @property
     def settings(self) -> Settings:
         return self.project.settings
+
+    def key_frames(self) -> list[int]:
+        return sorted(self.project.keys)
 
     def key(self, frame: int) -> Pose | None:
         return self.project.keys.get(int(frame))
@@ -78,6 +83,7 @@ class Animation:
             self.settings, self.project.keys, changes
         )
         self._evaluator = None
+        self._avatar.invalidate()
 
     # -- frames -------------------------------------------------------------------------------
     @property
@@ -92,6 +98,7 @@ class Animation:
     def _changed(self, frames: list[int]) -> None:
         if self._evaluator is not None:
             self._evaluator.set_keys(self.project.keys, frames)
+        self._avatar.invalidate()
 
     def frames2d(self) -> Frames2D:
         """Every frame in 2D (parts (F, 5, 5, 2), head_center, head_radius, eyes)."""
@@ -103,6 +110,18 @@ class Animation:
 
     def pose_at(self, frame: int) -> Pose:
         return self.evaluator.pose_at(frame)
+
+    # -- avatar -------------------------------------------------------------------------------
+    @property
+    def avatar_ref(self) -> AvatarRef | None:
+        """The project's avatar file (an absolute path) and mapping overrides, or None."""
+        return self.project.avatar
+
+    @property
+    def avatar_session(self) -> AvatarSession:
+        """The avatar as the app shows it: the project's, else the built-in one
+        (`avatar_session.error` says why), posed per frame (`motion_at`, `motion`)."""
+        return self._avatar
 
     # -- files --------------------------------------------------------------------------------
     def save(self, path: str | os.PathLike | None = None) -> Path:

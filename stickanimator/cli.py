@@ -10,6 +10,10 @@ import re
 import sys
 import traceback
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from .api import Animation
 
 EXIT_OK, EXIT_BUG, EXIT_BAD_INPUT = 0, 1, 2
 
@@ -98,7 +102,7 @@ def cmd_export(args: argparse.Namespace) -> int:
     frames = parse_frames(args.frames, anim.settings.duration_frames)
     _progress("evaluating frames…")
     frames2d, stick3d = anim.frames2d(), anim.stick3d()
-    avatar = _avatar_section(anim, args, frames, stick3d)
+    avatar = _avatar_section(anim, args.avatar, frames)
     from .io.frames_export import frames_document, write_frames
 
     _progress("writing…")
@@ -110,21 +114,30 @@ def cmd_export(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _avatar_section(anim, args, frames: slice, stick3d) -> dict:
-    """The frames export's `avatar` part, for --avatar, the project's avatar or the default
-    (a project avatar that cannot be used falls back to the default, with a warning)."""
-    from .io import avatar_export
+def _avatar_section(anim: Animation, avatar: str | None, frames: slice) -> dict:
+    """The frames export's `avatar` part, for --avatar (which must be usable: AvatarError
+    otherwise), else the project's avatar, else the default (a project avatar that cannot be
+    used falls back to the default, with a warning, as in the app)."""
+    from .io.avatar import AvatarError
 
-    def warn(sentence: str) -> None:
-        print(f"\rstickanimator: warning: {sentence}", file=sys.stderr)
-
-    return avatar_export.frames_avatar_section(anim, args.avatar, frames, stick3d, BadInput, warn)
+    session = anim.avatar_session
+    if avatar is not None:
+        session.use_file(avatar)
+    elif session.error:
+        print(
+            f"\rstickanimator: warning: {session.error} Exported on the default avatar instead.",
+            file=sys.stderr,
+        )
+    section = session.frames_section(frames)
+    if section is None:  # not even the built-in avatar loads: a broken installation
+        raise AvatarError(session.error or "The default avatar cannot be loaded.")
+    return section
 
 
 def cmd_inspect(args: argparse.Namespace) -> int:
     from .io import avatar_export
 
-    text, data = avatar_export.inspect_report(args.avatar, BadInput)
+    text, data = avatar_export.inspect_report(args.avatar)
     if args.json:
         import json
 
@@ -149,7 +162,12 @@ def cmd_render(args: argparse.Namespace) -> int:
 
     size = parse_size(args.size, render.DEFAULT_SIZE, render.MIN_SIDE, render.MAX_SIDE)
     _progress("rendering…")
-    render.render_png(args.project, frame, out, size, BadInput)
+    from .io.stickfile import StickFileError
+
+    try:
+        render.render_png(args.project, frame, out, size)
+    except StickFileError as exc:
+        raise BadInput(f"{args.project}: {exc}") from None
     _progress(f"wrote {out}\n")
     return EXIT_OK
 
@@ -164,10 +182,19 @@ def main(argv: list[str] | None = None) -> int:
 
         return run_app(argv, argv[0] if argv else None)
     args = _parser().parse_args(argv)
+    # each layer raises its own error for bad input; here they become one line and exit 2
+    from .io.avatar import AvatarError
+    from .io.stickfile import StickFileError
+
+    bad_input: tuple[type[Exception], ...] = (BadInput, AvatarError, StickFileError)
+    if args.command == "render":
+        from .ui.render import RenderError
+
+        bad_input += (RenderError,)
     try:
         run = {"export": cmd_export, "inspect": cmd_inspect, "render": cmd_render}
         return run[args.command](args)
-    except BadInput as exc:
+    except bad_input as exc:
         print(f"stickanimator: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:

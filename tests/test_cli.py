@@ -139,5 +139,5 @@ def test_the_exported_avatar_motion_is_what_the_app_shows(project, tmp_path, qap
     doc = ProjectDocument()
     doc.open(project)
     for frame in (0, 13, 27, 39):
-        shown = doc.avatar_motion_at(frame).world_positions[0]
+        shown = doc.avatar_session.motion_at(frame).world_positions[0]
         assert np.allclose(exported[frame], shown, atol=1e-5)

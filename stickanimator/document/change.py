@@ -33,10 +33,13 @@ class Change:
 @dataclass(frozen=True)
 class EditResult:
     """The answer to a document edit: `accepted` when one command was pushed; `reason` is a
-    sentence for the status bar either way (why nothing happened, or a note about what did)."""
+    sentence for the status bar either way (why nothing happened, or a note about what did).
+    `unchanged`: refused only because the edit would leave the project as it is (the user
+    asked for what is already there; nothing to report as a failure)."""
 
     accepted: bool
     reason: str = ""
+    unchanged: bool = False
 
     def __bool__(self) -> bool:
         return self.accepted
@@ -47,3 +50,4 @@ def refused(reason: str) -> EditResult:
 
 
 DONE = EditResult(True, "")
+UNCHANGED = EditResult(False, "Nothing changed.", unchanged=True)

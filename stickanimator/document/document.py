@@ -20,14 +20,14 @@ from ..core.project import AvatarRef, Project, Settings
 from ..io.stickfile import (
     StickFileError,
     read_project,
-    resolve_avatar_path,
     with_absolute_avatar,
     with_avatar_relative_to,
     write_project,
 )
 from . import autosave as _autosave
 from . import commands as cmd
-from .change import DONE, Change, EditResult, refused
+from .avatar_session import AvatarSession
+from .change import DONE, UNCHANGED, Change, EditResult, refused
 
 #: Autosave interval while the document is dirty.
 AUTOSAVE_INTERVAL_MS = 60_000
@@ -53,7 +53,6 @@ class ProjectDocument(QObject):
         self._file_path: Path | None = None
         self._forced_dirty = False  # a recovered autosave is unsaved work with a clean stack
         self._warnings: list[str] = []
-        self._avatar_error: str | None = None
         self._stack = QUndoStack(self)
         self._stack.cleanChanged.connect(self._on_clean_changed)
         # evaluation caches
@@ -61,12 +60,7 @@ class ProjectDocument(QObject):
         self._pending: set[int] | None = set()  # key frames changed since the evaluator saw them
         self._sorted_keys: list[int] | None = None  # key_frames(), until the keys change
         self._pose_cache: dict[int, Pose] = {}
-        self._motion_cache: dict[int, object] = {}
-        self._motion_reference: tuple[np.ndarray, float] | None = None
-        # (ref, avatar, mapping, retargeter) for the project's current avatar reference
-        self._avatar_state: tuple | None = None
-        self._default_avatar = None
-        self._avatar_files: dict[str, object] = {}  # path -> core.skeleton.Avatar
+        self._avatar = AvatarSession(self)
         # autosave
         self._autosave = _autosave.AutosaveSession(autosave_dir)
         self._autosave_timer = QTimer(self)
@@ -118,11 +112,6 @@ class ProjectDocument(QObject):
     def warnings(self) -> list[str]:
         """Messages about the open project (e.g. its avatar file is missing)."""
         return list(self._warnings)
-
-    @property
-    def avatar_error(self) -> str | None:
-        """Why the project's own avatar is not shown (the default is used instead), or None."""
-        return self._avatar_error
 
     # -- keys -----------------------------------------------------------------------------------
     def key_frames(self) -> list[int]:
@@ -186,126 +175,23 @@ class ProjectDocument(QObject):
         return self.evaluator.stick3d
 
     # -- avatar -----------------------------------------------------------------------------------
-    def _avatar_api(self):
-        """io.avatar, imported on first use: avatars need scipy and pygltflib, which the
-        window does not wait for."""
-        from ..io import avatar as avatar_io
-
-        return avatar_io
-
-    def _avatar_file(self, api, path: Path):
-        """The Avatar in a file, loaded once per path (undo and redo switch back and forth)."""
-        key = str(path)
-        avatar = self._avatar_files.get(key)
-        if avatar is None:
-            avatar = api.load_avatar(path)
-            if len(self._avatar_files) >= 4:
-                self._avatar_files.pop(next(iter(self._avatar_files)))
-            self._avatar_files[key] = avatar
-        return avatar
-
-    def _humanoid(self, api, ref: AvatarRef):
-        """(avatar, mapping) for a reference. Raises api.AvatarError."""
-        avatar = self._avatar_file(api, resolve_avatar_path(ref, self._file_path))
-        return api.load_humanoid(avatar, ref.mapping or None)
-
-    def _resolved_avatar(self) -> tuple:
-        """(avatar, mapping, retargeter) for the project's avatar reference, computed once
-        per reference; the default avatar when the project's cannot be loaded."""
-        ref = self._project.avatar
-        if self._avatar_state is not None and self._avatar_state[0] == ref:
-            return self._avatar_state[1:]
-        api = self._avatar_api()
-        avatar = mapping = None
-        self._avatar_error = None
-        if ref is not None:
-            try:
-                avatar, mapping = self._humanoid(api, ref)
-            except api.AvatarError as error:
-                self._avatar_error = str(error)
-        if avatar is None:
-            avatar, mapping = self._default_humanoid(api)
-        retargeter = None
-        if avatar is not None and mapping is not None:
-            from ..core.retarget import Retargeter
-
-            retargeter = Retargeter(avatar, mapping)
-        self._avatar_state = (ref, avatar, mapping, retargeter)
-        return avatar, mapping, retargeter
-
-    def _default_humanoid(self, api) -> tuple:
-        if self._default_avatar is None:
-            try:
-                self._default_avatar = api.load_humanoid(api.default_avatar())
-            except api.AvatarError as error:  # a broken install: no avatar at all
-                self._avatar_error = str(error)
-                self._default_avatar = (None, None)
-        return self._default_avatar
-
     @property
-    def avatar(self):
-        """The project's avatar (`core.skeleton.Avatar`), the default one when the project has
-        none or its file cannot be loaded; None only when no avatar code is available."""
-        return self._resolved_avatar()[0]
-
-    @property
-    def avatar_mapping(self):
-        """The avatar's role -> joints `core.mapping.Mapping`, overrides applied."""
-        return self._resolved_avatar()[1]
+    def avatar_session(self) -> AvatarSession:
+        """The project's avatar: loading with the fallback, mapping, retargeter, motion per
+        frame, drag preview (see document.avatar_session)."""
+        return self._avatar
 
     @property
     def avatar_ref(self) -> AvatarRef | None:
-        """The project's avatar reference as kept in the project (None: the default)."""
+        """The project's avatar reference as kept in the project (None: the default); its
+        path is absolute."""
         return self._project.avatar
-
-    @property
-    def avatar_retargeter(self):
-        """The `core.retarget.Retargeter` for the current avatar and mapping, or None."""
-        return self._resolved_avatar()[2]
-
-    @property
-    def avatar_root_reference(self) -> tuple[np.ndarray, float]:
-        """(pelvis (3,), height scale) that root motion is measured from (see
-        `root_reference`). Pass both to `Retargeter.solve` to match the viewport."""
-        if self._motion_reference is None:
-            from ..core.retarget import root_reference  # scipy: not at start-up
-
-            self._motion_reference = root_reference(
-                self.evaluator.stick3d, self._resolved_avatar()[2], self.key_frames()
-            )
-        return self._motion_reference
-
-    def avatar_motion_at(self, frame: int):
-        """`core.retarget.AvatarMotion` with F = 1 for `frame`, or None without an avatar
-        (only when even the built-in one cannot be loaded).
-        Root motion is measured from `avatar_root_reference`, so frames solved one at a time
-        agree with one solve of all frames given the same reference."""
-        frame = self._clamp(frame)
-        motion = self._motion_cache.get(frame)
-        if motion is not None:
-            return motion
-        retargeter = self._resolved_avatar()[2]
-        if retargeter is None:
-            return None
-        evaluator = self.evaluator
-        reference, scale = self.avatar_root_reference
-        eyes = evaluator.frames2d.eyes[frame : frame + 1]
-        motion = retargeter.solve(
-            evaluator.stick3d_at(frame)[None],
-            eyes,
-            root_motion=self._project.settings.root_motion,
-            reference_pelvis=reference,
-            height_scale=scale,
-        )
-        self._motion_cache[frame] = motion
-        return motion
 
     # -- what commands call (the only code that changes the project) -------------------------------
     def _invalidate(self, frames: Iterable[int] | None) -> None:
         self._sorted_keys = None
         self._pose_cache.clear()
-        self._motion_cache.clear()
-        self._motion_reference = None
+        self._avatar.invalidate()
         if frames is None or self._pending is None:
             self._pending = None
         else:
@@ -342,13 +228,12 @@ class ProjectDocument(QObject):
 
     def _apply_avatar(self, ref: AvatarRef | None) -> None:
         self._project.avatar = ref
-        self._motion_cache.clear()
-        self._motion_reference = None
+        self._avatar.invalidate()
         self.changed.emit(Change(avatar=True))
 
     def _push(self, command: cmd.DocumentCommand, note: str = "") -> EditResult:
         if command.is_noop():
-            return refused("Nothing changed.")
+            return UNCHANGED
         self._stack.push(command)
         return EditResult(True, note) if note else DONE
 
@@ -489,7 +374,7 @@ class ProjectDocument(QObject):
         if missing:
             return refused(f"Frame {missing[0]} is not a key.")
         if not moves or all(src == dst for src, dst in moves.items()):
-            return refused("Nothing changed.")
+            return UNCHANGED
         outside = [dst for dst in moves.values() if not 0 <= dst < self.frame_count]
         if outside:
             return refused(
@@ -537,7 +422,7 @@ class ProjectDocument(QObject):
         a shorter duration drops the keys past its end (undo restores them). Consecutive
         fps (or duration) changes merge into one command."""
         if not changes:
-            return refused("Nothing changed.")
+            return UNCHANGED
         command = cmd.SetSettingsCommand(self, changes)
         dropped = len(command.keys_before) - len(command.keys_after)
         note = f"{dropped} key{'s' if dropped > 1 else ''} removed." if dropped > 0 else ""
@@ -548,14 +433,20 @@ class ProjectDocument(QObject):
         refused with the reason and the old avatar stays."""
         if path is None:
             return self._push(cmd.SetAvatarCommand(self, None))
-        path = Path(path).expanduser().absolute()
-        api = self._avatar_api()
-        ref = AvatarRef(str(path), {})
-        try:
-            self._humanoid(api, ref)
-        except api.AvatarError as error:
-            return refused(str(error))
+        ref = AvatarRef(str(Path(path).expanduser().absolute()), {})
+        problem = self._avatar_problem(ref)
+        if problem:
+            return refused(problem)
         return self._push(cmd.SetAvatarCommand(self, ref))
+
+    def _avatar_problem(self, ref: AvatarRef) -> str | None:
+        from ..io.avatar import AvatarError  # scipy and pygltflib: not at start-up
+
+        try:
+            self._avatar.check(ref)
+        except AvatarError as error:
+            return str(error)
+        return None
 
     def set_mapping(self, overrides: Mapping[str, list[str] | None]) -> EditResult:
         """Override roles' joint chains: {role: [joint names]}. Roles not named keep their
@@ -571,12 +462,10 @@ class ProjectDocument(QObject):
                 mapping[str(role)] = [str(n) for n in names]
             else:
                 mapping.pop(str(role), None)
-        api = self._avatar_api()
         new_ref = AvatarRef(ref.path, mapping)
-        try:
-            self._humanoid(api, new_ref)
-        except api.AvatarError as error:
-            return refused(str(error))
+        problem = self._avatar_problem(new_ref)
+        if problem:
+            return refused(problem)
         return self._push(cmd.SetMappingCommand(self, new_ref))
 
     # -- files -------------------------------------------------------------------------------------
@@ -596,23 +485,15 @@ class ProjectDocument(QObject):
         self._evaluator = None
         self._pending = set()
         self._invalidate(None)
-        self._avatar_state = None
+        self._avatar.reload()
         self._warnings = []
-        self._avatar_error = None
         self._check_avatar_file()
         self.changed.emit(Change.everything())
 
     def _check_avatar_file(self) -> None:
-        ref = self._project.avatar
-        if ref is None:
+        if self._project.avatar is None:
             return
-        path = resolve_avatar_path(ref, self._file_path)
-        if path.is_file():
-            self._resolved_avatar()
-            problem = self._avatar_error
-        else:
-            problem = f"The avatar file {path} was not found."
-            self._avatar_error = problem
+        problem = self._avatar.error
         if problem:
             self._warn(
                 f"{problem} The default avatar is shown; the project keeps its reference to "

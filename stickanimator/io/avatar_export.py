@@ -1,7 +1,8 @@
 """The avatar part of the frames export and the `inspect` report, as plain dicts and text.
 
-The CLI (`stickanimator inspect`, `export -o frames.json --avatar FILE`) and the frames
-exporter call these; the JSON layout is the "avatar" object of CONVENTIONS.md.
+`document.avatar_session.AvatarSession.frames_section` (the app's and the CLI's frames
+export) and `stickanimator inspect` call these; the JSON layout is the "avatar" object of
+CONVENTIONS.md.
 """
 
 from __future__ import annotations
@@ -11,10 +12,9 @@ from pathlib import Path
 import numpy as np
 
 from ..core.mapping import ROLES, Mapping, parse_name
-from ..core.retarget import AvatarMotion, Retargeter, root_reference
+from ..core.retarget import AvatarMotion
 from ..core.skeleton import Avatar
-from .avatar import AvatarError, default_avatar, load_humanoid
-from .stickfile import resolve_avatar_path
+from .avatar import load_humanoid
 
 _DIGITS = 7
 
@@ -37,77 +37,6 @@ def avatar_frames_section(avatar: Avatar, motion: AvatarMotion, mapping: Mapping
 
 def _rounded(array) -> list:
     return np.round(np.asarray(array, dtype=float), _DIGITS).tolist()
-
-
-def frames_avatar_section(
-    anim, avatar_path=None, frames: slice | None = None, stick3d=None, error=None, warn=None
-) -> dict:
-    """The frames export's "avatar" part for an `api.Animation`.
-
-    The avatar is `avatar_path` (--avatar) if given, else the project's avatar (its path
-    relative to the project file, with the project's mapping overrides), else the default.
-    A project avatar that cannot be used falls back to the default, as in the app, and
-    `warn(sentence)` is told; an `avatar_path` that cannot be used is an error. `stick3d`
-    (F, 5, 5, 3) is the whole animation; `frames` selects the exported range. Root motion is
-    measured as in the app's view (`core.retarget.root_reference`, over the whole animation),
-    so any range exports the same poses the view shows. Raises AvatarError, or `error` with
-    the same sentence when given."""
-    stick3d = anim.stick3d() if stick3d is None else np.asarray(stick3d, dtype=float)
-    sel = frames if frames is not None else slice(None)
-    ref = getattr(anim.project, "avatar", None)
-    try:
-        if avatar_path is not None:
-            avatar, mapping = load_humanoid(Path(avatar_path))
-        elif ref is not None:
-            try:
-                avatar, mapping = load_humanoid(
-                    resolve_avatar_path(ref, anim.path), dict(ref.mapping or {}) or None
-                )
-            except AvatarError as exc:
-                if warn is None:
-                    raise
-                warn(f"{exc} Exported on the default avatar instead.")
-                avatar, mapping = load_humanoid(default_avatar())
-        else:
-            avatar, mapping = load_humanoid(default_avatar())
-    except AvatarError as exc:
-        if error is None:
-            raise
-        raise error(str(exc)) from None
-    return solved_avatar_section(
-        avatar,
-        mapping,
-        Retargeter(avatar, mapping),
-        stick3d,
-        anim.frames2d().eyes,
-        sorted(anim.project.keys),
-        bool(anim.settings.root_motion),
-        sel,
-    )
-
-
-def solved_avatar_section(
-    avatar: Avatar,
-    mapping: Mapping,
-    retargeter: Retargeter,
-    stick3d: np.ndarray,
-    eyes: np.ndarray,
-    key_frames,
-    root_motion: bool,
-    frames: slice,
-) -> dict:
-    """The "avatar" part for an avatar already loaded (the app passes its document's): the
-    whole animation's stick3d (F, 5, 5, 3) and eyes (F, 2), solved on `frames` with root
-    motion measured as in the view (`core.retarget.root_reference`)."""
-    reference, scale = root_reference(stick3d, retargeter, key_frames)
-    motion = retargeter.solve(
-        stick3d[frames],
-        np.asarray(eyes, dtype=float)[frames],
-        root_motion=root_motion,
-        reference_pelvis=reference,
-        height_scale=scale,
-    )
-    return avatar_frames_section(avatar, motion, mapping)
 
 
 def mirrored_labels(avatar: Avatar, mapping: Mapping) -> bool:
@@ -133,19 +62,11 @@ def rest_pose_kind(avatar: Avatar, mapping: Mapping) -> tuple[str, float]:
     return kind, angle
 
 
-def inspect_report(
-    path, error: type[Exception] | None = None, overrides: dict | None = None
-) -> tuple[str, dict]:
+def inspect_report(path, overrides: dict | None = None) -> tuple[str, dict]:
     """(human-readable text, JSON-ready dict) describing an avatar's detected mapping.
 
-    Raises AvatarError (one sentence naming the file) when it cannot be used, or `error`
-    with the same sentence when given (the CLI passes its BadInput)."""
-    try:
-        avatar, mapping = load_humanoid(path, overrides)
-    except AvatarError as exc:
-        if error is None:
-            raise
-        raise error(str(exc)) from None
+    Raises AvatarError (one sentence naming the file) when it cannot be used."""
+    avatar, mapping = load_humanoid(path, overrides)
     sk = avatar.skeleton
     kind, angle = rest_pose_kind(avatar, mapping)
     pos = sk.rest_world_positions()

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import ctypes
 import logging
+from typing import TYPE_CHECKING
 
 import numpy as np
 from PySide6.QtCore import QEvent, QPointF, Qt, Signal
@@ -23,6 +24,13 @@ from PySide6.QtOpenGL import QOpenGLWindow
 from PySide6.QtWidgets import QWidget
 
 from ..resources import resource_path
+
+if TYPE_CHECKING:
+    from ..core.mapping import Mapping
+    from ..core.retarget import AvatarMotion
+    from ..document.change import Change
+    from ..document.document import ProjectDocument
+    from .state import EditorState
 
 log = logging.getLogger(__name__)
 
@@ -96,21 +104,15 @@ def four_influences(joints: np.ndarray, weights: np.ndarray) -> tuple[np.ndarray
     return joints.astype(np.float32), weights.astype(np.float32)
 
 
-def role_of_joints(mapping, n_joints: int) -> list[str | None]:
-    """For each joint, the role (torso, left_arm, ...) whose chain holds it, from a
-    `core.mapping.Mapping` (its `chains()`) or a plain dict role -> joint indices."""
+def role_of_joints(mapping: Mapping | None, n_joints: int) -> list[str | None]:
+    """For each joint, the role (torso, left_arm, ...) whose chain holds it."""
     roles: list[str | None] = [None] * n_joints
     if mapping is None:
         return roles
-    chains = mapping.chains() if callable(getattr(mapping, "chains", None)) else mapping
-    if not hasattr(chains, "items"):
-        return roles
-    for role, joints in chains.items():
-        if joints is None:
-            continue
-        for j in np.atleast_1d(np.asarray(joints)).tolist():
-            if isinstance(j, int | np.integer) and 0 <= int(j) < n_joints:
-                roles[int(j)] = str(role)
+    for role, joints in mapping.chains().items():
+        for j in joints:
+            if 0 <= j < n_joints:
+                roles[j] = role
     return roles
 
 
@@ -231,13 +233,9 @@ def _shader_source(name: str, defines: dict | None = None) -> str:
     return text
 
 
-def joint_world(motion) -> np.ndarray:
-    """(J, 4, 4) world matrices of the avatar's joints from the document's answer for one
-    frame (a `core.retarget.AvatarMotion` with F = 1, or the matrices themselves)."""
-    if hasattr(motion, "world_matrices"):
-        world = np.asarray(motion.world_matrices)
-        return world[0] if world.ndim == 4 else world  # AvatarMotion of one frame
-    return np.asarray(motion)
+def joint_world(motion: AvatarMotion) -> np.ndarray:
+    """(J, 4, 4) world matrices of the avatar's joints from an `AvatarMotion` of one frame."""
+    return np.asarray(motion.world_matrices[0])
 
 
 class AvatarRenderer:
@@ -462,7 +460,7 @@ class AvatarView(QOpenGLWindow):
     #: files dropped on the view (a native window: its drops do not reach the main window)
     filesDropped = Signal(list)
 
-    def __init__(self, state, parent=None) -> None:
+    def __init__(self, state: EditorState, parent: QWidget | None = None) -> None:
         super().__init__(QOpenGLWindow.UpdateBehavior.NoPartialUpdate)
         self.setFormat(surface_format())
         # keyboard focus stays with the widgets, so the window's shortcuts keep working
@@ -472,7 +470,7 @@ class AvatarView(QOpenGLWindow):
         self.widget.setAccessibleName("Avatar view")
         self.widget.setFocusPolicy(Qt.FocusPolicy.NoFocus)
         self._state = state
-        self._doc = None
+        self._doc: ProjectDocument | None = None
         self._gl_ready = False
         self.renderer = AvatarRenderer()
         self._mouse: QPointF | None = None
@@ -481,15 +479,15 @@ class AvatarView(QOpenGLWindow):
         state.frameChanged.connect(self._on_frame)
 
     # -- document --------------------------------------------------------------------------
-    def set_document(self, doc) -> None:
+    def set_document(self, doc: ProjectDocument) -> None:
         if self._doc is not None:
             self._doc.changed.disconnect(self._on_changed)
         self._doc = doc
         doc.changed.connect(self._on_changed)
         self._load_avatar()
 
-    def _on_changed(self, change) -> None:
-        if change is None or getattr(change, "avatar", False):
+    def _on_changed(self, change: Change) -> None:
+        if change.avatar:
             self._load_avatar()
         else:
             self._update_pose()
@@ -498,11 +496,14 @@ class AvatarView(QOpenGLWindow):
         self._update_pose()
 
     def _load_avatar(self) -> None:
-        self.renderer.set_avatar(self._doc.avatar, self._doc.avatar_mapping)
+        if self._doc is None:
+            return
+        session = self._doc.avatar_session
+        self.renderer.set_avatar(session.avatar, session.mapping)
         self._update_pose()
         self.update()
 
-    def show_motion(self, motion) -> None:
+    def show_motion(self, motion: AvatarMotion) -> None:
         """Show a pose the document does not hold yet (a drag preview); the next frame or
         document change shows the document's again."""
         if motion is not None and self.renderer.avatar is not None:
@@ -514,7 +515,7 @@ class AvatarView(QOpenGLWindow):
     def _update_pose(self) -> None:
         if self._doc is None or self.renderer.avatar is None:
             return
-        motion = self._doc.avatar_motion_at(self._state.frame)
+        motion = self._doc.avatar_session.motion_at(self._state.frame)
         if motion is None:
             return
         self._set_world(joint_world(motion))

@@ -10,6 +10,10 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from ..document.document import ProjectDocument
 
 Progress = Callable[[float], bool]
 
@@ -19,30 +23,10 @@ class Export:
     label: str  # menu text
     pattern: str  # file dialog filter
     suffix: str
-    run: Callable[[object, Path, Progress], bool]
+    run: Callable[[ProjectDocument, Path, Progress], bool]
 
 
-def _frames_avatar_section(doc, frames: slice, stick3d):
-    """The export's 'avatar' part, for the avatar the document shows (the default one when
-    the project's cannot be loaded, as in the view), or None without an avatar."""
-    from ..io import avatar_export
-
-    retargeter = doc.avatar_retargeter
-    if retargeter is None:
-        return None
-    return avatar_export.solved_avatar_section(
-        doc.avatar,
-        doc.avatar_mapping,
-        retargeter,
-        stick3d,
-        doc.frames2d.eyes,
-        doc.key_frames(),
-        doc.settings.root_motion,
-        frames,
-    )
-
-
-def export_frames_json(doc, path: Path, progress: Progress) -> bool:
+def export_frames_json(doc: ProjectDocument, path: Path, progress: Progress) -> bool:
     """Every frame as the frames JSON of CONVENTIONS.md."""
     from ..io.frames_export import frames_document, write_frames
 
@@ -55,7 +39,8 @@ def export_frames_json(doc, path: Path, progress: Progress) -> bool:
     if not progress(0.55):
         return False
     frames = slice(0, doc.frame_count)
-    avatar = _frames_avatar_section(doc, frames, stick3d)
+    # the avatar the view shows (the default one when the project's cannot be loaded)
+    avatar = doc.avatar_session.frames_section(frames)
     if not progress(0.8):
         return False
     write_frames(frames_document(doc.settings.fps, frames2d, stick3d, frames, avatar), path)

@@ -354,13 +354,13 @@ class MainWindow(QMainWindow):
             self._preview_timer.start()
 
     def _pose_preview(self) -> None:
-        from .preview import DragPreview
-
         pose = self.sketch.pose
         if pose is None or self.doc is None or not self.sketch.dragging:
             return
         if self._preview is None:
-            self._preview = DragPreview(self.doc)
+            self._preview = self.doc.avatar_session.preview()
+            if self._preview is None:  # no avatar at all
+                return
         self.avatar_view.show_motion(self._preview.motion(self.state.frame, pose))
 
     def _end_preview(self) -> None:
@@ -489,7 +489,8 @@ class MainWindow(QMainWindow):
         show_error(self, APP_NAME, text, details)
 
     def show_mapping_dialog(self) -> None:
-        MappingDialog(self.doc.avatar, self.doc.avatar_mapping, self).exec()
+        session = self.doc.avatar_session
+        MappingDialog(session.avatar, session.mapping, self).exec()
 
     # -- files -----------------------------------------------------------------------------
     def _last_dir(self) -> str:
@@ -648,15 +649,15 @@ class MainWindow(QMainWindow):
             return str(exc)
         except OSError as exc:
             return f"{Path(path).name} could not be read: {exc.strerror or exc}."
-        if result.accepted or result.reason == "Nothing changed.":
+        if result.accepted or result.unchanged:
             return None
         return result.reason
 
     def _avatar_changed(self) -> None:
-        self.actions["mapping"].setEnabled(self.doc.avatar is not None)
+        self.actions["mapping"].setEnabled(self.doc.avatar_session.avatar is not None)
 
     def show_mapping(self) -> None:
-        if self.doc is not None and self.doc.avatar is not None:
+        if self.doc is not None and self.doc.avatar_session.avatar is not None:
             self.show_mapping_dialog()
 
     # -- keys ------------------------------------------------------------------------------

@@ -1,7 +1,7 @@
 """`stickanimator render`: one frame of a project's avatar as a PNG, drawn offscreen by the
 viewport's own `AvatarRenderer` (lit, on the ground grid, the default front camera).
 
-The pose comes from the document (`ProjectDocument.open`, `avatar_motion_at`), so a render
+The pose comes from the document's avatar session (`AvatarSession.motion_at`), so a render
 shows exactly what the app's 3D view shows at that frame. Qt needs a display for OpenGL here
 (its offscreen platform has none): without one this says so in one sentence instead of letting
 Qt abort the process.
@@ -16,12 +16,18 @@ import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import TYPE_CHECKING
 
+import numpy as np
 from PySide6.QtCore import qInstallMessageHandler
 from PySide6.QtGui import QGuiApplication, QImage, QOffscreenSurface, QOpenGLContext
 from PySide6.QtOpenGL import QOpenGLFramebufferObject, QOpenGLFramebufferObjectFormat
 
 from .avatar_view import AvatarRenderer, joint_world, surface_format
+
+if TYPE_CHECKING:
+    from ..core.mapping import Mapping
+    from ..core.skeleton import Avatar
 
 log = logging.getLogger(__name__)
 
@@ -35,52 +41,50 @@ SAMPLES = 4
 _created_app: QGuiApplication | None = None
 
 
+class RenderError(Exception):
+    """A render that cannot be made (the frame, the avatar, the output, no OpenGL); str is
+    one sentence for the user."""
+
+
 def render_png(
     project: str | os.PathLike,
     frame: int,
     output: str | os.PathLike,
     size: tuple[int, int] = DEFAULT_SIZE,
-    error: type[Exception] = ValueError,
 ) -> Path:
     """Write `output`, a `size` = (width, height) pixel PNG of the project's avatar posed at
-    `frame` (0..duration-1). Raises `error` with one sentence for bad input (the project,
-    its avatar, the frame, the output) and when no display with OpenGL 3.3 is available."""
+    `frame` (0..duration-1), as the app's 3D view shows it (the document's avatar session).
+    Raises io.stickfile.StickFileError for a project that cannot be read, and RenderError
+    (one sentence) for its avatar, the frame, the output, and when no display with OpenGL 3.3
+    is available."""
+    from ..document.document import ProjectDocument
+
     output = Path(output)
     width, height = size
     with _quiet_qt():
         app = _application()
-        doc = _open_document(project, error)
+        doc = ProjectDocument()
+        doc.open(project)
         try:
             if not 0 <= frame < doc.frame_count:
-                raise error(
+                raise RenderError(
                     f"--frame {frame} is outside the animation's frames 0..{doc.frame_count - 1}"
                 )
-            if doc.avatar_error:
-                raise error(f"{project}: {doc.avatar_error}")
-            motion = doc.avatar_motion_at(frame)
-            if doc.avatar is None or motion is None:
+            session = doc.avatar_session
+            if session.error:
+                raise RenderError(f"{project}: {session.error}")
+            loaded, motion = session.loaded, session.motion_at(frame)
+            if loaded is None or motion is None:
                 raise RuntimeError("the avatar code is not available (a broken installation)")
             no_gl = _no_gl_sentence(app, project, frame, output, size)
-            image = _draw(doc.avatar, doc.avatar_mapping, joint_world(motion), size, no_gl, error)
+            image = _draw(loaded.avatar, loaded.mapping, joint_world(motion), size, no_gl)
         finally:
             doc.discard_recovery()  # nothing was edited: leave no autosave session behind
     if image.width() != width or image.height() != height:
         raise RuntimeError(f"the framebuffer gave {image.width()}x{image.height()} pixels")
     if not image.save(str(output), "PNG"):
-        raise error(f"cannot write {output}")
+        raise RenderError(f"cannot write {output}")
     return output
-
-
-def _open_document(project, error):
-    from ..document.document import ProjectDocument
-    from ..io.stickfile import StickFileError
-
-    doc = ProjectDocument()
-    try:
-        doc.open(project)
-    except StickFileError as exc:
-        raise error(f"{project}: {exc}") from None
-    return doc
 
 
 def _application() -> QGuiApplication | None:
@@ -136,27 +140,31 @@ def _no_gl_sentence(app, project, frame: int, output: Path, size) -> str:
     )
 
 
-def _draw(avatar, mapping, world, size, no_gl: str, error) -> QImage:
+def _draw(
+    avatar: Avatar, mapping: Mapping, world: np.ndarray, size: tuple[int, int], no_gl: str
+) -> QImage:
     """The avatar drawn by an `AvatarRenderer` into a framebuffer object of an offscreen
     context; an RGB32 image, top row first."""
     width, height = size
     context = QOpenGLContext()
     context.setFormat(surface_format())
     if QGuiApplication.instance() is None or not context.create():
-        raise error(no_gl)
+        raise RenderError(no_gl)
     got = context.format()
     if (got.majorVersion(), got.minorVersion()) < (3, 3):
-        raise error(f"{no_gl} (this one offers OpenGL {got.majorVersion()}.{got.minorVersion()})")
+        raise RenderError(
+            f"{no_gl} (this one offers OpenGL {got.majorVersion()}.{got.minorVersion()})"
+        )
     surface = QOffscreenSurface()
     surface.setFormat(got)
     surface.create()
     if not surface.isValid() or not context.makeCurrent(surface):
         surface.destroy()
-        raise error(no_gl)
+        raise RenderError(no_gl)
     try:
         fbo = _framebuffer(width, height)
         if fbo is None:
-            raise error(f"--size {width}x{height} is larger than this OpenGL can draw")
+            raise RenderError(f"--size {width}x{height} is larger than this OpenGL can draw")
         renderer = AvatarRenderer()
         try:
             fbo.bind()

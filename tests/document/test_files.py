@@ -137,21 +137,21 @@ def test_unknown_top_level_keys_survive_open_and_save(doc, tmp_path):
 # -- the avatar ------------------------------------------------------------------------------------
 def test_default_avatar_and_motion(doc):
     doc.paste_keys({0: figure(), 30: figure(20)})
-    assert doc.avatar is not None and doc.avatar_mapping is not None
+    assert doc.avatar_session.avatar is not None and doc.avatar_session.mapping is not None
     assert doc.avatar_ref is None
-    motion = doc.avatar_motion_at(15)
-    assert motion.local_rotations.shape == (1, doc.avatar.skeleton.n_joints, 4)
-    assert doc.avatar_motion_at(15) is motion  # cached
+    motion = doc.avatar_session.motion_at(15)
+    assert motion.local_rotations.shape == (1, doc.avatar_session.avatar.skeleton.n_joints, 4)
+    assert doc.avatar_session.motion_at(15) is motion  # cached
     doc.move_point(30, "left_arm", 4, (90.0, 60.0))
-    assert doc.avatar_motion_at(15) is not motion  # invalidated by the edit
+    assert doc.avatar_session.motion_at(15) is not motion  # invalidated by the edit
 
 
 def test_avatar_motion_frame_by_frame_matches_a_whole_solve(doc):
     from stickanimator.core.retarget import Retargeter
 
     doc.paste_keys({0: figure(), 30: figure(20), 60: figure(-10)})
-    pelvis, scale = doc.avatar_root_reference
-    whole = Retargeter(doc.avatar, doc.avatar_mapping).solve(
+    pelvis, scale = doc.avatar_session.root_reference()
+    whole = Retargeter(doc.avatar_session.avatar, doc.avatar_session.mapping).solve(
         doc.stick3d,
         doc.frames2d.eyes,
         root_motion=True,
@@ -159,7 +159,7 @@ def test_avatar_motion_frame_by_frame_matches_a_whole_solve(doc):
         height_scale=scale,
     )
     for frame in (0, 17, 45):
-        one = doc.avatar_motion_at(frame)
+        one = doc.avatar_session.motion_at(frame)
         np.testing.assert_allclose(
             one.root_translation[0], whole.root_translation[frame], atol=1e-9
         )
@@ -171,19 +171,19 @@ def test_load_avatar_undo_and_mapping(doc, hero):
     assert result, result.reason
     assert doc.undo_stack.text(0) == "Load Avatar"
     assert doc.avatar_ref == AvatarRef(str(hero), {})
-    assert Path(doc.avatar.source) == hero
-    names = doc.avatar_mapping.names(doc.avatar.skeleton)
+    assert Path(doc.avatar_session.avatar.source) == hero
+    names = doc.avatar_session.mapping.names(doc.avatar_session.avatar.skeleton)
     assert doc.set_mapping({"left_arm": names["left_arm"][1:]})
     assert doc.undo_stack.text(1) == "Override Mapping"
-    assert doc.avatar_mapping.left_arm == doc.avatar_mapping.left_arm  # resolved again, fine
-    assert len(doc.avatar_mapping.left_arm) == len(names["left_arm"]) - 1
+    assert doc.avatar_session.mapping.left_arm == doc.avatar_session.mapping.left_arm  # resolved again, fine
+    assert len(doc.avatar_session.mapping.left_arm) == len(names["left_arm"]) - 1
     refusal = doc.set_mapping({"left_arm": ["NoSuchBone", "Nope"]})
     assert not refusal and "NoSuchBone" in refusal.reason
     assert doc.set_mapping({"left_arm": None})
     assert doc.undo_stack.text(2) == "Reset Mapping"
     assert doc.set_avatar(None)
     assert doc.undo_stack.text(3) == "Use Default Avatar"
-    assert doc.avatar.source == "default"
+    assert doc.avatar_session.avatar.source == "default"
     doc.undo_stack.undo()
     doc.undo_stack.undo()
     assert doc.avatar_ref.mapping == {"left_arm": names["left_arm"][1:]}
@@ -215,7 +215,7 @@ def test_avatar_path_is_written_relative_inside_the_project_folder(doc, hero):
     ] == str(hero)
     reopened = ProjectDocument()
     reopened.open(path)
-    assert Path(reopened.avatar_ref.path) == hero and reopened.avatar_error is None
+    assert Path(reopened.avatar_ref.path) == hero and reopened.avatar_session.error is None
     reopened.discard_recovery()
 
 
@@ -230,14 +230,14 @@ def test_missing_avatar_opens_on_default_with_a_warning_and_keeps_the_reference(
         doc.open(path)
     assert "gone.glb" in blocker.args[0] and "default avatar" in blocker.args[0]
     assert doc.warnings == [blocker.args[0]]
-    assert "gone.glb" in doc.avatar_error
-    assert doc.avatar.source == "default"
+    assert "gone.glb" in doc.avatar_session.error
+    assert doc.avatar_session.avatar.source == "default"
     doc.add_key(10)
     doc.save()
     raw = json.loads(path.read_text(encoding="utf-8"))
     assert raw["avatar"] == {"path": "avatars/gone.glb", "mapping": {"head": ["Head"]}}
     doc.new()
-    assert doc.warnings == [] and doc.avatar_error is None
+    assert doc.warnings == [] and doc.avatar_session.error is None
 
 
 # -- autosave and recovery -------------------------------------------------------------------------

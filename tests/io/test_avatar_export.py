@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 from stickanimator.io.avatar import AvatarError, load_humanoid
-from stickanimator.io.avatar_export import frames_avatar_section
 from stickanimator.resources import resource_path
 from tests.conftest import asset
 from tests.io.avatar_poses import pose_errors
@@ -18,8 +17,15 @@ api = pytest.importorskip("stickanimator.api")
 EXAMPLES = ["wave.stick", "jumping-jacks.stick"]
 
 
-class _Bad(Exception):
-    pass
+def frames_avatar_section(animation, avatar_path=None, frames=slice(None)) -> dict:
+    """The export's avatar part as the CLI builds it: a session of its own, --avatar used
+    as given."""
+    session = api.Animation(animation.project, animation.path).avatar_session
+    if avatar_path is not None:
+        session.use_file(avatar_path)
+    section = session.frames_section(frames)
+    assert section is not None
+    return section
 
 
 @pytest.fixture(scope="module", params=EXAMPLES)
@@ -37,7 +43,7 @@ def animation(request):
 def test_lifted_example_frames_are_what_you_see(animation, avatar_file):
     stick3d = animation.stick3d()
     path = None if avatar_file is None else asset(*avatar_file)
-    section = frames_avatar_section(animation, path, slice(None), stick3d, _Bad)
+    section = frames_avatar_section(animation, path)
     avatar, mapping = (
         load_humanoid(path) if path else load_humanoid(resource_path("avatars", "default.glb"))
     )
@@ -55,31 +61,26 @@ def test_lifted_example_frames_are_what_you_see(animation, avatar_file):
 
 
 def test_a_frame_range_exports_the_same_poses(animation):
-    stick3d = animation.stick3d()
-    full = frames_avatar_section(animation, None, slice(None), stick3d, _Bad)
-    part = frames_avatar_section(animation, None, slice(10, 20), stick3d, _Bad)
+    full = frames_avatar_section(animation)
+    part = frames_avatar_section(animation, None, slice(10, 20))
     for key in ("local_rotations", "root_translation", "world_positions"):
         np.testing.assert_allclose(np.array(part[key]), np.array(full[key])[10:20], atol=2e-7)
     assert json.loads(json.dumps(full, allow_nan=False))["source"] == "default"
 
 
 def test_root_motion_setting_is_honoured(animation):
-    stick3d = animation.stick3d()
     animation.set_settings(root_motion=False)
     try:
-        still = frames_avatar_section(animation, None, slice(None), stick3d, _Bad)
+        still = frames_avatar_section(animation)
     finally:
         animation.set_settings(root_motion=True)
     assert np.all(np.array(still["root_translation"]) == 0)
 
 
-def test_refused_avatar_raises_the_callers_error(animation):
-    with pytest.raises(_Bad, match="Fox.glb is not a humanoid"):
-        frames_avatar_section(
-            animation, asset("gltf", "Fox.glb"), slice(None), animation.stick3d(), _Bad
-        )
-    with pytest.raises(AvatarError):
-        frames_avatar_section(animation, asset("gltf", "Fox.glb"), slice(None), animation.stick3d())
+@pytest.mark.assets
+def test_a_refused_avatar_raises_avatar_error(animation):
+    with pytest.raises(AvatarError, match="Fox.glb is not a humanoid"):
+        frames_avatar_section(animation, asset("gltf", "Fox.glb"))
 
 
 def test_cli_inspect(capsys):

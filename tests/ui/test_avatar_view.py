@@ -22,7 +22,7 @@ def test_avatar_view_renders_and_follows_the_frame(qtbot, window):
     view = window.avatar_view
     qtbot.waitUntil(lambda: view.paint_count > 0, timeout=3000)
     assert view.gl_error is None
-    assert window.doc.avatar is not None
+    assert window.doc.avatar_session.avatar is not None
     empty = pixels(view)
     background = empty[2, 2]
     assert (np.abs(empty.astype(int) - background).sum(axis=2) > 30).mean() > 0.02  # not blank
@@ -97,7 +97,7 @@ def test_a_textured_avatar_renders(qtbot, window, answers):
 
     mannequin = asset("gltf", "kaykit_mannequin", "manny_med_mod.gltf")
     assert window.import_avatar(mannequin), answers.errors
-    assert any(m.texture is not None for m in window.doc.avatar.meshes)
+    assert any(m.texture is not None for m in window.doc.avatar_session.avatar.meshes)
     qtbot.wait(100)
     view = window.avatar_view
     assert view.gl_error is None

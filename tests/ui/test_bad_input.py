@@ -79,12 +79,12 @@ def test_a_newer_version_is_refused(qtbot, window, answers, tmp_path):
 
 def test_fox_is_refused_as_an_avatar(qtbot, window, answers):
     fox = asset("gltf", "Fox.glb")
-    avatar = window.doc.avatar
+    avatar = window.doc.avatar_session.avatar
     draw_figure(qtbot, window)
     assert not window.import_avatar(fox)
     assert answers.errors and "Fox.glb" in answers.errors[0]
     assert "current avatar stays" in answers.errors[0]
-    assert window.doc.avatar is avatar
+    assert window.doc.avatar_session.avatar is avatar
     assert window.doc.avatar_ref is None
     assert answers.mapping_shown == 0
     window.state.set_frame(30)
@@ -98,7 +98,7 @@ def test_a_humanoid_avatar_is_taken_and_its_mapping_shown(qtbot, window, answers
     figure = asset("gltf", "rigged_figure.glb")
     assert window.import_avatar(figure), answers.errors
     assert answers.mapping_shown == 1
-    assert window.doc.avatar.name == "rigged_figure"
+    assert window.doc.avatar_session.avatar.name == "rigged_figure"
     qtbot.wait(100)
     assert window.avatar_view.gl_error is None
     window.actions["undo"].trigger()

@@ -256,10 +256,10 @@ def test_project_settings_dialog(qtbot, window):
 def test_mapping_rows_of_the_default_avatar(qtbot, window):
     from stickanimator.ui.dialogs import MappingDialog, mapping_rows
 
-    rows = dict(mapping_rows(window.doc.avatar, window.doc.avatar_mapping))
+    rows = dict(mapping_rows(window.doc.avatar_session.avatar, window.doc.avatar_session.mapping))
     assert set(rows) == {"torso", "head", "left arm", "right arm", "left leg", "right leg"}
     assert all(joints != "(not found)" for joints in rows.values())
-    dialog = MappingDialog(window.doc.avatar, window.doc.avatar_mapping, window)
+    dialog = MappingDialog(window.doc.avatar_session.avatar, window.doc.avatar_session.mapping, window)
     assert dialog.table.rowCount() == 6
     dialog.close()
 
@@ -289,7 +289,7 @@ def test_drop_an_avatar_on_the_3d_view(qtbot, window, answers):
         Qt.KeyboardModifier.NoModifier,
     )
     QApplication.sendEvent(window.avatar_view, event)
-    qtbot.waitUntil(lambda: window.doc.avatar.name == "rigged_figure", timeout=3000)
+    qtbot.waitUntil(lambda: window.doc.avatar_session.avatar.name == "rigged_figure", timeout=3000)
     assert answers.mapping_shown == 1
 
 
