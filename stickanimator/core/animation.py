@@ -17,6 +17,7 @@ from collections.abc import Iterable, Mapping
 
 import numpy as np
 
+from .anatomy import LIMB_ATTACH, LIMB_INDICES, TORSO, bone_columns
 from .interpolate import Frames2D, KeyArrays, evaluate, evaluate_limb, evaluate_torso
 from .lift import (
     Measure,
@@ -318,7 +319,7 @@ class Evaluator:
         share = upper_fraction(self._proportions)[p - 1 : p]
         arc, split, lens = measure_limbs(limb[:, None], share)
         m = self._measure
-        m.lengths[lo:hi, 2 * p : 2 * p + 2] = lens[:, 0]
+        m.lengths[lo:hi, bone_columns(p)] = lens[:, 0]
         m.split[lo:hi, p - 1], m.arc[lo:hi, p] = split[:, 0], arc[:, 0]
         changed = self._refresh_lengths(lo, hi)
         self._relift_limb(p, lo, hi, ka)
@@ -354,10 +355,11 @@ class Evaluator:
         )
         z = torso_depths(np.ascontiguousarray(m.arc[lo:hi, 0].T), dz[:, 0], dz[:, 1]).T
         s3 = self._stick3d
-        dz_attach = z[:, [1, 1, 4, 4]] - s3[lo:hi, 0, [1, 1, 4, 4], 2]
-        s3[lo:hi, 0, :, :2] = torso
-        s3[lo:hi, 0, :, 2] = z
-        for i in range(1, 5):
+        attach = list(LIMB_ATTACH)
+        dz_attach = z[:, attach] - s3[lo:hi, TORSO, attach, 2]
+        s3[lo:hi, TORSO, :, :2] = torso
+        s3[lo:hi, TORSO, :, 2] = z
+        for i in LIMB_INDICES:
             s3[lo:hi, i, :, :2] = f2d.parts[lo:hi, i]
             s3[lo:hi, i, :, 2] += dz_attach[:, i - 1, None]
 
@@ -366,7 +368,7 @@ class Evaluator:
         `ka` holds at least the keys deciding those frames."""
         assert self._stick3d is not None and self._measure is not None and self._lengths is not None
         m = self._measure
-        cols = slice(2 * p, 2 * p + 2)
+        cols = bone_columns(p)
         frames = np.arange(lo, hi)
         dz = signed_depths(
             m.lengths[lo:hi, cols],

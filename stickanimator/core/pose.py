@@ -10,20 +10,36 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-PART_NAMES: tuple[str, ...] = ("torso", "left_arm", "right_arm", "left_leg", "right_leg")
-PART_INDEX: dict[str, int] = {name: i for i, name in enumerate(PART_NAMES)}
-N_PARTS = 5
-N_POINTS = 5
-N_SEGMENTS = N_POINTS - 1
-
-#: For each limb, the torso point it hangs from (shoulder = 1, pelvis/hip = 4).
-ATTACH_POINT: dict[str, int] = {"left_arm": 1, "right_arm": 1, "left_leg": 4, "right_leg": 4}
+# the figure's layout comes from the anatomy table (re-exported here for the engine)
+from .anatomy import (
+    ATTACH_POINT,
+    DEPTH_AUTO,
+    DEPTH_AWAY,
+    DEPTH_FLAGS,
+    DEPTH_TOWARD,
+    N_PARTS,
+    N_POINTS,
+    N_SEGMENTS,
+    PAIRS,
+    PART_INDEX,
+    PART_NAMES,
+)
 
 DEFAULT_HEAD_CENTER = (0.0, 120.0)
 DEFAULT_HEAD_RADIUS = 25.0
 
-#: Depth flags per segment: 0 infer, +1 the far end comes toward the viewer, -1 it goes away.
-DEPTH_AUTO, DEPTH_TOWARD, DEPTH_AWAY = 0, 1, -1
+__all__ = [
+    "ATTACH_POINT",
+    "DEPTH_AUTO",
+    "DEPTH_AWAY",
+    "DEPTH_TOWARD",
+    "N_PARTS",
+    "N_POINTS",
+    "N_SEGMENTS",
+    "PART_INDEX",
+    "PART_NAMES",
+    "Pose",
+]
 
 
 def _frozen(array: np.ndarray) -> np.ndarray:
@@ -55,10 +71,10 @@ class Pose:
         if eyes.shape != (2,):
             raise ValueError(f"eyes must have shape (2,), got {eyes.shape}")
         if parts.shape != (N_PARTS, N_POINTS, 2):
-            raise ValueError(f"parts must have shape (5, 5, 2), got {parts.shape}")
+            raise ValueError(f"parts must have shape ({N_PARTS}, {N_POINTS}, 2), got {parts.shape}")
         if depth.shape != (N_PARTS, N_SEGMENTS):
-            raise ValueError(f"depth must have shape (5, 4), got {depth.shape}")
-        if not np.all(np.isin(depth, (-1, 0, 1))):
+            raise ValueError(f"depth must have shape ({N_PARTS}, {N_SEGMENTS}), got {depth.shape}")
+        if not np.all(np.isin(depth, DEPTH_FLAGS)):
             raise ValueError("depth flags must be -1, 0 or 1")
         radius = float(self.head_radius)
         if not (np.isfinite(radius) and radius > 0):
@@ -151,7 +167,7 @@ class Pose:
 
     def swapped(self, pair: str) -> Pose:
         """Swap left and right of 'arms' or 'legs' (parts and depth flags)."""
-        a, b = {"arms": ("left_arm", "right_arm"), "legs": ("left_leg", "right_leg")}[pair]
+        a, b = PAIRS[pair]
         ia, ib = PART_INDEX[a], PART_INDEX[b]
         parts, depth = self.parts.copy(), self.depth.copy()
         parts[[ia, ib]] = parts[[ib, ia]]

@@ -10,10 +10,17 @@ import numbers
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 
+from .anatomy import (
+    DURATION_MAX,
+    DURATION_MIN,
+    FPS_MAX,
+    FPS_MIN,
+    INTERPOLATIONS,
+    PROPORTION_PRESETS,
+)
 from .pose import Pose
 
-INTERPOLATIONS = ("spline", "linear", "bspline")
-PROPORTION_PRESETS = ("adult", "child", "cartoon")
+__all__ = ["INTERPOLATIONS", "PROPORTION_PRESETS", "AvatarRef", "Project", "Settings"]
 
 
 @dataclass(frozen=True)
@@ -25,11 +32,17 @@ class Settings:
     root_motion: bool = True
 
     def __post_init__(self) -> None:
-        if not (isinstance(self.fps, int) and 1 <= self.fps <= 240):
-            raise ValueError(f"fps must be a whole number from 1 to 240, got {self.fps!r}")
-        if not (isinstance(self.duration_frames, int) and 1 <= self.duration_frames <= 1_000_000):
+        if not (isinstance(self.fps, int) and FPS_MIN <= self.fps <= FPS_MAX):
             raise ValueError(
-                f"duration_frames must be a whole number from 1 to 1000000, got {self.duration_frames!r}"
+                f"fps must be a whole number from {FPS_MIN} to {FPS_MAX}, got {self.fps!r}"
+            )
+        if not (
+            isinstance(self.duration_frames, int)
+            and DURATION_MIN <= self.duration_frames <= DURATION_MAX
+        ):
+            raise ValueError(
+                f"duration_frames must be a whole number from {DURATION_MIN} to {DURATION_MAX}, "
+                f"got {self.duration_frames!r}"
             )
         if self.interpolation not in INTERPOLATIONS:
             raise ValueError(f"interpolation must be one of {', '.join(INTERPOLATIONS)}")

@@ -14,20 +14,10 @@ from __future__ import annotations
 
 import numpy as np
 
-#: The lifted bones: (part, first point, last point) before the elbow/knee split. Limbs have
-#: two bones each whose split point is found per frame (see lift.py).
-BONE_NAMES: tuple[str, ...] = (
-    "neck",
-    "trunk",
-    "left_upper_arm",
-    "left_forearm",
-    "right_upper_arm",
-    "right_forearm",
-    "left_thigh",
-    "left_shank",
-    "right_thigh",
-    "right_shank",
-)
+# the lifted bones and the presets are the anatomy table's (BONE_NAMES re-exported for lift.py)
+from .anatomy import BONE_NAMES, PROPORTION_PRESETS
+
+__all__ = ["BONE_NAMES", "PRESETS", "bone_ratios", "upper_fraction"]
 
 _PRESETS: dict[str, dict[str, float]] = {
     # neck: chin (head circle) to shoulder line; trunk: shoulder line to hip joint
@@ -39,7 +29,8 @@ _PRESETS: dict[str, dict[str, float]] = {
                 "thigh": 0.150, "shank": 0.150},
 }  # fmt: skip
 
-PRESETS = tuple(_PRESETS)
+#: tests/core/test_anatomy.py checks that every preset has its ratios here
+PRESETS = PROPORTION_PRESETS
 
 
 def bone_ratios(preset: str) -> np.ndarray:

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from .anatomy import PART_OF_ROLE
 from .mapping import Mapping
 from .skeleton import Avatar, Skeleton
 
@@ -25,13 +26,7 @@ HEAD_YAW_LIMIT_DEG = 60.0
 HEAD_PITCH_LIMIT_DEG = 35.0
 
 #: Stick part feeding each chain, and whether the part runs the other way (torso: neck->pelvis).
-_PART_OF_ROLE = {
-    "torso": (0, True),
-    "left_arm": (1, False),
-    "right_arm": (2, False),
-    "left_leg": (3, False),
-    "right_leg": (4, False),
-}
+_PART_OF_ROLE = PART_OF_ROLE
 _EPS = 1e-9
 
 

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .anatomy import PAIRS, PELVIS, SHOULDER
 from .pose import ATTACH_POINT, N_POINTS, PART_INDEX, Pose
 
 #: A stroke whose drawn length is below this many canvas units is a click, not a stroke.
@@ -141,14 +142,14 @@ class StrokeBuilder:
 
     def _add_limb(self, stroke: np.ndarray) -> StrokeResult:
         torso = self.pose.part("torso")
-        joints = torso[[1, 4]]  # shoulder, pelvis
+        joints = torso[[SHOULDER, PELVIS]]
         # distance of each stroke end (rows) to each joint (columns)
         dist = np.linalg.norm(stroke[[0, -1], None, :] - joints[None, :, :], axis=2)
         end, joint = np.unravel_index(np.argmin(dist), dist.shape)
         if dist[end, joint] > self._joint_tolerance():
             return self._refuse("Start arms at the shoulder and legs at the pelvis.")
         kind = ("arm", "leg")[joint]
-        free = [p for p in (f"left_{kind}", f"right_{kind}") if not self.pose.has(p)]
+        free = [p for p in PAIRS[f"{kind}s"] if not self.pose.has(p)]
         if not free:
             kind = "leg" if kind == "arm" else "arm"  # a third arm is a leg, and vice versa
             joint = 1 - joint
@@ -164,7 +165,7 @@ class StrokeBuilder:
     def _place_limb(self, kind: str, limb: np.ndarray) -> StrokeResult:
         """Left is the one further to the screen's right: compare with the other limb of the
         pair when it is drawn, else with the torso joint."""
-        left, right = f"left_{kind}", f"right_{kind}"
+        left, right = PAIRS[f"{kind}s"]
         pose = self.pose
         other = right if pose.has(right) else left if pose.has(left) else None
         if other is None:

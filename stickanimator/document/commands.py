@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 
 from PySide6.QtGui import QUndoCommand
 
+from ..core.anatomy import label_title
 from ..core.pose import Pose
 from ..core.project import AvatarRef, Settings, settings_outcome
 
@@ -33,7 +34,7 @@ class MergeId(IntEnum):
 
 def part_title(name: str) -> str:
     """'left_arm' -> 'Left Arm'."""
-    return name.replace("_", " ").title()
+    return label_title(name)
 
 
 def _plural(count: int, one: str, many: str) -> str:

@@ -15,7 +15,8 @@ import numpy as np
 from PySide6.QtCore import QCoreApplication, QObject, QTimer, Signal
 from PySide6.QtGui import QUndoStack
 
-from ..core.pose import N_SEGMENTS, PART_INDEX, PART_NAMES, Pose
+from ..core.anatomy import DEPTH_FLAGS, N_SEGMENTS, PAIRS, PART_INDEX, PART_NAMES, label
+from ..core.pose import Pose
 from ..core.project import AvatarRef, Project, Settings
 from ..io.stickfile import (
     StickFileError,
@@ -31,7 +32,6 @@ from .change import DONE, UNCHANGED, Change, EditResult, refused
 
 #: Autosave interval while the document is dirty.
 AUTOSAVE_INTERVAL_MS = 60_000
-_PAIRS = ("arms", "legs")
 
 
 class ProjectDocument(QObject):
@@ -281,7 +281,7 @@ class ProjectDocument(QObject):
             return refused("The point must be two finite numbers.")
         base = self._base_pose(frame)
         if not base.has(part):
-            return refused(f"The {_words(part)} is not drawn on this frame.")
+            return refused(f"The {label(part)} is not drawn on this frame.")
         pose = base.with_point(part, int(index), xy)
         return self._push(cmd.MovePointCommand(self, frame, part, int(index), pose))
 
@@ -304,7 +304,7 @@ class ProjectDocument(QObject):
             return refused(problem)
         base = self._base_pose(frame)
         if not base.has(part):
-            return refused(f"The {_words(part)} is not drawn on this frame.")
+            return refused(f"The {label(part)} is not drawn on this frame.")
         return self._push(cmd.ErasePartCommand(self, frame, part, base.without_part(part)))
 
     def clear_pose(self, frame: int) -> EditResult:
@@ -321,8 +321,10 @@ class ProjectDocument(QObject):
         problem = self._check_frame(frame)
         if problem:
             return refused(problem)
-        if pair not in _PAIRS:
-            return refused(f'"{pair}" is not a pair; use "arms" or "legs".')
+        if pair not in PAIRS:
+            return refused(
+                f'"{pair}" is not a pair; use {" or ".join(map(repr, PAIRS))}.'.replace("'", '"')
+            )
         pose = self._base_pose(frame).swapped(pair)
         return self._push(cmd.SwapSidesCommand(self, frame, pair, pose))
 
@@ -333,12 +335,14 @@ class ProjectDocument(QObject):
         if problem:
             return refused(problem)
         if not 0 <= int(segment) < N_SEGMENTS:
-            return refused(f"Segment {segment} does not exist; a part has segments 0 to 3.")
-        if int(flag) not in (-1, 0, 1):
+            return refused(
+                f"Segment {segment} does not exist; a part has segments 0 to {N_SEGMENTS - 1}."
+            )
+        if int(flag) not in DEPTH_FLAGS:
             return refused("The depth direction must be -1, 0 or 1.")
         base = self._base_pose(frame)
         if not base.has(part):
-            return refused(f"The {_words(part)} is not drawn on this frame.")
+            return refused(f"The {label(part)} is not drawn on this frame.")
         pose = base.with_depth(part, int(segment), int(flag))
         return self._push(cmd.SetDepthCommand(self, frame, part, int(segment), pose))
 
@@ -609,10 +613,6 @@ def _check_part(part: str) -> str | None:
     if part not in PART_INDEX:
         return f'"{part}" is not a part; use one of {", ".join(PART_NAMES)}.'
     return None
-
-
-def _words(part: str) -> str:
-    return part.replace("_", " ")
 
 
 def _replaced_note(frames: list[int]) -> str:

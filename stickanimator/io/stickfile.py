@@ -19,11 +19,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.anatomy import FORMAT_VERSION
 from ..core.pose import N_PARTS, N_POINTS, N_SEGMENTS, PART_INDEX, PART_NAMES, Pose
 from ..core.project import AvatarRef, Project, Settings
 
 FORMAT_NAME = "stickanimator"
-VERSION = 1
+VERSION = FORMAT_VERSION
 SUFFIX = ".stick"
 BACKUP_SUFFIX = ".bak"
 

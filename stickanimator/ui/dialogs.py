@@ -27,6 +27,16 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
+from ..core.anatomy import (
+    DURATION_MAX,
+    DURATION_MIN,
+    FPS_MAX,
+    FPS_MIN,
+    INTERPOLATIONS,
+    PROPORTION_PRESETS,
+    ROLE_NAMES,
+    label,
+)
 from ..resources import resource_path
 
 log = logging.getLogger("stickanimator")
@@ -209,11 +219,12 @@ def mapping_rows(avatar, mapping) -> list[tuple[str, str]]:
 
     names = list(avatar.skeleton.names)
     roles = role_of_joints(mapping, len(names))
-    order = ("torso", "head", "left_arm", "right_arm", "left_leg", "right_leg")
+    # the head's row after the torso's: the body from the middle outwards
+    order = sorted(ROLE_NAMES, key=lambda role: (role not in ("torso", "head"), role != "torso"))
     rows = []
     for role in order:
         joints = [names[j] for j, r in enumerate(roles) if r == role]
-        rows.append((role.replace("_", " "), " → ".join(joints) if joints else "(not found)"))
+        rows.append((label(role), " → ".join(joints) if joints else "(not found)"))
     return rows
 
 
@@ -254,11 +265,11 @@ class SettingsDialog(QDialog):
 
     def __init__(self, settings, parent=None) -> None:
         super().__init__(parent)
-        from ..core.project import INTERPOLATIONS, PROPORTION_PRESETS
-
         self.setWindowTitle("Project Settings")
-        self.fps = QSpinBox(minimum=1, maximum=240, value=settings.fps)
-        self.duration = QSpinBox(minimum=1, maximum=1_000_000, value=settings.duration_frames)
+        self.fps = QSpinBox(minimum=FPS_MIN, maximum=FPS_MAX, value=settings.fps)
+        self.duration = QSpinBox(
+            minimum=DURATION_MIN, maximum=DURATION_MAX, value=settings.duration_frames
+        )
         self.duration.setSuffix(" frames")
         self.interpolation = QComboBox()
         self.interpolation.addItems(INTERPOLATIONS)

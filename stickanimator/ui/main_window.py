@@ -26,7 +26,7 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
-from ..core.pose import PART_NAMES
+from ..core.anatomy import PART_NAMES, label_capitalised
 from ..resources import resource_path
 from .avatar_view import AvatarView
 from .dialogs import AboutDialog, GuideDialog, MappingDialog, SettingsDialog, show_error
@@ -290,8 +290,9 @@ class MainWindow(QMainWindow):
         self.edit_menu.addSeparator()
         erase = self.edit_menu.addMenu("&Erase Part")
         for name in PART_NAMES:
-            label = name.replace("_", " ").capitalize()
-            action = erase.addAction(label, lambda n=name: self.sketch.erase_part(n))
+            action = erase.addAction(
+                label_capitalised(name), lambda n=name: self.sketch.erase_part(n)
+            )
             self.actions[f"erase_{name}"] = action
         self.edit_menu.addActions([act["clear_pose"], act["swap_arms"], act["swap_legs"]])
         self.edit_menu.addSeparator()

@@ -19,7 +19,16 @@ from PySide6.QtWidgets import (
     QMenu,
 )
 
-from ..core.pose import ATTACH_POINT, DEPTH_AUTO, DEPTH_AWAY, DEPTH_TOWARD, PART_NAMES, Pose
+from ..core.anatomy import (
+    ATTACH_POINT,
+    DEPTH_AUTO,
+    DEPTH_AWAY,
+    DEPTH_TOWARD,
+    PART_NAMES,
+    label,
+    label_capitalised,
+)
+from ..core.pose import Pose
 from .geometry import (
     canvas_from_scene,
     distance_to_polyline,
@@ -559,16 +568,15 @@ class SketchView(QGraphicsView):
             self.message.emit(text)
 
     def set_depth(self, name: str, segment: int, flag: int) -> None:
-        label = name.replace("_", " ").capitalize()
         self._report(
             self._doc.set_depth(self._state.frame, name, segment, flag),
-            f"{label}, segment {segment + 1}: depth {DEPTH_NAMES[flag].lower()}.",
+            f"{label_capitalised(name)}, segment {segment + 1}: depth {DEPTH_NAMES[flag].lower()}.",
         )
 
     def erase_part(self, name: str) -> None:
         self._report(
             self._doc.erase_part(self._state.frame, name),
-            f"Erased the {name.replace('_', ' ')}: draw it again.",
+            f"Erased the {label(name)}: draw it again.",
         )
 
     def clear_pose(self) -> None:
@@ -582,8 +590,7 @@ class SketchView(QGraphicsView):
         segment = self._hit_segment(xy)
         if segment is not None:
             name, s = segment
-            label = name.replace("_", " ")
-            depth_menu = menu.addMenu(f"Depth of {label}, segment {s + 1}")
+            depth_menu = menu.addMenu(f"Depth of {label(name)}, segment {s + 1}")
             group = QActionGroup(depth_menu)
             current = int(self._pose.depth[PART_NAMES.index(name), s])
             for flag in (DEPTH_AUTO, DEPTH_TOWARD, DEPTH_AWAY):
@@ -594,7 +601,7 @@ class SketchView(QGraphicsView):
                 )
                 group.addAction(action)
                 depth_menu.addAction(action)
-            menu.addAction(f"Erase {label}", lambda n=name: self.erase_part(n))
+            menu.addAction(f"Erase {label(name)}", lambda n=name: self.erase_part(n))
             menu.addSeparator()
         clear = menu.addAction("Clear Pose", self.clear_pose)
         clear.setEnabled(bool(self._pose.drawn.any()))
