@@ -125,7 +125,7 @@ def main() -> int:
         t = time.perf_counter()
         doc.save(Path(tmp) / "saved.stick")
         t_save = time.perf_counter() - t
-        doc.discard_recovery()
+        doc.autosave.discard()
 
     def spread(values: np.ndarray) -> str:
         return f"{ms(np.median(values))} / {ms(np.percentile(values, 95))} / {ms(values.max())}"

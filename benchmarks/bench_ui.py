@@ -105,7 +105,7 @@ def _window(tmp: str):
     window.resize(1400, 860)
     window.show()
     window.set_document(ProjectDocument(autosave_dir=f"{tmp}/autosave"))
-    window.open_path(path, ask=False)
+    window.files.open_path(path, ask=False)
     for _ in range(20):
         qapp.processEvents()
         time.sleep(0.01)

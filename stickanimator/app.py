@@ -44,7 +44,7 @@ def _configure_logging() -> None:
 def create_application(argv: list[str]) -> QApplication:
     """The QApplication with the app's names (QSettings keys use them) and GL format."""
     app = QApplication.instance()
-    if app is not None:
+    if isinstance(app, QApplication):
         return app
     from .ui.avatar_view import surface_format
 
@@ -76,7 +76,7 @@ def start_session(window, project_path: str | os.PathLike | None) -> None:
     path = Path(project_path)
     if recovered is not None and _same_file(recovered.original_path, path):
         return
-    window.open_path(path, ask=recovered is not None)
+    window.files.open_path(path, ask=recovered is not None)
 
 
 def _same_file(a: Path | None, b: Path) -> bool:
@@ -90,7 +90,7 @@ def _offer_recovery(window, doc):
     """If autosaves from runs that did not close properly exist, offer the newest; the
     `RecoveredProject` when the user took it, else None."""
     try:
-        found = doc.find_recovered()
+        found = doc.autosave.find_recovered()
     except OSError:
         log.exception("could not look for autosaved work")
         return None

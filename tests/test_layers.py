@@ -45,8 +45,12 @@ def test_import_contracts_hold():
 
 
 def test_ruff_finds_nothing():
-    run = subprocess.run([_tool("ruff"), "check", "stickanimator", "tests", "benchmarks"],
-                         cwd=ROOT, capture_output=True, text=True)
+    run = subprocess.run(
+        [_tool("ruff"), "check", "stickanimator", "tests", "benchmarks"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+    )
     assert run.returncode == 0, run.stdout + run.stderr
 
 
@@ -62,5 +66,14 @@ def test_the_document_uses_only_qtcore_and_qtgui():
                 names = [a.name for a in node.names]
             elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
                 names = [node.module]
-            bad += [f"{path.name}: {n}" for n in names if n.startswith("PySide6") and n not in allowed]
+            bad += [
+                f"{path.name}: {n}" for n in names if n.startswith("PySide6") and n not in allowed
+            ]
     assert not bad, bad
+
+
+def test_mypy_finds_nothing():
+    """The seams (document, change events, avatar session, motion, mapping, views) are
+    typed, and the checker follows them (configuration in pyproject.toml)."""
+    run = subprocess.run([_tool("mypy")], cwd=ROOT, capture_output=True, text=True)
+    assert run.returncode == 0, run.stdout + run.stderr

@@ -274,6 +274,7 @@ class Evaluator:
         """Update the true lengths after frames [lo, hi) were re-measured; (10,) bool: the
         bones whose length changed (their depth changes in every frame)."""
         lengths = self._lengths_from_blocks(lo=lo, hi=hi)
+        assert self._lengths is not None  # set by the full evaluation before any update
         changed = ~np.isclose(lengths, self._lengths, rtol=1e-12, atol=1e-12, equal_nan=True)
         self._lengths = lengths
         return changed
@@ -355,8 +356,8 @@ class Evaluator:
         )
         z = torso_depths(np.ascontiguousarray(m.arc[lo:hi, 0].T), dz[:, 0], dz[:, 1]).T
         s3 = self._stick3d
-        attach = list(LIMB_ATTACH)
-        dz_attach = z[:, attach] - s3[lo:hi, TORSO, attach, 2]
+        joints = list(LIMB_ATTACH)
+        dz_attach = z[:, joints] - s3[lo:hi, TORSO, joints, 2]
         s3[lo:hi, TORSO, :, :2] = torso
         s3[lo:hi, TORSO, :, 2] = z
         for i in LIMB_INDICES:

@@ -7,6 +7,7 @@ old one. Undrawn parts are rows of NaN; `drawn` says which parts exist.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -114,8 +115,8 @@ class Pose:
         return self.parts[PART_INDEX[name]]
 
     # -- edits (each returns a new pose) ---------------------------------------------------
-    def replace(self, **changes) -> Pose:
-        values = {
+    def replace(self, **changes: object) -> Pose:
+        values: dict[str, Any] = {
             "head_center": self.head_center,
             "head_radius": self.head_radius,
             "eyes": self.eyes,

@@ -105,10 +105,10 @@ def settings_outcome(
                 isinstance(value, bool)
                 or not isinstance(value, numbers.Real)
                 or not math.isfinite(value)
-                or value != int(value)
+                or not float(value).is_integer()
             ):
                 raise ValueError(f"{name} must be a whole number, got {value!r}")
-            changes[name] = int(value)
+            changes[name] = int(float(value))
     new = settings.with_changes(**changes)
     new_keys = dict(keys)
     if new.fps != settings.fps:

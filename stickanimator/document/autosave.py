@@ -14,14 +14,17 @@ import time
 import uuid
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Protocol
 
-from PySide6.QtCore import QLockFile
+from PySide6.QtCore import QCoreApplication, QLockFile, QObject, QTimer
 
 from ..core.project import Project
 from ..io.stickfile import write_project
 
 _SESSION_NAME = re.compile(r"[0-9a-f]{32}")
 
+#: Autosave interval while the document is dirty.
+AUTOSAVE_INTERVAL_MS = 60_000
 #: Overrides the autosave folder (tests, portable installs).
 ENV_AUTOSAVE_DIR = "STICKANIMATOR_AUTOSAVE_DIR"
 
@@ -145,3 +148,97 @@ def _remove(path: Path) -> None:
         os.unlink(path)
     except FileNotFoundError:
         pass
+
+
+class AutosaveSource(Protocol):
+    """What autosave reads from its document."""
+
+    @property
+    def is_dirty(self) -> bool: ...
+
+    @property
+    def file_path(self) -> Path | None: ...
+
+    @property
+    def project(self) -> Project: ...
+
+
+class AutosaveController(QObject):
+    """Autosave beside a document: a timer that writes the project every `interval_ms`
+    while it has unsaved changes, the write on a quit that skipped the window's question,
+    and the clean exit that deletes the session (`discard`)."""
+
+    def __init__(
+        self,
+        source: AutosaveSource,
+        folder: Path | None = None,
+        parent: QObject | None = None,
+        interval_ms: int = AUTOSAVE_INTERVAL_MS,
+    ) -> None:
+        super().__init__(parent)
+        self._source = source
+        self.session = AutosaveSession(folder)
+        self.timer = QTimer(self)
+        self.timer.setInterval(interval_ms)
+        self.timer.timeout.connect(self._tick)
+        self.timer.start()
+        self.last_error: str | None = None
+        self._settled = False  # discard() was called: the user has decided
+        app = QCoreApplication.instance()
+        if app is not None:
+            app.aboutToQuit.connect(self.on_about_to_quit)
+
+    @property
+    def path(self) -> Path:
+        """Where the document autosaves (in the user's data folder)."""
+        return self.session.path
+
+    def restart(self) -> None:
+        """A new project is in the document: its old autosave goes, autosaving goes on."""
+        self.session.discard()
+        self._settled = False
+        self.timer.start()
+
+    def _tick(self) -> None:
+        if self._source.is_dirty:
+            self.save_now()
+
+    def save_now(self) -> Path | None:
+        """Write the autosave now (never over the user's file). Returns its path, or None
+        when it failed (the reason is in `last_error`; editing goes on)."""
+        try:
+            path = self.session.save(self._source.project, self._source.file_path)
+        except (OSError, ValueError) as error:
+            self.last_error = str(error)
+            return None
+        self.last_error = None
+        return path
+
+    def saved(self) -> None:
+        """The user's file now holds the work: the autosave is redundant."""
+        self.session.discard()
+
+    def discard(self) -> None:
+        """A clean exit (the user saved or chose to discard): delete the autosave and stop
+        autosaving (until `restart`)."""
+        self._settled = True
+        self.timer.stop()
+        self.session.discard()
+
+    def on_about_to_quit(self) -> None:
+        """The application quits. Unless the window already settled it, unsaved work is
+        autosaved and kept for recovery rather than lost: a quit that skipped the window (a
+        logout, a signal) is not a clean exit."""
+        if self._source.is_dirty and not self._settled:
+            self.save_now()
+        else:
+            self.discard()
+
+    @staticmethod
+    def find_recovered(folder: str | os.PathLike | None = None) -> list[RecoveredProject]:
+        """Autosaves left by sessions that did not exit cleanly, newest first."""
+        return find_recovered(Path(folder) if folder is not None else None)
+
+    @staticmethod
+    def discard_recovered(entry: RecoveredProject) -> None:
+        discard_recovered(entry)

@@ -12,7 +12,7 @@ from collections.abc import Iterable, Mapping
 from pathlib import Path
 
 import numpy as np
-from PySide6.QtCore import QCoreApplication, QObject, QTimer, Signal
+from PySide6.QtCore import QObject, Signal
 from PySide6.QtGui import QUndoStack
 
 from ..core.anatomy import DEPTH_FLAGS, N_SEGMENTS, PAIRS, PART_INDEX, PART_NAMES, label
@@ -25,13 +25,10 @@ from ..io.stickfile import (
     with_avatar_relative_to,
     write_project,
 )
-from . import autosave as _autosave
 from . import commands as cmd
+from .autosave import AutosaveController, RecoveredProject, discard_recovered
 from .avatar_session import AvatarSession
 from .change import DONE, UNCHANGED, Change, EditResult, refused
-
-#: Autosave interval while the document is dirty.
-AUTOSAVE_INTERVAL_MS = 60_000
 
 
 class ProjectDocument(QObject):
@@ -61,17 +58,10 @@ class ProjectDocument(QObject):
         self._sorted_keys: list[int] | None = None  # key_frames(), until the keys change
         self._pose_cache: dict[int, Pose] = {}
         self._avatar = AvatarSession(self)
-        # autosave
-        self._autosave = _autosave.AutosaveSession(autosave_dir)
-        self._autosave_timer = QTimer(self)
-        self._autosave_timer.setInterval(AUTOSAVE_INTERVAL_MS)
-        self._autosave_timer.timeout.connect(self._autosave_tick)
-        self._autosave_timer.start()
-        self.last_autosave_error: str | None = None
-        self._exit_settled = False  # discard_recovery() was called: the user has decided
-        app = QCoreApplication.instance()
-        if app is not None:
-            app.aboutToQuit.connect(self._on_about_to_quit)
+        #: autosave beside the document: the timer, the write on quit, the clean exit
+        self.autosave = AutosaveController(
+            self, Path(autosave_dir) if autosave_dir is not None else None, self
+        )
 
     # -- state ----------------------------------------------------------------------------------
     @property
@@ -263,7 +253,7 @@ class ProjectDocument(QObject):
         if problem:
             return StrokeResult(False, None, problem, self.pose_at(frame))
         result = StrokeBuilder(self._base_pose(frame)).add(points)
-        if result.accepted:
+        if result.accepted and result.part is not None:
             self._stack.push(cmd.AddStrokeCommand(self, frame, result.part, result.pose))
         return result
 
@@ -481,8 +471,7 @@ class ProjectDocument(QObject):
         if read_from is not None:
             project = with_absolute_avatar(project, read_from)
         self._stack.clear()
-        self._exit_settled = False
-        self._autosave_timer.start()
+        self.autosave.restart()
         self._project = project
         self._file_path = path
         self._forced_dirty = dirty
@@ -510,7 +499,6 @@ class ProjectDocument(QObject):
 
     def new(self) -> None:
         """An empty, untitled project (the current autosave is discarded)."""
-        self._autosave.discard()
         self._reset(Project(), None, dirty=False)
 
     def open(self, path: str | os.PathLike) -> None:
@@ -518,7 +506,6 @@ class ProjectDocument(QObject):
         or unusable avatar file opens on the default avatar with a warning."""
         path = Path(path).absolute()
         project = read_project(path)
-        self._autosave.discard()
         self._reset(project, path, dirty=False, read_from=path)
 
     def save(self, path: str | os.PathLike | None = None) -> Path:
@@ -534,7 +521,7 @@ class ProjectDocument(QObject):
         write_project(self._project_for(target), target, backup=True)
         self._file_path = target
         self._forced_dirty = False
-        self._autosave.discard()
+        self.autosave.saved()
         was_clean = self._stack.isClean()
         self._stack.setClean()
         if was_clean:  # no cleanChanged from Qt: say so ourselves
@@ -548,65 +535,16 @@ class ProjectDocument(QObject):
     def _on_clean_changed(self, _clean: bool) -> None:
         self.changed.emit(Change(file=True))
 
-    # -- autosave and recovery ---------------------------------------------------------------------
-    @property
-    def autosave_path(self) -> Path:
-        """Where this document autosaves (in the user's data folder)."""
-        return self._autosave.path
-
-    def _autosave_tick(self) -> None:
-        if self.is_dirty:
-            self.autosave_now()
-
-    def autosave_now(self) -> Path | None:
-        """Write the autosave now (never over the user's file). Returns its path, or None
-        when it failed (the reason is in `last_autosave_error`; editing goes on)."""
-        try:
-            path = self._autosave.save(self._project, self._file_path)
-        except (OSError, ValueError) as error:
-            self.last_autosave_error = str(error)
-            return None
-        self.last_autosave_error = None
-        return path
-
-    def discard_recovery(self) -> None:
-        """A clean exit (the user saved or chose to discard): delete this document's autosave
-        and stop autosaving (until `new`, `open` or `recover`)."""
-        self._exit_settled = True
-        self._autosave_timer.stop()
-        self._autosave.discard()
-
-    def _on_about_to_quit(self) -> None:
-        """The application quits. Unless the window already settled it (saved, or
-        `discard_recovery` after the user chose Discard), unsaved work is autosaved and kept
-        for recovery rather than lost: a quit that skipped the window (a logout, a signal)
-        is not a clean exit."""
-        if self.is_dirty and not self._exit_settled:
-            self.autosave_now()
-        else:
-            self.discard_recovery()
-
-    @staticmethod
-    def find_recovered(
-        autosave_dir: str | os.PathLike | None = None,
-    ) -> list[_autosave.RecoveredProject]:
-        """Autosaves left by sessions that did not exit cleanly, newest first."""
-        return _autosave.find_recovered(Path(autosave_dir) if autosave_dir is not None else None)
-
-    @staticmethod
-    def discard_recovered(entry: _autosave.RecoveredProject) -> None:
-        _autosave.discard_recovered(entry)
-
-    def recover(self, entry: _autosave.RecoveredProject) -> None:
+    # -- recovery --------------------------------------------------------------------------------
+    def recover(self, entry: RecoveredProject) -> None:
         """Open a recovered autosave: the project it holds, under its original file name
         (not written until the user saves), dirty. Raises StickFileError when the autosave
         itself is unreadable (the document is unchanged). The old autosave files are
         replaced by this document's own at once."""
         project = read_project(entry.autosave_path)
-        self._autosave.discard()
         self._reset(project, entry.original_path, dirty=True, read_from=entry.autosave_path)
-        _autosave.discard_recovered(entry)
-        self.autosave_now()
+        discard_recovered(entry)
+        self.autosave.save_now()
 
 
 def _check_part(part: str) -> str | None:

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import ctypes
 import logging
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from PySide6.QtCore import QEvent, QPointF, Qt, Signal
@@ -28,13 +28,14 @@ from ..resources import resource_path
 if TYPE_CHECKING:
     from ..core.mapping import Mapping
     from ..core.retarget import AvatarMotion
+    from ..core.skeleton import Avatar
     from ..document.change import Change
     from ..document.document import ProjectDocument
     from .state import EditorState
 
 log = logging.getLogger(__name__)
 
-GL = None  # the OpenGL.GL module, imported in initializeGL
+GL: Any = None  # the OpenGL.GL module, imported in initializeGL
 
 #: skeleton overlay colours per role (RGBA 0..1): the limb a chain follows
 ROLE_COLOURS = {
@@ -245,7 +246,7 @@ class AvatarRenderer:
     methods run with the target's context current."""
 
     def __init__(self) -> None:
-        self.avatar = None
+        self.avatar: Avatar | None = None
         self._avatar_dirty = True
         self._meshes: list[_MeshBuffers] = []
         self._skin: list[np.ndarray] = []  # per mesh (J, 4, 4) float32, for the current frame
@@ -262,7 +263,7 @@ class AvatarRenderer:
         self.front_view()
 
     # -- scene -----------------------------------------------------------------------------
-    def set_avatar(self, avatar, mapping) -> None:
+    def set_avatar(self, avatar: Avatar | None, mapping: Mapping | None) -> None:
         """Show `avatar` (a `core.skeleton.Avatar`, or None for nothing) with its role
         mapping (for the overlay's colours), from the front; its pose comes with
         `set_world`."""
@@ -286,9 +287,9 @@ class AvatarRenderer:
     def set_world(self, world: np.ndarray) -> None:
         """Pose the avatar: (J, 4, 4) world matrices of its joints."""
         self.joint_positions = world[:, :3, 3].copy()
+        meshes = self.avatar.meshes if self.avatar is not None else []
         self._skin = [
-            np.ascontiguousarray((world @ mesh.inverse_bind).astype(np.float32))
-            for mesh in self.avatar.meshes
+            np.ascontiguousarray((world @ mesh.inverse_bind).astype(np.float32)) for mesh in meshes
         ]
 
     # -- camera ----------------------------------------------------------------------------
@@ -352,6 +353,7 @@ class AvatarRenderer:
         self._draw(*self.matrices(aspect))
 
     def _upload_avatar(self) -> None:
+        assert self.avatar is not None  # paint() draws nothing without one
         for buffers in self._meshes:
             buffers.delete()
         self._meshes = []
@@ -385,9 +387,11 @@ class AvatarRenderer:
         colours = np.tile([0.55, 0.57, 0.6, 1.0], (len(positions), 1))
         axis = np.isclose(np.repeat(ticks, 4)[: len(positions)], 0.0)
         colours[axis] = [0.35, 0.37, 0.42, 1.0]
+        assert self._grid is not None  # made in initialize_gl
         self._grid.set(positions, colours)
 
-    def _draw(self, view, projection) -> None:
+    def _draw(self, view: np.ndarray, projection: np.ndarray) -> None:
+        assert self._grid is not None  # made in initialize_gl
         GL.glEnable(GL.GL_DEPTH_TEST)
         GL.glEnable(GL.GL_BLEND)
         GL.glBlendFunc(GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA)
@@ -416,10 +420,13 @@ class AvatarRenderer:
             self._draw_skeleton(view, projection)
         GL.glBindVertexArray(0)
 
-    def _draw_skeleton(self, view, projection) -> None:
+    def _draw_skeleton(self, view: np.ndarray, projection: np.ndarray) -> None:
+        assert self.avatar is not None and self._bones is not None  # paint() checked
         parents = self.avatar.skeleton.parents
         children = np.flatnonzero(parents >= 0)
-        colours = np.array([ROLE_COLOURS.get(r, UNMAPPED) for r in self.roles] or [UNMAPPED])
+        colours = np.array(
+            [ROLE_COLOURS.get(r, UNMAPPED) if r else UNMAPPED for r in self.roles] or [UNMAPPED]
+        )
         segments = np.empty((2 * len(children), 3))
         segments[0::2] = self.joint_positions[parents[children]]
         segments[1::2] = self.joint_positions[children]

@@ -3,19 +3,27 @@ sees the in-betweens. pyqtgraph is imported here only, after the window is on sc
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 import pyqtgraph as pg
 from PySide6.QtCore import Qt, QTimer
 from PySide6.QtWidgets import QLabel, QVBoxLayout, QWidget
 
-from ..core.pose import PART_NAMES
+from ..core.anatomy import PART_NAMES, label
+
+if TYPE_CHECKING:
+    from PySide6.QtWidgets import QWidget
+
+    from ..document.document import ProjectDocument
+    from .state import EditorState
 
 
 class CurvesPanel(QWidget):
-    def __init__(self, state, parent=None) -> None:
+    def __init__(self, state: EditorState, parent: QWidget | None = None) -> None:
         super().__init__(parent)
         self._state = state
-        self._doc = None
+        self._doc: ProjectDocument | None = None
         pg.setConfigOptions(antialias=True, background="w", foreground="k")
         self.title = QLabel()
         self.title.setContentsMargins(6, 2, 6, 0)
@@ -54,7 +62,14 @@ class CurvesPanel(QWidget):
     def _schedule(self, *_args) -> None:
         self._pending.start()
 
-    def set_document(self, doc) -> None:
+    @property
+    def doc(self) -> ProjectDocument:
+        """The document shown (set_document); views are not used before they have one."""
+        if self._doc is None:
+            raise RuntimeError("the view has no document yet")
+        return self._doc
+
+    def set_document(self, doc: ProjectDocument) -> None:
         self._doc = doc
         doc.changed.connect(self._schedule)
         self._rebuild()
@@ -66,29 +81,29 @@ class CurvesPanel(QWidget):
         if self._doc is None or selection is None:
             return None
         name, index = selection
-        parts = self._doc.frames2d.parts  # (F, 5, 5, 2), cached by the document
+        parts = self.doc.frames2d.parts  # (F, 5, 5, 2), cached by the document
         frames = np.arange(len(parts))
         return frames, np.array(parts[:, PART_NAMES.index(name), index], dtype=float)
 
     def _rebuild(self) -> None:
         self.playhead.setValue(self._state.frame)
-        data = self.series()
-        if data is None:
+        data, selection = self.series(), self._state.selection
+        if data is None or selection is None:
             self.title.setText("Click a point in the sketch to see how it moves over time.")
             for item in (self.curve_x, self.curve_y):
                 item.setData([], [])
             self.keys_x.setData([], [])
             self.keys_y.setData([], [])
             if self._doc is not None:
-                self.plot.setXRange(0, max(self._doc.frame_count - 1, 1), padding=0.02)
+                self.plot.setXRange(0, max(self.doc.frame_count - 1, 1), padding=0.02)
             self.plot.setYRange(-150, 150)
             return
         frames, xy = data
-        name, index = self._state.selection
-        self.title.setText(f"{name.replace('_', ' ')}, point {index}: x and y over time")
+        name, index = selection
+        self.title.setText(f"{label(name)}, point {index}: x and y over time")
         self.curve_x.setData(frames, xy[:, 0], connect="finite")
         self.curve_y.setData(frames, xy[:, 1], connect="finite")
-        keys = np.array(sorted(self._doc.key_frames()), dtype=int)
+        keys = np.array(sorted(self.doc.key_frames()), dtype=int)
         keys = keys[keys < len(frames)]
         finite = np.isfinite(xy[keys, 0]) if len(keys) else np.zeros(0, bool)
         self.keys_x.setData(keys[finite], xy[keys[finite], 0])

@@ -79,10 +79,10 @@ def render_png(
             no_gl = _no_gl_sentence(app, project, frame, output, size)
             image = _draw(loaded.avatar, loaded.mapping, joint_world(motion), size, no_gl)
         finally:
-            doc.discard_recovery()  # nothing was edited: leave no autosave session behind
+            doc.autosave.discard()  # nothing was edited: leave no autosave session behind
     if image.width() != width or image.height() != height:
         raise RuntimeError(f"the framebuffer gave {image.width()}x{image.height()} pixels")
-    if not image.save(str(output), "PNG"):
+    if not image.save(str(output)):  # PNG: the suffix (the CLI allows only .png)
         raise RenderError(f"cannot write {output}")
     return output
 

@@ -8,6 +8,9 @@ Hit tests run in canvas coordinates (+y up) on the pose's numbers, not on Qt ite
 
 from __future__ import annotations
 
+import functools
+from typing import TYPE_CHECKING
+
 import numpy as np
 from PySide6.QtCore import QPointF, QRectF, Qt, Signal
 from PySide6.QtGui import QAction, QActionGroup, QColor, QPainter, QPainterPath, QPen
@@ -24,6 +27,7 @@ from ..core.anatomy import (
     DEPTH_AUTO,
     DEPTH_AWAY,
     DEPTH_TOWARD,
+    N_POINTS,
     PART_NAMES,
     label,
     label_capitalised,
@@ -39,6 +43,14 @@ from .geometry import (
 )
 from .messages import edit_message
 from .state import neighbour_keys
+
+if TYPE_CHECKING:
+    from PySide6.QtGui import QAction
+    from PySide6.QtWidgets import QWidget
+
+    from ..document.change import Change
+    from ..document.document import ProjectDocument
+    from .state import EditorState
 
 INK = QColor(20, 20, 20)
 INBETWEEN = QColor(175, 175, 175)
@@ -81,10 +93,10 @@ def next_step_hint(pose: Pose | None, key_count: int = 0) -> str:
 def handle_points(pose: Pose) -> list[tuple[str, int]]:
     """The draggable points: every torso point, and limb points 1-4 (a limb's point 0 is the
     torso's joint and is dragged there)."""
-    out = []
+    out: list[tuple[str, int]] = []
     for p, name in enumerate(PART_NAMES):
         if pose.drawn[p]:
-            out.extend((name, i) for i in range(0 if name == "torso" else 1, 5))
+            out.extend((name, i) for i in range(0 if name == "torso" else 1, N_POINTS))
     return out
 
 
@@ -200,10 +212,10 @@ class SketchView(QGraphicsView):
     #: the left button went down on the canvas: an edit of this frame may follow
     editStarted = Signal()
 
-    def __init__(self, state, parent=None) -> None:
+    def __init__(self, state: EditorState, parent: QWidget | None = None) -> None:
         super().__init__(parent)
         self._state = state
-        self._doc = None
+        self._doc: ProjectDocument | None = None
         scene = QGraphicsScene(self)
         scene.setSceneRect(-3000, -3000, 6000, 6000)
         scene.setBackgroundBrush(QColor(252, 252, 250))
@@ -258,16 +270,23 @@ class SketchView(QGraphicsView):
         state.selectionChanged.connect(self._figure.set_selected_point)
 
     # -- document --------------------------------------------------------------------------
-    def set_document(self, doc) -> None:
+    @property
+    def doc(self) -> ProjectDocument:
+        """The document shown (set_document); views are not used before they have one."""
+        if self._doc is None:
+            raise RuntimeError("the view has no document yet")
+        return self._doc
+
+    def set_document(self, doc: ProjectDocument) -> None:
         if self._doc is not None:
-            self._doc.changed.disconnect(self._on_changed)
+            self.doc.changed.disconnect(self._on_changed)
         self._doc = doc
         self._onion_shown = None
         doc.changed.connect(self._on_changed)
         self.cancel_interaction()
         self.refresh()
 
-    def _on_changed(self, change) -> None:
+    def _on_changed(self, change: Change) -> None:
         self._onion_shown = None  # the neighbouring keys may have changed
         if self._mode in ("point", "eyes"):
             # the document moved under a drag (an undo from the menu): drop the preview
@@ -288,14 +307,14 @@ class SketchView(QGraphicsView):
     def is_key(self) -> bool:
         return self._is_key
 
-    def refresh(self, *_args) -> None:
+    def refresh(self, *_args: object) -> None:
         if self._doc is None or self._mode in ("point", "eyes"):
             return
         frame = self._state.frame
-        self._is_key = bool(self._doc.is_key(frame))
-        self._pose = self._doc.pose_at(frame)
+        self._is_key = bool(self.doc.is_key(frame))
+        self._pose = self.doc.pose_at(frame)
         # grey means "between keys": with no key at all there is nothing in between
-        inbetween = not self._is_key and bool(self._doc.key_frames())
+        inbetween = not self._is_key and bool(self.doc.key_frames())
         self._figure.set_style(INBETWEEN if inbetween else INK)
         self._figure.set_pose(self._pose)
         self._update_hint()
@@ -303,7 +322,7 @@ class SketchView(QGraphicsView):
 
     def _update_hint(self) -> None:
         text = next_step_hint(
-            self._pose, len(self._doc.key_frames()) if self._doc is not None else 0
+            self._pose, len(self.doc.key_frames()) if self._doc is not None else 0
         )
         self._hint.setText(text)
         self._hint.setVisible(bool(text))
@@ -316,14 +335,14 @@ class SketchView(QGraphicsView):
     def _update_onion(self, frame: int) -> None:
         """Show the keys either side faintly; playback crosses many frames between two keys,
         so the figures are rebuilt only when the neighbours (or the document) change."""
-        shown = neighbour_keys(self._doc.key_frames(), frame) if self._state.onion else (None, None)
+        shown = neighbour_keys(self.doc.key_frames(), frame) if self._state.onion else (None, None)
         if shown == self._onion_shown:
             return
         self._onion_shown = shown
         for item, key in zip((self._onion_prev, self._onion_next), shown, strict=True):
             item.setVisible(key is not None)
             if key is not None:
-                item.set_pose(self._doc.key(key))
+                item.set_pose(self.doc.key(key))
 
     # -- view ------------------------------------------------------------------------------
     def reset_view(self) -> None:
@@ -382,8 +401,8 @@ class SketchView(QGraphicsView):
 
     def _hit_head(self, xy: np.ndarray, slack: float = 1.0) -> bool:
         pose = self._pose
-        return (
-            pose is not None and np.linalg.norm(xy - pose.head_center) <= slack * pose.head_radius
+        return pose is not None and bool(
+            np.linalg.norm(xy - pose.head_center) <= slack * pose.head_radius
         )
 
     def _starts_stroke_at(self, target: tuple[str, int]) -> bool:
@@ -457,11 +476,11 @@ class SketchView(QGraphicsView):
             for p in self._stroke[1:]:
                 path.lineTo(scene_from_canvas(p))
             self._raw.setPath(path)
-        elif self._mode == "point":
+        elif self._mode == "point" and self._drag_target is not None:
             name, index = self._drag_target
-            self._show_preview(self._doc.pose_at(self._press_frame).with_point(name, index, xy))
+            self._show_preview(self.doc.pose_at(self._press_frame).with_point(name, index, xy))
         elif self._mode == "eyes":
-            pose = self._doc.pose_at(self._press_frame)
+            pose = self.doc.pose_at(self._press_frame)
             self._stroke.append(xy)
             if not pose.has("torso") and not self._hit_head(xy, slack=1.1):
                 # a drag that starts in the head and leaves it draws the torso (the engine
@@ -508,6 +527,10 @@ class SketchView(QGraphicsView):
             return
         mode, self._mode = self._mode, None
         frame = self._press_frame
+        pose = self._pose
+        if pose is None:  # no document shown yet
+            event.accept()
+            return
         if mode == "stroke":
             points = np.array(self._stroke)
             self._stroke = []
@@ -517,29 +540,29 @@ class SketchView(QGraphicsView):
             self._stroke = []
             if self._press_segment is not None:
                 name, segment = self._press_segment
-                flag = int(self._pose.depth[PART_NAMES.index(name), segment])
+                flag = int(pose.depth[PART_NAMES.index(name), segment])
                 self.set_depth(name, segment, NEXT_DEPTH[flag])
             else:
                 self.message.emit("A click does not draw: press and drag to draw a part.")
-        elif mode == "point":
+        elif mode == "point" and self._drag_target is not None:
             name, index = self._drag_target
-            xy = self._pose.parts[PART_NAMES.index(name), index]
-            original = self._doc.pose_at(frame).parts[PART_NAMES.index(name), index]
+            xy = pose.parts[PART_NAMES.index(name), index]
+            original = self.doc.pose_at(frame).parts[PART_NAMES.index(name), index]
             if not np.allclose(xy, original):
-                self._report(self._doc.move_point(frame, name, index, tuple(float(v) for v in xy)))
+                self._report(self.doc.move_point(frame, name, index, tuple(float(v) for v in xy)))
             self.refresh()
             self.previewEnded.emit()
         elif mode == "eyes":
-            eyes = self._pose.eyes
-            if not np.allclose(eyes, self._doc.pose_at(frame).eyes):
-                self._report(self._doc.set_eyes(frame, tuple(float(v) for v in eyes)))
+            eyes = pose.eyes
+            if not np.allclose(eyes, self.doc.pose_at(frame).eyes):
+                self._report(self.doc.set_eyes(frame, tuple(float(v) for v in eyes)))
             self.refresh()
             self.previewEnded.emit()
         event.accept()
 
     def _commit_stroke(self, frame: int, points: np.ndarray) -> None:
         # the engine's reason is a sentence for the status bar, accepted or not
-        self._report(self._doc.add_stroke(frame, points))
+        self._report(self.doc.add_stroke(frame, points))
         self.refresh()
 
     def cancel_interaction(self) -> None:
@@ -569,18 +592,18 @@ class SketchView(QGraphicsView):
 
     def set_depth(self, name: str, segment: int, flag: int) -> None:
         self._report(
-            self._doc.set_depth(self._state.frame, name, segment, flag),
+            self.doc.set_depth(self._state.frame, name, segment, flag),
             f"{label_capitalised(name)}, segment {segment + 1}: depth {DEPTH_NAMES[flag].lower()}.",
         )
 
     def erase_part(self, name: str) -> None:
         self._report(
-            self._doc.erase_part(self._state.frame, name),
+            self.doc.erase_part(self._state.frame, name),
             f"Erased the {label(name)}: draw it again.",
         )
 
     def clear_pose(self) -> None:
-        self._report(self._doc.clear_pose(self._state.frame), "Cleared the pose.")
+        self._report(self.doc.clear_pose(self._state.frame), "Cleared the pose.")
 
     def contextMenuEvent(self, event) -> None:  # noqa: N802
         if self._doc is None or self._pose is None:
@@ -601,7 +624,7 @@ class SketchView(QGraphicsView):
                 )
                 group.addAction(action)
                 depth_menu.addAction(action)
-            menu.addAction(f"Erase {label(name)}", lambda n=name: self.erase_part(n))
+            menu.addAction(f"Erase {label(name)}", functools.partial(self.erase_part, name))
             menu.addSeparator()
         clear = menu.addAction("Clear Pose", self.clear_pose)
         clear.setEnabled(bool(self._pose.drawn.any()))

@@ -6,6 +6,7 @@ transport bar (play/pause, loop, previous/next key, frame number).
 from __future__ import annotations
 
 from bisect import bisect_left, bisect_right
+from typing import TYPE_CHECKING
 
 from PySide6.QtCore import QEvent, QPointF, QRectF, QSize, Qt, Signal
 from PySide6.QtGui import QColor, QFont, QPainter, QPen, QPolygonF
@@ -21,6 +22,14 @@ from PySide6.QtWidgets import (
 
 from .messages import edit_message, plural
 
+if TYPE_CHECKING:
+    from PySide6.QtGui import QAction
+    from PySide6.QtWidgets import QWidget
+
+    from ..document.change import Change
+    from ..document.document import ProjectDocument
+    from .state import EditorState
+
 MARGIN = 14  # pixels left and right of frames 0 and last
 KEY_HIT = 5  # pixels: the key's diamond itself; beside it, a press scrubs
 
@@ -32,10 +41,10 @@ class TimelineWidget(QWidget):
     message = Signal(str)
     contextMenuRequested = Signal(object, int)  # global QPoint, frame under the mouse
 
-    def __init__(self, state, parent=None) -> None:
+    def __init__(self, state: EditorState, parent: QWidget | None = None) -> None:
         super().__init__(parent)
         self._state = state
-        self._doc = None
+        self._doc: ProjectDocument | None = None
         self._keys: list[int] = []
         self._fps = 30
         self._drag: dict | None = None
@@ -57,9 +66,16 @@ class TimelineWidget(QWidget):
     def sizeHint(self) -> QSize:  # noqa: N802
         return QSize(600, 60)
 
-    def set_document(self, doc) -> None:
+    @property
+    def doc(self) -> ProjectDocument:
+        """The document shown (set_document); views are not used before they have one."""
+        if self._doc is None:
+            raise RuntimeError("the view has no document yet")
+        return self._doc
+
+    def set_document(self, doc: ProjectDocument) -> None:
         if self._doc is not None:
-            self._doc.changed.disconnect(self.refresh)
+            self.doc.changed.disconnect(self.refresh)
         self._doc = doc
         doc.changed.connect(self.refresh)
         self.refresh()
@@ -69,9 +85,9 @@ class TimelineWidget(QWidget):
         """The document's key frames as last read (sorted; re-read on every change)."""
         return self._keys
 
-    def refresh(self, *_args) -> None:
-        self._keys = self._doc.key_frames()
-        self._fps = self._doc.settings.fps
+    def refresh(self, *_args: object) -> None:
+        self._keys = self.doc.key_frames()
+        self._fps = self.doc.settings.fps
         self._state.set_selected_keys(set(self._state.selected_keys) & set(self._keys))
         self.update()
 
@@ -209,9 +225,9 @@ class TimelineWidget(QWidget):
         frames, delta = drag["frames"], drag["delta"]
         # keys dropped on other keys replace them (undo brings them back): the document decides
         if len(frames) == 1:
-            result = self._doc.move_key(frames[0], frames[0] + delta)
+            result = self.doc.move_key(frames[0], frames[0] + delta)
         else:
-            result = self._doc.move_keys(frames, delta)
+            result = self.doc.move_keys(frames, delta)
         if result.accepted:
             self._state.set_selected_keys({f + delta for f in frames})
             self._state.set_frame(drag["start"] + delta)
@@ -261,10 +277,12 @@ class TimelinePanel(QWidget):
     """The transport bar above the timeline. Actions come from the main window, so the menu,
     the shortcut and the button are one thing."""
 
-    def __init__(self, state, actions: dict, parent=None) -> None:
+    def __init__(
+        self, state: EditorState, actions: dict[str, QAction], parent: QWidget | None = None
+    ) -> None:
         super().__init__(parent)
         self._state = state
-        self._doc = None
+        self._doc: ProjectDocument | None = None
         self.timeline = TimelineWidget(state)
         bar = QHBoxLayout()
         bar.setContentsMargins(4, 2, 4, 0)
@@ -291,15 +309,22 @@ class TimelinePanel(QWidget):
         layout.addStretch(1)
         state.frameChanged.connect(self._show_frame)
 
-    def set_document(self, doc) -> None:
+    @property
+    def doc(self) -> ProjectDocument:
+        """The document shown (set_document); views are not used before they have one."""
+        if self._doc is None:
+            raise RuntimeError("the view has no document yet")
+        return self._doc
+
+    def set_document(self, doc: ProjectDocument) -> None:
         self._doc = doc
         self.timeline.set_document(doc)
         doc.changed.connect(self._on_changed)
         self._on_changed(None)
 
-    def _on_changed(self, _change) -> None:
+    def _on_changed(self, _change: Change | None) -> None:
         self.frame_box.blockSignals(True)
-        self.frame_box.setRange(0, self._doc.frame_count - 1)
+        self.frame_box.setRange(0, self.doc.frame_count - 1)
         self.frame_box.blockSignals(False)
         self._show_frame(self._state.frame)
 
@@ -308,9 +333,9 @@ class TimelinePanel(QWidget):
         self.frame_box.setValue(frame)
         self.frame_box.blockSignals(False)
         if self._doc is not None:
-            fps = self._doc.settings.fps
-            total = self._doc.frame_count
-            if self._doc.is_key(frame):
+            fps = self.doc.settings.fps
+            total = self.doc.frame_count
+            if self.doc.is_key(frame):
                 kind = "key"
             else:
                 kind = "in-between" if self.timeline.key_frames else "no keys yet"

@@ -45,5 +45,5 @@ def doc(qapp):
 
     document = ProjectDocument()
     yield document
-    document.discard_recovery()
+    document.autosave.discard()
     document.deleteLater()

@@ -15,6 +15,7 @@ import pytest
 
 from stickanimator.core.project import AvatarRef, Project
 from stickanimator.document import Change, ProjectDocument
+from stickanimator.document.autosave import AutosaveController
 from stickanimator.io import stickfile
 from stickanimator.io.stickfile import StickFileError, dumps_project, read_project, write_project
 
@@ -70,7 +71,7 @@ def test_save_open_round_trip_and_clean_state(doc, tmp_path, qapp):
     assert seen[-1] == Change.everything()
     assert keys_of(other) == keys_of(doc) and other.settings == doc.settings
     assert not other.is_dirty and other.undo_stack.count() == 0
-    other.discard_recovery()
+    other.autosave.discard()
 
 
 def test_save_again_keeps_a_backup(doc, tmp_path):
@@ -175,7 +176,9 @@ def test_load_avatar_undo_and_mapping(doc, hero):
     names = doc.avatar_session.mapping.names(doc.avatar_session.avatar.skeleton)
     assert doc.set_mapping({"left_arm": names["left_arm"][1:]})
     assert doc.undo_stack.text(1) == "Override Mapping"
-    assert doc.avatar_session.mapping.left_arm == doc.avatar_session.mapping.left_arm  # resolved again, fine
+    assert (
+        doc.avatar_session.mapping.left_arm == doc.avatar_session.mapping.left_arm
+    )  # resolved again, fine
     assert len(doc.avatar_session.mapping.left_arm) == len(names["left_arm"]) - 1
     refusal = doc.set_mapping({"left_arm": ["NoSuchBone", "Nope"]})
     assert not refusal and "NoSuchBone" in refusal.reason
@@ -216,7 +219,7 @@ def test_avatar_path_is_written_relative_inside_the_project_folder(doc, hero):
     reopened = ProjectDocument()
     reopened.open(path)
     assert Path(reopened.avatar_ref.path) == hero and reopened.avatar_session.error is None
-    reopened.discard_recovery()
+    reopened.autosave.discard()
 
 
 def test_missing_avatar_opens_on_default_with_a_warning_and_keeps_the_reference(
@@ -246,25 +249,25 @@ def test_autosave_goes_to_the_data_folder_not_the_users_file(doc, tmp_path, auto
     user = doc.save(tmp_path / "mine.stick")
     mine = user.read_bytes()
     doc.add_key(20)
-    path = doc.autosave_now()
+    path = doc.autosave.save_now()
     assert path.parent == autosave_dir and path != user
     assert user.read_bytes() == mine
     assert read_project(path).keys.keys() == {0, 20}
-    assert ProjectDocument.find_recovered() == []  # our own live session is not offered
+    assert AutosaveController.find_recovered() == []  # our own live session is not offered
     doc.save()
     assert not path.exists()  # saved: the autosave is redundant
 
 
 def test_autosave_timer_fires_only_while_dirty(doc, qtbot):
-    from stickanimator.document.document import AUTOSAVE_INTERVAL_MS
+    from stickanimator.document.autosave import AUTOSAVE_INTERVAL_MS
 
-    assert doc._autosave_timer.isActive() and doc._autosave_timer.interval() == AUTOSAVE_INTERVAL_MS
+    assert doc.autosave.timer.isActive() and doc.autosave.timer.interval() == AUTOSAVE_INTERVAL_MS
     assert AUTOSAVE_INTERVAL_MS == 60_000
-    doc._autosave_timer.setInterval(20)
+    doc.autosave.timer.setInterval(20)
     qtbot.wait(80)
-    assert not doc.autosave_path.exists()
+    assert not doc.autosave.path.exists()
     doc.paste_keys({0: figure()})
-    qtbot.waitUntil(doc.autosave_path.exists, timeout=2000)
+    qtbot.waitUntil(doc.autosave.path.exists, timeout=2000)
 
 
 def test_autosave_failure_is_reported_not_raised(doc, tmp_path):
@@ -272,14 +275,14 @@ def test_autosave_failure_is_reported_not_raised(doc, tmp_path):
     blocker.write_text("x", encoding="utf-8")
     other = ProjectDocument(autosave_dir=blocker / "autosave")
     other.paste_keys({0: figure()})
-    assert other.autosave_now() is None and other.last_autosave_error
+    assert other.autosave.save_now() is None and other.autosave.last_error
 
 
 def test_clean_exit_removes_the_autosave(doc, autosave_dir):
     doc.paste_keys({0: figure()})
-    doc.autosave_now()
+    doc.autosave.save_now()
     assert list(autosave_dir.glob("*.stick"))
-    doc.discard_recovery()
+    doc.autosave.discard()
     assert list(autosave_dir.iterdir()) == []
 
 
@@ -296,7 +299,7 @@ CRASHING_SESSION = textwrap.dedent(
         doc.open(sys.argv[2])
     doc.paste_keys({7: figure(5)})
     doc.set_settings(fps=24)
-    assert doc.autosave_now() is not None
+    assert doc.autosave.save_now() is not None
     os._exit(3)  # a crash: no clean exit, the autosave stays
     """
 )
@@ -320,7 +323,7 @@ def test_crash_recovery_end_to_end(doc, tmp_path, autosave_dir):
     before = user.read_bytes()
     crash_a_session(user)
     assert user.read_bytes() == before  # the crash never touched the user's file
-    found = ProjectDocument.find_recovered()
+    found = AutosaveController.find_recovered()
     assert len(found) == 1
     entry = found[0]
     assert entry.original_path == user and entry.display_name == "dance"
@@ -329,8 +332,8 @@ def test_crash_recovery_end_to_end(doc, tmp_path, autosave_dir):
     assert doc.file_path == user and doc.is_dirty and doc.undo_stack.count() == 0
     assert doc.settings.fps == 24 and doc.key_frames() == [0, 6]
     assert not entry.autosave_path.exists()
-    assert doc.autosave_path.exists()  # protected again under this session
-    assert ProjectDocument.find_recovered() == []
+    assert doc.autosave.path.exists()  # protected again under this session
+    assert AutosaveController.find_recovered() == []
     doc.save()
     assert not doc.is_dirty
     assert read_project(user).settings.fps == 24
@@ -339,18 +342,18 @@ def test_crash_recovery_end_to_end(doc, tmp_path, autosave_dir):
 def test_recovering_an_untitled_project_and_discarding_one(doc, autosave_dir):
     crash_a_session(None)
     crash_a_session(None)
-    found = ProjectDocument.find_recovered(autosave_dir)
+    found = AutosaveController.find_recovered(autosave_dir)
     assert len(found) == 2 and all(e.original_path is None for e in found)
     assert found[0].saved_at >= found[1].saved_at
-    ProjectDocument.discard_recovered(found[1])
+    AutosaveController.discard_recovered(found[1])
     doc.recover(found[0])
     assert doc.display_name == "Untitled" and doc.is_dirty and doc.key_frames() == [6]
-    assert ProjectDocument.find_recovered(autosave_dir) == []
+    assert AutosaveController.find_recovered(autosave_dir) == []
 
 
 def test_unreadable_autosave_is_refused_and_document_unchanged(doc, autosave_dir):
     crash_a_session(None)
-    (entry,) = ProjectDocument.find_recovered()
+    (entry,) = AutosaveController.find_recovered()
     entry.autosave_path.write_text("{", encoding="utf-8")
     with pytest.raises(StickFileError):
         doc.recover(entry)
@@ -367,7 +370,7 @@ LIVE_SESSION = textwrap.dedent(
     from stickanimator.document import ProjectDocument
     doc = ProjectDocument()
     doc.paste_keys({3: figure()})
-    assert doc.autosave_now() is not None
+    assert doc.autosave.save_now() is not None
     print("ready", flush=True)
     sys.stdin.read()  # until the test lets go
     os._exit(3)
@@ -387,31 +390,31 @@ def test_a_running_session_is_not_offered_until_it_dies(autosave_dir):
     try:
         assert child.stdout.readline().strip() == "ready"
         assert list(autosave_dir.glob("*.stick"))
-        assert ProjectDocument.find_recovered() == []  # its lock is held by a live process
+        assert AutosaveController.find_recovered() == []  # its lock is held by a live process
     finally:
         child.stdin.close()
         child.wait(timeout=60)
         child.stdout.close()
     assert child.returncode == 3
-    assert len(ProjectDocument.find_recovered()) == 1
+    assert len(AutosaveController.find_recovered()) == 1
 
 
 def test_quit_keeps_unsaved_work_and_removes_settled_work(doc, autosave_dir, tmp_path):
     doc.paste_keys({0: figure()})
-    doc._on_about_to_quit()  # dirty: a quit that skipped the window's question
-    assert doc.autosave_path.exists()
+    doc.autosave.on_about_to_quit()  # dirty: a quit that skipped the window's question
+    assert doc.autosave.path.exists()
     doc.save(tmp_path / "a.stick")
-    doc.autosave_now()
-    doc._on_about_to_quit()  # clean: nothing to recover
+    doc.autosave.save_now()
+    doc.autosave.on_about_to_quit()  # clean: nothing to recover
     assert list(autosave_dir.iterdir()) == []
 
 
 def test_quit_after_the_user_chose_discard_leaves_nothing(doc, autosave_dir):
     doc.paste_keys({0: figure()})
-    doc.autosave_now()
-    doc.discard_recovery()  # the window asked; the user chose Discard
-    assert not doc._autosave_timer.isActive()
-    doc._on_about_to_quit()
+    doc.autosave.save_now()
+    doc.autosave.discard()  # the window asked; the user chose Discard
+    assert not doc.autosave.timer.isActive()
+    doc.autosave.on_about_to_quit()
     assert list(autosave_dir.iterdir()) == []
     doc.new()
-    assert doc._autosave_timer.isActive()
+    assert doc.autosave.timer.isActive()

@@ -29,7 +29,7 @@ def test_avatar_view_renders_and_follows_the_frame(qtbot, window):
 
     draw_figure(qtbot, window)
     window.state.set_frame(40)
-    window.add_key()
+    window.editing.add_key()
     window.doc.move_point(40, "left_arm", 4, (40.0, 150.0))
     window.doc.move_point(40, "right_arm", 4, (-40.0, 150.0))
     window.state.set_frame(0)
@@ -46,7 +46,7 @@ def test_skeleton_overlay_and_camera(qtbot, window):
     view = window.avatar_view
     qtbot.waitUntil(lambda: view.paint_count > 0, timeout=3000)
     plain = pixels(view)
-    window.actions["skeleton"].trigger()
+    window.named_actions["skeleton"].trigger()
     qtbot.wait(50)
     overlay = pixels(view)
     assert (np.abs(plain.astype(int) - overlay).sum(axis=2) > 60).sum() > 50
@@ -55,11 +55,11 @@ def test_skeleton_overlay_and_camera(qtbot, window):
 
     from .conftest import drag
 
-    window.actions["skeleton"].trigger()
+    window.named_actions["skeleton"].trigger()
     drag(qtbot, view, [QPoint(200, 200), QPoint(320, 220)])
     qtbot.wait(50)
     assert not np.array_equal(pixels(view), plain)
-    window.actions["front_view"].trigger()
+    window.named_actions["front_view"].trigger()
     qtbot.wait(50)
     assert np.abs(pixels(view).astype(int) - plain).max() < 40
 
@@ -96,7 +96,7 @@ def test_a_textured_avatar_renders(qtbot, window, answers):
     from ..conftest import asset
 
     mannequin = asset("gltf", "kaykit_mannequin", "manny_med_mod.gltf")
-    assert window.import_avatar(mannequin), answers.errors
+    assert window.avatar_control.import_avatar(mannequin), answers.errors
     assert any(m.texture is not None for m in window.doc.avatar_session.avatar.meshes)
     qtbot.wait(100)
     view = window.avatar_view
@@ -123,7 +123,7 @@ def test_every_shared_avatar_either_draws_or_is_refused(qtbot, window, answers, 
 
     path = asset(*parts)
     draw_figure(qtbot, window)
-    taken = window.import_avatar(path)
+    taken = window.avatar_control.import_avatar(path)
     if taken:
         assert window.doc.avatar_ref is not None
     else:

@@ -60,10 +60,10 @@ def test_a_broken_stick_file(qtbot, window, answers, tmp_path):
     broken = tmp_path / "broken.stick"
     broken.write_text('{"format": "stickanimator", "version": 1, "keyframes": [{"frame": ', "utf-8")
     window.doc.undo_stack.setClean()
-    assert not window.open_path(broken)
+    assert not window.files.open_path(broken)
     assert len(answers.errors) == 1 and "broken.stick" in answers.errors[0]
     assert {f: window.doc.key(f) for f in window.doc.key_frames()} == before
-    window.actions["undo"].trigger()  # the session goes on
+    window.named_actions["undo"].trigger()  # the session goes on
     assert window.doc.key(0).drawn_count == 4
 
 
@@ -73,7 +73,7 @@ def test_a_newer_version_is_refused(qtbot, window, answers, tmp_path):
         '{"format": "stickanimator", "version": 99, "settings": {}, "avatar": null, "keyframes": []}',
         "utf-8",
     )
-    assert not window.open_path(newer)
+    assert not window.files.open_path(newer)
     assert answers.errors and "future.stick" in answers.errors[0]
 
 
@@ -81,14 +81,14 @@ def test_fox_is_refused_as_an_avatar(qtbot, window, answers):
     fox = asset("gltf", "Fox.glb")
     avatar = window.doc.avatar_session.avatar
     draw_figure(qtbot, window)
-    assert not window.import_avatar(fox)
+    assert not window.avatar_control.import_avatar(fox)
     assert answers.errors and "Fox.glb" in answers.errors[0]
     assert "current avatar stays" in answers.errors[0]
     assert window.doc.avatar_session.avatar is avatar
     assert window.doc.avatar_ref is None
     assert answers.mapping_shown == 0
     window.state.set_frame(30)
-    window.add_key()  # still working
+    window.editing.add_key()  # still working
     assert window.doc.key_frames() == [0, 30]
     qtbot.wait(50)
     assert window.avatar_view.gl_error is None
@@ -96,23 +96,23 @@ def test_fox_is_refused_as_an_avatar(qtbot, window, answers):
 
 def test_a_humanoid_avatar_is_taken_and_its_mapping_shown(qtbot, window, answers):
     figure = asset("gltf", "rigged_figure.glb")
-    assert window.import_avatar(figure), answers.errors
+    assert window.avatar_control.import_avatar(figure), answers.errors
     assert answers.mapping_shown == 1
     assert window.doc.avatar_session.avatar.name == "rigged_figure"
     qtbot.wait(100)
     assert window.avatar_view.gl_error is None
-    window.actions["undo"].trigger()
+    window.named_actions["undo"].trigger()
     assert window.doc.avatar_ref is None
 
 
 def test_keys_with_nothing_drawn(qtbot, window):
     qtbot.keyClick(window.sketch, Qt.Key.Key_K)  # a key on the empty figure
     window.state.set_frame(30)
-    window.add_key()
+    window.editing.add_key()
     assert window.doc.key_frames() == [0, 30]
-    window.actions["play"].trigger()
+    window.named_actions["play"].trigger()
     qtbot.wait(300)
-    window.actions["play"].trigger()
+    window.named_actions["play"].trigger()
     window.state.set_frame(15)
     assert window.sketch.pose.drawn_count == 0
     draw_figure(qtbot, window, FIGURE[:1])  # drawing on the in-between makes a key

@@ -19,11 +19,11 @@ def test_keys_pasted_past_the_end_are_left_out_with_the_documents_note(qtbot, wi
     doc = window.doc
     doc.paste_keys({20: doc.key(0)})
     window.state.set_selected_keys({0, 20})
-    window.actions["copy"].trigger()
+    window.named_actions["copy"].trigger()
     last = doc.frame_count - 1
     window.state.set_selected_keys(())
     window.state.set_frame(last - 10)
-    window.actions["paste"].trigger()
+    window.named_actions["paste"].trigger()
     assert doc.key_frames() == [0, 20, last - 10]
     assert status(window) == (
         f"Pasted 1 key at frame {last - 10}. 1 key past the end of the animation left out."
@@ -34,18 +34,18 @@ def test_keys_pasted_past_the_end_are_left_out_with_the_documents_note(qtbot, wi
 def test_a_paste_that_changes_nothing_says_so(qtbot, window):
     draw_figure(qtbot, window, FIGURE)
     count = window.doc.undo_stack.count()
-    window.actions["copy"].trigger()
-    window.actions["paste"].trigger()  # the same key onto itself
+    window.named_actions["copy"].trigger()
+    window.named_actions["paste"].trigger()  # the same key onto itself
     assert window.doc.undo_stack.count() == count
     assert status(window) == "Nothing changed."
 
 
 def test_adding_a_key_where_there_is_one_reports_the_refusal(qtbot, window):
     draw_figure(qtbot, window, FIGURE[:1])
-    window.add_key()
+    window.editing.add_key()
     assert status(window) == "Frame 0 is already a key."
     window.state.set_frame(12)
-    window.add_key()
+    window.editing.add_key()
     assert status(window) == "Frame 12 is now a key."
     assert window.doc.key_frames() == [0, 12]
 

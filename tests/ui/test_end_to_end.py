@@ -59,7 +59,7 @@ def test_a_whole_session(qtbot, window, answers, tmp_path, settings):
     drag_point(qtbot, window, "left_arm", 4, (80.0, 40.0))
     assert stack.count() == 6
     assert np.allclose(doc.key(0).part("left_arm")[4], (80.0, 40.0), atol=1.5)
-    assert "Undo" in window.actions["undo"].text()
+    assert "Undo" in window.named_actions["undo"].text()
 
     # -- Escape in the middle of a drag leaves no trace --------------------------------------
     before = doc.key(0)
@@ -123,17 +123,17 @@ def test_a_whole_session(qtbot, window, answers, tmp_path, settings):
     final = snapshot(doc)
     count = stack.count()
     for _ in range(count):
-        window.actions["undo"].trigger()
+        window.named_actions["undo"].trigger()
     assert doc.key_frames() == []
     assert window.sketch.pose.drawn_count == 0
     for _ in range(count):
-        window.actions["redo"].trigger()
+        window.named_actions["redo"].trigger()
     assert snapshot(doc) == final
 
     # -- save, close, reopen ----------------------------------------------------------------------
     path = tmp_path / "session.stick"
     answers.save_path = str(path)
-    window.actions["save"].trigger()
+    window.named_actions["save"].trigger()
     assert path.exists()
     assert not window.isWindowModified()
     assert window.windowTitle() == "session[*] — StickAnimator"
@@ -147,8 +147,8 @@ def test_a_whole_session(qtbot, window, answers, tmp_path, settings):
     qtbot.waitExposed(again)
     again.activateWindow()
     again.set_document(make_document(tmp_path / "autosave2"))
-    assert str(path.resolve()) in again.recent_files()
-    assert again.open_path(path)
+    assert str(path.resolve()) in again.files.recent_files()
+    assert again.files.open_path(path)
     assert snapshot(again.doc) == final
     assert again.windowTitle() == "session[*] — StickAnimator"
     assert not again.isWindowModified()

@@ -19,7 +19,7 @@ def test_frames_between_two_keys_sort_nothing_and_touch_no_action(qtbot, window,
     draw_figure(qtbot, window, FIGURE)
     doc = window.doc
     doc.paste_keys({60: doc.key(0).with_point("left_arm", 4, (90.0, 40.0))})
-    window.actions["onion"].trigger()
+    window.named_actions["onion"].trigger()
     window.player.play()  # the frames below come from the test, the clock is paused at once
     window.player.pause()
     window.state.set_frame(5)
@@ -28,7 +28,7 @@ def test_frames_between_two_keys_sort_nothing_and_touch_no_action(qtbot, window,
         monkeypatch.setattr(
             module, "sorted", lambda v, **k: (sorts.append(1), sorted(v, **k))[1], raising=False
         )
-    for name, action in window.actions.items():
+    for name, action in window.named_actions.items():
         monkeypatch.setattr(
             action,
             "setEnabled",
@@ -44,10 +44,10 @@ def test_frames_between_two_keys_sort_nothing_and_touch_no_action(qtbot, window,
     assert "Frame 59 (in-between)" in window.part_label.text()
     # past the second key: the actions and the onion follow
     window.state.set_frame(70)
-    assert window.actions["prev_key"].isEnabled()
-    assert not window.actions["next_key"].isEnabled()
+    assert window.named_actions["prev_key"].isEnabled()
+    assert not window.named_actions["next_key"].isEnabled()
     assert window.sketch._onion_prev.isVisible() and not window.sketch._onion_next.isVisible()
     assert window.sketch._onion_prev.pose() == doc.key(60)
     window.state.set_frame(60)
-    assert not window.actions["add_key"].isEnabled()
+    assert not window.named_actions["add_key"].isEnabled()
     assert "Frame 60 (key)" in window.part_label.text()

@@ -31,23 +31,23 @@ def test_screenshots(qtbot, window):
     qtbot.wait(100)
     assert save(window, "main-one-key").stat().st_size > 0
     window.state.set_frame(60)
-    window.add_key()
+    window.editing.add_key()
     window.doc.move_point(60, "left_arm", 4, (60.0, 110.0))
     window.doc.move_point(60, "right_leg", 4, (-60.0, -110.0))
     window.state.set_frame(0)
-    window.actions["skeleton"].trigger()
-    window.actions["play"].trigger()
+    window.named_actions["skeleton"].trigger()
+    window.named_actions["play"].trigger()
     qtbot.wait(900)
     assert window.player.playing
     assert save(window, "main-playing").stat().st_size > 0
-    window.actions["play"].trigger()
+    window.named_actions["play"].trigger()
 
 
 def test_example_screenshots(qtbot, window):
     from stickanimator.resources import resource_path
 
     for name, frame in (("wave", 24), ("jumping-jacks", 16)):
-        assert window.open_path(resource_path("examples", f"{name}.stick"))
+        assert window.files.open_path(resource_path("examples", f"{name}.stick"))
         window.state.set_frame(frame)
         window.state.set_onion(True)
         qtbot.wait(100)

@@ -56,7 +56,7 @@ def test_opening_a_file_after_a_crash_offers_recovery_first(qtbot, window, crash
     start_session(window, path)
     assert len(asked) == 1
     assert window.doc.key_frames() == [0, 5]  # declined: the file opens
-    assert window.doc.find_recovered() == []  # and the declined autosave is gone
+    assert window.doc.autosave.find_recovered() == []  # and the declined autosave is gone
 
 
 def test_recovered_work_of_the_file_asked_for_is_kept(qtbot, window, crashed):

@@ -54,7 +54,7 @@ def test_prompt_before_closing_over_unsaved_work(qtbot, window, answers):
     assert not window.close()
     assert window.isVisible()
     answers.save_changes = QMessageBox.StandardButton.Discard
-    window.new_project()  # the same prompt guards New
+    window.files.new_project()  # the same prompt guards New
     assert window.doc.key_frames() == []
     assert not window.isWindowModified()
 
@@ -63,7 +63,7 @@ def test_save_prompt_then_save_as(qtbot, window, answers, tmp_path):
     draw_figure(qtbot, window, FIGURE[:1])
     answers.save_changes = QMessageBox.StandardButton.Save
     answers.save_path = str(tmp_path / "kept.stick")
-    assert window.maybe_save()
+    assert window.files.maybe_save()
     assert (tmp_path / "kept.stick").exists()
     assert window.windowTitle().startswith("kept[*]")
 
@@ -71,7 +71,7 @@ def test_save_prompt_then_save_as(qtbot, window, answers, tmp_path):
 def test_recent_files_and_layout_are_remembered(qtbot, window, answers, tmp_path, settings):
     path = tmp_path / "one.stick"
     write_project(Project(keys={0: standing()}), path)
-    assert window.open_path(path)
+    assert window.files.open_path(path)
     window.recent_menu.aboutToShow.emit()
     assert "one.stick" in [a.text() for a in window.recent_menu.actions()]
     window.close()
@@ -86,11 +86,11 @@ def test_open_example_and_save_it_elsewhere(qtbot, window, answers, tmp_path):
     wave.trigger()
     assert len(window.doc.key_frames()) >= 5
     window.state.set_frame(20)
-    window.add_key()
+    window.editing.add_key()
     answers.save_path = str(tmp_path / "my-wave.stick")
-    assert window.save()  # never over the shipped example: Save asks where
+    assert window.files.save()  # never over the shipped example: Save asks where
     assert (tmp_path / "my-wave.stick").exists()
-    assert str(resource_path("examples")) not in " ".join(window.recent_files())
+    assert str(resource_path("examples")) not in " ".join(window.files.recent_files())
 
 
 def test_drop_a_stick_file(qtbot, window, tmp_path):
@@ -118,10 +118,10 @@ def test_export_frames_json_with_progress_and_cancel(qtbot, window, tmp_path):
     assert labels == [e.label for e in EXPORTS]
     draw_figure(qtbot, window)
     out = tmp_path / "frames.json"
-    assert not window.run_export(export, out, cancel_at=0.3)
+    assert not window.files.run_export(export, out, cancel_at=0.3)
     assert not out.exists()
     assert "cancelled" in window.statusBar().currentMessage()
-    assert window.run_export(export, out)
+    assert window.files.run_export(export, out)
     data = json.loads(out.read_text("utf-8"))
     assert data["format"] == "stickanimator-frames"
     assert data["frame_count"] == window.doc.frame_count
@@ -162,7 +162,7 @@ def test_crash_recovery_is_offered(qtbot, window, answers, tmp_path):
         Project(keys={0: standing(), 30: standing()}), folder / f"{session}.stick", backup=False
     )
     (folder / f"{session}.json").write_text(json.dumps({"original": None, "saved_at": 0}))
-    found = window.doc.find_recovered(folder)
+    found = window.doc.autosave.find_recovered(folder)
     assert len(found) == 1
     answers.recover = True
     assert window.offer_recovery(found[0])
@@ -193,21 +193,21 @@ def test_timeline_drag_moves_a_key_in_one_command(qtbot, window):
 
 def test_copy_paste_duplicate_delete_keys(qtbot, window):
     draw_figure(qtbot, window, FIGURE[:2])
-    window.actions["copy"].trigger()
+    window.named_actions["copy"].trigger()
     window.state.set_frame(30)
-    window.actions["paste"].trigger()
+    window.named_actions["paste"].trigger()
     assert window.doc.key_frames() == [0, 30]
     assert window.doc.key(30) == window.doc.key(0)
     window.state.set_selected_keys({30})
     window.state.set_frame(50)
-    window.actions["duplicate"].trigger()
+    window.named_actions["duplicate"].trigger()
     assert window.doc.key_frames() == [0, 30, 50]
     window.state.set_selected_keys({30, 50})
-    window.actions["delete_keys"].trigger()
+    window.named_actions["delete_keys"].trigger()
     assert window.doc.key_frames() == [0]
-    window.actions["next_key"].setEnabled(True)
+    window.named_actions["next_key"].setEnabled(True)
     window.state.set_frame(10)
-    window.actions["prev_key"].trigger()
+    window.named_actions["prev_key"].trigger()
     assert window.state.frame == 0
 
 
@@ -248,7 +248,7 @@ def test_project_settings_dialog(qtbot, window):
     window.doc.set_settings(**changes)
     assert window.state.frame_count == 240
     assert window.timeline_panel.frame_box.maximum() == 239
-    window.actions["undo"].trigger()
+    window.named_actions["undo"].trigger()
     assert window.state.frame_count == 180
     dialog.close()
 
@@ -259,7 +259,9 @@ def test_mapping_rows_of_the_default_avatar(qtbot, window):
     rows = dict(mapping_rows(window.doc.avatar_session.avatar, window.doc.avatar_session.mapping))
     assert set(rows) == {"torso", "head", "left arm", "right arm", "left leg", "right leg"}
     assert all(joints != "(not found)" for joints in rows.values())
-    dialog = MappingDialog(window.doc.avatar_session.avatar, window.doc.avatar_session.mapping, window)
+    dialog = MappingDialog(
+        window.doc.avatar_session.avatar, window.doc.avatar_session.mapping, window
+    )
     assert dialog.table.rowCount() == 6
     dialog.close()
 
@@ -267,7 +269,7 @@ def test_mapping_rows_of_the_default_avatar(qtbot, window):
 def test_user_guide_opens(qtbot, window):
     from stickanimator.ui.dialogs import GuideDialog
 
-    window.actions["guide"].trigger()
+    window.named_actions["guide"].trigger()
     guides = [w for w in window.findChildren(GuideDialog)]
     assert guides and "Drawing a pose" in guides[0].browser.toPlainText()
     guides[0].close()
@@ -296,7 +298,7 @@ def test_drop_an_avatar_on_the_3d_view(qtbot, window, answers):
 def test_onion_skin_shows_the_neighbouring_keys(qtbot, window):
     draw_figure(qtbot, window)
     window.state.set_frame(40)
-    window.add_key()
+    window.editing.add_key()
     window.doc.move_point(40, "left_arm", 4, (60.0, 120.0))
     window.state.set_frame(20)
     sketch = window.sketch
@@ -313,7 +315,7 @@ def test_onion_skin_shows_the_neighbouring_keys(qtbot, window):
 def test_curves_show_the_selected_point_over_time(qtbot, window):
     draw_figure(qtbot, window)
     window.state.set_frame(60)
-    window.add_key()
+    window.editing.add_key()
     window.doc.move_point(60, "left_arm", 4, (60.0, 120.0))
     window.state.set_selection(("left_arm", 4))
     qtbot.wait(20)
@@ -375,18 +377,18 @@ def test_the_cursor_says_what_a_press_would_do(qtbot, window):
 
 def test_clicking_the_timeline_while_playing_plays_on_from_there(qtbot, window):
     draw_figure(qtbot, window, FIGURE[:1])
-    window.actions["play"].trigger()
+    window.named_actions["play"].trigger()
     qtbot.wait(200)
     timeline = window.timeline
     qtbot.mouseClick(timeline, Qt.MouseButton.LeftButton, pos=QPoint(round(timeline.x_of(120)), 12))
     qtbot.wait(200)
     assert window.player.playing
     assert 120 <= window.state.frame <= 130
-    window.actions["play"].trigger()
+    window.named_actions["play"].trigger()
 
 
 def test_drawing_while_playing_pauses_first(qtbot, window):
-    window.actions["play"].trigger()
+    window.named_actions["play"].trigger()
     qtbot.wait(150)
     draw_figure(qtbot, window, FIGURE[:1])
     assert not window.player.playing

@@ -1,0 +1,233 @@
+"""The files controller: new, open, save, save as, recent files, examples, crash recovery,
+exports and files dropped on the window."""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Iterable
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from PySide6.QtCore import Qt, QTimer
+from PySide6.QtWidgets import QApplication, QMessageBox, QProgressDialog
+
+from ..io.stickfile import StickFileError
+from ..resources import resource_path
+from .controller import Controller
+from .exports import Export
+
+if TYPE_CHECKING:
+    from ..document.autosave import RecoveredProject
+
+MAX_RECENT = 8
+AVATAR_SUFFIXES = (".glb", ".gltf", ".vrm", ".md5mesh")
+
+
+class FileController(Controller):
+    # -- the current file ------------------------------------------------------------------
+    def maybe_save(self) -> bool:
+        """True when it is fine to drop the current document (saved, discarded, or clean)."""
+        if not self.has_document or not self.doc.is_dirty:
+            return True
+        answer = self.window.ask_save_changes()
+        if answer == QMessageBox.StandardButton.Save:
+            return self.save()
+        return answer == QMessageBox.StandardButton.Discard
+
+    def new_project(self) -> None:
+        if not self.maybe_save():
+            return
+        self.window.player.pause()
+        self.doc.new()
+        self.after_load()
+        self.window.show_message("New project. Draw the torso from just below the head downwards.")
+
+    def open_dialog(self) -> None:
+        if not self.maybe_save():
+            return
+        path = self.window.ask_open_path()
+        if path:
+            self.open_path(path, ask=False)
+
+    def open_path(self, path: str | Path, *, ask: bool = True) -> bool:
+        """Open a project; on failure say why and keep the current one."""
+        if ask and not self.maybe_save():
+            return False
+        self.window.player.pause()
+        try:
+            self.doc.open(path)
+        except StickFileError as exc:
+            self.window.show_error(f"Could not open {Path(path).name}: {exc}")
+            return False
+        except OSError as exc:
+            self.window.show_error(f"Could not open {Path(path).name}: {exc.strerror or exc}.")
+            return False
+        self.after_load()
+        self._add_recent(path)
+        self.window.show_message(f"Opened {Path(path).name}.")
+        return True
+
+    def open_example(self, path: Path) -> None:
+        if self.open_path(path):
+            self.window.show_message(
+                f"Opened the example {path.stem}. Save As to keep your changes."
+            )
+
+    def after_load(self) -> None:
+        """A whole new project is in the document: the playhead and selection start over."""
+        state = self.window.state
+        state.set_selection(None)
+        state.set_selected_keys(())
+        state.set_frame_count(self.doc.frame_count)
+        state.set_frame(0)
+        self.window.sketch.refresh()
+        self.window.update_title()
+        self.window.update_enabled()
+
+    def save(self) -> bool:
+        path = self.doc.file_path
+        if path is None or self._is_example(path):
+            return self.save_as()
+        return self._save_to(path)
+
+    def save_as(self) -> bool:
+        path = self.window.ask_save_path()
+        return bool(path) and self._save_to(path)
+
+    def _save_to(self, path: str | Path) -> bool:
+        try:
+            self.doc.save(path)
+        except (OSError, ValueError) as exc:
+            self.window.show_error(f"Could not save {Path(path).name}: {exc}")
+            return False
+        self._add_recent(path)
+        self.window.show_message(f"Saved {Path(path).name}.")
+        self.window.update_title()
+        return True
+
+    def offer_recovery(self, entry: RecoveredProject) -> bool:
+        """Ask whether to recover an autosave; recover it or throw it away. True when
+        recovered."""
+        if not self.window.ask_recover(entry.description):
+            self.doc.autosave.discard_recovered(entry)
+            return False
+        try:
+            self.doc.recover(entry)
+        except (StickFileError, OSError) as exc:
+            self.window.show_error(f"The autosaved work could not be recovered: {exc}")
+            return False
+        self.after_load()
+        self.window.show_message("Recovered the unsaved work. Save it to keep it.")
+        return True
+
+    # -- recent files and examples ---------------------------------------------------------
+    def last_dir(self) -> str:
+        return str(self.window.settings.value("files/last_dir", str(Path.home())))
+
+    @staticmethod
+    def _is_example(path: str | Path) -> bool:
+        try:
+            return Path(path).resolve().is_relative_to(resource_path("examples").resolve())
+        except (OSError, ValueError):
+            return False
+
+    def recent_files(self) -> list[str]:
+        value = self.window.settings.value("files/recent", [])
+        if isinstance(value, str):
+            return [value]
+        return [str(v) for v in value] if isinstance(value, list) else []
+
+    def _add_recent(self, path: str | Path) -> None:
+        path = str(Path(path).resolve())
+        if self._is_example(path):
+            return
+        recent = [p for p in self.recent_files() if p != path]
+        settings = self.window.settings
+        settings.setValue("files/recent", [path, *recent][:MAX_RECENT])
+        settings.setValue("files/last_dir", str(Path(path).parent))
+
+    def fill_recent(self) -> None:
+        menu = self.window.recent_menu
+        menu.clear()
+        recent = [p for p in self.recent_files() if Path(p).exists()]
+        for path in recent:
+            menu.addAction(Path(path).name, functools.partial(self.open_path, path)).setStatusTip(
+                path
+            )
+        if not recent:
+            menu.addAction("(none)").setEnabled(False)
+        else:
+            menu.addSeparator()
+            menu.addAction("Clear Menu", self._clear_recent)
+
+    def _clear_recent(self) -> None:
+        self.window.settings.setValue("files/recent", [])
+
+    def fill_examples(self) -> None:
+        menu = self.window.examples_menu
+        examples = sorted(resource_path("examples").glob("*.stick"))
+        for path in examples:
+            title = path.stem.replace("_", " ").replace("-", " ").capitalize()
+            menu.addAction(title, functools.partial(self.open_example, path))
+        menu.setEnabled(bool(examples))
+
+    # -- exports ---------------------------------------------------------------------------
+    def export_dialog(self, export: Export) -> None:
+        path = self.window.ask_export_path(export)
+        if path:
+            self.run_export(export, path)
+
+    def run_export(
+        self, export: Export, path: str | Path, *, cancel_at: float | None = None
+    ) -> bool:
+        """Run an export with a cancellable progress dialog; True when the file was written.
+        `cancel_at` presses Cancel once progress reaches that fraction (for tests)."""
+        self.window.player.pause()
+        path = Path(path)
+        dialog = QProgressDialog(f"Exporting {path.name}…", "Cancel", 0, 1000, self.window)
+        dialog.setWindowTitle("Export")
+        dialog.setWindowModality(Qt.WindowModality.WindowModal)
+        dialog.setMinimumDuration(0)
+        dialog.setAutoClose(False)
+        dialog.setAutoReset(False)
+
+        def progress(fraction: float) -> bool:
+            if cancel_at is not None and fraction >= cancel_at:
+                dialog.cancel()
+            dialog.setValue(int(1000 * min(max(fraction, 0.0), 1.0)))
+            QApplication.processEvents()
+            return not dialog.wasCanceled()
+
+        try:
+            done = export.run(self.doc, path, progress)
+        except (OSError, ValueError) as exc:
+            dialog.close()
+            self.window.show_error(f"Could not export {path.name}: {exc}")
+            return False
+        dialog.close()
+        self.window.show_message(
+            f"Exported {path.name}." if done else "Export cancelled; nothing was written."
+        )
+        return done
+
+    # -- dropped files ---------------------------------------------------------------------
+    @staticmethod
+    def usable_drop(paths: Iterable[str | Path]) -> Path | None:
+        """The first dropped file that is a project or an avatar."""
+        for path in map(Path, paths):
+            if path.suffix.lower() == ".stick" or path.suffix.lower() in AVATAR_SUFFIXES:
+                return path
+        return None
+
+    def open_dropped(self, paths: Iterable[str | Path]) -> None:
+        path = self.usable_drop(paths)
+        if path is None or not self.has_document:
+            self.window.show_message(
+                "Drop a .stick project or a .glb, .gltf, .vrm or .md5mesh avatar."
+            )
+            return
+        # act after the drop returns, so a dialog does not run inside the drag's event loop
+        if path.suffix.lower() == ".stick":
+            QTimer.singleShot(0, lambda: self.open_path(path))
+        else:
+            QTimer.singleShot(0, lambda: self.window.avatar_control.import_avatar(path))

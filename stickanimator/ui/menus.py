@@ -1,0 +1,168 @@
+"""The main window's actions (text, shortcut, tip, and which controller answers) and its
+menus, as tables."""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from PySide6.QtGui import QAction, QIcon, QKeySequence
+from PySide6.QtWidgets import QMenu, QStyle
+
+from ..core.anatomy import PART_NAMES, label_capitalised
+from ..resources import resource_path
+from .exports import EXPORTS
+
+if TYPE_CHECKING:
+    from .main_window import MainWindow
+
+Shortcut = QKeySequence.StandardKey | str | None
+
+
+@dataclass(frozen=True)
+class Menus:
+    edit: QMenu
+    recent: QMenu
+    examples: QMenu
+    export: QMenu
+    undo_placeholder: QAction  # replaced by the document's undo and redo actions
+
+
+def make_actions(w: MainWindow) -> dict[str, QAction]:
+    """Every action of the window by name, added to the window so their shortcuts work
+    while the menu bar is hidden or a dock has focus."""
+    K = QKeySequence.StandardKey
+    files, editing, playback, avatar = w.files, w.editing, w.playback, w.avatar_control
+    # name, text, slot, shortcut, tip
+    table: list[tuple[str, str, Callable[..., object], Shortcut, str]] = [
+        ("new", "&New", files.new_project, K.New, "Start a new, empty project"),
+        ("open", "&Open…", files.open_dialog, K.Open, "Open a .stick project"),
+        ("save", "&Save", files.save, K.Save, "Save the project"),
+        ("save_as", "Save &As…", files.save_as, K.SaveAs, "Save the project under a new name"),
+        ("import_avatar", "&Import Avatar…", avatar.import_avatar_dialog, "Ctrl+I",
+         "Use a glTF, GLB, VRM or MD5 character"),
+        ("default_avatar", "Use &Default Avatar", avatar.use_default_avatar, None,
+         "Go back to the built-in avatar"),
+        ("quit", "&Quit", w.close, K.Quit, "Quit StickAnimator"),
+        ("copy", "&Copy Keys", editing.copy_keys, K.Copy, "Copy the selected keys"),
+        ("paste", "&Paste Keys", editing.paste_keys, K.Paste, "Paste keys at the playhead"),
+        ("duplicate", "D&uplicate Key", editing.duplicate_key, "Ctrl+D",
+         "Copy the selected key to the playhead (or the next free frame)"),
+        ("delete_keys", "&Delete Keys", editing.delete_keys, K.Delete, "Delete the selected keys"),
+        ("clear_pose", "C&lear Pose", lambda: w.sketch.clear_pose(), None,
+         "Remove every part of this frame's pose"),
+        ("swap_arms", "Swap Left and Right &Arms", lambda: editing.swap("arms"), None, ""),
+        ("swap_legs", "Swap Left and Right &Legs", lambda: editing.swap("legs"), None, ""),
+        ("settings", "Project &Settings…", editing.settings_dialog, K.Preferences, ""),
+        ("zoom_in", "Zoom &In", lambda: w.sketch.zoom_by(1.25), K.ZoomIn, ""),
+        ("zoom_out", "Zoom &Out", lambda: w.sketch.zoom_by(0.8), K.ZoomOut, ""),
+        ("reset_zoom", "&Reset Sketch View", w.sketch.reset_view, "Ctrl+0", ""),
+        ("onion", "&Onion Skin", w.state.set_onion, "O",
+         "Show the previous and next keys faintly"),
+        ("skeleton", "S&keleton Overlay", w.avatar_view.set_show_skeleton, "Shift+K",
+         "Show the avatar's bones, coloured by the limb they follow"),
+        ("front_view", "&Front View", w.avatar_view.front_view, "F",
+         "Look at the avatar from the front"),
+        ("mapping", "Avatar &Mapping…", avatar.show_mapping, None,
+         "Which joints each part drives"),
+        ("play", "&Play", w.player.toggle, "Space", "Play or pause"),
+        ("loop", "&Loop", playback.set_loop, "L", "Play in a loop"),
+        ("add_key", "&Add Key", editing.add_key, "K", "Make the playhead's pose a key"),
+        ("prev_key", "Pre&vious Key", playback.prev_key, "Ctrl+Left", "Go to the previous key"),
+        ("next_key", "Ne&xt Key", playback.next_key, "Ctrl+Right", "Go to the next key"),
+        ("prev_frame", "Previous F&rame", lambda: playback.step(-1), "Left", ""),
+        ("next_frame", "Next &Frame", lambda: playback.step(1), "Right", ""),
+        ("first_frame", "F&irst Frame", playback.first_frame, "Home", "Go to the first frame"),
+        ("last_frame", "Las&t Frame", playback.last_frame, "End", "Go to the last frame"),
+        ("guide", "&User Guide", w.open_guide, K.HelpContents, ""),
+        ("about", "&About StickAnimator", w.about, None, ""),
+    ]  # fmt: skip
+    checkable = {"onion", "skeleton", "loop"}
+    actions: dict[str, QAction] = {}
+    for name, text, slot, shortcut, tip in table:
+        action = QAction(text, w)
+        if shortcut is not None:
+            action.setShortcut(shortcut)
+        action.setCheckable(name in checkable)
+        if tip:
+            action.setStatusTip(tip)
+            keys = action.shortcut().toString(QKeySequence.SequenceFormat.NativeText)
+            action.setToolTip(f"{tip} ({keys})" if keys else tip)
+        action.triggered.connect(slot)
+        actions[name] = action
+        w.addAction(action)
+    actions["loop"].setChecked(True)
+    _set_icons(w, actions)
+    return actions
+
+
+def _set_icons(w: MainWindow, actions: dict[str, QAction]) -> None:
+    pixmaps = {
+        "play": QStyle.StandardPixmap.SP_MediaPlay,
+        "first_frame": QStyle.StandardPixmap.SP_MediaSkipBackward,
+        "last_frame": QStyle.StandardPixmap.SP_MediaSkipForward,
+        "prev_key": QStyle.StandardPixmap.SP_MediaSeekBackward,
+        "next_key": QStyle.StandardPixmap.SP_MediaSeekForward,
+        "loop": QStyle.StandardPixmap.SP_BrowserReload,
+        "delete_keys": QStyle.StandardPixmap.SP_TrashIcon,
+    }
+    for name, pixmap in pixmaps.items():
+        actions[name].setIcon(w.style().standardIcon(pixmap))
+    for name, icon in (("add_key", "key.svg"), ("onion", "onion.svg")):
+        actions[name].setIcon(QIcon(str(resource_path("icons", icon))))
+
+
+def make_menus(w: MainWindow) -> Menus:
+    bar = w.menuBar()
+    act = w.named_actions
+    file_menu = bar.addMenu("&File")
+    file_menu.addActions([act["new"], act["open"]])
+    recent = file_menu.addMenu("Open &Recent")
+    recent.aboutToShow.connect(w.files.fill_recent)
+    examples = file_menu.addMenu("Open E&xample")
+    file_menu.addSeparator()
+    file_menu.addActions([act["save"], act["save_as"]])
+    file_menu.addSeparator()
+    file_menu.addActions([act["import_avatar"], act["default_avatar"]])
+    export = file_menu.addMenu("&Export")
+    for item in EXPORTS:
+        export.addAction(item.label, functools.partial(w.files.export_dialog, item))
+    file_menu.addSeparator()
+    file_menu.addAction(act["quit"])
+
+    edit = bar.addMenu("&Edit")
+    undo_placeholder = edit.addAction("Undo")
+    undo_placeholder.setEnabled(False)
+    edit.addSeparator()
+    edit.addActions([act["copy"], act["paste"], act["duplicate"], act["delete_keys"]])
+    edit.addSeparator()
+    erase = edit.addMenu("&Erase Part")
+    for name in PART_NAMES:
+        action = erase.addAction(
+            label_capitalised(name), functools.partial(w.sketch.erase_part, name)
+        )
+        act[f"erase_{name}"] = action
+    edit.addActions([act["clear_pose"], act["swap_arms"], act["swap_legs"]])
+    edit.addSeparator()
+    edit.addAction(act["settings"])
+
+    view = bar.addMenu("&View")
+    view.addActions([act["zoom_in"], act["zoom_out"], act["reset_zoom"], act["onion"]])
+    view.addSeparator()
+    view.addActions([act["front_view"], act["skeleton"], act["mapping"]])
+    view.addSeparator()
+    view.addAction(w.timeline_dock.toggleViewAction())
+    view.addAction(w.curves_dock.toggleViewAction())
+
+    anim = bar.addMenu("&Animation")
+    anim.addActions([act["play"], act["loop"]])
+    anim.addSeparator()
+    anim.addActions([act["add_key"], act["prev_key"], act["next_key"]])
+    anim.addSeparator()
+    anim.addActions([act["first_frame"], act["prev_frame"], act["next_frame"], act["last_frame"]])
+
+    help_menu = bar.addMenu("&Help")
+    help_menu.addActions([act["guide"], act["about"]])
+    return Menus(edit, recent, examples, export, undo_placeholder)
