@@ -77,3 +77,17 @@ def test_mypy_finds_nothing():
     typed, and the checker follows them (configuration in pyproject.toml)."""
     run = subprocess.run([_tool("mypy")], cwd=ROOT, capture_output=True, text=True)
     assert run.returncode == 0, run.stdout + run.stderr
+
+
+def test_no_class_is_over_400_lines():
+    """One concern per class (the review found a 688-line document and an 832-line window)."""
+    import ast
+
+    long = []
+    for path in (ROOT / "stickanimator").rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ClassDef):
+                length = (node.end_lineno or node.lineno) - node.lineno + 1
+                if length > 400:
+                    long.append(f"{path.relative_to(ROOT)}: {node.name} has {length} lines")
+    assert not long, long

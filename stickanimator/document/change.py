@@ -24,6 +24,13 @@ class Change:
     def everything(cls) -> Change:
         return cls(keys=None, settings=True, avatar=True, file=True)
 
+    @property
+    def poses_changed(self) -> bool:
+        """True when any frame's pose may differ: keys were edited (every in-between
+        depends on the keys) or a setting changed (duration, interpolation, proportions,
+        fps). An avatar or file change alone leaves the figures as they are."""
+        return self.keys is None or bool(self.keys) or self.settings
+
     def touches_frame(self, frame: int) -> bool:
         """True when the keys at `frame` may have changed (an in-between can change too
         whenever `keys` is not empty: ask the document again)."""

@@ -1,17 +1,20 @@
-"""One QUndoCommand per user edit of a project.
+"""The undo commands: a project change as data (what it was before, what it is after), done
+and undone through the document's public write interface (`CommandTarget`).
 
 A command names what it changes by frame number and part name, never by object reference,
-and keeps the values before and after (poses and settings are immutable values). `redo()`
-and `undo()` hand those values to the document, which is the only code that touches the
-project. The document computes the new values and refuses impossible edits before it
-pushes; a command therefore never fails. Merging (`id()`/`mergeWith()`) uses `MergeId`.
+and keeps the values before and after (poses and settings are immutable values). The
+document computes the new values and refuses impossible edits before it pushes; a command
+therefore never fails. Key edits differ only in their text, so one `KeysCommand` carries
+them all, its text from `key_edit_text`. Merging (`id()`/`mergeWith()`, ids in `MergeId`)
+happens only between commands of one live gesture (`ProjectDocument.gesture`): two
+separate drags or two separate OKs of a dialog stay two undo steps.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Mapping
 from enum import IntEnum
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 from PySide6.QtGui import QUndoCommand
 
@@ -19,26 +22,65 @@ from ..core.anatomy import label_title
 from ..core.pose import Pose
 from ..core.project import AvatarRef, Settings, settings_outcome
 
-if TYPE_CHECKING:
-    from .document import ProjectDocument
-
 
 class MergeId(IntEnum):
-    """`QUndoCommand.id()` of the commands that merge with the previous one of the same id.
-    Commands not listed return -1 (Qt's "never merge")."""
+    """`QUndoCommand.id()` of the commands that merge with the previous one of the same id
+    within one gesture. Commands not listed return -1 (Qt's "never merge")."""
 
-    EYES = 1  # consecutive eye edits on the same frame
-    FPS = 2  # a frame-rate spin box
-    DURATION = 3  # a duration spin box
-
-
-def part_title(name: str) -> str:
-    """'left_arm' -> 'Left Arm'."""
-    return label_title(name)
+    EYES = 1  # eye edits on the same frame
+    FPS = 2  # a frame-rate control
+    DURATION = 3  # a duration control
 
 
-def _plural(count: int, one: str, many: str) -> str:
-    return one if count == 1 else f"{many.format(n=count)}"
+class CommandTarget(Protocol):
+    """What commands read from and write to the document: its public write interface.
+    The `write_*` methods are the only code that changes a project."""
+
+    @property
+    def settings(self) -> Settings: ...
+
+    @property
+    def avatar_ref(self) -> AvatarRef | None: ...
+
+    @property
+    def gesture_id(self) -> int | None: ...
+
+    def key(self, frame: int) -> Pose | None: ...
+
+    def keys_snapshot(self) -> dict[int, Pose]: ...
+
+    def write_keys(self, poses: Mapping[int, Pose | None]) -> None: ...
+
+    def write_state(
+        self, settings: Settings, keys: Mapping[int, Pose], changed: frozenset[int] | None
+    ) -> None: ...
+
+    def write_avatar(self, ref: AvatarRef | None) -> None: ...
+
+
+#: The undo text of each key edit; {part}, {pair} and {n} are filled in.
+KEY_EDIT_TEXT: dict[str, tuple[str, str]] = {  # (one, several)
+    "draw": ("Draw {part}", "Draw {part}"),
+    "move_point": ("Move {part} Point", "Move {part} Point"),
+    "eyes": ("Move Eyes", "Move Eyes"),
+    "erase": ("Erase {part}", "Erase {part}"),
+    "clear": ("Clear Pose", "Clear Pose"),
+    "swap": ("Swap Left and Right {pair}", "Swap Left and Right {pair}"),
+    "depth": ("Set {part} Depth", "Set {part} Depth"),
+    "add_key": ("Add Key", "Add Key"),
+    "delete_keys": ("Delete Key", "Delete {n} Keys"),
+    "move_keys": ("Move Key", "Move {n} Keys"),
+    "duplicate": ("Duplicate Key", "Duplicate Key"),
+    "paste": ("Paste Key", "Paste {n} Keys"),
+}
+
+
+def key_edit_text(kind: str, *, part: str = "", pair: str = "", count: int = 1) -> str:
+    """The undo text of a key edit, e.g. ("erase", part="left_arm") -> "Erase Left Arm"."""
+    one, several = KEY_EDIT_TEXT[kind]
+    return (one if count == 1 else several).format(
+        part=label_title(part) if part else "", pair=pair.title(), n=count
+    )
 
 
 def same_pose(a: Pose | None, b: Pose | None) -> bool:
@@ -48,148 +90,70 @@ def same_pose(a: Pose | None, b: Pose | None) -> bool:
 
 
 class DocumentCommand(QUndoCommand):
-    """Base: a command on one ProjectDocument."""
+    """Base: a command on one document, made inside the gesture that was live then."""
 
-    def __init__(self, doc: ProjectDocument, text: str) -> None:
+    def __init__(self, doc: CommandTarget, text: str, merge: MergeId | None = None) -> None:
         super().__init__(text)
         self._doc = doc
+        self._merge = merge
+        self.gesture = doc.gesture_id
 
     def is_noop(self) -> bool:
         return False
 
+    def id(self) -> int:
+        return int(self._merge) if self._merge is not None and self.gesture is not None else -1
 
-# -- key edits ----------------------------------------------------------------------------------
+    def merges_with(self, other: QUndoCommand) -> bool:
+        """Qt asks only when the ids match; merge only within the same live gesture."""
+        return (
+            isinstance(other, DocumentCommand)
+            and other.gesture is not None
+            and other.gesture == self.gesture
+        )
+
+
 class KeysCommand(DocumentCommand):
     """Sets some frames to given poses (None: no key there). `before` is read from the
-    document when the command is made, before it is pushed."""
+    document when the command is made, before it is pushed. `frame` names the frame a
+    one-frame edit is on (eye edits merge only on the same frame)."""
 
-    def __init__(self, doc: ProjectDocument, text: str, after: Mapping[int, Pose | None]) -> None:
-        super().__init__(doc, text)
-        keys = doc._keys
+    def __init__(
+        self,
+        doc: CommandTarget,
+        text: str,
+        after: Mapping[int, Pose | None],
+        merge: MergeId | None = None,
+    ) -> None:
+        super().__init__(doc, text, merge)
         self.after: dict[int, Pose | None] = {int(f): p for f, p in after.items()}
-        self.before: dict[int, Pose | None] = {f: keys.get(f) for f in self.after}
+        self.before: dict[int, Pose | None] = {f: doc.key(f) for f in self.after}
 
     @property
     def frames(self) -> frozenset[int]:
         return frozenset(self.after)
 
     def redo(self) -> None:
-        self._doc._apply_keys(self.after)
+        self._doc.write_keys(self.after)
 
     def undo(self) -> None:
-        self._doc._apply_keys(self.before)
+        self._doc.write_keys(self.before)
 
     def is_noop(self) -> bool:
         return all(same_pose(self.before[f], self.after[f]) for f in self.after)
 
-    def _absorb(self, other: KeysCommand) -> None:
-        """Compose with a later command: keep our `before`, take its `after`."""
+    def mergeWith(self, other: QUndoCommand) -> bool:  # noqa: N802 (Qt's name)
+        if not (
+            self.merges_with(other)
+            and isinstance(other, KeysCommand)
+            and other.frames == self.frames
+        ):
+            return False
+        # compose: keep our `before`, take its `after`
         for frame, pose in other.after.items():
-            if frame not in self.before:
-                self.before[frame] = other.before[frame]
             self.after[frame] = pose
         self.setObsolete(self.is_noop())
-
-
-class AddStrokeCommand(KeysCommand):
-    """A drawn stroke became `part` of the key at `frame` (a key is made at an in-between)."""
-
-    def __init__(self, doc: ProjectDocument, frame: int, part: str, pose: Pose) -> None:
-        super().__init__(doc, f"Draw {part_title(part)}", {frame: pose})
-        self.frame, self.part = int(frame), part
-
-
-class MovePointCommand(KeysCommand):
-    """One dragged point (a whole drag is one command, pushed on release)."""
-
-    def __init__(self, doc: ProjectDocument, frame: int, part: str, index: int, pose: Pose) -> None:
-        super().__init__(doc, f"Move {part_title(part)} Point", {frame: pose})
-        self.frame, self.part, self.index = int(frame), part, int(index)
-
-
-class SetEyesCommand(KeysCommand):
-    """Where the eyes look; consecutive edits on the same frame merge into one."""
-
-    def __init__(self, doc: ProjectDocument, frame: int, pose: Pose) -> None:
-        super().__init__(doc, "Move Eyes", {frame: pose})
-        self.frame = int(frame)
-
-    def id(self) -> int:
-        return int(MergeId.EYES)
-
-    def mergeWith(self, other: QUndoCommand) -> bool:  # noqa: N802 (Qt's name)
-        if not isinstance(other, SetEyesCommand) or other.frame != self.frame:
-            return False
-        self._absorb(other)
         return True
-
-
-class ErasePartCommand(KeysCommand):
-    def __init__(self, doc: ProjectDocument, frame: int, part: str, pose: Pose) -> None:
-        super().__init__(doc, f"Erase {part_title(part)}", {frame: pose})
-        self.frame, self.part = int(frame), part
-
-
-class ClearPoseCommand(KeysCommand):
-    def __init__(self, doc: ProjectDocument, frame: int, pose: Pose) -> None:
-        super().__init__(doc, "Clear Pose", {frame: pose})
-        self.frame = int(frame)
-
-
-class SwapSidesCommand(KeysCommand):
-    def __init__(self, doc: ProjectDocument, frame: int, pair: str, pose: Pose) -> None:
-        super().__init__(doc, f"Swap Left and Right {pair.title()}", {frame: pose})
-        self.frame, self.pair = int(frame), pair
-
-
-class SetDepthCommand(KeysCommand):
-    def __init__(
-        self, doc: ProjectDocument, frame: int, part: str, segment: int, pose: Pose
-    ) -> None:
-        super().__init__(doc, f"Set {part_title(part)} Depth", {frame: pose})
-        self.frame, self.part, self.segment = int(frame), part, int(segment)
-
-
-class AddKeyCommand(KeysCommand):
-    def __init__(self, doc: ProjectDocument, frame: int, pose: Pose) -> None:
-        super().__init__(doc, "Add Key", {frame: pose})
-        self.frame = int(frame)
-
-
-class DeleteKeysCommand(KeysCommand):
-    def __init__(self, doc: ProjectDocument, frames: Iterable[int]) -> None:
-        frames = sorted(set(int(f) for f in frames))
-        super().__init__(
-            doc, _plural(len(frames), "Delete Key", "Delete {n} Keys"), dict.fromkeys(frames)
-        )
-
-
-class MoveKeysCommand(KeysCommand):
-    """Keys moved by `moves` {src: dst}. A key moved onto a frame that holds a key not being
-    moved replaces it; undo brings it back."""
-
-    def __init__(self, doc: ProjectDocument, moves: Mapping[int, int]) -> None:
-        keys = doc._keys
-        after: dict[int, Pose | None] = {int(src): None for src in moves}
-        for src, dst in moves.items():
-            after[int(dst)] = keys[int(src)]
-        super().__init__(doc, _plural(len(moves), "Move Key", "Move {n} Keys"), after)
-        self.moves = {int(s): int(d) for s, d in moves.items()}
-
-
-class DuplicateKeyCommand(KeysCommand):
-    """A copy of the key at `src` on `dst` (replacing a key there)."""
-
-    def __init__(self, doc: ProjectDocument, src: int, dst: int) -> None:
-        super().__init__(doc, "Duplicate Key", {dst: doc._keys[int(src)]})
-        self.src, self.dst = int(src), int(dst)
-
-
-class PasteKeysCommand(KeysCommand):
-    """Poses pasted on frames (replacing keys there)."""
-
-    def __init__(self, doc: ProjectDocument, poses: Mapping[int, Pose]) -> None:
-        super().__init__(doc, _plural(len(poses), "Paste Key", "Paste {n} Keys"), poses)
 
 
 # -- settings -----------------------------------------------------------------------------------
@@ -202,42 +166,42 @@ _SETTING_TEXT = {
 _SETTING_MERGE = {"fps": MergeId.FPS, "duration_frames": MergeId.DURATION}
 
 
+def _settings_text(changes: Mapping[str, object]) -> str:
+    if len(changes) != 1:
+        return "Change Settings"
+    ((name, value),) = changes.items()
+    if name == "root_motion":
+        return "Turn Root Motion " + ("On" if value else "Off")
+    return _SETTING_TEXT[name]
+
+
 class SetSettingsCommand(DocumentCommand):
     """fps, duration, interpolation, proportions, root motion. Keeps the whole key set before
-    and after because an fps or duration change can move or drop keys. A spin box's edits of
-    fps or duration merge: the merged command goes from the first old state to the newest
-    value, recomputed from that first state (so a key dropped by a short duration on the way
-    comes back when the duration grows again)."""
+    and after because an fps or duration change can move or drop keys. Within one gesture
+    (a live control), fps or duration edits merge: the merged command goes from the first
+    old state to the newest value, recomputed from that first state (so a key dropped by a
+    short duration on the way comes back when the duration grows again)."""
 
-    def __init__(self, doc: ProjectDocument, changes: Mapping[str, object]) -> None:
+    def __init__(self, doc: CommandTarget, changes: Mapping[str, object]) -> None:
         changes = dict(changes)
-        settings_after, keys_after = settings_outcome(doc.settings, doc._keys, changes)
-        if len(changes) == 1:
-            (name,) = changes
-            if name == "root_motion":
-                text = "Turn Root Motion " + ("On" if changes[name] else "Off")
-            else:
-                text = _SETTING_TEXT[name]
-        else:
-            text = "Change Settings"
-        super().__init__(doc, text)
+        keys = doc.keys_snapshot()
+        settings_after, keys_after = settings_outcome(doc.settings, keys, changes)
+        merge = _SETTING_MERGE.get(next(iter(changes))) if len(changes) == 1 else None
+        super().__init__(doc, _settings_text(changes), merge)
         self.changes = changes
         self.settings_before: Settings = doc.settings
-        self.keys_before: dict[int, Pose] = dict(doc._keys)
+        self.keys_before: dict[int, Pose] = keys
         self.settings_after, self.keys_after = settings_after, keys_after
-        self._merge_id = (
-            int(_SETTING_MERGE[name]) if len(changes) == 1 and name in _SETTING_MERGE else -1
-        )
 
     def keys_changed(self) -> bool:
         a, b = self.keys_before, self.keys_after
         return a.keys() != b.keys() or any(a[f] is not b[f] for f in a)
 
     def redo(self) -> None:
-        self._doc._apply_state(self.settings_after, self.keys_after, self._changed_frames())
+        self._doc.write_state(self.settings_after, self.keys_after, self._changed_frames())
 
     def undo(self) -> None:
-        self._doc._apply_state(self.settings_before, self.keys_before, self._changed_frames())
+        self._doc.write_state(self.settings_before, self.keys_before, self._changed_frames())
 
     def _changed_frames(self) -> frozenset[int] | None:
         if self.settings_after.fps != self.settings_before.fps:
@@ -247,45 +211,36 @@ class SetSettingsCommand(DocumentCommand):
     def is_noop(self) -> bool:
         return self.settings_before == self.settings_after and not self.keys_changed()
 
-    def id(self) -> int:
-        return self._merge_id
-
     def mergeWith(self, other: QUndoCommand) -> bool:  # noqa: N802 (Qt's name)
-        if not isinstance(other, SetSettingsCommand) or other.id() != self.id():
+        if not (self.merges_with(other) and isinstance(other, SetSettingsCommand)):
             return False
         # Qt has already run other.redo(); recompute from our first state and show that.
         self.changes = dict(other.changes)
         self.settings_after, self.keys_after = settings_outcome(
             self.settings_before, self.keys_before, self.changes
         )
-        self._doc._apply_state(self.settings_after, self.keys_after, None)
+        self._doc.write_state(self.settings_after, self.keys_after, None)
         self.setObsolete(self.is_noop())
         return True
 
 
 # -- avatar -------------------------------------------------------------------------------------
 class SetAvatarCommand(DocumentCommand):
-    """Load an avatar file (ref) or go back to the default avatar (None). The mapping
-    overrides belong to the old avatar's joints, so they go with it (and come back on undo)."""
+    """Load an avatar file or go back to the default one (None), or change the mapping
+    overrides (`text` "Override Mapping" / "Reset Mapping"). The overrides belong to the old
+    avatar's joints, so a new avatar drops them (and undo brings them back)."""
 
-    def __init__(self, doc: ProjectDocument, ref: AvatarRef | None) -> None:
-        super().__init__(doc, "Use Default Avatar" if ref is None else "Load Avatar")
-        self.before: AvatarRef | None = doc._project.avatar
+    def __init__(self, doc: CommandTarget, ref: AvatarRef | None, text: str = "") -> None:
+        text = text or ("Use Default Avatar" if ref is None else "Load Avatar")
+        super().__init__(doc, text)
+        self.before: AvatarRef | None = doc.avatar_ref
         self.after: AvatarRef | None = ref
 
     def redo(self) -> None:
-        self._doc._apply_avatar(self.after)
+        self._doc.write_avatar(self.after)
 
     def undo(self) -> None:
-        self._doc._apply_avatar(self.before)
+        self._doc.write_avatar(self.before)
 
     def is_noop(self) -> bool:
         return self.before == self.after
-
-
-class SetMappingCommand(SetAvatarCommand):
-    """Override which joints play a role (or give a role back to the detected chain)."""
-
-    def __init__(self, doc: ProjectDocument, ref: AvatarRef) -> None:
-        super().__init__(doc, ref)
-        self.setText("Reset Mapping" if not ref.mapping else "Override Mapping")

@@ -8,14 +8,14 @@ avatar poses from `core.retarget`). Views connect to `changed(Change)` and re-re
 from __future__ import annotations
 
 import os
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Iterator, Mapping
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 from PySide6.QtCore import QObject, Signal
 from PySide6.QtGui import QUndoStack
 
-from ..core.anatomy import DEPTH_FLAGS, N_SEGMENTS, PAIRS, PART_INDEX, PART_NAMES, label
 from ..core.pose import Pose
 from ..core.project import AvatarRef, Project, Settings
 from ..io.stickfile import (
@@ -29,9 +29,10 @@ from . import commands as cmd
 from .autosave import AutosaveController, RecoveredProject, discard_recovered
 from .avatar_session import AvatarSession
 from .change import DONE, UNCHANGED, Change, EditResult, refused
+from .edits import KeyEdits
 
 
-class ProjectDocument(QObject):
+class ProjectDocument(QObject, KeyEdits):
     """A project being edited. See docs/architecture.md, "Document", for the whole API.
 
     Frames are integers 0..frame_count-1; queries outside are clamped to that range, edits
@@ -50,6 +51,8 @@ class ProjectDocument(QObject):
         self._file_path: Path | None = None
         self._forced_dirty = False  # a recovered autosave is unsaved work with a clean stack
         self._warnings: list[str] = []
+        self._gesture: int | None = None  # see gesture()
+        self._gesture_count = 0
         self._stack = QUndoStack(self)
         self._stack.cleanChanged.connect(self._on_clean_changed)
         # evaluation caches
@@ -178,6 +181,28 @@ class ProjectDocument(QObject):
         return self._project.avatar
 
     # -- what commands call (the only code that changes the project) -------------------------------
+    def keys_snapshot(self) -> dict[int, Pose]:
+        """Every key, frame -> pose (a copy; poses are immutable values)."""
+        return dict(self._keys)
+
+    @property
+    def gesture_id(self) -> int | None:
+        """The live gesture edits belong to (`gesture`), or None outside one."""
+        return self._gesture
+
+    @contextmanager
+    def gesture(self) -> Iterator[None]:
+        """Edits made inside are one live gesture of one control (a spin box held down, a
+        slider dragged): consecutive edits of the same kind merge into one undo step. Edits
+        outside a gesture never merge."""
+        outer = self._gesture
+        self._gesture_count += 1
+        self._gesture = self._gesture_count
+        try:
+            yield
+        finally:
+            self._gesture = outer
+
     def _invalidate(self, frames: Iterable[int] | None) -> None:
         self._sorted_keys = None
         self._pose_cache.clear()
@@ -187,7 +212,8 @@ class ProjectDocument(QObject):
         else:
             self._pending.update(frames)
 
-    def _apply_keys(self, poses: Mapping[int, Pose | None]) -> None:
+    def write_keys(self, poses: Mapping[int, Pose | None]) -> None:
+        """Undo commands only: set frames to poses (None removes the key)."""
         keys = self._keys
         for frame, pose in poses.items():
             if pose is None:
@@ -197,9 +223,11 @@ class ProjectDocument(QObject):
         self._invalidate(poses.keys())
         self.changed.emit(Change(keys=frozenset(poses)))
 
-    def _apply_state(
+    def write_state(
         self, settings: Settings, keys: Mapping[int, Pose], changed: frozenset[int] | None
     ) -> None:
+        """Undo commands only: new settings and the whole key set (`changed`: the frames
+        whose keys differ, None for every frame)."""
         old = self._project.settings
         self._project.settings = settings
         self._project.keys = dict(keys)
@@ -216,10 +244,21 @@ class ProjectDocument(QObject):
         self._invalidate(changed)
         self.changed.emit(Change(keys=changed, settings=True))
 
-    def _apply_avatar(self, ref: AvatarRef | None) -> None:
+    def write_avatar(self, ref: AvatarRef | None) -> None:
+        """Undo commands only: the avatar reference (None: the default avatar)."""
         self._project.avatar = ref
         self._avatar.invalidate()
         self.changed.emit(Change(avatar=True))
+
+    def _edit(
+        self,
+        text: str,
+        after: Mapping[int, Pose | None],
+        note: str = "",
+        merge: cmd.MergeId | None = None,
+    ) -> EditResult:
+        """Push one key edit (refused as unchanged when it changes nothing)."""
+        return self._push(cmd.KeysCommand(self, text, after, merge), note)
 
     def _push(self, command: cmd.DocumentCommand, note: str = "") -> EditResult:
         if command.is_noop():
@@ -227,194 +266,13 @@ class ProjectDocument(QObject):
         self._stack.push(command)
         return EditResult(True, note) if note else DONE
 
-    # -- edits of a pose ------------------------------------------------------------------------
-    def _check_frame(self, frame: int) -> str | None:
-        if not 0 <= int(frame) < self.frame_count:
-            return f"Frame {int(frame)} is outside the animation (0 to {self.frame_count - 1})."
-        return None
-
-    def _base_pose(self, frame: int) -> Pose:
-        """The pose an edit at `frame` starts from: the key there, else the in-between
-        (which becomes a key in the same command), else an empty figure."""
-        key = self._keys.get(frame)
-        if key is not None:
-            return key
-        if not self._keys:
-            return Pose()
-        return self.pose_at(frame)
-
-    def add_stroke(self, frame: int, points):
-        """Add a drawn stroke (N, 2), canvas units +y up, to the pose at `frame`. Returns the
-        engine's `core.strokes.StrokeResult`; when accepted, one command was pushed."""
-        from ..core.strokes import StrokeBuilder, StrokeResult
-
-        frame = int(frame)
-        problem = self._check_frame(frame)
-        if problem:
-            return StrokeResult(False, None, problem, self.pose_at(frame))
-        result = StrokeBuilder(self._base_pose(frame)).add(points)
-        if result.accepted and result.part is not None:
-            self._stack.push(cmd.AddStrokeCommand(self, frame, result.part, result.pose))
-        return result
-
-    def move_point(self, frame: int, part: str, index: int, xy) -> EditResult:
-        """Move point `index` (0..4) of `part` to `xy` (2,), canvas units. Moving a limb's
-        point 0 or the torso's shoulder/pelvis keeps the figure joined (Pose.with_point)."""
-        frame = int(frame)
-        problem = self._check_frame(frame) or _check_part(part)
-        if problem:
-            return refused(problem)
-        if not 0 <= int(index) < 5:
-            return refused(f"Point {index} does not exist; a part has points 0 to 4.")
-        xy = np.asarray(xy, dtype=float).reshape(-1)
-        if xy.shape != (2,) or not np.all(np.isfinite(xy)):
-            return refused("The point must be two finite numbers.")
-        base = self._base_pose(frame)
-        if not base.has(part):
-            return refused(f"The {label(part)} is not drawn on this frame.")
-        pose = base.with_point(part, int(index), xy)
-        return self._push(cmd.MovePointCommand(self, frame, part, int(index), pose))
-
-    def set_eyes(self, frame: int, eyes) -> EditResult:
-        """Where the eyes look, (2,) in [-1, 1] (clamped). Consecutive calls on one frame merge."""
-        frame = int(frame)
-        problem = self._check_frame(frame)
-        if problem:
-            return refused(problem)
-        eyes = np.asarray(eyes, dtype=float).reshape(-1)
-        if eyes.shape != (2,) or not np.all(np.isfinite(eyes)):
-            return refused("The eyes need two finite numbers.")
-        pose = self._base_pose(frame).with_eyes(eyes)
-        return self._push(cmd.SetEyesCommand(self, frame, pose))
-
-    def erase_part(self, frame: int, part: str) -> EditResult:
-        frame = int(frame)
-        problem = self._check_frame(frame) or _check_part(part)
-        if problem:
-            return refused(problem)
-        base = self._base_pose(frame)
-        if not base.has(part):
-            return refused(f"The {label(part)} is not drawn on this frame.")
-        return self._push(cmd.ErasePartCommand(self, frame, part, base.without_part(part)))
-
-    def clear_pose(self, frame: int) -> EditResult:
-        """Remove every part at `frame` (the key stays, empty, with its head)."""
-        frame = int(frame)
-        problem = self._check_frame(frame)
-        if problem:
-            return refused(problem)
-        return self._push(cmd.ClearPoseCommand(self, frame, self._base_pose(frame).cleared()))
-
-    def swap_sides(self, frame: int, pair: str) -> EditResult:
-        """Swap left and right of "arms" or "legs" at `frame`."""
-        frame = int(frame)
-        problem = self._check_frame(frame)
-        if problem:
-            return refused(problem)
-        if pair not in PAIRS:
-            return refused(
-                f'"{pair}" is not a pair; use {" or ".join(map(repr, PAIRS))}.'.replace("'", '"')
-            )
-        pose = self._base_pose(frame).swapped(pair)
-        return self._push(cmd.SwapSidesCommand(self, frame, pair, pose))
-
-    def set_depth(self, frame: int, part: str, segment: int, flag: int) -> EditResult:
-        """Depth direction of one segment (0..3): 0 infer, +1 toward the viewer, -1 away."""
-        frame = int(frame)
-        problem = self._check_frame(frame) or _check_part(part)
-        if problem:
-            return refused(problem)
-        if not 0 <= int(segment) < N_SEGMENTS:
-            return refused(
-                f"Segment {segment} does not exist; a part has segments 0 to {N_SEGMENTS - 1}."
-            )
-        if int(flag) not in DEPTH_FLAGS:
-            return refused("The depth direction must be -1, 0 or 1.")
-        base = self._base_pose(frame)
-        if not base.has(part):
-            return refused(f"The {label(part)} is not drawn on this frame.")
-        pose = base.with_depth(part, int(segment), int(flag))
-        return self._push(cmd.SetDepthCommand(self, frame, part, int(segment), pose))
-
-    # -- edits of keys -----------------------------------------------------------------------------
-    def add_key(self, frame: int) -> EditResult:
-        """Make the in-between at `frame` a key (an empty figure when there are no keys)."""
-        frame = int(frame)
-        problem = self._check_frame(frame)
-        if problem:
-            return refused(problem)
-        if frame in self._keys:
-            return refused(f"Frame {frame} is already a key.")
-        return self._push(cmd.AddKeyCommand(self, frame, self._base_pose(frame)))
-
-    def delete_keys(self, frames: Iterable[int]) -> EditResult:
-        frames = sorted({int(f) for f in frames} & self._keys.keys())
-        if not frames:
-            return refused("There is no key to delete there.")
-        return self._push(cmd.DeleteKeysCommand(self, frames))
-
-    def move_key(self, src: int, dst: int) -> EditResult:
-        """Move one key; a key already on `dst` is replaced (undo brings it back)."""
-        src, dst = int(src), int(dst)
-        return self._move({src: dst})
-
-    def move_keys(self, frames: Iterable[int], delta: int) -> EditResult:
-        """Move keys by `delta` frames together; keys they land on are replaced."""
-        frames = sorted({int(f) for f in frames})
-        return self._move({f: f + int(delta) for f in frames})
-
-    def _move(self, moves: dict[int, int]) -> EditResult:
-        missing = [src for src in moves if src not in self._keys]
-        if missing:
-            return refused(f"Frame {missing[0]} is not a key.")
-        if not moves or all(src == dst for src, dst in moves.items()):
-            return UNCHANGED
-        outside = [dst for dst in moves.values() if not 0 <= dst < self.frame_count]
-        if outside:
-            return refused(
-                f"Frame {outside[0]} is outside the animation (0 to {self.frame_count - 1})."
-            )
-        replaced = sorted(set(moves.values()) & (self._keys.keys() - moves.keys()))
-        note = _replaced_note(replaced)
-        return self._push(cmd.MoveKeysCommand(self, moves), note)
-
-    def duplicate_key(self, src: int, dst: int) -> EditResult:
-        """A copy of the key at `src` on `dst`; a key already on `dst` is replaced."""
-        src, dst = int(src), int(dst)
-        if src not in self._keys:
-            return refused(f"Frame {src} is not a key.")
-        problem = self._check_frame(dst)
-        if problem:
-            return refused(problem)
-        if src == dst:
-            return refused("A key cannot be duplicated onto itself.")
-        note = _replaced_note([dst] if dst in self._keys else [])
-        return self._push(cmd.DuplicateKeyCommand(self, src, dst), note)
-
-    def paste_keys(self, poses: Mapping[int, Pose]) -> EditResult:
-        """Put poses on frames as keys (replacing keys there). Frames outside the animation
-        are left out, and the reason says so."""
-        inside = {int(f): p for f, p in poses.items() if 0 <= int(f) < self.frame_count}
-        for pose in inside.values():
-            if not isinstance(pose, Pose):
-                return refused("Only poses can be pasted as keys.")
-        dropped = len(poses) - len(inside)
-        if not inside:
-            return refused("The pasted keys would all be outside the animation.")
-        note = (
-            f"{dropped} key{'s' if dropped > 1 else ''} past the end of the animation left out."
-            if dropped
-            else ""
-        )
-        return self._push(cmd.PasteKeysCommand(self, inside), note)
-
     # -- settings and avatar -----------------------------------------------------------------------
     def set_settings(self, **changes) -> EditResult:
         """Change fps, duration_frames, interpolation, proportions and/or root_motion.
         Raises ValueError for an unknown setting or a bad value. A new fps keeps the
         animation's timing (keys and duration rescaled, see `core.project.settings_outcome`);
         a shorter duration drops the keys past its end (undo restores them). Consecutive
-        fps (or duration) changes merge into one command."""
+        fps (or duration) changes merge into one command only within one `gesture`."""
         if not changes:
             return UNCHANGED
         command = cmd.SetSettingsCommand(self, changes)
@@ -460,7 +318,11 @@ class ProjectDocument(QObject):
         problem = self._avatar_problem(new_ref)
         if problem:
             return refused(problem)
-        return self._push(cmd.SetMappingCommand(self, new_ref))
+        return self._push(
+            cmd.SetAvatarCommand(
+                self, new_ref, "Override Mapping" if new_ref.mapping else "Reset Mapping"
+            )
+        )
 
     # -- files -------------------------------------------------------------------------------------
     def _reset(
@@ -545,21 +407,6 @@ class ProjectDocument(QObject):
         self._reset(project, entry.original_path, dirty=True, read_from=entry.autosave_path)
         discard_recovered(entry)
         self.autosave.save_now()
-
-
-def _check_part(part: str) -> str | None:
-    if part not in PART_INDEX:
-        return f'"{part}" is not a part; use one of {", ".join(PART_NAMES)}.'
-    return None
-
-
-def _replaced_note(frames: list[int]) -> str:
-    if not frames:
-        return ""
-    listed = ", ".join(str(f) for f in frames)
-    if len(frames) == 1:
-        return f"Replaced the key on frame {listed}."
-    return f"Replaced the keys on frames {listed}."
 
 
 __all__ = ["ProjectDocument", "Change", "EditResult", "StickFileError"]

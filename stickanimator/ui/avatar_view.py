@@ -496,7 +496,7 @@ class AvatarView(QOpenGLWindow):
     def _on_changed(self, change: Change) -> None:
         if change.avatar:
             self._load_avatar()
-        else:
+        elif change.poses_changed:
             self._update_pose()
 
     def _on_frame(self, _frame: int) -> None:

@@ -15,6 +15,7 @@ from ..core.anatomy import PART_NAMES, label
 if TYPE_CHECKING:
     from PySide6.QtWidgets import QWidget
 
+    from ..document.change import Change
     from ..document.document import ProjectDocument
     from .state import EditorState
 
@@ -59,8 +60,12 @@ class CurvesPanel(QWidget):
         if not self._playhead_timer.isActive():
             self._playhead_timer.start()
 
-    def _schedule(self, *_args) -> None:
+    def _schedule(self, *_args: object) -> None:
         self._pending.start()
+
+    def _on_changed(self, change: Change) -> None:
+        if change.poses_changed:
+            self._schedule()
 
     @property
     def doc(self) -> ProjectDocument:
@@ -71,7 +76,7 @@ class CurvesPanel(QWidget):
 
     def set_document(self, doc: ProjectDocument) -> None:
         self._doc = doc
-        doc.changed.connect(self._schedule)
+        doc.changed.connect(self._on_changed)
         self._rebuild()
 
     def series(self) -> tuple[np.ndarray, np.ndarray] | None:

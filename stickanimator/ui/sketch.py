@@ -28,6 +28,7 @@ from ..core.anatomy import (
     DEPTH_AWAY,
     DEPTH_TOWARD,
     N_POINTS,
+    PART_INDEX,
     PART_NAMES,
     label,
     label_capitalised,
@@ -201,6 +202,33 @@ class FigureItem(QGraphicsItem):
                 painter.drawEllipse(point, r, r)
 
 
+def hit_point(pose: Pose | None, xy: np.ndarray, radius: float) -> tuple[str, int] | None:
+    """The draggable point (part, index) nearest `xy` within `radius` canvas units."""
+    if pose is None:
+        return None
+    best, best_d = None, radius
+    for name, i in handle_points(pose):
+        d = float(np.linalg.norm(pose.parts[PART_INDEX[name], i] - xy))
+        if d <= best_d:
+            best, best_d = (name, i), d
+    return best
+
+
+def hit_head(pose: Pose | None, xy: np.ndarray, slack: float = 1.0) -> bool:
+    return pose is not None and bool(
+        np.linalg.norm(xy - pose.head_center) <= slack * pose.head_radius
+    )
+
+
+def starts_stroke_at(pose: Pose | None, target: tuple[str, int]) -> bool:
+    """A press on the shoulder or pelvis draws a limb while one hanging there is missing:
+    that is where arms and legs are drawn from."""
+    name, index = target
+    if name != "torso" or pose is None:
+        return False
+    return any(attach == index and not pose.has(limb) for limb, attach in ATTACH_POINT.items())
+
+
 class SketchView(QGraphicsView):
     """The drawing area. `message` carries a sentence for the status bar."""
 
@@ -287,6 +315,8 @@ class SketchView(QGraphicsView):
         self.refresh()
 
     def _on_changed(self, change: Change) -> None:
+        if not change.poses_changed:
+            return  # the avatar or the file's state: the figure is as it was
         self._onion_shown = None  # the neighbouring keys may have changed
         if self._mode in ("point", "eyes"):
             # the document moved under a drag (an undo from the menu): drop the preview
@@ -378,17 +408,6 @@ class SketchView(QGraphicsView):
         return 1.0 / max(self.transform().m11(), 1e-6)
 
     # -- hit tests -------------------------------------------------------------------------
-    def _hit_point(self, xy: np.ndarray) -> tuple[str, int] | None:
-        pose = self._pose
-        if pose is None:
-            return None
-        best, best_d = None, HIT_RADIUS * self._pixels()
-        for name, i in handle_points(pose):
-            d = float(np.linalg.norm(pose.parts[PART_NAMES.index(name), i] - xy))
-            if d <= best_d:
-                best, best_d = (name, i), d
-        return best
-
     def _hit_segment(self, xy: np.ndarray) -> tuple[str, int] | None:
         """The segment drawn nearest `xy`, tested against the curve the figure painted
         (the pose shown is always the figure's)."""
@@ -398,22 +417,6 @@ class SketchView(QGraphicsView):
             if d <= best_d:
                 best, best_d = (name, s), d
         return best
-
-    def _hit_head(self, xy: np.ndarray, slack: float = 1.0) -> bool:
-        pose = self._pose
-        return pose is not None and bool(
-            np.linalg.norm(xy - pose.head_center) <= slack * pose.head_radius
-        )
-
-    def _starts_stroke_at(self, target: tuple[str, int]) -> bool:
-        """A press on the shoulder or pelvis draws a limb while one hanging there is missing:
-        that is where arms and legs are drawn from."""
-        name, index = target
-        if name != "torso" or self._pose is None:
-            return False
-        return any(
-            attach == index and not self._pose.has(limb) for limb, attach in ATTACH_POINT.items()
-        )
 
     # -- mouse -----------------------------------------------------------------------------
     def mousePressEvent(self, event) -> None:  # noqa: N802
@@ -433,11 +436,11 @@ class SketchView(QGraphicsView):
         self._press_pos = event.position()
         # the gesture edits the frame it started on, even if the playhead moves meanwhile
         self._press_frame = self._state.frame
-        target = self._hit_point(xy)
-        if target is not None and not self._starts_stroke_at(target):
+        target = hit_point(self._pose, xy, HIT_RADIUS * self._pixels())
+        if target is not None and not starts_stroke_at(self._pose, target):
             self._mode, self._drag_target = "point", target
             self._state.set_selection(target)
-        elif target is None and self._hit_head(xy):
+        elif target is None and hit_head(self._pose, xy):
             self._mode = "eyes"
             self._stroke = [xy]  # kept in case the drag leaves the head: then it is the torso
         else:
@@ -482,7 +485,7 @@ class SketchView(QGraphicsView):
         elif self._mode == "eyes":
             pose = self.doc.pose_at(self._press_frame)
             self._stroke.append(xy)
-            if not pose.has("torso") and not self._hit_head(xy, slack=1.1):
+            if not pose.has("torso") and not hit_head(self._pose, xy, slack=1.1):
                 # a drag that starts in the head and leaves it draws the torso (the engine
                 # clips it where it enters the head circle), it does not turn the head
                 self.refresh()
@@ -500,10 +503,10 @@ class SketchView(QGraphicsView):
         if self._doc is None or self._pose is None:
             return
         xy = self._canvas(pos)
-        target = self._hit_point(xy)
-        if target is not None and not self._starts_stroke_at(target):
+        target = hit_point(self._pose, xy, HIT_RADIUS * self._pixels())
+        if target is not None and not starts_stroke_at(self._pose, target):
             shape = Qt.CursorShape.SizeAllCursor
-        elif target is None and self._hit_head(xy):
+        elif target is None and hit_head(self._pose, xy):
             shape = Qt.CursorShape.OpenHandCursor
         elif target is None and self._hit_segment(xy) is not None:
             shape = Qt.CursorShape.PointingHandCursor
@@ -608,24 +611,27 @@ class SketchView(QGraphicsView):
     def contextMenuEvent(self, event) -> None:  # noqa: N802
         if self._doc is None or self._pose is None:
             return
-        xy = self._canvas(QPointF(event.pos()))
-        menu = QMenu(self)
-        segment = self._hit_segment(xy)
-        if segment is not None:
-            name, s = segment
-            depth_menu = menu.addMenu(f"Depth of {label(name)}, segment {s + 1}")
-            group = QActionGroup(depth_menu)
-            current = int(self._pose.depth[PART_NAMES.index(name), s])
-            for flag in (DEPTH_AUTO, DEPTH_TOWARD, DEPTH_AWAY):
-                action = QAction(DEPTH_NAMES[flag], depth_menu, checkable=True)
-                action.setChecked(flag == current)
-                action.triggered.connect(
-                    lambda _c=False, f=flag, n=name, seg=s: self.set_depth(n, seg, f)
-                )
-                group.addAction(action)
-                depth_menu.addAction(action)
-            menu.addAction(f"Erase {label(name)}", functools.partial(self.erase_part, name))
-            menu.addSeparator()
-        clear = menu.addAction("Clear Pose", self.clear_pose)
-        clear.setEnabled(bool(self._pose.drawn.any()))
-        menu.exec(event.globalPos())
+        segment = self._hit_segment(self._canvas(QPointF(event.pos())))
+        pose_menu(self, self._pose, segment).exec(event.globalPos())
+
+
+def pose_menu(view: SketchView, pose: Pose, segment: tuple[str, int] | None) -> QMenu:
+    """The sketch's context menu: the depth and erasing of the segment under the mouse,
+    and clearing the pose."""
+    menu = QMenu(view)
+    if segment is not None:
+        name, s = segment
+        depth_menu = menu.addMenu(f"Depth of {label(name)}, segment {s + 1}")
+        group = QActionGroup(depth_menu)
+        current = int(pose.depth[PART_INDEX[name], s])
+        for flag in (DEPTH_AUTO, DEPTH_TOWARD, DEPTH_AWAY):
+            action = QAction(DEPTH_NAMES[flag], depth_menu, checkable=True)
+            action.setChecked(flag == current)
+            action.triggered.connect(functools.partial(view.set_depth, name, s, flag))
+            group.addAction(action)
+            depth_menu.addAction(action)
+        menu.addAction(f"Erase {label(name)}", functools.partial(view.erase_part, name))
+        menu.addSeparator()
+    clear = menu.addAction("Clear Pose", view.clear_pose)
+    clear.setEnabled(bool(pose.drawn.any()))
+    return menu

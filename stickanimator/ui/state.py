@@ -7,6 +7,7 @@ Views share one `EditorState`; none of this is saved in the project or put on th
 from __future__ import annotations
 
 from bisect import bisect_left, bisect_right
+from typing import Protocol
 
 from PySide6.QtCore import QElapsedTimer, QObject, Qt, QTimer, Signal
 
@@ -87,9 +88,18 @@ class EditorState(QObject):
             self.onionChanged.emit(self._onion)
 
 
+class Clock(Protocol):
+    """What the player reads time from (QElapsedTimer; tests give it a clock they move)."""
+
+    def start(self) -> None: ...
+
+    def elapsed(self) -> int: ...  # milliseconds since start()
+
+
 class Player(QObject):
     """Plays the animation in real time: the frame shown is the one the wall clock says, so a
-    slow repaint drops frames instead of slowing the clip down."""
+    slow repaint drops frames instead of slowing the clip down. `clock` can be replaced
+    (a test's clock that it moves by hand)."""
 
     playingChanged = Signal(bool)
 
@@ -101,7 +111,7 @@ class Player(QObject):
         self._timer = QTimer(self)
         self._timer.setTimerType(Qt.TimerType.PreciseTimer)
         self._timer.timeout.connect(self._tick)
-        self._clock = QElapsedTimer()
+        self.clock: Clock = QElapsedTimer()
         self._start_frame = 0
         #: frames actually shown since play started (for the playback benchmark)
         self.frames_shown = 0
@@ -140,11 +150,11 @@ class Player(QObject):
 
     def _restart_clock(self) -> None:
         self._start_frame = self._state.frame
-        self._clock.start()
+        self.clock.start()
 
     def _tick(self) -> None:
         count = self._state.frame_count
-        frame = self._start_frame + int(self._clock.elapsed() * self._fps / 1000)
+        frame = self._start_frame + int(self.clock.elapsed() * self._fps / 1000)
         if frame >= count:
             if not self.loop:
                 self._state.set_frame(count - 1)

@@ -77,8 +77,12 @@ class TimelineWidget(QWidget):
         if self._doc is not None:
             self.doc.changed.disconnect(self.refresh)
         self._doc = doc
-        doc.changed.connect(self.refresh)
+        doc.changed.connect(self._on_changed)
         self.refresh()
+
+    def _on_changed(self, change: Change) -> None:
+        if change.keys is None or change.keys or change.settings:  # keys or fps labels
+            self.refresh()
 
     @property
     def key_frames(self) -> list[int]:
@@ -322,7 +326,9 @@ class TimelinePanel(QWidget):
         doc.changed.connect(self._on_changed)
         self._on_changed(None)
 
-    def _on_changed(self, _change: Change | None) -> None:
+    def _on_changed(self, change: Change | None) -> None:
+        if change is not None and not change.settings:
+            return  # only the duration sets the frame box's range
         self.frame_box.blockSignals(True)
         self.frame_box.setRange(0, self.doc.frame_count - 1)
         self.frame_box.blockSignals(False)

@@ -272,12 +272,13 @@ def test_shorter_duration_drops_keys_and_undo_restores(doc):
     assert doc.key_frames() == [0, 100, 150]
 
 
-# -- merging ---------------------------------------------------------------------------------------
-def test_eye_edits_on_one_frame_merge(doc):
+# -- merging: only within one live gesture -------------------------------------------------------
+def test_eye_edits_on_one_frame_merge_within_one_gesture(doc):
     with_keys(doc, {0: figure()})
     before = saved(doc)
-    for x in (0.1, 0.2, 0.3):
-        doc.set_eyes(0, (x, 0.0))
+    with doc.gesture():
+        for x in (0.1, 0.2, 0.3):
+            doc.set_eyes(0, (x, 0.0))
     assert doc.undo_stack.count() == 1
     assert top(doc).id() == MergeId.EYES
     np.testing.assert_allclose(doc.key(0).eyes, (0.3, 0.0))
@@ -285,10 +286,22 @@ def test_eye_edits_on_one_frame_merge(doc):
     assert saved(doc) == before
 
 
+def test_two_separate_eye_drags_are_two_undo_steps(doc):
+    """Each eye drag ends in one set_eyes on release: two drags on one frame must undo
+    one at a time."""
+    with_keys(doc, {0: figure()})
+    doc.set_eyes(0, (0.2, 0.0))
+    doc.set_eyes(0, (0.5, 0.1))
+    assert doc.undo_stack.count() == 2
+    doc.undo_stack.undo()
+    np.testing.assert_allclose(doc.key(0).eyes, (0.2, 0.0))
+
+
 def test_eye_edits_at_an_in_between_merge_and_undo_removes_the_key(doc):
     with_keys(doc, {0: figure(), 20: figure(4)})
-    doc.set_eyes(10, (0.5, 0.5))
-    doc.set_eyes(10, (0.7, 0.5))
+    with doc.gesture():
+        doc.set_eyes(10, (0.5, 0.5))
+        doc.set_eyes(10, (0.7, 0.5))
     assert doc.undo_stack.count() == 1 and doc.is_key(10)
     doc.undo_stack.undo()
     assert not doc.is_key(10)
@@ -296,57 +309,82 @@ def test_eye_edits_at_an_in_between_merge_and_undo_removes_the_key(doc):
 
 def test_eye_edits_on_other_frames_do_not_merge(doc):
     with_keys(doc, {0: figure(), 10: figure(3)})
-    doc.set_eyes(0, (0.1, 0.0))
-    doc.set_eyes(10, (0.1, 0.0))
+    with doc.gesture():
+        doc.set_eyes(0, (0.1, 0.0))
+        doc.set_eyes(10, (0.1, 0.0))
     assert doc.undo_stack.count() == 2
 
 
 def test_eye_edits_merging_back_to_the_start_leave_no_command(doc):
     with_keys(doc, {0: figure()})
-    doc.set_eyes(0, (0.4, 0.0))
-    doc.set_eyes(0, (0.0, 0.0))
+    with doc.gesture():
+        doc.set_eyes(0, (0.4, 0.0))
+        doc.set_eyes(0, (0.0, 0.0))
     assert doc.undo_stack.count() == 0
 
 
-def test_fps_spin_box_merges_from_the_first_state(doc):
+def test_two_gestures_do_not_merge_with_each_other(doc):
+    with_keys(doc, {0: figure()})
+    for x in (0.1, 0.6):
+        with doc.gesture():
+            doc.set_eyes(0, (x, 0.0))
+    assert doc.undo_stack.count() == 2
+
+
+def test_fps_control_merges_from_the_first_state_within_one_gesture(doc):
     poses = {0: figure(), 1: figure(1), 90: figure(2)}
     with_keys(doc, poses)
-    for fps in (29, 28, 10, 30):  # down past a collision and back
-        doc.set_settings(fps=fps)
+    with doc.gesture():
+        for fps in (29, 28, 10, 30):  # down past a collision and back
+            doc.set_settings(fps=fps)
     assert doc.undo_stack.count() == 0  # back where it started: no command left
     assert {f: doc.key(f) for f in doc.key_frames()} == poses
-    doc.set_settings(fps=20)
-    doc.set_settings(fps=60)
+    with doc.gesture():
+        doc.set_settings(fps=20)
+        doc.set_settings(fps=60)
     assert doc.undo_stack.count() == 1
     assert doc.key_frames() == [0, 2, 180] and doc.frame_count == 360
     doc.undo_stack.undo()
     assert {f: doc.key(f) for f in doc.key_frames()} == poses
 
 
-def test_duration_spin_box_merge_brings_dropped_keys_back(doc):
+def test_duration_control_merge_brings_dropped_keys_back(doc):
     with_keys(doc, {0: figure(), 150: figure(2)})
-    doc.set_settings(duration_frames=100)
-    assert doc.key_frames() == [0]
-    doc.set_settings(duration_frames=200)
+    with doc.gesture():
+        doc.set_settings(duration_frames=100)
+        assert doc.key_frames() == [0]
+        doc.set_settings(duration_frames=200)
     assert doc.undo_stack.count() == 1
     assert doc.key_frames() == [0, 150] and doc.frame_count == 200
     doc.undo_stack.undo()
     assert doc.frame_count == 180 and doc.key_frames() == [0, 150]
 
 
-def test_discrete_settings_do_not_merge(doc):
-    doc.set_settings(interpolation="linear")
-    doc.set_settings(interpolation="bspline")
+def test_two_settings_dialog_oks_are_two_undo_steps(doc):
+    """The settings dialog sends its changes once, on OK: two OKs are two decisions."""
+    with_keys(doc, {0: figure()})
     doc.set_settings(fps=24)
-    doc.set_settings(duration_frames=100)
+    doc.set_settings(fps=12)
+    assert doc.undo_stack.count() == 2
+    doc.undo_stack.undo()
+    assert doc.settings.fps == 24
+
+
+def test_discrete_settings_do_not_merge(doc):
+    with doc.gesture():
+        doc.set_settings(interpolation="linear")
+        doc.set_settings(interpolation="bspline")
+        doc.set_settings(fps=24)
+        doc.set_settings(duration_frames=100)
     assert doc.undo_stack.count() == 4
 
 
 def test_no_merge_into_the_saved_command(doc, tmp_path):
     with_keys(doc, {0: figure()})
-    doc.set_eyes(0, (0.1, 0.0))
-    doc.save(tmp_path / "a.stick")
-    doc.set_eyes(0, (0.2, 0.0))
+    with doc.gesture():
+        doc.set_eyes(0, (0.1, 0.0))
+        doc.save(tmp_path / "a.stick")
+        doc.set_eyes(0, (0.2, 0.0))
     assert doc.undo_stack.count() == 2
     doc.undo_stack.undo()
     assert not doc.is_dirty

@@ -328,23 +328,41 @@ def test_curves_show_the_selected_point_over_time(qtbot, window):
     assert "left arm, point 4" in window.curves.title.text()
 
 
+#: the app in a child process that says "ready" once its document is loaded: by then the
+#: SIGINT handler is installed (run_app installs it before the event loop starts)
+READY_CHILD = """
+import sys
+from stickanimator import app
+
+load = app.load_document
+
+def load_and_tell(window, path):
+    load(window, path)
+    print("ready", flush=True)
+
+app.load_document = load_and_tell
+sys.exit(app.run_app([]))
+"""
+
+
 def test_ctrl_c_in_the_terminal_closes_the_window_cleanly(tmp_path):
+    import selectors
     import signal
-    import time
 
     env = child_env(tmp_path)
     child = subprocess.Popen(
-        [
-            sys.executable,
-            "-c",
-            "import sys; from stickanimator.app import run_app; sys.exit(run_app([]))",
-        ],
+        [sys.executable, "-c", READY_CHILD],
         env=env,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
     )
-    time.sleep(3.0)
+    with selectors.DefaultSelector() as waiting:  # the handshake, not a guess at a delay
+        waiting.register(child.stdout, selectors.EVENT_READ)
+        if not waiting.select(timeout=120):
+            child.kill()
+            pytest.fail("the app did not get ready within 120 s")
+    assert child.stdout.readline().strip() == "ready", child.stderr.read()
     child.send_signal(signal.SIGINT)
     out, err = child.communicate(timeout=30)
     assert child.returncode == 0, err
@@ -375,15 +393,32 @@ def test_the_cursor_says_what_a_press_would_do(qtbot, window):
     assert hover((200, 100)) == Qt.CursorShape.ArrowCursor
 
 
+class FakeClock:
+    """A playback clock the test moves by hand (`Player.clock`)."""
+
+    def __init__(self) -> None:
+        self.now = 0
+
+    def start(self) -> None:
+        self.now = 0
+
+    def elapsed(self) -> int:
+        return self.now
+
+
 def test_clicking_the_timeline_while_playing_plays_on_from_there(qtbot, window):
     draw_figure(qtbot, window, FIGURE[:1])
+    clock = window.player.clock = FakeClock()
     window.named_actions["play"].trigger()
-    qtbot.wait(200)
+    clock.now = 1000  # one second of a 30 fps project
+    qtbot.waitUntil(lambda: window.state.frame == 30, timeout=3000)
     timeline = window.timeline
     qtbot.mouseClick(timeline, Qt.MouseButton.LeftButton, pos=QPoint(round(timeline.x_of(120)), 12))
-    qtbot.wait(200)
+    assert window.state.frame == 120 and window.player.playing
+    assert clock.now == 0  # the click restarted the clock from frame 120
+    clock.now = 100  # three frames on
+    qtbot.waitUntil(lambda: window.state.frame == 123, timeout=3000)
     assert window.player.playing
-    assert 120 <= window.state.frame <= 130
     window.named_actions["play"].trigger()
 
 
