@@ -91,3 +91,14 @@ def test_no_class_is_over_400_lines():
                 if length > 400:
                     long.append(f"{path.relative_to(ROOT)}: {node.name} has {length} lines")
     assert not long, long
+
+
+def test_tests_that_read_the_assets_carry_the_assets_marker():
+    run = subprocess.run(
+        [sys.executable, "-m", "pytest", "--collect-only", "-q", "-m", "assets", "-p",
+         "no:cacheprovider", "tests/io/test_avatar_loading.py", "tests/core/test_avatar_retarget.py"],
+        cwd=ROOT, capture_output=True, text=True,
+    )  # fmt: skip
+    selected = [line for line in run.stdout.splitlines() if "::" in line]
+    assert any("kaykit" in line or "rigged_figure" in line for line in selected), run.stdout
+    assert not any("test_inspect_report_text_and_json" in line for line in selected), selected

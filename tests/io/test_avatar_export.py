@@ -77,7 +77,6 @@ def test_root_motion_setting_is_honoured(animation):
     assert np.all(np.array(still["root_translation"]) == 0)
 
 
-@pytest.mark.assets
 def test_a_refused_avatar_raises_avatar_error(animation):
     with pytest.raises(AvatarError, match="Fox.glb is not a humanoid"):
         frames_avatar_section(animation, asset("gltf", "Fox.glb"))
