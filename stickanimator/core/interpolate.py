@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .anatomy import PELVIS
 from .pose import ATTACH_POINT, N_PARTS, N_POINTS, PART_INDEX, PART_NAMES, Pose
 
 MODES = ("spline", "linear", "bspline")
@@ -186,7 +187,7 @@ def _torso_at(ka: KeyArrays, interp, frames: np.ndarray) -> np.ndarray:
     rel = points_from_rig(
         np.zeros((len(frames), 2)), interp(x, _short_way(ang), frames), interp(x, length, frames)
     )
-    return rel - rel[:, 4:5] + interp(x, tp[:, 4], frames)[:, None, :]
+    return rel - rel[:, PELVIS : PELVIS + 1] + interp(x, tp[:, PELVIS], frames)[:, None, :]
 
 
 def _cumulative(ch: np.ndarray, c: int) -> np.ndarray:
@@ -210,7 +211,7 @@ def _spline_channels(
     pts = ka.parts[have, p]
     ang, length = rig_from_points(pts)
     if p == PART_INDEX["torso"]:
-        root = pts[:, 4]
+        root = pts[:, PELVIS]
     else:
         anchor = torso_k[have, ATTACH_POINT[PART_NAMES[p]]] if torso_k is not None else 0.0
         root = pts[:, 0] - anchor
@@ -250,7 +251,7 @@ def evaluate_torso(ka: KeyArrays, frames: np.ndarray) -> tuple[np.ndarray, np.nd
     torso = np.empty((2, N_POINTS, len(frames)))
     for c in (0, 1):
         pts = _cumulative(ch, c)
-        torso[c] = pts - pts[4] + ch[c]
+        torso[c] = pts - pts[PELVIS] + ch[c]
     torso = torso.transpose(2, 1, 0)
     return torso, v[:, 10:12] + torso[:, 0]
 
@@ -318,7 +319,7 @@ def evaluate(keys: Mapping[int, Pose] | KeyArrays, frames, mode: str = "spline")
             ch = rows[t]
             for c in (0, 1):
                 pts = _cumulative(ch, c)
-                xy[c, t] = pts - pts[4] + ch[c]
+                xy[c, t] = pts - pts[PELVIS] + ch[c]
         for p in present:
             if p != t:
                 ch = rows[p]

@@ -11,7 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.mapping import ROLES, Mapping, parse_name
+from ..core.anatomy import PAIRS, ROLE_NAMES
+from ..core.mapping import Mapping, parse_name
 from ..core.retarget import AvatarMotion
 from ..core.skeleton import Avatar
 from .avatar import load_humanoid
@@ -43,7 +44,7 @@ def mirrored_labels(avatar: Avatar, mapping: Mapping) -> bool:
     """True when the joints mapped as left are named as right ones (Bob.md5mesh)."""
     sides = [
         parse_name(avatar.skeleton.names[getattr(mapping, role)[0]]).side
-        for role in ("left_arm", "left_leg")
+        for role in (PAIRS["arms"][0], PAIRS["legs"][0])
     ]
     return all(side == "right" for side in sides)
 
@@ -52,7 +53,7 @@ def rest_pose_kind(avatar: Avatar, mapping: Mapping) -> tuple[str, float]:
     """("T-pose" | "A-pose" | "other", mean degrees of the arms below horizontal)."""
     pos = avatar.skeleton.rest_world_positions()
     angles = []
-    for role in ("left_arm", "right_arm"):
+    for role in PAIRS["arms"]:
         chain = list(getattr(mapping, role))
         d = pos[chain[-1]] - pos[chain[0]]
         angles.append(np.degrees(np.arctan2(-d[1], np.hypot(d[0], d[2]))))
@@ -96,8 +97,8 @@ def inspect_report(path, overrides: dict | None = None) -> tuple[str, dict]:
         f"{avatar.vertex_count} vertices",
         f"rest pose: {kind} (arms {angle:.0f} degrees below horizontal); limbs found by {how.get(mapping.method, mapping.method)}",
     ]
-    width = max(len(r) for r in ROLES)
-    lines += [f"  {role:<{width}}  {' > '.join(names[role])}" for role in ROLES]
+    width = max(len(r) for r in ROLE_NAMES)
+    lines += [f"  {role:<{width}}  {' > '.join(names[role])}" for role in ROLE_NAMES]
     if mirrored_labels(avatar, mapping):
         data["mirrored_side_labels"] = True
         lines.append(
