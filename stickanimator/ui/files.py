@@ -11,7 +11,6 @@ from typing import TYPE_CHECKING
 from PySide6.QtCore import Qt, QTimer
 from PySide6.QtWidgets import QApplication, QMessageBox, QProgressDialog
 
-from ..io.stickfile import StickFileError
 from ..resources import resource_path
 from .controller import Controller
 from .exports import Export
@@ -51,6 +50,8 @@ class FileController(Controller):
 
     def open_path(self, path: str | Path, *, ask: bool = True) -> bool:
         """Open a project; on failure say why and keep the current one."""
+        from ..io.stickfile import StickFileError  # the file layer loads after the window
+
         if ask and not self.maybe_save():
             return False
         self.window.player.pause()
@@ -108,6 +109,8 @@ class FileController(Controller):
     def offer_recovery(self, entry: RecoveredProject) -> bool:
         """Ask whether to recover an autosave; recover it or throw it away. True when
         recovered."""
+        from ..io.stickfile import StickFileError
+
         if not self.window.ask_recover(entry.description):
             self.doc.autosave.discard_recovered(entry)
             return False
