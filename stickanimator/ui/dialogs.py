@@ -8,6 +8,7 @@ import logging
 import sys
 import time
 import traceback
+from typing import TYPE_CHECKING
 
 from PySide6.QtCore import Qt
 from PySide6.QtWidgets import (
@@ -38,6 +39,10 @@ from ..core.anatomy import (
     label,
 )
 from ..resources import resource_path
+
+if TYPE_CHECKING:
+    from ..core.mapping import Mapping
+    from ..core.skeleton import Avatar
 
 log = logging.getLogger("stickanimator")
 
@@ -213,7 +218,7 @@ class GuideDialog(QDialog):
         layout.addWidget(buttons)
 
 
-def mapping_rows(avatar, mapping) -> list[tuple[str, str]]:
+def mapping_rows(avatar: Avatar, mapping: Mapping) -> list[tuple[str, str]]:
     """(role, joint names) rows for the mapping table, from a role -> joint indices mapping."""
     from .avatar_view import role_of_joints
 
@@ -231,12 +236,12 @@ def mapping_rows(avatar, mapping) -> list[tuple[str, str]]:
 class MappingDialog(QDialog):
     """The role -> joint chains the app found in an avatar, so the user sees what drives what."""
 
-    def __init__(self, avatar, mapping, parent=None) -> None:
+    def __init__(self, avatar: Avatar, mapping: Mapping, parent: QWidget | None = None) -> None:
         super().__init__(parent)
         self.setWindowTitle("Avatar Mapping")
         self.resize(640, 320)
         rows = mapping_rows(avatar, mapping)
-        title = getattr(avatar, "name", "") or "the avatar"
+        title = avatar.name or "the avatar"
         label = QLabel(
             f"<b>{html.escape(str(title))}</b>: {avatar.skeleton.n_joints} joints. "
             "Each stick part drives this chain of joints:"
