@@ -51,8 +51,8 @@ def animation(seconds: int) -> Animation:
 
 
 def run_case(name: str) -> dict:
+    from stickanimator.cli_exports import posed_avatar
     from stickanimator.io.bvh_export import avatar_bvh, stick_bvh, write_bvh
-    from stickanimator.io.export_motion import posed_avatar
     from stickanimator.io.frames_export import avatar_section, frames_document, write_frames
     from stickanimator.io.gltf_export import write_animated_gltf
     from stickanimator.io.video_export import StickPainter, write_gif, write_mp4
@@ -63,7 +63,7 @@ def run_case(name: str) -> dict:
     f2, s3 = anim.frames2d(), anim.stick3d()
     evaluate = time.perf_counter() - t
     t = time.perf_counter()
-    posed = posed_avatar(anim, stick3d=s3) if what in ("glb", "bvh_avatar", "json") else None
+    posed = posed_avatar(anim) if what in ("glb", "bvh_avatar", "json") else None
     solve = time.perf_counter() - t
     repeat = REPEAT if seconds <= 60 and what not in ("gif", "mp4") else 1
     out_dir = Path(tempfile.mkdtemp())

@@ -10,6 +10,10 @@ import re
 import sys
 import traceback
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    pass
 
 EXIT_OK, EXIT_BUG, EXIT_BAD_INPUT = 0, 1, 2
 
@@ -139,7 +143,7 @@ def cmd_export(args: argparse.Namespace) -> int:
     for avatar_path in avatars:
         target = out if len(avatars) == 1 else cli_exports.per_avatar_path(out, avatar_path)
         try:
-            cli_exports.export_one(anim, target, avatar_path, frames, args, BadInput, _bar(target))
+            cli_exports.export_one(anim, target, avatar_path, frames, args, _bar(target))
         except OSError as exc:
             raise BadInput(f"cannot write {target}: {exc.strerror or exc}") from None
         _progress(f"wrote {target}\n")
@@ -171,7 +175,7 @@ def cmd_import_bvh(args: argparse.Namespace) -> int:
     if every < 1:
         raise BadInput(f"--every must be 1 or more, got {every}")
     _progress("tracing…")
-    report = cli_exports.import_bvh(Path(args.clip), out, every, BadInput)
+    report = cli_exports.import_bvh(Path(args.clip), out, every)
     _progress("")
     print(report)
     return EXIT_OK
@@ -180,7 +184,7 @@ def cmd_import_bvh(args: argparse.Namespace) -> int:
 def cmd_inspect(args: argparse.Namespace) -> int:
     from .io import avatar_export
 
-    text, data = avatar_export.inspect_report(args.avatar, BadInput)
+    text, data = avatar_export.inspect_report(args.avatar)
     if args.json:
         import json
 
@@ -210,7 +214,12 @@ def cmd_render(args: argparse.Namespace) -> int:
 
     size = parse_size(args.size, render.DEFAULT_SIZE, render.MIN_SIDE, render.MAX_SIDE)
     _progress("rendering…")
-    render.render_png(args.project, frame, out, size, BadInput)
+    from .io.stickfile import StickFileError
+
+    try:
+        render.render_png(args.project, frame, out, size)
+    except StickFileError as exc:
+        raise BadInput(f"{args.project}: {exc}") from None
     _progress(f"wrote {out}\n")
     return EXIT_OK
 
@@ -237,7 +246,7 @@ def _render_range(args: argparse.Namespace, out: Path) -> int:
         _progress(f"rendering {int(round(fraction * count))}/{count}")
         return True
 
-    written = render.render_range(args.project, frames, pattern, size, BadInput, progress)
+    written = render.render_range(args.project, frames, pattern, size, progress)
     _progress(f"wrote {len(written)} pictures {pattern}\n")
     return EXIT_OK
 
@@ -252,8 +261,17 @@ def main(argv: list[str] | None = None) -> int:
 
         return run_app(argv, argv[0] if argv else None)
     args = _parser().parse_args(argv)
+    # each layer raises its own error for bad input; here they become one line and exit 2
+    from .cli_exports import ExportError
+    from .io.avatar import AvatarError
     from .io.limits import shown, warnings_to_log
+    from .io.stickfile import StickFileError
 
+    bad_input: tuple[type[Exception], ...] = (BadInput, AvatarError, StickFileError, ExportError)
+    if args.command in ("render", "export"):
+        from .ui.render import RenderError
+
+        bad_input += (RenderError,)
     try:
         run = {
             "export": cmd_export,
@@ -263,7 +281,7 @@ def main(argv: list[str] | None = None) -> int:
         }
         with warnings_to_log():  # library warnings go to the log; stderr has one line
             return run[args.command](args)
-    except BadInput as exc:
+    except bad_input as exc:
         # a message may quote a file's name or contents: no terminal escapes reach stderr
         print(f"stickanimator: {shown(exc, 1000)}", file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -1,7 +1,8 @@
 """The work behind `stickanimator export` (every format, picked by suffix) and
 `stickanimator import-bvh`, kept out of cli.py so the argument handling stays small.
 
-Each function raises the CLI's `error` class (BadInput) with one sentence for bad input.
+Bad input is refused with one sentence: `ExportError` here, or the layers' own errors
+(io.avatar.AvatarError, ui.render.RenderError), which the CLI turns into exit status 2.
 """
 
 from __future__ import annotations
@@ -9,11 +10,28 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 from .api import Animation
+from .core.mapping import Mapping
+from .core.retarget import AvatarMotion
+from .core.skeleton import Avatar
 
 Progress = Callable[[float], bool]
+
+
+class ExportError(Exception):
+    """An export that cannot be made from what the user gave; str is one sentence."""
+
+
+@dataclass(frozen=True)
+class PosedAvatar:
+    """An avatar, its mapping and its motion over the exported frames."""
+
+    avatar: Avatar
+    mapping: Mapping
+    motion: AvatarMotion
 
 
 def _warn(sentence: str) -> None:
@@ -29,14 +47,23 @@ def per_avatar_path(out: Path, avatar_path: str | None) -> Path:
     return out.with_name(f"{out.stem}_{label}{out.suffix}")
 
 
-def _posed(anim: Animation, avatar_path, frames: slice, error):
+def posed_avatar(
+    anim: Animation, avatar_path: str | None = None, frames: slice | None = None
+) -> PosedAvatar:
+    """The avatar posed on `frames` by the animation's avatar session (as in the app's view):
+    `avatar_path` when given (AvatarError when it cannot be used), else the project's avatar,
+    falling back to the default with a warning, else the default."""
     from .io.avatar import AvatarError
-    from .io.export_motion import posed_avatar
 
-    try:
-        return posed_avatar(anim, avatar_path, frames, _warn, anim.stick3d())
-    except AvatarError as exc:
-        raise error(str(exc)) from None
+    session = anim.avatar_session
+    if avatar_path is not None:
+        session.use_file(avatar_path)
+    elif session.error:
+        _warn(f"{session.error} Exported on the default avatar instead.")
+    loaded, motion = session.loaded, session.motion(frames)  # frames None: every frame
+    if loaded is None or motion is None:  # not even the built-in avatar: a broken install
+        raise AvatarError(session.error or "The default avatar cannot be loaded.")
+    return PosedAvatar(loaded.avatar, loaded.mapping, motion)
 
 
 def _project_name(anim: Animation) -> str:
@@ -49,7 +76,6 @@ def export_one(
     avatar_path: str | None,
     frames: slice,
     args: argparse.Namespace,
-    error: type[Exception],
     progress: Progress,
 ) -> None:
     """Write one export of `anim` on `frames` to `out`, its format from the suffix."""
@@ -59,14 +85,14 @@ def export_one(
         if ext == ".json":
             from .io.frames_export import avatar_section, frames_document, write_frames
 
-            posed = _posed(anim, avatar_path, frames, error)
+            posed = posed_avatar(anim, avatar_path, frames)
             avatar = avatar_section(posed.avatar, posed.motion, posed.mapping)
             doc = frames_document(fps, anim.frames2d(), anim.stick3d(), frames, avatar)
             write_frames(doc, out, progress)
         elif ext in (".glb", ".gltf"):
             from .io.gltf_export import write_animated_gltf
 
-            posed = _posed(anim, avatar_path, frames, error)
+            posed = posed_avatar(anim, avatar_path, frames)
             write_animated_gltf(out, posed.avatar, posed.motion, fps, _project_name(anim), progress)
         elif ext == ".bvh":
             from .io.bvh_export import avatar_bvh, stick_bvh, write_bvh
@@ -74,27 +100,32 @@ def export_one(
             if args.skeleton == "stick":
                 data = stick_bvh(anim.stick3d()[frames], fps)
             else:
-                posed = _posed(anim, avatar_path, frames, error)
+                posed = posed_avatar(anim, avatar_path, frames)
                 data = avatar_bvh(posed.avatar.skeleton, posed.motion, fps)
             progress(0.5)
             write_bvh(out, data)
         else:
-            _export_pictures(anim, out, avatar_path, frames, args, error, progress)
+            _export_pictures(anim, out, avatar_path, frames, args, progress)
     except ValueError as exc:
-        if isinstance(exc, error):
-            raise
-        raise error(f"cannot export {out.name}: {exc}") from None
+        raise ExportError(f"cannot export {out.name}: {exc}") from None
     progress(1.0)
 
 
-def _export_pictures(anim, out: Path, avatar_path, frames: slice, args, error, progress) -> None:
+def _export_pictures(
+    anim: Animation,
+    out: Path,
+    avatar_path: str | None,
+    frames: slice,
+    args: argparse.Namespace,
+    progress: Progress,
+) -> None:
     from .cli import parse_size
     from .io import video_export
 
     ext = out.suffix.lower()
     size = parse_size(args.size, video_export.SIZE_FOR[ext], 16, 8192)
     if ext == ".mp4" and (size[0] % 2 or size[1] % 2):
-        raise error(f"--size {size[0]}x{size[1]}: an MP4 needs even sides")
+        raise ExportError(f"--size {size[0]}x{size[1]}: an MP4 needs even sides")
     f2 = anim.frames2d()
 
     def sticks():
@@ -110,11 +141,11 @@ def _export_pictures(anim, out: Path, avatar_path, frames: slice, args, error, p
     def avatars():
         from .ui import render
 
-        posed = _posed(anim, avatar_path, frames, error)
+        posed = posed_avatar(anim, avatar_path, frames)
         command = " ".join(["stickanimator", *sys.argv[1:]]) if sys.argv[1:] else "stickanimator"
-        no_gl = render.gui_application(error, command)
+        no_gl = render.gui_application(command)
         return render.posed_pictures(
-            posed.avatar, posed.mapping, posed.motion.world_matrices, size, no_gl, error
+            posed.avatar, posed.mapping, posed.motion.world_matrices, size, no_gl
         )
 
     if args.view == "stick":
@@ -135,7 +166,7 @@ def _export_pictures(anim, out: Path, avatar_path, frames: slice, args, error, p
         )
 
 
-def import_bvh(clip: Path, out: Path, every: int, error: type[Exception]) -> str:
+def import_bvh(clip: Path, out: Path, every: int) -> str:
     """Trace `clip` into a project written to `out`; the report's text (keys, frames, the
     re-lifted animation's error over every frame)."""
     from .io.bvh import BVHError, read_bvh
@@ -145,13 +176,15 @@ def import_bvh(clip: Path, out: Path, every: int, error: type[Exception]) -> str
         motion = read_bvh(clip)
         traced = trace(motion)
     except (BVHError, TraceError) as exc:
-        raise error(f"{clip.name}: {exc}" if isinstance(exc, TraceError) else str(exc)) from None
+        raise ExportError(
+            f"{clip.name}: {exc}" if isinstance(exc, TraceError) else str(exc)
+        ) from None
     anim = Animation(project_from_trace(traced, every))
     err = relift_error(traced, anim.stick3d())
     try:
         anim.save(out)
     except OSError as exc:
-        raise error(f"cannot write {out}: {exc.strerror or exc}") from None
+        raise ExportError(f"cannot write {out}: {exc.strerror or exc}") from None
     return (
         f"wrote {out}: {len(anim.project.keys)} keys over {traced.frame_count} frames at "
         f"{anim.settings.fps} fps (a key every {every}); the re-lifted animation is "

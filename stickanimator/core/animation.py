@@ -17,6 +17,7 @@ from collections.abc import Iterable, Mapping
 
 import numpy as np
 
+from .anatomy import LIMB_ATTACH, LIMB_INDICES, TORSO, bone_columns
 from .facing import facing_at_frames, key_facings
 from .interpolate import (
     Frames2D,
@@ -271,8 +272,8 @@ class Evaluator:
     def frames2d(self) -> Frames2D:
         if self._frames2d is None:
             f2d = evaluate(self.key_arrays, np.arange(self._frame_count), self._mode)
-            span = self._cycle_range()
-            looped = None if span is None else cyclic_keys(self.key_arrays, *self._cycle)
+            span, cycle = self._cycle_range(), self._cycle
+            looped = None if cycle is None else cyclic_keys(self.key_arrays, *cycle)
             if span is not None and looped is not None:
                 new = evaluate(looped, np.arange(*span), self._mode)
                 for name in ("parts", "head_center", "head_radius", "eyes", "drawn"):
@@ -320,6 +321,7 @@ class Evaluator:
         """Update the true lengths after frames [lo, hi) were re-measured; (10,) bool: the
         bones whose length changed (their depth changes in every frame)."""
         lengths = self._lengths_from_blocks(lo=lo, hi=hi)
+        assert self._lengths is not None  # set by the full evaluation before any update
         changed = ~np.isclose(lengths, self._lengths, rtol=1e-12, atol=1e-12, equal_nan=True)
         self._lengths = lengths
         return changed
@@ -370,7 +372,7 @@ class Evaluator:
         share = upper_fraction(self._proportions)[p - 1 : p]
         arc, split, lens = measure_limbs(limb[:, None], share)
         m = self._measure
-        m.lengths[lo:hi, 2 * p : 2 * p + 2] = lens[:, 0]
+        m.lengths[lo:hi, bone_columns(p)] = lens[:, 0]
         m.split[lo:hi, p - 1], m.arc[lo:hi, p] = split[:, 0], arc[:, 0]
         changed = self._refresh_lengths(lo, hi)
         self._relift_limb(p, lo, hi, ka)
@@ -406,10 +408,11 @@ class Evaluator:
         )
         z = torso_depths(np.ascontiguousarray(m.arc[lo:hi, 0].T), dz[:, 0], dz[:, 1]).T
         s3 = self._stick3d
-        dz_attach = z[:, [1, 1, 4, 4]] - s3[lo:hi, 0, [1, 1, 4, 4], 2]
-        s3[lo:hi, 0, :, :2] = torso
-        s3[lo:hi, 0, :, 2] = z
-        for i in range(1, 5):
+        joints = list(LIMB_ATTACH)
+        dz_attach = z[:, joints] - s3[lo:hi, TORSO, joints, 2]
+        s3[lo:hi, TORSO, :, :2] = torso
+        s3[lo:hi, TORSO, :, 2] = z
+        for i in LIMB_INDICES:
             s3[lo:hi, i, :, :2] = f2d.parts[lo:hi, i]
             s3[lo:hi, i, :, 2] += dz_attach[:, i - 1, None]
 
@@ -418,7 +421,7 @@ class Evaluator:
         `ka` holds at least the keys deciding those frames."""
         assert self._stick3d is not None and self._measure is not None and self._lengths is not None
         m = self._measure
-        cols = slice(2 * p, 2 * p + 2)
+        cols = bone_columns(p)
         frames = np.arange(lo, hi)
         dz = signed_depths(
             m.lengths[lo:hi, cols],
@@ -470,6 +473,15 @@ class Evaluator:
                 ka.frames, self.key_facing, np.arange(self._frame_count)
             )
         return self._facing
+
+    def facing_at(self, frame: int) -> float:
+        """The figure's yaw at one frame (clamped to the animation), without evaluating every
+        frame's (a drag preview asks once per mouse move)."""
+        frame = int(np.clip(frame, 0, self._frame_count - 1))
+        if self._facing is not None:
+            return float(self._facing[frame])
+        ka = self.key_arrays
+        return float(facing_at_frames(ka.frames, self.key_facing, np.array([frame]))[0])
 
     # -- single frames -------------------------------------------------------------------------
     def pose_at(self, frame: int) -> Pose:

@@ -10,14 +10,28 @@ import numbers
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 
+from .anatomy import (
+    DURATION_MAX,
+    DURATION_MIN,
+    FPS_MAX,
+    FPS_MIN,
+    INTERPOLATIONS,
+    PROPORTION_PRESETS,
+)
 from .pose import Pose
 
-INTERPOLATIONS = ("spline", "linear", "bspline")
-PROPORTION_PRESETS = ("adult", "child", "cartoon")
-#: The longest animation: 20 minutes at 30 fps, 10 at 60. Evaluation holds every frame in
-#: memory (about 26 KB a frame with the avatar), so a longer one would need gigabytes; the
-#: .stick schema says the same (docs/reliability.md).
-MAX_DURATION_FRAMES = 36_000
+#: The longest animation (anatomy.DURATION_MAX): 20 minutes at 30 fps, 10 at 60. Evaluation
+#: holds every frame in memory (about 26 KB a frame with the avatar), so a longer one would
+#: need gigabytes; the .stick schema says the same (docs/reliability.md).
+MAX_DURATION_FRAMES = DURATION_MAX
+__all__ = [
+    "INTERPOLATIONS",
+    "MAX_DURATION_FRAMES",
+    "PROPORTION_PRESETS",
+    "AvatarRef",
+    "Project",
+    "Settings",
+]
 
 
 @dataclass(frozen=True)
@@ -29,14 +43,16 @@ class Settings:
     root_motion: bool = True
 
     def __post_init__(self) -> None:
-        if not (isinstance(self.fps, int) and 1 <= self.fps <= 240):
-            raise ValueError(f"fps must be a whole number from 1 to 240, got {self.fps!r}")
+        if not (isinstance(self.fps, int) and FPS_MIN <= self.fps <= FPS_MAX):
+            raise ValueError(
+                f"fps must be a whole number from {FPS_MIN} to {FPS_MAX}, got {self.fps!r}"
+            )
         if not (
             isinstance(self.duration_frames, int)
-            and 1 <= self.duration_frames <= MAX_DURATION_FRAMES
+            and DURATION_MIN <= self.duration_frames <= DURATION_MAX
         ):
             raise ValueError(
-                f"duration_frames must be a whole number from 1 to {MAX_DURATION_FRAMES}, "
+                f"duration_frames must be a whole number from {DURATION_MIN} to {DURATION_MAX}, "
                 f"got {self.duration_frames!r}"
             )
         if self.interpolation not in INTERPOLATIONS:
@@ -100,10 +116,10 @@ def settings_outcome(
                 isinstance(value, bool)
                 or not isinstance(value, numbers.Real)
                 or not math.isfinite(value)
-                or value != int(value)
+                or not float(value).is_integer()
             ):
                 raise ValueError(f"{name} must be a whole number, got {value!r}")
-            changes[name] = int(value)
+            changes[name] = int(float(value))
     new = settings.with_changes(**changes)
     new_keys = dict(keys)
     if new.fps != settings.fps:

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from .anatomy import PART_OF_ROLE
 from .mapping import Mapping
 from .skeleton import Avatar, Skeleton
 
@@ -25,13 +26,7 @@ HEAD_YAW_LIMIT_DEG = 60.0
 HEAD_PITCH_LIMIT_DEG = 35.0
 
 #: Stick part feeding each chain, and whether the part runs the other way (torso: neck->pelvis).
-_PART_OF_ROLE = {
-    "torso": (0, True),
-    "left_arm": (1, False),
-    "right_arm": (2, False),
-    "left_leg": (3, False),
-    "right_leg": (4, False),
-}
+_PART_OF_ROLE = PART_OF_ROLE
 _EPS = 1e-9
 
 
@@ -196,7 +191,8 @@ class Retargeter:
         """Pose the avatar for F lifted stick figures.
 
         stick3d: (F, 5, 5, 3) or (5, 5, 3) canvas units, +y up, +z toward the viewer (NaN for
-        an undrawn part: that chain keeps its rest pose). eyes: (F, 2) in [-1, 1] or None.
+        an undrawn part: that chain keeps its rest pose; a figure with a part undrawn is taken
+        flat, z = 0, as its depth cannot be judged yet). eyes: (F, 2) in [-1, 1] or None.
         root_motion: move the avatar with the drawn pelvis, relative to `reference_pelvis`
         (3,) canvas point (default: frame 0's pelvis) times `height_scale` (default: the
         ratio of the figures' heights). Pass both when solving one frame at a time so that
@@ -211,6 +207,13 @@ class Retargeter:
         if s3.ndim != 4 or s3.shape[1:] != (5, 5, 3):
             raise ValueError(f"stick3d must have shape (F, 5, 5, 3), got {s3.shape}")
         F = len(s3)
+        # no 3D pose from half a figure: until every part is drawn, its depth is a guess from
+        # too little (a torso alone lifts to a 45 degree hunch), so the avatar takes the
+        # drawing flat and stands as drawn
+        partial = ~np.isfinite(s3).all(axis=(1, 2, 3)) & np.isfinite(s3[:, 0]).all(axis=(1, 2))
+        if partial.any():
+            s3 = s3.copy()
+            s3[partial, ..., 2] = np.where(np.isfinite(s3[partial, ..., 2]), 0.0, np.nan)
         eyes_arr = (
             np.zeros((F, 2))
             if eyes is None

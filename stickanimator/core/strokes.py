@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .anatomy import PAIRS, PELVIS, SHOULDER
 from .pose import ATTACH_POINT, N_POINTS, PART_INDEX, Pose
 
 #: A stroke whose drawn length is below this many canvas units is a click, not a stroke.
@@ -150,7 +151,7 @@ class StrokeBuilder:
 
     def _add_limb(self, stroke: np.ndarray) -> StrokeResult:
         torso = self.pose.part("torso")
-        joints = torso[[ATTACH_POINT["left_arm"], ATTACH_POINT["left_leg"]]]  # shoulder, pelvis
+        joints = torso[[SHOULDER, PELVIS]]
         # distance of each stroke end (rows) to each joint (columns)
         dist = np.linalg.norm(stroke[[0, -1], None, :] - joints[None, :, :], axis=2)
         reading = self._attached_end(dist, float(arc_lengths(torso)[-1]))
@@ -158,7 +159,7 @@ class StrokeBuilder:
             return self._refuse("Start arms at the shoulder and legs at the pelvis.")
         end, joint = reading
         kind = ("arm", "leg")[joint]
-        free = [p for p in (f"left_{kind}", f"right_{kind}") if not self.pose.has(p)]
+        free = [p for p in PAIRS[f"{kind}s"] if not self.pose.has(p)]
         if not free:
             kind = "leg" if kind == "arm" else "arm"  # a third arm is a leg, and vice versa
             joint = 1 - joint
@@ -193,7 +194,7 @@ class StrokeBuilder:
         by the limbs they continue in the expected pose when it holds the pair, else left is
         the one further to the screen's right (compared with the other limb of the pair, or
         with the torso joint), or to its left on a key marked as turning its back."""
-        left, right = f"left_{kind}", f"right_{kind}"
+        left, right = PAIRS[f"{kind}s"]
         pose = self.pose
         other = right if pose.has(right) else left if pose.has(left) else None
         other_points = pose.part(other) if other is not None else None
@@ -210,6 +211,7 @@ class StrokeBuilder:
         else:
             on_right = bool(limb[1:, 0].mean() >= other_points[1:, 0].mean())
             stroke_is_left = on_right == self._faces_viewer()
+        assert other is not None  # other_points is that limb's
         name, other_name = (left, right) if stroke_is_left else (right, left)
         pose = pose.with_part(name, limb).with_part(other_name, other_points)
         depth = pose.depth.copy()
@@ -227,7 +229,7 @@ class StrokeBuilder:
         when that does not hold both limbs of the pair. Limbs are compared by the path of
         their points from their root (where the figure stands does not count); with the
         pair's other limb drawn, the assignment of both names that matches best wins."""
-        left, right = f"left_{kind}", f"right_{kind}"
+        left, right = PAIRS[f"{kind}s"]
         e = self.expected
         if e is None or not (e.has(left) and e.has(right)):
             return None

@@ -24,6 +24,13 @@ class Change:
     def everything(cls) -> Change:
         return cls(keys=None, settings=True, avatar=True, file=True)
 
+    @property
+    def poses_changed(self) -> bool:
+        """True when any frame's pose may differ: keys were edited (every in-between
+        depends on the keys) or a setting changed (duration, interpolation, proportions,
+        fps). An avatar or file change alone leaves the figures as they are."""
+        return self.keys is None or bool(self.keys) or self.settings
+
     def touches_frame(self, frame: int) -> bool:
         """True when the keys at `frame` may have changed (an in-between can change too
         whenever `keys` is not empty: ask the document again)."""
@@ -33,10 +40,13 @@ class Change:
 @dataclass(frozen=True)
 class EditResult:
     """The answer to a document edit: `accepted` when one command was pushed; `reason` is a
-    sentence for the status bar either way (why nothing happened, or a note about what did)."""
+    sentence for the status bar either way (why nothing happened, or a note about what did).
+    `unchanged`: refused only because the edit would leave the project as it is (the user
+    asked for what is already there; nothing to report as a failure)."""
 
     accepted: bool
     reason: str = ""
+    unchanged: bool = False
 
     def __bool__(self) -> bool:
         return self.accepted
@@ -47,3 +57,4 @@ def refused(reason: str) -> EditResult:
 
 
 DONE = EditResult(True, "")
+UNCHANGED = EditResult(False, "Nothing changed.", unchanged=True)

@@ -8,33 +8,31 @@ avatar poses from `core.retarget`). Views connect to `changed(Change)` and re-re
 from __future__ import annotations
 
 import os
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Iterator, Mapping
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
-from PySide6.QtCore import QCoreApplication, QObject, QTimer, Signal
+from PySide6.QtCore import QObject, Signal
 from PySide6.QtGui import QUndoStack
 
-from ..core.pose import N_SEGMENTS, PART_INDEX, PART_NAMES, Pose
+from ..core.pose import Pose
 from ..core.project import AvatarRef, Project, Settings
 from ..io.stickfile import (
     StickFileError,
     read_project,
-    resolve_avatar_path,
     with_absolute_avatar,
     with_avatar_relative_to,
     write_project,
 )
-from . import autosave as _autosave
 from . import commands as cmd
-from .change import DONE, Change, EditResult, refused
+from .autosave import AutosaveController, RecoveredProject, discard_recovered
+from .avatar_session import AvatarSession
+from .change import DONE, UNCHANGED, Change, EditResult, refused
+from .edits import KeyEdits
 
-#: Autosave interval while the document is dirty.
-AUTOSAVE_INTERVAL_MS = 60_000
-_PAIRS = ("arms", "legs")
 
-
-class ProjectDocument(QObject):
+class ProjectDocument(QObject, KeyEdits):
     """A project being edited. See docs/architecture.md, "Document", for the whole API.
 
     Frames are integers 0..frame_count-1; queries outside are clamped to that range, edits
@@ -53,7 +51,8 @@ class ProjectDocument(QObject):
         self._file_path: Path | None = None
         self._forced_dirty = False  # a recovered autosave is unsaved work with a clean stack
         self._warnings: list[str] = []
-        self._avatar_error: str | None = None
+        self._gesture: int | None = None  # see gesture()
+        self._gesture_count = 0
         self._stack = QUndoStack(self)
         self._stack.cleanChanged.connect(self._on_clean_changed)
         # evaluation caches
@@ -61,23 +60,11 @@ class ProjectDocument(QObject):
         self._pending: set[int] | None = set()  # key frames changed since the evaluator saw them
         self._sorted_keys: list[int] | None = None  # key_frames(), until the keys change
         self._pose_cache: dict[int, Pose] = {}
-        self._motion_cache: dict[int, object] = {}
-        self._motion_reference: tuple[np.ndarray, float] | None = None
-        # (ref, avatar, mapping, retargeter) for the project's current avatar reference
-        self._avatar_state: tuple | None = None
-        self._default_avatar = None
-        self._avatar_files: dict[str, object] = {}  # path -> core.skeleton.Avatar
-        # autosave
-        self._autosave = _autosave.AutosaveSession(autosave_dir)
-        self._autosave_timer = QTimer(self)
-        self._autosave_timer.setInterval(AUTOSAVE_INTERVAL_MS)
-        self._autosave_timer.timeout.connect(self._autosave_tick)
-        self._autosave_timer.start()
-        self.last_autosave_error: str | None = None
-        self._exit_settled = False  # discard_recovery() was called: the user has decided
-        app = QCoreApplication.instance()
-        if app is not None:
-            app.aboutToQuit.connect(self._on_about_to_quit)
+        self._avatar = AvatarSession(self)
+        #: autosave beside the document: the timer, the write on quit, the clean exit
+        self.autosave = AutosaveController(
+            self, Path(autosave_dir) if autosave_dir is not None else None, self
+        )
 
     # -- state ----------------------------------------------------------------------------------
     @property
@@ -118,11 +105,6 @@ class ProjectDocument(QObject):
     def warnings(self) -> list[str]:
         """Messages about the open project (e.g. its avatar file is missing)."""
         return list(self._warnings)
-
-    @property
-    def avatar_error(self) -> str | None:
-        """Why the project's own avatar is not shown (the default is used instead), or None."""
-        return self._avatar_error
 
     # -- keys -----------------------------------------------------------------------------------
     def key_frames(self) -> list[int]:
@@ -186,132 +168,52 @@ class ProjectDocument(QObject):
         return self.evaluator.stick3d
 
     # -- avatar -----------------------------------------------------------------------------------
-    def _avatar_api(self):
-        """io.avatar, imported on first use: avatars need scipy and pygltflib, which the
-        window does not wait for."""
-        from ..io import avatar as avatar_io
-
-        return avatar_io
-
-    def _avatar_file(self, api, path: Path):
-        """The Avatar in a file, loaded once per path (undo and redo switch back and forth)."""
-        key = str(path)
-        avatar = self._avatar_files.get(key)
-        if avatar is None:
-            avatar = api.load_avatar(path)
-            if len(self._avatar_files) >= 4:
-                self._avatar_files.pop(next(iter(self._avatar_files)))
-            self._avatar_files[key] = avatar
-        return avatar
-
-    def _humanoid(self, api, ref: AvatarRef):
-        """(avatar, mapping) for a reference. Raises api.AvatarError."""
-        avatar = self._avatar_file(api, resolve_avatar_path(ref, self._file_path))
-        return api.load_humanoid(avatar, ref.mapping or None)
-
-    def _resolved_avatar(self) -> tuple:
-        """(avatar, mapping, retargeter) for the project's avatar reference, computed once
-        per reference; the default avatar when the project's cannot be loaded."""
-        ref = self._project.avatar
-        if self._avatar_state is not None and self._avatar_state[0] == ref:
-            return self._avatar_state[1:]
-        api = self._avatar_api()
-        avatar = mapping = None
-        self._avatar_error = None
-        if ref is not None:
-            try:
-                avatar, mapping = self._humanoid(api, ref)
-            except api.AvatarError as error:
-                self._avatar_error = str(error)
-        if avatar is None:
-            avatar, mapping = self._default_humanoid(api)
-        retargeter = None
-        if avatar is not None and mapping is not None:
-            from ..core.retarget import Retargeter
-
-            retargeter = Retargeter(avatar, mapping)
-        self._avatar_state = (ref, avatar, mapping, retargeter)
-        return avatar, mapping, retargeter
-
-    def _default_humanoid(self, api) -> tuple:
-        if self._default_avatar is None:
-            try:
-                self._default_avatar = api.load_humanoid(api.default_avatar())
-            except api.AvatarError as error:  # a broken install: no avatar at all
-                self._avatar_error = str(error)
-                self._default_avatar = (None, None)
-        return self._default_avatar
-
     @property
-    def avatar(self):
-        """The project's avatar (`core.skeleton.Avatar`), the default one when the project has
-        none or its file cannot be loaded; None only when no avatar code is available."""
-        return self._resolved_avatar()[0]
-
-    @property
-    def avatar_mapping(self):
-        """The avatar's role -> joints `core.mapping.Mapping`, overrides applied."""
-        return self._resolved_avatar()[1]
+    def avatar_session(self) -> AvatarSession:
+        """The project's avatar: loading with the fallback, mapping, retargeter, motion per
+        frame, drag preview (see document.avatar_session)."""
+        return self._avatar
 
     @property
     def avatar_ref(self) -> AvatarRef | None:
-        """The project's avatar reference as kept in the project (None: the default)."""
+        """The project's avatar reference as kept in the project (None: the default); its
+        path is absolute."""
         return self._project.avatar
 
-    @property
-    def avatar_retargeter(self):
-        """The `core.retarget.Retargeter` for the current avatar and mapping, or None."""
-        return self._resolved_avatar()[2]
-
-    @property
-    def avatar_root_reference(self) -> tuple[np.ndarray, float]:
-        """(pelvis (3,), height scale) that root motion is measured from (see
-        `root_reference`). Pass both to `Retargeter.solve` to match the viewport."""
-        if self._motion_reference is None:
-            from ..core.retarget import root_reference  # scipy: not at start-up
-
-            self._motion_reference = root_reference(
-                self.evaluator.stick3d, self._resolved_avatar()[2], self.key_frames()
-            )
-        return self._motion_reference
-
-    def avatar_motion_at(self, frame: int):
-        """`core.retarget.AvatarMotion` with F = 1 for `frame`, or None without an avatar
-        (only when even the built-in one cannot be loaded).
-        Root motion is measured from `avatar_root_reference`, so frames solved one at a time
-        agree with one solve of all frames given the same reference."""
-        frame = self._clamp(frame)
-        motion = self._motion_cache.get(frame)
-        if motion is not None:
-            return motion
-        retargeter = self._resolved_avatar()[2]
-        if retargeter is None:
-            return None
-        evaluator = self.evaluator
-        reference, scale = self.avatar_root_reference
-        eyes = evaluator.frames2d.eyes[frame : frame + 1]
-        motion = retargeter.solve(
-            evaluator.stick3d_at(frame)[None],
-            eyes,
-            root_motion=self._project.settings.root_motion,
-            reference_pelvis=reference,
-            height_scale=scale,
-        )
-        self._motion_cache[frame] = motion
-        return motion
-
     # -- what commands call (the only code that changes the project) -------------------------------
+    def keys_snapshot(self) -> dict[int, Pose]:
+        """Every key, frame -> pose (a copy; poses are immutable values)."""
+        return dict(self._keys)
+
+    @property
+    def gesture_id(self) -> int | None:
+        """The live gesture edits belong to (`gesture`), or None outside one."""
+        return self._gesture
+
+    @contextmanager
+    def gesture(self) -> Iterator[None]:
+        """Edits made inside are one live gesture of one control (a spin box held down, a
+        slider dragged): consecutive edits of the same kind merge into one undo step. Edits
+        outside a gesture never merge."""
+        outer = self._gesture
+        self._gesture_count += 1
+        self._gesture = self._gesture_count
+        try:
+            yield
+        finally:
+            self._gesture = outer
+
     def _invalidate(self, frames: Iterable[int] | None) -> None:
         self._sorted_keys = None
         self._pose_cache.clear()
-        self._motion_cache.clear()
-        self._motion_reference = None
+        self._avatar.invalidate()
         if frames is None or self._pending is None:
             self._pending = None
         else:
             self._pending.update(frames)
 
-    def _apply_keys(self, poses: Mapping[int, Pose | None]) -> None:
+    def write_keys(self, poses: Mapping[int, Pose | None]) -> None:
+        """Undo commands only: set frames to poses (None removes the key)."""
         keys = self._keys
         for frame, pose in poses.items():
             if pose is None:
@@ -321,9 +223,11 @@ class ProjectDocument(QObject):
         self._invalidate(poses.keys())
         self.changed.emit(Change(keys=frozenset(poses)))
 
-    def _apply_state(
+    def write_state(
         self, settings: Settings, keys: Mapping[int, Pose], changed: frozenset[int] | None
     ) -> None:
+        """Undo commands only: new settings and the whole key set (`changed`: the frames
+        whose keys differ, None for every frame)."""
         old = self._project.settings
         self._project.settings = settings
         self._project.keys = dict(keys)
@@ -340,194 +244,27 @@ class ProjectDocument(QObject):
         self._invalidate(changed)
         self.changed.emit(Change(keys=changed, settings=True))
 
-    def _apply_avatar(self, ref: AvatarRef | None) -> None:
+    def write_avatar(self, ref: AvatarRef | None) -> None:
+        """Undo commands only: the avatar reference (None: the default avatar)."""
         self._project.avatar = ref
-        self._motion_cache.clear()
-        self._motion_reference = None
+        self._avatar.invalidate()
         self.changed.emit(Change(avatar=True))
+
+    def _edit(
+        self,
+        text: str,
+        after: Mapping[int, Pose | None],
+        note: str = "",
+        merge: cmd.MergeId | None = None,
+    ) -> EditResult:
+        """Push one key edit (refused as unchanged when it changes nothing)."""
+        return self._push(cmd.KeysCommand(self, text, after, merge), note)
 
     def _push(self, command: cmd.DocumentCommand, note: str = "") -> EditResult:
         if command.is_noop():
-            return refused("Nothing changed.")
+            return UNCHANGED
         self._stack.push(command)
         return EditResult(True, note) if note else DONE
-
-    # -- edits of a pose ------------------------------------------------------------------------
-    def _check_frame(self, frame: int) -> str | None:
-        if not 0 <= int(frame) < self.frame_count:
-            return f"Frame {int(frame)} is outside the animation (0 to {self.frame_count - 1})."
-        return None
-
-    def _base_pose(self, frame: int) -> Pose:
-        """The pose an edit at `frame` starts from: the key there, else the in-between
-        (which becomes a key in the same command), else an empty figure."""
-        key = self._keys.get(frame)
-        if key is not None:
-            return key
-        if not self._keys:
-            return Pose()
-        return self.pose_at(frame)
-
-    def add_stroke(self, frame: int, points):
-        """Add a drawn stroke (N, 2), canvas units +y up, to the pose at `frame`. Returns the
-        engine's `core.strokes.StrokeResult`; when accepted, one command was pushed."""
-        from ..core.strokes import StrokeBuilder, StrokeResult
-
-        frame = int(frame)
-        problem = self._check_frame(frame)
-        if problem:
-            return StrokeResult(False, None, problem, self.pose_at(frame))
-        result = StrokeBuilder(self._base_pose(frame)).add(points)
-        if result.accepted:
-            self._stack.push(cmd.AddStrokeCommand(self, frame, result.part, result.pose))
-        return result
-
-    def move_point(self, frame: int, part: str, index: int, xy) -> EditResult:
-        """Move point `index` (0..4) of `part` to `xy` (2,), canvas units. Moving a limb's
-        point 0 or the torso's shoulder/pelvis keeps the figure joined (Pose.with_point)."""
-        frame = int(frame)
-        problem = self._check_frame(frame) or _check_part(part)
-        if problem:
-            return refused(problem)
-        if not 0 <= int(index) < 5:
-            return refused(f"Point {index} does not exist; a part has points 0 to 4.")
-        xy = np.asarray(xy, dtype=float).reshape(-1)
-        if xy.shape != (2,) or not np.all(np.isfinite(xy)):
-            return refused("The point must be two finite numbers.")
-        base = self._base_pose(frame)
-        if not base.has(part):
-            return refused(f"The {_words(part)} is not drawn on this frame.")
-        pose = base.with_point(part, int(index), xy)
-        return self._push(cmd.MovePointCommand(self, frame, part, int(index), pose))
-
-    def set_eyes(self, frame: int, eyes) -> EditResult:
-        """Where the eyes look, (2,) in [-1, 1] (clamped). Consecutive calls on one frame merge."""
-        frame = int(frame)
-        problem = self._check_frame(frame)
-        if problem:
-            return refused(problem)
-        eyes = np.asarray(eyes, dtype=float).reshape(-1)
-        if eyes.shape != (2,) or not np.all(np.isfinite(eyes)):
-            return refused("The eyes need two finite numbers.")
-        pose = self._base_pose(frame).with_eyes(eyes)
-        return self._push(cmd.SetEyesCommand(self, frame, pose))
-
-    def erase_part(self, frame: int, part: str) -> EditResult:
-        frame = int(frame)
-        problem = self._check_frame(frame) or _check_part(part)
-        if problem:
-            return refused(problem)
-        base = self._base_pose(frame)
-        if not base.has(part):
-            return refused(f"The {_words(part)} is not drawn on this frame.")
-        return self._push(cmd.ErasePartCommand(self, frame, part, base.without_part(part)))
-
-    def clear_pose(self, frame: int) -> EditResult:
-        """Remove every part at `frame` (the key stays, empty, with its head)."""
-        frame = int(frame)
-        problem = self._check_frame(frame)
-        if problem:
-            return refused(problem)
-        return self._push(cmd.ClearPoseCommand(self, frame, self._base_pose(frame).cleared()))
-
-    def swap_sides(self, frame: int, pair: str) -> EditResult:
-        """Swap left and right of "arms" or "legs" at `frame`."""
-        frame = int(frame)
-        problem = self._check_frame(frame)
-        if problem:
-            return refused(problem)
-        if pair not in _PAIRS:
-            return refused(f'"{pair}" is not a pair; use "arms" or "legs".')
-        pose = self._base_pose(frame).swapped(pair)
-        return self._push(cmd.SwapSidesCommand(self, frame, pair, pose))
-
-    def set_depth(self, frame: int, part: str, segment: int, flag: int) -> EditResult:
-        """Depth direction of one segment (0..3): 0 infer, +1 toward the viewer, -1 away."""
-        frame = int(frame)
-        problem = self._check_frame(frame) or _check_part(part)
-        if problem:
-            return refused(problem)
-        if not 0 <= int(segment) < N_SEGMENTS:
-            return refused(f"Segment {segment} does not exist; a part has segments 0 to 3.")
-        if int(flag) not in (-1, 0, 1):
-            return refused("The depth direction must be -1, 0 or 1.")
-        base = self._base_pose(frame)
-        if not base.has(part):
-            return refused(f"The {_words(part)} is not drawn on this frame.")
-        pose = base.with_depth(part, int(segment), int(flag))
-        return self._push(cmd.SetDepthCommand(self, frame, part, int(segment), pose))
-
-    # -- edits of keys -----------------------------------------------------------------------------
-    def add_key(self, frame: int) -> EditResult:
-        """Make the in-between at `frame` a key (an empty figure when there are no keys)."""
-        frame = int(frame)
-        problem = self._check_frame(frame)
-        if problem:
-            return refused(problem)
-        if frame in self._keys:
-            return refused(f"Frame {frame} is already a key.")
-        return self._push(cmd.AddKeyCommand(self, frame, self._base_pose(frame)))
-
-    def delete_keys(self, frames: Iterable[int]) -> EditResult:
-        frames = sorted({int(f) for f in frames} & self._keys.keys())
-        if not frames:
-            return refused("There is no key to delete there.")
-        return self._push(cmd.DeleteKeysCommand(self, frames))
-
-    def move_key(self, src: int, dst: int) -> EditResult:
-        """Move one key; a key already on `dst` is replaced (undo brings it back)."""
-        src, dst = int(src), int(dst)
-        return self._move({src: dst})
-
-    def move_keys(self, frames: Iterable[int], delta: int) -> EditResult:
-        """Move keys by `delta` frames together; keys they land on are replaced."""
-        frames = sorted({int(f) for f in frames})
-        return self._move({f: f + int(delta) for f in frames})
-
-    def _move(self, moves: dict[int, int]) -> EditResult:
-        missing = [src for src in moves if src not in self._keys]
-        if missing:
-            return refused(f"Frame {missing[0]} is not a key.")
-        if not moves or all(src == dst for src, dst in moves.items()):
-            return refused("Nothing changed.")
-        outside = [dst for dst in moves.values() if not 0 <= dst < self.frame_count]
-        if outside:
-            return refused(
-                f"Frame {outside[0]} is outside the animation (0 to {self.frame_count - 1})."
-            )
-        replaced = sorted(set(moves.values()) & (self._keys.keys() - moves.keys()))
-        note = _replaced_note(replaced)
-        return self._push(cmd.MoveKeysCommand(self, moves), note)
-
-    def duplicate_key(self, src: int, dst: int) -> EditResult:
-        """A copy of the key at `src` on `dst`; a key already on `dst` is replaced."""
-        src, dst = int(src), int(dst)
-        if src not in self._keys:
-            return refused(f"Frame {src} is not a key.")
-        problem = self._check_frame(dst)
-        if problem:
-            return refused(problem)
-        if src == dst:
-            return refused("A key cannot be duplicated onto itself.")
-        note = _replaced_note([dst] if dst in self._keys else [])
-        return self._push(cmd.DuplicateKeyCommand(self, src, dst), note)
-
-    def paste_keys(self, poses: Mapping[int, Pose]) -> EditResult:
-        """Put poses on frames as keys (replacing keys there). Frames outside the animation
-        are left out, and the reason says so."""
-        inside = {int(f): p for f, p in poses.items() if 0 <= int(f) < self.frame_count}
-        for pose in inside.values():
-            if not isinstance(pose, Pose):
-                return refused("Only poses can be pasted as keys.")
-        dropped = len(poses) - len(inside)
-        if not inside:
-            return refused("The pasted keys would all be outside the animation.")
-        note = (
-            f"{dropped} key{'s' if dropped > 1 else ''} past the end of the animation left out."
-            if dropped
-            else ""
-        )
-        return self._push(cmd.PasteKeysCommand(self, inside), note)
 
     # -- settings and avatar -----------------------------------------------------------------------
     def set_settings(self, **changes) -> EditResult:
@@ -535,9 +272,9 @@ class ProjectDocument(QObject):
         Raises ValueError for an unknown setting or a bad value. A new fps keeps the
         animation's timing (keys and duration rescaled, see `core.project.settings_outcome`);
         a shorter duration drops the keys past its end (undo restores them). Consecutive
-        fps (or duration) changes merge into one command."""
+        fps (or duration) changes merge into one command only within one `gesture`."""
         if not changes:
-            return refused("Nothing changed.")
+            return UNCHANGED
         command = cmd.SetSettingsCommand(self, changes)
         dropped = len(command.keys_before) - len(command.keys_after)
         note = f"{dropped} key{'s' if dropped > 1 else ''} removed." if dropped > 0 else ""
@@ -548,14 +285,20 @@ class ProjectDocument(QObject):
         refused with the reason and the old avatar stays."""
         if path is None:
             return self._push(cmd.SetAvatarCommand(self, None))
-        path = Path(path).expanduser().absolute()
-        api = self._avatar_api()
-        ref = AvatarRef(str(path), {})
-        try:
-            self._humanoid(api, ref)
-        except api.AvatarError as error:
-            return refused(str(error))
+        ref = AvatarRef(str(Path(path).expanduser().absolute()), {})
+        problem = self._avatar_problem(ref)
+        if problem:
+            return refused(problem)
         return self._push(cmd.SetAvatarCommand(self, ref))
+
+    def _avatar_problem(self, ref: AvatarRef) -> str | None:
+        from ..io.avatar import AvatarError  # scipy and pygltflib: not at start-up
+
+        try:
+            self._avatar.check(ref)
+        except AvatarError as error:
+            return str(error)
+        return None
 
     def set_mapping(self, overrides: Mapping[str, list[str] | None]) -> EditResult:
         """Override roles' joint chains: {role: [joint names]}. Roles not named keep their
@@ -571,13 +314,15 @@ class ProjectDocument(QObject):
                 mapping[str(role)] = [str(n) for n in names]
             else:
                 mapping.pop(str(role), None)
-        api = self._avatar_api()
         new_ref = AvatarRef(ref.path, mapping)
-        try:
-            self._humanoid(api, new_ref)
-        except api.AvatarError as error:
-            return refused(str(error))
-        return self._push(cmd.SetMappingCommand(self, new_ref))
+        problem = self._avatar_problem(new_ref)
+        if problem:
+            return refused(problem)
+        return self._push(
+            cmd.SetAvatarCommand(
+                self, new_ref, "Override Mapping" if new_ref.mapping else "Reset Mapping"
+            )
+        )
 
     # -- files -------------------------------------------------------------------------------------
     def _reset(
@@ -588,31 +333,22 @@ class ProjectDocument(QObject):
         if read_from is not None:
             project = with_absolute_avatar(project, read_from)
         self._stack.clear()
-        self._exit_settled = False
-        self._autosave_timer.start()
+        self.autosave.restart()
         self._project = project
         self._file_path = path
         self._forced_dirty = dirty
         self._evaluator = None
         self._pending = set()
         self._invalidate(None)
-        self._avatar_state = None
+        self._avatar.reload()
         self._warnings = []
-        self._avatar_error = None
         self._check_avatar_file()
         self.changed.emit(Change.everything())
 
     def _check_avatar_file(self) -> None:
-        ref = self._project.avatar
-        if ref is None:
+        if self._project.avatar is None:
             return
-        path = resolve_avatar_path(ref, self._file_path)
-        if path.is_file():
-            self._resolved_avatar()
-            problem = self._avatar_error
-        else:
-            problem = f"The avatar file {path} was not found."
-            self._avatar_error = problem
+        problem = self._avatar.error
         if problem:
             self._warn(
                 f"{problem} The default avatar is shown; the project keeps its reference to "
@@ -625,7 +361,6 @@ class ProjectDocument(QObject):
 
     def new(self) -> None:
         """An empty, untitled project (the current autosave is discarded)."""
-        self._autosave.discard()
         self._reset(Project(), None, dirty=False)
 
     def open(self, path: str | os.PathLike) -> None:
@@ -633,7 +368,6 @@ class ProjectDocument(QObject):
         or unusable avatar file opens on the default avatar with a warning."""
         path = Path(path).absolute()
         project = read_project(path)
-        self._autosave.discard()
         self._reset(project, path, dirty=False, read_from=path)
 
     def save(self, path: str | os.PathLike | None = None) -> Path:
@@ -649,7 +383,7 @@ class ProjectDocument(QObject):
         write_project(self._project_for(target), target, backup=True)
         self._file_path = target
         self._forced_dirty = False
-        self._autosave.discard()
+        self.autosave.saved()
         was_clean = self._stack.isClean()
         self._stack.setClean()
         if was_clean:  # no cleanChanged from Qt: say so ourselves
@@ -663,84 +397,16 @@ class ProjectDocument(QObject):
     def _on_clean_changed(self, _clean: bool) -> None:
         self.changed.emit(Change(file=True))
 
-    # -- autosave and recovery ---------------------------------------------------------------------
-    @property
-    def autosave_path(self) -> Path:
-        """Where this document autosaves (in the user's data folder)."""
-        return self._autosave.path
-
-    def _autosave_tick(self) -> None:
-        if self.is_dirty:
-            self.autosave_now()
-
-    def autosave_now(self) -> Path | None:
-        """Write the autosave now (never over the user's file). Returns its path, or None
-        when it failed (the reason is in `last_autosave_error`; editing goes on)."""
-        try:
-            path = self._autosave.save(self._project, self._file_path)
-        except (OSError, ValueError) as error:
-            self.last_autosave_error = str(error)
-            return None
-        self.last_autosave_error = None
-        return path
-
-    def discard_recovery(self) -> None:
-        """A clean exit (the user saved or chose to discard): delete this document's autosave
-        and stop autosaving (until `new`, `open` or `recover`)."""
-        self._exit_settled = True
-        self._autosave_timer.stop()
-        self._autosave.discard()
-
-    def _on_about_to_quit(self) -> None:
-        """The application quits. Unless the window already settled it (saved, or
-        `discard_recovery` after the user chose Discard), unsaved work is autosaved and kept
-        for recovery rather than lost: a quit that skipped the window (a logout, a signal)
-        is not a clean exit."""
-        if self.is_dirty and not self._exit_settled:
-            self.autosave_now()
-        else:
-            self.discard_recovery()
-
-    @staticmethod
-    def find_recovered(
-        autosave_dir: str | os.PathLike | None = None,
-    ) -> list[_autosave.RecoveredProject]:
-        """Autosaves left by sessions that did not exit cleanly, newest first."""
-        return _autosave.find_recovered(Path(autosave_dir) if autosave_dir is not None else None)
-
-    @staticmethod
-    def discard_recovered(entry: _autosave.RecoveredProject) -> None:
-        _autosave.discard_recovered(entry)
-
-    def recover(self, entry: _autosave.RecoveredProject) -> None:
+    # -- recovery --------------------------------------------------------------------------------
+    def recover(self, entry: RecoveredProject) -> None:
         """Open a recovered autosave: the project it holds, under its original file name
         (not written until the user saves), dirty. Raises StickFileError when the autosave
         itself is unreadable (the document is unchanged). The old autosave files are
         replaced by this document's own at once."""
         project = read_project(entry.autosave_path)
-        self._autosave.discard()
         self._reset(project, entry.original_path, dirty=True, read_from=entry.autosave_path)
-        _autosave.discard_recovered(entry)
-        self.autosave_now()
-
-
-def _check_part(part: str) -> str | None:
-    if part not in PART_INDEX:
-        return f'"{part}" is not a part; use one of {", ".join(PART_NAMES)}.'
-    return None
-
-
-def _words(part: str) -> str:
-    return part.replace("_", " ")
-
-
-def _replaced_note(frames: list[int]) -> str:
-    if not frames:
-        return ""
-    listed = ", ".join(str(f) for f in frames)
-    if len(frames) == 1:
-        return f"Replaced the key on frame {listed}."
-    return f"Replaced the keys on frames {listed}."
+        discard_recovered(entry)
+        self.autosave.save_now()
 
 
 __all__ = ["ProjectDocument", "Change", "EditResult", "StickFileError"]

@@ -9,13 +9,13 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from ..core.rig_facing import face_viewer
 from ..core.mapping import (
     Mapping,
     NotHumanoidError,
     apply_overrides,
     find_humanoid,
 )
+from ..core.rig_facing import face_viewer
 from ..core.skeleton import Avatar
 from .limits import UnreadableFile, read_head, shown, warnings_to_log
 

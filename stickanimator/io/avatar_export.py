@@ -1,7 +1,8 @@
 """The avatar part of the frames export and the `inspect` report, as plain dicts and text.
 
-The CLI (`stickanimator inspect`, `export -o frames.json --avatar FILE`) and the frames
-exporter call these; the JSON layout is the "avatar" object of CONVENTIONS.md.
+`document.avatar_session.AvatarSession.frames_section` (the app's and the CLI's frames
+export) and `stickanimator inspect` call these; the JSON layout is the "avatar" object of
+CONVENTIONS.md.
 """
 
 from __future__ import annotations
@@ -10,11 +11,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.mapping import ROLES, Mapping, parse_name
-from ..core.retarget import AvatarMotion, Retargeter, root_reference
+from ..core.anatomy import PAIRS, ROLE_NAMES
+from ..core.mapping import Mapping, parse_name
+from ..core.retarget import AvatarMotion
 from ..core.skeleton import Avatar
-from .avatar import AvatarError, default_avatar, load_humanoid
-from .stickfile import resolve_avatar_path
+from .avatar import load_humanoid
 
 _DIGITS = 7
 
@@ -39,82 +40,11 @@ def _rounded(array) -> list:
     return np.round(np.asarray(array, dtype=float), _DIGITS).tolist()
 
 
-def frames_avatar_section(
-    anim, avatar_path=None, frames: slice | None = None, stick3d=None, error=None, warn=None
-) -> dict:
-    """The frames export's "avatar" part for an `api.Animation`.
-
-    The avatar is `avatar_path` (--avatar) if given, else the project's avatar (its path
-    relative to the project file, with the project's mapping overrides), else the default.
-    A project avatar that cannot be used falls back to the default, as in the app, and
-    `warn(sentence)` is told; an `avatar_path` that cannot be used is an error. `stick3d`
-    (F, 5, 5, 3) is the whole animation; `frames` selects the exported range. Root motion is
-    measured as in the app's view (`core.retarget.root_reference`, over the whole animation),
-    so any range exports the same poses the view shows. Raises AvatarError, or `error` with
-    the same sentence when given."""
-    stick3d = anim.stick3d() if stick3d is None else np.asarray(stick3d, dtype=float)
-    sel = frames if frames is not None else slice(None)
-    ref = getattr(anim.project, "avatar", None)
-    try:
-        if avatar_path is not None:
-            avatar, mapping = load_humanoid(Path(avatar_path))
-        elif ref is not None:
-            try:
-                avatar, mapping = load_humanoid(
-                    resolve_avatar_path(ref, anim.path), dict(ref.mapping or {}) or None
-                )
-            except AvatarError as exc:
-                if warn is None:
-                    raise
-                warn(f"{exc} Exported on the default avatar instead.")
-                avatar, mapping = load_humanoid(default_avatar())
-        else:
-            avatar, mapping = load_humanoid(default_avatar())
-    except AvatarError as exc:
-        if error is None:
-            raise
-        raise error(str(exc)) from None
-    return solved_avatar_section(
-        avatar,
-        mapping,
-        Retargeter(avatar, mapping),
-        stick3d,
-        anim.frames2d().eyes,
-        sorted(anim.project.keys),
-        bool(anim.settings.root_motion),
-        sel,
-    )
-
-
-def solved_avatar_section(
-    avatar: Avatar,
-    mapping: Mapping,
-    retargeter: Retargeter,
-    stick3d: np.ndarray,
-    eyes: np.ndarray,
-    key_frames,
-    root_motion: bool,
-    frames: slice,
-) -> dict:
-    """The "avatar" part for an avatar already loaded (the app passes its document's): the
-    whole animation's stick3d (F, 5, 5, 3) and eyes (F, 2), solved on `frames` with root
-    motion measured as in the view (`core.retarget.root_reference`)."""
-    reference, scale = root_reference(stick3d, retargeter, key_frames)
-    motion = retargeter.solve(
-        stick3d[frames],
-        np.asarray(eyes, dtype=float)[frames],
-        root_motion=root_motion,
-        reference_pelvis=reference,
-        height_scale=scale,
-    )
-    return avatar_frames_section(avatar, motion, mapping)
-
-
 def mirrored_labels(avatar: Avatar, mapping: Mapping) -> bool:
     """True when the joints mapped as left are named as right ones (Bob.md5mesh)."""
     sides = [
         parse_name(avatar.skeleton.names[getattr(mapping, role)[0]]).side
-        for role in ("left_arm", "left_leg")
+        for role in (PAIRS["arms"][0], PAIRS["legs"][0])
     ]
     return all(side == "right" for side in sides)
 
@@ -123,7 +53,7 @@ def rest_pose_kind(avatar: Avatar, mapping: Mapping) -> tuple[str, float]:
     """("T-pose" | "A-pose" | "other", mean degrees of the arms below horizontal)."""
     pos = avatar.skeleton.rest_world_positions()
     angles = []
-    for role in ("left_arm", "right_arm"):
+    for role in PAIRS["arms"]:
         chain = list(getattr(mapping, role))
         d = pos[chain[-1]] - pos[chain[0]]
         angles.append(np.degrees(np.arctan2(-d[1], np.hypot(d[0], d[2]))))
@@ -133,19 +63,11 @@ def rest_pose_kind(avatar: Avatar, mapping: Mapping) -> tuple[str, float]:
     return kind, angle
 
 
-def inspect_report(
-    path, error: type[Exception] | None = None, overrides: dict | None = None
-) -> tuple[str, dict]:
+def inspect_report(path, overrides: dict | None = None) -> tuple[str, dict]:
     """(human-readable text, JSON-ready dict) describing an avatar's detected mapping.
 
-    Raises AvatarError (one sentence naming the file) when it cannot be used, or `error`
-    with the same sentence when given (the CLI passes its BadInput)."""
-    try:
-        avatar, mapping = load_humanoid(path, overrides)
-    except AvatarError as exc:
-        if error is None:
-            raise
-        raise error(str(exc)) from None
+    Raises AvatarError (one sentence naming the file) when it cannot be used."""
+    avatar, mapping = load_humanoid(path, overrides)
     sk = avatar.skeleton
     kind, angle = rest_pose_kind(avatar, mapping)
     pos = sk.rest_world_positions()
@@ -175,14 +97,14 @@ def inspect_report(
         f"{avatar.vertex_count} vertices",
         f"rest pose: {kind} (arms {angle:.0f} degrees below horizontal); limbs found by {how.get(mapping.method, mapping.method)}",
     ]
-    width = max(len(r) for r in ROLES)
-    lines += [f"  {role:<{width}}  {' > '.join(names[role])}" for role in ROLES]
+    width = max(len(r) for r in ROLE_NAMES)
+    lines += [f"  {role:<{width}}  {' > '.join(names[role])}" for role in ROLE_NAMES]
     if mapping.confidence:
-        data["confidence"] = {r: round(mapping.confidence.get(r, 0.0), 2) for r in ROLES}
-        data["reasons"] = {r: mapping.reasons.get(r, "") for r in ROLES}
+        data["confidence"] = {r: round(mapping.confidence.get(r, 0.0), 2) for r in ROLE_NAMES}
+        data["reasons"] = {r: mapping.reasons.get(r, "") for r in ROLE_NAMES}
         lines += [
             f"  {role:<{width}}  {mapping.confidence.get(role, 0.0):.0%} sure: {mapping.reasons.get(role, '')}"
-            for role in ROLES
+            for role in ROLE_NAMES
         ]
     if avatar.turned_degrees % 360:
         data["turned_degrees"] = round(avatar.turned_degrees, 1)

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import ctypes
 import logging
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from PySide6.QtCore import QEvent, QPointF, Qt, Signal
@@ -24,9 +25,17 @@ from PySide6.QtWidgets import QWidget
 
 from ..resources import resource_path
 
+if TYPE_CHECKING:
+    from ..core.mapping import Mapping
+    from ..core.retarget import AvatarMotion
+    from ..core.skeleton import Avatar
+    from ..document.change import Change
+    from ..document.document import ProjectDocument
+    from .state import EditorState
+
 log = logging.getLogger(__name__)
 
-GL = None  # the OpenGL.GL module, imported in initializeGL
+GL: Any = None  # the OpenGL.GL module, imported in initializeGL
 
 #: skeleton overlay colours per role (RGBA 0..1): the limb a chain follows
 ROLE_COLOURS = {
@@ -96,21 +105,15 @@ def four_influences(joints: np.ndarray, weights: np.ndarray) -> tuple[np.ndarray
     return joints.astype(np.float32), weights.astype(np.float32)
 
 
-def role_of_joints(mapping, n_joints: int) -> list[str | None]:
-    """For each joint, the role (torso, left_arm, ...) whose chain holds it, from a
-    `core.mapping.Mapping` (its `chains()`) or a plain dict role -> joint indices."""
+def role_of_joints(mapping: Mapping | None, n_joints: int) -> list[str | None]:
+    """For each joint, the role (torso, left_arm, ...) whose chain holds it."""
     roles: list[str | None] = [None] * n_joints
     if mapping is None:
         return roles
-    chains = mapping.chains() if callable(getattr(mapping, "chains", None)) else mapping
-    if not hasattr(chains, "items"):
-        return roles
-    for role, joints in chains.items():
-        if joints is None:
-            continue
-        for j in np.atleast_1d(np.asarray(joints)).tolist():
-            if isinstance(j, int | np.integer) and 0 <= int(j) < n_joints:
-                roles[int(j)] = str(role)
+    for role, joints in mapping.chains().items():
+        for j in joints:
+            if 0 <= j < n_joints:
+                roles[j] = role
     return roles
 
 
@@ -231,13 +234,9 @@ def _shader_source(name: str, defines: dict | None = None) -> str:
     return text
 
 
-def joint_world(motion) -> np.ndarray:
-    """(J, 4, 4) world matrices of the avatar's joints from the document's answer for one
-    frame (a `core.retarget.AvatarMotion` with F = 1, or the matrices themselves)."""
-    if hasattr(motion, "world_matrices"):
-        world = np.asarray(motion.world_matrices)
-        return world[0] if world.ndim == 4 else world  # AvatarMotion of one frame
-    return np.asarray(motion)
+def joint_world(motion: AvatarMotion) -> np.ndarray:
+    """(J, 4, 4) world matrices of the avatar's joints from an `AvatarMotion` of one frame."""
+    return np.asarray(motion.world_matrices[0])
 
 
 class AvatarRenderer:
@@ -247,7 +246,7 @@ class AvatarRenderer:
     methods run with the target's context current."""
 
     def __init__(self) -> None:
-        self.avatar = None
+        self.avatar: Avatar | None = None
         self._avatar_dirty = True
         self._meshes: list[_MeshBuffers] = []
         self._skin: list[np.ndarray] = []  # per mesh (J, 4, 4) float32, for the current frame
@@ -264,7 +263,7 @@ class AvatarRenderer:
         self.front_view()
 
     # -- scene -----------------------------------------------------------------------------
-    def set_avatar(self, avatar, mapping) -> None:
+    def set_avatar(self, avatar: Avatar | None, mapping: Mapping | None) -> None:
         """Show `avatar` (a `core.skeleton.Avatar`, or None for nothing) with its role
         mapping (for the overlay's colours), from the front; its pose comes with
         `set_world`."""
@@ -288,9 +287,9 @@ class AvatarRenderer:
     def set_world(self, world: np.ndarray) -> None:
         """Pose the avatar: (J, 4, 4) world matrices of its joints."""
         self.joint_positions = world[:, :3, 3].copy()
+        meshes = self.avatar.meshes if self.avatar is not None else []
         self._skin = [
-            np.ascontiguousarray((world @ mesh.inverse_bind).astype(np.float32))
-            for mesh in self.avatar.meshes
+            np.ascontiguousarray((world @ mesh.inverse_bind).astype(np.float32)) for mesh in meshes
         ]
 
     # -- camera ----------------------------------------------------------------------------
@@ -354,6 +353,7 @@ class AvatarRenderer:
         self._draw(*self.matrices(aspect))
 
     def _upload_avatar(self) -> None:
+        assert self.avatar is not None  # paint() draws nothing without one
         for buffers in self._meshes:
             buffers.delete()
         self._meshes = []
@@ -387,9 +387,11 @@ class AvatarRenderer:
         colours = np.tile([0.55, 0.57, 0.6, 1.0], (len(positions), 1))
         axis = np.isclose(np.repeat(ticks, 4)[: len(positions)], 0.0)
         colours[axis] = [0.35, 0.37, 0.42, 1.0]
+        assert self._grid is not None  # made in initialize_gl
         self._grid.set(positions, colours)
 
-    def _draw(self, view, projection) -> None:
+    def _draw(self, view: np.ndarray, projection: np.ndarray) -> None:
+        assert self._grid is not None  # made in initialize_gl
         GL.glEnable(GL.GL_DEPTH_TEST)
         GL.glEnable(GL.GL_BLEND)
         GL.glBlendFunc(GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA)
@@ -418,10 +420,13 @@ class AvatarRenderer:
             self._draw_skeleton(view, projection)
         GL.glBindVertexArray(0)
 
-    def _draw_skeleton(self, view, projection) -> None:
+    def _draw_skeleton(self, view: np.ndarray, projection: np.ndarray) -> None:
+        assert self.avatar is not None and self._bones is not None  # paint() checked
         parents = self.avatar.skeleton.parents
         children = np.flatnonzero(parents >= 0)
-        colours = np.array([ROLE_COLOURS.get(r, UNMAPPED) for r in self.roles] or [UNMAPPED])
+        colours = np.array(
+            [ROLE_COLOURS.get(r, UNMAPPED) if r else UNMAPPED for r in self.roles] or [UNMAPPED]
+        )
         segments = np.empty((2 * len(children), 3))
         segments[0::2] = self.joint_positions[parents[children]]
         segments[1::2] = self.joint_positions[children]
@@ -462,7 +467,7 @@ class AvatarView(QOpenGLWindow):
     #: files dropped on the view (a native window: its drops do not reach the main window)
     filesDropped = Signal(list)
 
-    def __init__(self, state, parent=None) -> None:
+    def __init__(self, state: EditorState, parent: QWidget | None = None) -> None:
         super().__init__(QOpenGLWindow.UpdateBehavior.NoPartialUpdate)
         self.setFormat(surface_format())
         # keyboard focus stays with the widgets, so the window's shortcuts keep working
@@ -472,7 +477,7 @@ class AvatarView(QOpenGLWindow):
         self.widget.setAccessibleName("Avatar view")
         self.widget.setFocusPolicy(Qt.FocusPolicy.NoFocus)
         self._state = state
-        self._doc = None
+        self._doc: ProjectDocument | None = None
         self._gl_ready = False
         self.renderer = AvatarRenderer()
         self._mouse: QPointF | None = None
@@ -481,28 +486,31 @@ class AvatarView(QOpenGLWindow):
         state.frameChanged.connect(self._on_frame)
 
     # -- document --------------------------------------------------------------------------
-    def set_document(self, doc) -> None:
+    def set_document(self, doc: ProjectDocument) -> None:
         if self._doc is not None:
             self._doc.changed.disconnect(self._on_changed)
         self._doc = doc
         doc.changed.connect(self._on_changed)
         self._load_avatar()
 
-    def _on_changed(self, change) -> None:
-        if change is None or getattr(change, "avatar", False):
+    def _on_changed(self, change: Change) -> None:
+        if change.avatar:
             self._load_avatar()
-        else:
+        elif change.poses_changed:
             self._update_pose()
 
     def _on_frame(self, _frame: int) -> None:
         self._update_pose()
 
     def _load_avatar(self) -> None:
-        self.renderer.set_avatar(self._doc.avatar, self._doc.avatar_mapping)
+        if self._doc is None:
+            return
+        session = self._doc.avatar_session
+        self.renderer.set_avatar(session.avatar, session.mapping)
         self._update_pose()
         self.update()
 
-    def show_motion(self, motion) -> None:
+    def show_motion(self, motion: AvatarMotion) -> None:
         """Show a pose the document does not hold yet (a drag preview); the next frame or
         document change shows the document's again."""
         if motion is not None and self.renderer.avatar is not None:
@@ -514,7 +522,7 @@ class AvatarView(QOpenGLWindow):
     def _update_pose(self) -> None:
         if self._doc is None or self.renderer.avatar is None:
             return
-        motion = self._doc.avatar_motion_at(self._state.frame)
+        motion = self._doc.avatar_session.motion_at(self._state.frame)
         if motion is None:
             return
         self._set_world(joint_world(motion))

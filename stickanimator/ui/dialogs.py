@@ -8,6 +8,7 @@ import logging
 import sys
 import time
 import traceback
+from typing import TYPE_CHECKING
 
 from PySide6.QtCore import Qt
 from PySide6.QtWidgets import (
@@ -27,7 +28,21 @@ from PySide6.QtWidgets import (
     QWidget,
 )
 
+from ..core.anatomy import (
+    DURATION_MAX,
+    DURATION_MIN,
+    FPS_MAX,
+    FPS_MIN,
+    INTERPOLATIONS,
+    PROPORTION_PRESETS,
+    ROLE_NAMES,
+    label,
+)
 from ..resources import resource_path
+
+if TYPE_CHECKING:
+    from ..core.mapping import Mapping
+    from ..core.skeleton import Avatar
 
 log = logging.getLogger("stickanimator")
 
@@ -203,29 +218,30 @@ class GuideDialog(QDialog):
         layout.addWidget(buttons)
 
 
-def mapping_rows(avatar, mapping) -> list[tuple[str, str]]:
+def mapping_rows(avatar: Avatar, mapping: Mapping) -> list[tuple[str, str]]:
     """(role, joint names) rows for the mapping table, from a role -> joint indices mapping."""
     from .avatar_view import role_of_joints
 
     names = list(avatar.skeleton.names)
     roles = role_of_joints(mapping, len(names))
-    order = ("torso", "head", "left_arm", "right_arm", "left_leg", "right_leg")
+    # the head's row after the torso's: the body from the middle outwards
+    order = sorted(ROLE_NAMES, key=lambda role: (role not in ("torso", "head"), role != "torso"))
     rows = []
     for role in order:
         joints = [names[j] for j, r in enumerate(roles) if r == role]
-        rows.append((role.replace("_", " "), " → ".join(joints) if joints else "(not found)"))
+        rows.append((label(role), " → ".join(joints) if joints else "(not found)"))
     return rows
 
 
 class MappingDialog(QDialog):
     """The role -> joint chains the app found in an avatar, so the user sees what drives what."""
 
-    def __init__(self, avatar, mapping, parent=None) -> None:
+    def __init__(self, avatar: Avatar, mapping: Mapping, parent: QWidget | None = None) -> None:
         super().__init__(parent)
         self.setWindowTitle("Avatar Mapping")
         self.resize(640, 320)
         rows = mapping_rows(avatar, mapping)
-        title = getattr(avatar, "name", "") or "the avatar"
+        title = avatar.name or "the avatar"
         label = QLabel(
             f"<b>{html.escape(str(title))}</b>: {avatar.skeleton.n_joints} joints. "
             "Each stick part drives this chain of joints:"
@@ -254,11 +270,11 @@ class SettingsDialog(QDialog):
 
     def __init__(self, settings, parent=None) -> None:
         super().__init__(parent)
-        from ..core.project import INTERPOLATIONS, PROPORTION_PRESETS
-
         self.setWindowTitle("Project Settings")
-        self.fps = QSpinBox(minimum=1, maximum=240, value=settings.fps)
-        self.duration = QSpinBox(minimum=1, maximum=1_000_000, value=settings.duration_frames)
+        self.fps = QSpinBox(minimum=FPS_MIN, maximum=FPS_MAX, value=settings.fps)
+        self.duration = QSpinBox(
+            minimum=DURATION_MIN, maximum=DURATION_MAX, value=settings.duration_frames
+        )
         self.duration.setSuffix(" frames")
         self.interpolation = QComboBox()
         self.interpolation.addItems(INTERPOLATIONS)

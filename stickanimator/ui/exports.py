@@ -10,6 +10,11 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from ..core.retarget import AvatarMotion
+    from ..document.document import ProjectDocument
 
 Progress = Callable[[float], bool]
 
@@ -19,28 +24,14 @@ class Export:
     label: str  # menu text
     pattern: str  # file dialog filter
     suffix: str
-    run: Callable[[object, Path, Progress], bool]
+    run: Callable[[ProjectDocument, Path, Progress], bool]
 
 
-def document_motion(doc, frames: slice | None = None):
-    """The avatar's `core.retarget.AvatarMotion` on `frames` (default all) for the avatar
-    the document shows, or None without an avatar. The one place exports get the motion of
-    every frame from the document: after the AvatarSession lands this asks it instead."""
-    from ..io.export_motion import solve_motion
-
-    retargeter = doc.avatar_retargeter
-    if retargeter is None:
-        return None
-    return solve_motion(
-        doc.avatar,
-        doc.avatar_mapping,
-        retargeter,
-        doc.stick3d,
-        doc.frames2d.eyes,
-        doc.key_frames(),
-        doc.settings.root_motion,
-        frames if frames is not None else slice(0, doc.frame_count),
-    )
+def document_motion(doc: ProjectDocument, frames: slice | None = None) -> AvatarMotion | None:
+    """The avatar's motion on `frames` (default all) for the avatar the document shows (the
+    default one when the project's cannot be loaded, as in the view), or None without an
+    avatar: the document's AvatarSession solves it, as for the view and the CLI."""
+    return doc.avatar_session.motion(frames if frames is not None else slice(0, doc.frame_count))
 
 
 def _scaled(progress: Progress, lo: float, hi: float) -> Progress:
@@ -60,7 +51,11 @@ def export_frames_json(doc, path: Path, progress: Progress) -> bool:
     if not progress(0.35):
         return False
     motion = document_motion(doc)
-    avatar = None if motion is None else avatar_section(doc.avatar, motion, doc.avatar_mapping)
+    avatar = (
+        None
+        if motion is None
+        else avatar_section(doc.avatar_session.avatar, motion, doc.avatar_session.mapping)
+    )
     if not progress(0.6):
         return False
     document = frames_document(doc.settings.fps, frames2d, stick3d, None, avatar)
@@ -87,7 +82,12 @@ def export_gltf(doc, path: Path, progress: Progress) -> bool:
     if not progress(0.3):
         return False
     return write_animated_gltf(
-        path, doc.avatar, motion, doc.settings.fps, doc.display_name, _scaled(progress, 0.3, 1.0)
+        path,
+        doc.avatar_session.avatar,
+        motion,
+        doc.settings.fps,
+        doc.display_name,
+        _scaled(progress, 0.3, 1.0),
     )
 
 
@@ -100,7 +100,7 @@ def export_avatar_bvh(doc, path: Path, progress: Progress) -> bool:
     motion = _needs_avatar(doc)
     if not progress(0.5):
         return False
-    data = avatar_bvh(doc.avatar.skeleton, motion, doc.settings.fps)
+    data = avatar_bvh(doc.avatar_session.avatar.skeleton, motion, doc.settings.fps)
     if not progress(0.8):
         return False
     write_bvh(path, data)
@@ -141,7 +141,7 @@ def document_pictures(doc, view: str, size: tuple[int, int], frames: slice | Non
 
     def avatars():
         no_gl = "the avatar cannot be drawn: this computer offers no OpenGL 3.3"
-        return render.avatar_pictures(doc, sel, size, no_gl, ValueError)
+        return render.avatar_pictures(doc, sel, size, no_gl)
 
     if view == "stick":
         return sticks()

@@ -1,7 +1,7 @@
 """`stickanimator render`: one frame of a project's avatar as a PNG, drawn offscreen by the
 viewport's own `AvatarRenderer` (lit, on the ground grid, the default front camera).
 
-The pose comes from the document (`ProjectDocument.open`, `avatar_motion_at`), so a render
+The pose comes from the document's avatar session (`AvatarSession.motion_at`), so a render
 shows exactly what the app's 3D view shows at that frame. Qt needs a display for OpenGL here
 (its offscreen platform has none): without one this says so in one sentence instead of letting
 Qt abort the process.
@@ -16,12 +16,19 @@ import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import TYPE_CHECKING
 
+import numpy as np
 from PySide6.QtCore import qInstallMessageHandler
 from PySide6.QtGui import QGuiApplication, QImage, QOffscreenSurface, QOpenGLContext
 from PySide6.QtOpenGL import QOpenGLFramebufferObject, QOpenGLFramebufferObjectFormat
 
 from .avatar_view import AvatarRenderer, joint_world, surface_format
+
+if TYPE_CHECKING:
+    from ..core.mapping import Mapping
+    from ..core.skeleton import Avatar
+    from ..document.document import ProjectDocument
 
 log = logging.getLogger(__name__)
 
@@ -35,51 +42,55 @@ SAMPLES = 4
 _created_app: QGuiApplication | None = None
 
 
+class RenderError(Exception):
+    """A render that cannot be made (the frame, the avatar, the output, no OpenGL); str is
+    one sentence for the user."""
+
+
 def render_png(
     project: str | os.PathLike,
     frame: int,
     output: str | os.PathLike,
     size: tuple[int, int] = DEFAULT_SIZE,
-    error: type[Exception] = ValueError,
 ) -> Path:
     """Write `output`, a `size` = (width, height) pixel PNG of the project's avatar posed at
-    `frame` (0..duration-1). Raises `error` with one sentence for bad input (the project,
-    its avatar, the frame, the output) and when no display with OpenGL 3.3 is available."""
+    `frame` (0..duration-1), as the app's 3D view shows it (the document's avatar session).
+    Raises io.stickfile.StickFileError for a project that cannot be read, and RenderError
+    (one sentence) for its avatar, the frame, the output, and when no display with OpenGL 3.3
+    is available."""
     output = Path(output)
     width, height = size
     with _quiet_qt():
         app = _application()
-        doc = _open_document(project, error)
+        doc = _open_document(project)
         try:
             if not 0 <= frame < doc.frame_count:
-                raise error(
+                raise RenderError(
                     f"--frame {frame} is outside the animation's frames 0..{doc.frame_count - 1}"
                 )
-            if doc.avatar_error:
-                raise error(f"{project}: {doc.avatar_error}")
-            motion = doc.avatar_motion_at(frame)
-            if doc.avatar is None or motion is None:
+            session = doc.avatar_session
+            if session.error:
+                raise RenderError(f"{project}: {session.error}")
+            loaded, motion = session.loaded, session.motion_at(frame)
+            if loaded is None or motion is None:
                 raise RuntimeError("the avatar code is not available (a broken installation)")
             no_gl = _no_gl_sentence(app, project, frame, output, size)
-            image = _draw(doc.avatar, doc.avatar_mapping, joint_world(motion), size, no_gl, error)
+            image = _draw(loaded.avatar, loaded.mapping, joint_world(motion), size, no_gl)
         finally:
-            doc.discard_recovery()  # nothing was edited: leave no autosave session behind
+            doc.autosave.discard()  # nothing was edited: leave no autosave session behind
     if image.width() != width or image.height() != height:
         raise RuntimeError(f"the framebuffer gave {image.width()}x{image.height()} pixels")
-    if not image.save(str(output), "PNG"):  # type: ignore[call-overload]
-        raise error(f"cannot write {output}")
+    if not image.save(str(output)):  # PNG: the suffix (the CLI allows only .png)
+        raise RenderError(f"cannot write {output}")
     return output
 
 
-def _open_document(project, error):
+def _open_document(project: str | os.PathLike) -> ProjectDocument:
+    """The project opened in a document (StickFileError when it cannot be read)."""
     from ..document.document import ProjectDocument
-    from ..io.stickfile import StickFileError
 
     doc = ProjectDocument()
-    try:
-        doc.open(project)
-    except StickFileError as exc:
-        raise error(f"{project}: {exc}") from None
+    doc.open(project)
     return doc
 
 
@@ -140,10 +151,10 @@ class OffscreenAvatar:
     """An offscreen GL context, framebuffer and `AvatarRenderer` kept for many frames:
     `draw(world)` returns one RGB32 QImage, top row first. Use as a context manager."""
 
-    def __init__(self, avatar, mapping, size, no_gl: str, error) -> None:
+    def __init__(self, avatar: Avatar, mapping: Mapping, size: tuple[int, int], no_gl: str) -> None:
         self.size = (int(size[0]), int(size[1]))
         self._avatar, self._mapping = avatar, mapping
-        self._no_gl, self._error = no_gl, error
+        self._no_gl = no_gl
         self._context: QOpenGLContext | None = None
         self._surface: QOffscreenSurface | None = None
         self._fbo: QOpenGLFramebufferObject | None = None
@@ -154,10 +165,10 @@ class OffscreenAvatar:
         context = QOpenGLContext()
         context.setFormat(surface_format())
         if QGuiApplication.instance() is None or not context.create():
-            raise self._error(self._no_gl)
+            raise RenderError(self._no_gl)
         got = context.format()
         if (got.majorVersion(), got.minorVersion()) < (3, 3):
-            raise self._error(
+            raise RenderError(
                 f"{self._no_gl} (this one offers OpenGL {got.majorVersion()}.{got.minorVersion()})"
             )
         surface = QOffscreenSurface()
@@ -165,12 +176,12 @@ class OffscreenAvatar:
         surface.create()
         if not surface.isValid() or not context.makeCurrent(surface):
             surface.destroy()
-            raise self._error(self._no_gl)
+            raise RenderError(self._no_gl)
         self._context, self._surface = context, surface
         try:
             self._fbo = _framebuffer(width, height)
             if self._fbo is None:
-                raise self._error(f"--size {width}x{height} is larger than this OpenGL can draw")
+                raise RenderError(f"--size {width}x{height} is larger than this OpenGL can draw")
             self._renderer = AvatarRenderer()
             self._fbo.bind()
             self._renderer.initialize_gl()
@@ -205,9 +216,11 @@ class OffscreenAvatar:
         self._context = self._surface = None
 
 
-def _draw(avatar, mapping, world, size, no_gl: str, error) -> QImage:
+def _draw(
+    avatar: Avatar, mapping: Mapping, world: np.ndarray, size: tuple[int, int], no_gl: str
+) -> QImage:
     """The avatar drawn once by an `OffscreenAvatar`; an RGB32 image, top row first."""
-    with OffscreenAvatar(avatar, mapping, size, no_gl, error) as offscreen:
+    with OffscreenAvatar(avatar, mapping, size, no_gl) as offscreen:
         return offscreen.draw(world)
 
 
@@ -222,24 +235,20 @@ def pil_image(image: QImage):
     ).copy()
 
 
-def open_for_render(project, error):
-    """(QGuiApplication or None, the opened document) for rendering from the command line;
-    the caller calls `doc.discard_recovery()` when done."""
-    app = _application()
-    return app, _open_document(project, error)
-
-
-def posed_pictures(avatar, mapping, world_matrices, size, no_gl: str, error):
+def posed_pictures(
+    avatar: Avatar, mapping: Mapping, world_matrices: np.ndarray, size: tuple[int, int], no_gl: str
+):
     """RGB PIL images of `avatar` posed by each of `world_matrices` (F, J, 4, 4), drawn by
     one offscreen renderer (a Qt GUI application must exist: `gui_application`)."""
-    with OffscreenAvatar(avatar, mapping, size, no_gl, error) as offscreen:
+    with OffscreenAvatar(avatar, mapping, size, no_gl) as offscreen:
         for world in world_matrices:
             yield pil_image(offscreen.draw(world))
 
 
-def gui_application(error, command: str):
-    """The Qt GUI application offscreen rendering needs, made quietly; `error(sentence)`
-    when there is none. Returns the no-display sentence naming `command` for later use."""
+def gui_application(command: str) -> str:
+    """Make, quietly, the Qt GUI application offscreen rendering needs; returns the
+    no-display sentence naming `command`, for the RenderError raised when drawing finds no
+    OpenGL."""
     with _quiet_qt():
         app = _application()
     platform = app.platformName() if app is not None else "none"
@@ -250,18 +259,18 @@ def gui_application(error, command: str):
     )
 
 
-def avatar_pictures(doc, frames: slice, size, no_gl: str, error, motion=None):
+def avatar_pictures(
+    doc: ProjectDocument, frames: slice, size: tuple[int, int], no_gl: str, motion=None
+):
     """The document's avatar posed at each of `frames`, as RGB PIL images. `motion` is an
-    `AvatarMotion` already solved on `frames`, else solved here (ui.exports.document_motion)."""
-    from .exports import document_motion
-
+    `AvatarMotion` already solved on `frames`, else the avatar session solves it."""
+    session = doc.avatar_session
     if motion is None:
-        motion = document_motion(doc, frames)
-    if doc.avatar is None or motion is None:
+        motion = session.motion(frames)
+    loaded = session.loaded
+    if loaded is None or motion is None:
         raise RuntimeError("the avatar code is not available (a broken installation)")
-    yield from posed_pictures(
-        doc.avatar, doc.avatar_mapping, motion.world_matrices, size, no_gl, error
-    )
+    yield from posed_pictures(loaded.avatar, loaded.mapping, motion.world_matrices, size, no_gl)
 
 
 def render_range(
@@ -269,30 +278,31 @@ def render_range(
     frames: slice,
     pattern: str,
     size: tuple[int, int] = DEFAULT_SIZE,
-    error: type[Exception] = ValueError,
     progress=None,
 ) -> list[Path]:
-    """`render --frames A:B -o out_%04d.png`: one PNG per frame, numbered by frame."""
+    """`render --frames A:B -o out_%04d.png`: one PNG per frame, numbered by frame. Raises
+    as `render_png` does."""
     from ..io.video_export import write_png_sequence
 
     with _quiet_qt():
-        app, doc = open_for_render(project, error)
+        app = _application()
+        doc = _open_document(project)
         try:
             if not (0 <= frames.start < frames.stop <= doc.frame_count):
-                raise error(
+                raise RenderError(
                     f"--frames {frames.start}:{frames.stop} is outside the animation's frames "
                     f"0:{doc.frame_count}"
                 )
-            if doc.avatar_error:
-                raise error(f"{project}: {doc.avatar_error}")
+            if doc.avatar_session.error:
+                raise RenderError(f"{project}: {doc.avatar_session.error}")
             no_gl = _no_gl_sentence(app, project, frames.start, Path(pattern), size)
-            pictures = avatar_pictures(doc, frames, size, no_gl, error)
+            pictures = avatar_pictures(doc, frames, size, no_gl)
             count = frames.stop - frames.start
             return write_png_sequence(
                 pattern, pictures, range(frames.start, frames.stop), count, progress
             )
         finally:
-            doc.discard_recovery()
+            doc.autosave.discard()
 
 
 def _framebuffer(width: int, height: int) -> QOpenGLFramebufferObject | None:

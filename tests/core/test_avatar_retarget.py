@@ -350,3 +350,32 @@ def test_every_rig_faces_the_viewer_after_loading(humanoid):
     pos = avatar.skeleton.rest_world_positions()
     # the mapped left arm is on the viewer's right (+x)
     assert pos[list(mapping.left_arm), 0].mean() > pos[list(mapping.right_arm), 0].mean()
+
+
+def test_half_a_figure_stands_as_drawn_not_hunched():
+    """While a figure is being drawn (a torso alone, then one arm), the avatar takes the
+    drawing flat: a torso drawn straight down stands upright, whatever depth it lifted to."""
+    avatar, mapping = load_humanoid(default_avatar())
+    pose = figure()
+    partial = pose.copy()
+    partial[1:] = np.nan  # the torso alone
+    partial[0, :, 2] = np.linspace(0.0, -70.0, 5)  # lifted as leaning 45 degrees
+    with_arm = pose.copy()
+    with_arm[2:] = np.nan
+    with_arm[0, :, 2] = np.linspace(0.0, 30.0, 5)
+    r = Retargeter(avatar, mapping)
+    rest = r.solve(np.full((1, 5, 5, 3), np.nan), None, False).world_positions[0]
+    names = mapping.names(avatar.skeleton)
+    idx = [avatar.skeleton.names.index(n) for n in names["torso"]]
+    for drawn in (partial, with_arm):
+        w = r.solve(drawn[None], None, False).world_positions[0]
+        spine = w[idx[-1]] - w[idx[0]]
+        rest_spine = rest[idx[-1]] - rest[idx[0]]
+        cos = spine @ rest_spine / (np.linalg.norm(spine) * np.linalg.norm(rest_spine))
+        assert np.degrees(np.arccos(np.clip(cos, -1, 1))) < 3.0
+    # a complete figure keeps its depth: the same lean is followed
+    leaning = pose.copy()
+    leaning[0, :, 2] = np.linspace(0.0, -70.0, 5)
+    w = r.solve(leaning[None], None, False).world_positions[0]
+    spine = w[idx[-1]] - w[idx[0]]
+    assert abs(spine[2]) > 0.2 * np.linalg.norm(spine)

@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from stickanimator.core.rig_facing import face_viewer, facing_of
 from stickanimator.core.mapping import complete_limbs, detect_mapping
+from stickanimator.core.rig_facing import face_viewer, facing_of
 from stickanimator.core.skeleton import Avatar, Skeleton, SkinnedMesh, turned_about_y
 from stickanimator.core.skinning import skin
 from tests.core.test_avatar_mapping import _sided, make_skeleton

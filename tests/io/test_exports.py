@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 
 from stickanimator.api import Animation
+from stickanimator.cli_exports import posed_avatar
 from stickanimator.io.bvh import read_bvh
 from stickanimator.io.bvh_export import STICK_JOINTS, avatar_bvh, bvh_text, stick_bvh, write_bvh
-from stickanimator.io.export_motion import posed_avatar
 from stickanimator.io.frames_export import avatar_section, dumps_frames, frames_document
 from stickanimator.io.gltf_export import write_animated_gltf
 from stickanimator.io.video_export import StickPainter, gif_durations, write_gif, write_mp4
