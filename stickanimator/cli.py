@@ -268,7 +268,7 @@ def main(argv: list[str] | None = None) -> int:
     from .io.stickfile import StickFileError
 
     bad_input: tuple[type[Exception], ...] = (BadInput, AvatarError, StickFileError, ExportError)
-    if args.command in ("render", "export"):
+    if args.command == "render":  # export loads no widgets or OpenGL unless it draws
         from .ui.render import RenderError
 
         bad_input += (RenderError,)

@@ -56,9 +56,8 @@ def posed_avatar(
     from .io.avatar import AvatarError
 
     session = anim.avatar_session
-    if avatar_path is not None:
-        session.use_file(avatar_path)
-    elif session.error:
+    session.use_file(avatar_path)  # None: the project's own
+    if avatar_path is None and session.error:
         _warn(f"{session.error} Exported on the default avatar instead.")
     loaded, motion = session.loaded, session.motion(frames)  # frames None: every frame
     if loaded is None or motion is None:  # not even the built-in avatar: a broken install
@@ -155,15 +154,23 @@ def _export_pictures(
     else:
         pictures = video_export.side_by_side(sticks(), avatars())
     count = frames.stop - frames.start
-    if ext == ".gif":
-        video_export.write_gif(out, pictures, count, anim.settings.fps, progress)
-    elif ext == ".mp4":
-        video_export.write_mp4(out, pictures, count, anim.settings.fps, progress)
-    else:
-        pattern = video_export.sequence_pattern(out)
-        video_export.write_png_sequence(
-            pattern, pictures, range(frames.start, frames.stop), count, progress
-        )
+    try:
+        if ext == ".gif":
+            video_export.write_gif(out, pictures, count, anim.settings.fps, progress)
+        elif ext == ".mp4":
+            video_export.write_mp4(out, pictures, count, anim.settings.fps, progress)
+        else:
+            pattern = video_export.sequence_pattern(out)
+            video_export.write_png_sequence(
+                pattern, pictures, range(frames.start, frames.stop), count, progress
+            )
+    except Exception as exc:
+        # drawing the avatar loaded ui.render only if this export shows it: its refusal
+        # (no OpenGL, a size too large) is the user's one sentence
+        render = sys.modules.get("stickanimator.ui.render")
+        if render is not None and isinstance(exc, render.RenderError):
+            raise ExportError(str(exc)) from None
+        raise
 
 
 def import_bvh(clip: Path, out: Path, every: int) -> str:

@@ -47,6 +47,55 @@ from .proportions import upper_fraction
 _BLOCK = 256
 
 
+def edit_kind(
+    old: Mapping[int, Pose], new: Mapping[int, Pose], changed: list[int], mode: str
+) -> int | None:
+    """What an edit of existing keys at `changed` touched, when it allows a fast path:
+    a limb's index when only that limb's points moved, 0 when only the torso moved in
+    `spline` mode (limbs then move only with their torso joint, rigidly), else None."""
+    found: set[int] = set()
+    for f in changed:
+        a, b = old.get(f), new.get(f)
+        if a is None or b is None:
+            return None
+        if not (
+            np.array_equal(a.head_radius, b.head_radius)
+            and np.array_equal(a.eyes, b.eyes)
+            and np.array_equal(a.depth, b.depth)
+        ):
+            return None
+        diff = ~np.all(a.parts == b.parts, axis=(1, 2))
+        if diff[0]:
+            # limbs that moved exactly with their torso joint count as unchanged
+            move = b.parts[0] - a.parts[0]
+            for limb, attach in ATTACH_POINT.items():
+                i = PART_INDEX[limb]
+                if diff[i] and np.allclose(
+                    b.parts[i] - a.parts[i], move[attach], rtol=0, atol=1e-9
+                ):
+                    diff[i] = False
+        if diff[1:].any():
+            before, after = facing_at_keys(np.stack([a.parts, b.parts]))
+            if before != after:
+                return None  # a limb turned the figure round: every bone's guess flips
+        found.update(np.nonzero(diff)[0].tolist())
+        if not np.array_equal(a.head_center, b.head_center) and found != {0}:
+            return None
+    if len(found) != 1:
+        return None
+    kind = found.pop()
+    return None if kind == 0 and mode != "spline" else kind
+
+
+def copied_measure(m: Measure) -> Measure:
+    """A copy of a Measure in the same frames-last memory layout."""
+    return Measure(
+        np.array(m.lengths.T).T,
+        np.array(m.split.T).T,
+        np.array(m.arc.transpose(1, 2, 0)).transpose(2, 0, 1),
+    )
+
+
 class Evaluator:
     """Frames of an animation, cached. Keys are a mapping frame -> Pose."""
 
@@ -73,25 +122,10 @@ class Evaluator:
         other.__dict__.update(self.__dict__)
         other._keys = dict(self._keys)
         other._incomplete = set(self._incomplete)
-        f2d = self._frames2d
-        if f2d is not None:
-            xy = np.array(f2d.parts.transpose(3, 1, 2, 0))  # keep the points-major layout
-            other._frames2d = Frames2D(
-                xy.transpose(3, 1, 2, 0),
-                f2d.head_center.copy(),
-                f2d.head_radius.copy(),
-                f2d.eyes.copy(),
-                f2d.drawn.copy(),
-            )
+        other._frames2d = None if self._frames2d is None else self._frames2d.copy()
         if self._stick3d is not None:
             other._stick3d = np.array(self._stick3d.transpose(3, 1, 2, 0)).transpose(3, 1, 2, 0)
-        if self._measure is not None:
-            m = self._measure
-            other._measure = Measure(
-                np.array(m.lengths.T).T,
-                np.array(m.split.T).T,
-                np.array(m.arc.transpose(1, 2, 0)).transpose(2, 0, 1),
-            )
+        other._measure = None if self._measure is None else copied_measure(self._measure)
         for name in ("_lengths", "_block_max", "_facing"):
             value = getattr(self, name)
             setattr(other, name, None if value is None else value.copy())
@@ -200,7 +234,7 @@ class Evaluator:
         if hi <= lo:
             return
         window = self._window(lo, hi)
-        kind = self._edit_kind(old, changed)
+        kind = edit_kind(old, self._keys, changed, self._mode)
         if kind == 0:
             self._update_torso(lo, hi, window)
         elif kind is not None:
@@ -229,43 +263,6 @@ class Evaluator:
         a = max(int(np.searchsorted(frames, lo, side="right")) - 2, 0)
         b = int(np.searchsorted(frames, hi - 1, side="left")) + 2
         return KeyArrays.from_keys({f: self._keys[f] for f in frames[a : b + 1]})
-
-    def _edit_kind(self, old: Mapping[int, Pose], changed: list[int]) -> int | None:
-        """What an edit of existing keys at `changed` touched, when it allows a fast path:
-        a limb's index when only that limb's points moved, 0 when only the torso moved in
-        `spline` mode (limbs then move only with their torso joint, rigidly), else None."""
-        found: set[int] = set()
-        for f in changed:
-            a, b = old.get(f), self._keys.get(f)
-            if a is None or b is None:
-                return None
-            if not (
-                np.array_equal(a.head_radius, b.head_radius)
-                and np.array_equal(a.eyes, b.eyes)
-                and np.array_equal(a.depth, b.depth)
-            ):
-                return None
-            diff = ~np.all(a.parts == b.parts, axis=(1, 2))
-            if diff[0]:
-                # limbs that moved exactly with their torso joint count as unchanged
-                move = b.parts[0] - a.parts[0]
-                for limb, attach in ATTACH_POINT.items():
-                    i = PART_INDEX[limb]
-                    if diff[i] and np.allclose(
-                        b.parts[i] - a.parts[i], move[attach], rtol=0, atol=1e-9
-                    ):
-                        diff[i] = False
-            if diff[1:].any():
-                before, after = facing_at_keys(np.stack([a.parts, b.parts]))
-                if before != after:
-                    return None  # a limb turned the figure round: every bone's guess flips
-            found.update(np.nonzero(diff)[0].tolist())
-            if not np.array_equal(a.head_center, b.head_center) and found != {0}:
-                return None
-        if len(found) != 1:
-            return None
-        kind = found.pop()
-        return None if kind == 0 and self._mode != "spline" else kind
 
     # -- evaluation --------------------------------------------------------------------------
     @property
@@ -458,8 +455,7 @@ class Evaluator:
 
     @property
     def key_facing(self) -> np.ndarray:
-        """(K,) each key's yaw in degrees, in key order: set by the user or guessed from the
-        drawing (core.facing.key_facings)."""
+        """(K,) each key's yaw in degrees, in key order: set or guessed (core.facing)."""
         ka = self.key_arrays
         return key_facings(ka.parts, ka.eyes, ka.facing)
 
@@ -468,20 +464,17 @@ class Evaluator:
         """(F,) the figure's yaw in degrees at every frame (0 faces the viewer, 90 the
         screen's right, 180 away), turning between keys the short way round."""
         if self._facing is None:
-            ka = self.key_arrays
-            self._facing = facing_at_frames(
-                ka.frames, self.key_facing, np.arange(self._frame_count)
-            )
+            self._facing = self._facing_at(np.arange(self._frame_count))
         return self._facing
 
     def facing_at(self, frame: int) -> float:
-        """The figure's yaw at one frame (clamped to the animation), without evaluating every
-        frame's (a drag preview asks once per mouse move)."""
+        """The yaw at one frame (clamped), without every frame's (a drag asks per move)."""
         frame = int(np.clip(frame, 0, self._frame_count - 1))
-        if self._facing is not None:
-            return float(self._facing[frame])
-        ka = self.key_arrays
-        return float(facing_at_frames(ka.frames, self.key_facing, np.array([frame]))[0])
+        f = self._facing
+        return float(f[frame] if f is not None else self._facing_at(np.array([frame]))[0])
+
+    def _facing_at(self, frames: np.ndarray) -> np.ndarray:
+        return facing_at_frames(self.key_arrays.frames, self.key_facing, frames)
 
     # -- single frames -------------------------------------------------------------------------
     def pose_at(self, frame: int) -> Pose:

@@ -39,6 +39,17 @@ class Frames2D:
     def frame_count(self) -> int:
         return self.parts.shape[0]
 
+    def copy(self) -> Frames2D:
+        """An independent copy, keeping the parts' points-major memory layout."""
+        xy = np.array(self.parts.transpose(3, 1, 2, 0))
+        return Frames2D(
+            xy.transpose(3, 1, 2, 0),
+            self.head_center.copy(),
+            self.head_radius.copy(),
+            self.eyes.copy(),
+            self.drawn.copy(),
+        )
+
 
 @dataclass(frozen=True)
 class KeyArrays:

@@ -86,13 +86,16 @@ class AvatarSession:
         """Raise `io.avatar.AvatarError` (one sentence) unless `ref` can be used as it is."""
         self._loaded(ref)
 
-    def use_file(self, path: str | os.PathLike) -> None:
+    def use_file(self, path: str | os.PathLike | None) -> None:
         """Show the avatar in `path` instead of the source's (the export's --avatar), with no
-        fallback. Raises `io.avatar.AvatarError`; the session is unchanged then."""
-        ref = AvatarRef(str(Path(path).expanduser().absolute()), {})
-        self._loaded(ref)
-        self._override = ref
-        self.invalidate()
+        fallback; None goes back to the source's own avatar. Raises `io.avatar.AvatarError`;
+        the session is unchanged then."""
+        ref = None if path is None else AvatarRef(str(Path(path).expanduser().absolute()), {})
+        if ref is not None:
+            self._loaded(ref)
+        if ref != self._override:
+            self._override = ref
+            self.invalidate()
 
     def reload(self) -> None:
         """Look at the reference's file again on next use (a project was opened: its file

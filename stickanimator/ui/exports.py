@@ -214,7 +214,7 @@ def import_motion_dialog(window) -> None:
     from PySide6.QtWidgets import QApplication, QFileDialog
 
     clip, _ = QFileDialog.getOpenFileName(
-        window, "Import Motion (BVH)", window._last_dir(), "BVH motion capture (*.bvh)"
+        window, "Import Motion (BVH)", window.files.last_dir(), "BVH motion capture (*.bvh)"
     )
     if not clip:
         return
@@ -232,5 +232,5 @@ def import_motion_dialog(window) -> None:
     except (OSError, ValueError) as exc:
         window.show_error(f"Could not import {Path(clip).name}: {exc}")
         return
-    if window.open_path(target_path):
+    if window.files.open_path(target_path):
         window.show_message(report)

@@ -155,9 +155,9 @@ def test_file_export_formats_with_progress_and_cancel(window, tmp_path, label):
     export = {e.label: e for e in EXPORTS}[label]
     assert label in [a.text() for a in window.export_menu.actions()]
     out = tmp_path / f"wave{export.suffix}"
-    assert not window.run_export(export, out, cancel_at=0.5)
+    assert not window.files.run_export(export, out, cancel_at=0.5)
     assert not out.exists()
-    assert window.run_export(export, out)
+    assert window.files.run_export(export, out)
     assert out.stat().st_size > 1000
 
 
@@ -181,7 +181,7 @@ def test_file_import_motion_opens_the_traced_project(window, tmp_path, monkeypat
 def test_cancelled_png_sequence_leaves_no_pictures(window, tmp_path):
     window.doc.open(WAVE)
     export = {e.label: e for e in EXPORTS}["PNG Sequence (Stick Figure)…"]
-    assert not window.run_export(export, tmp_path / "wave.png", cancel_at=0.5)
+    assert not window.files.run_export(export, tmp_path / "wave.png", cancel_at=0.5)
     assert list(tmp_path.glob("wave_*.png")) == []
-    assert window.run_export(export, tmp_path / "wave.png")
+    assert window.files.run_export(export, tmp_path / "wave.png")
     assert len(list(tmp_path.glob("wave_*.png"))) == window.doc.frame_count
