@@ -43,6 +43,18 @@ def _parser() -> argparse.ArgumentParser:
     ren.add_argument("--frame", required=True, help="the frame to draw, 0..duration-1")
     ren.add_argument("-o", "--output", required=True, help="the .png file to write")
     ren.add_argument("--size", help="picture size WxH in pixels (default 960x720)")
+    vid = sub.add_parser(
+        "import-video",
+        help="trace keys from a video or a photo (needs the video extra)",
+        description="Trace a stick figure from each frame of a video (or one photo) and save "
+        "the keys as a project. Needs: pip install 'stickanimator[video]'.",
+    )
+    vid.add_argument("media", help="a video (.mp4, .mov, .avi, ...) or a photo (.jpg, .png)")
+    vid.add_argument("-o", "--output", required=True, help="the .stick project to write")
+    vid.add_argument(
+        "--every", help="also put a key every N frames (keys go where the motion changes anyway)"
+    )
+    vid.add_argument("--fps", help="the project's frames per second (default: the video's)")
     return p
 
 
@@ -154,9 +166,52 @@ def cmd_render(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def cmd_import_video(args: argparse.Namespace) -> int:
+    from .io import video_import
+
+    out = Path(args.output)
+    if out.suffix.lower() != ".stick":
+        raise BadInput(f"import-video writes a project: give -o a .stick file, not {out.name}")
+    if not out.parent.is_dir():
+        raise BadInput(f"cannot write {out}: the folder {out.parent} does not exist")
+    every = _whole_number("--every", args.every, 1, 100_000)
+    fps = _whole_number("--fps", args.fps, 1, 240)
+
+    def progress(done: int, total: int) -> None:
+        _progress(f"tracing frame {done} of about {total}…")
+
+    try:
+        result = video_import.import_media(args.media, every=every, fps=fps, progress=progress)
+    except video_import.ImportRefused as exc:
+        raise BadInput(str(exc)) from None
+    _progress("\n")
+    for sentence in result.messages:
+        print(f"stickanimator: {sentence}", file=sys.stderr)
+    try:
+        video_import.save(result, out)
+    except OSError as exc:
+        raise BadInput(f"cannot write {out}: {exc.strerror or exc}") from None
+    print(
+        f"wrote {out}: {len(result.project.keys)} keys over {result.project.settings.duration_frames} frames"
+    )
+    return EXIT_OK
+
+
+def _whole_number(flag: str, text: str | None, lo: int, hi: int) -> int | None:
+    if text is None:
+        return None
+    try:
+        value = int(text)
+    except ValueError:
+        raise BadInput(f"{flag} must be a whole number, got {text!r}") from None
+    if not lo <= value <= hi:
+        raise BadInput(f"{flag} must be from {lo} to {hi}, got {value}")
+    return value
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    commands = {"export", "inspect", "render"}
+    commands = {"export", "inspect", "render", "import-video"}
     if not argv or (argv[0] not in commands and argv[0] not in ("-h", "--help")):
         if len(argv) > 1:
             _parser().parse_args(argv)  # reports the unknown words, exit 2
@@ -165,7 +220,12 @@ def main(argv: list[str] | None = None) -> int:
         return run_app(argv, argv[0] if argv else None)
     args = _parser().parse_args(argv)
     try:
-        run = {"export": cmd_export, "inspect": cmd_inspect, "render": cmd_render}
+        run = {
+            "export": cmd_export,
+            "inspect": cmd_inspect,
+            "render": cmd_render,
+            "import-video": cmd_import_video,
+        }
         return run[args.command](args)
     except BadInput as exc:
         print(f"stickanimator: {exc}", file=sys.stderr)

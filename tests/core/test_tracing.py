@@ -1,0 +1,153 @@
+"""Keys from landmarks (core/tracing.py) on synthetic BlazePose landmarks: runs without the
+video extra."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from stickanimator.core import tracing as tr
+from stickanimator.core.pose import DEPTH_AWAY, DEPTH_TOWARD
+
+
+def standing(frames: int = 1, fps: float = 30.0) -> tr.Landmarks:
+    """A person facing the camera in a 640x480 picture: arms out to the sides, legs straight.
+    Image pixels (y down) and world metres in MediaPipe's axes (y down, z away)."""
+    px = np.full((tr.N_LANDMARKS, 2), np.nan)
+    px[tr.NOSE] = (320, 80)
+    px[tr.LEFT_EAR], px[tr.RIGHT_EAR] = (335, 75), (305, 75)
+    px[tr.LEFT_SHOULDER], px[tr.RIGHT_SHOULDER] = (350, 120), (290, 120)
+    px[tr.LEFT_ELBOW], px[tr.RIGHT_ELBOW] = (400, 120), (240, 120)
+    px[tr.LEFT_WRIST], px[tr.RIGHT_WRIST] = (450, 120), (190, 120)
+    px[tr.LEFT_HIP], px[tr.RIGHT_HIP] = (340, 240), (300, 240)
+    px[tr.LEFT_KNEE], px[tr.RIGHT_KNEE] = (340, 320), (300, 320)
+    px[tr.LEFT_ANKLE], px[tr.RIGHT_ANKLE] = (340, 400), (300, 400)
+    centre = np.array([320.0, 240.0])
+    world = np.zeros((tr.N_LANDMARKS, 3))
+    world[:, :2] = (np.nan_to_num(px) - centre) / 200.0  # metres; z = 0 (in the picture plane)
+    world[tr.NOSE, 2] = -0.1  # the nose is nearer the camera than the ears
+    vis = np.ones(tr.N_LANDMARKS)
+    vis[np.isnan(px[:, 0])] = 0.0
+    px = np.nan_to_num(px)
+    rep = (frames, 1, 1)
+    return tr.Landmarks(
+        np.tile(px, rep),
+        np.tile(world, rep),
+        np.tile(vis, (frames, 1)),
+        np.ones(frames, bool),
+        (640, 480),
+        fps,
+    )
+
+
+def test_the_key_is_drawn_as_a_user_would():
+    lm = standing()
+    pose = tr.trace_clip(lm).keys[0].pose
+    assert pose is not None and pose.is_complete
+    torso = pose.part("torso")
+    # head above the shoulders, torso down from the neck on the head circle to the hips
+    assert np.isclose(np.linalg.norm(torso[0] - pose.head_center), pose.head_radius)
+    assert torso[0, 1] > torso[1, 1] > torso[4, 1]
+    place = tr.placement_for(lm)
+    assert np.allclose(torso[1], place.to_canvas(np.array([320.0, 120.0])))  # shoulders' midpoint
+    assert np.allclose(torso[4], place.to_canvas(np.array([320.0, 240.0])))  # hips' midpoint
+    # limbs start at their torso joint; the subject's left is on the screen's right
+    for limb, joint in (("left_arm", 1), ("right_arm", 1), ("left_leg", 4), ("right_leg", 4)):
+        assert np.allclose(pose.part(limb)[0], torso[joint])
+    assert pose.part("left_arm")[-1, 0] > 0 > pose.part("right_arm")[-1, 0]
+    # evenly resampled, canvas +y up, the figure scaled to the canvas
+    arm = pose.part("left_arm")
+    assert np.allclose(np.diff(arm[:, 0]), np.diff(arm[:, 0])[0]) and np.allclose(
+        arm[:, 1], arm[0, 1]
+    )
+    feet, top = pose.part("left_leg")[-1, 1], pose.head_center[1] + pose.head_radius
+    assert 0.8 * tr.CANVAS_FIGURE_HEIGHT < top - feet < 1.1 * tr.CANVAS_FIGURE_HEIGHT
+    # flat in the picture: no depth flags; facing the camera, eyes straight ahead
+    assert not pose.depth[1:].any()
+    assert abs(tr.trace_clip(lm).keys[0].yaw_deg) < 1
+    assert np.allclose(pose.eyes, 0, atol=0.3)
+
+
+def test_depth_flags_follow_mediapipe_z_with_its_sign_reversed():
+    lm = standing()
+    world = lm.world.copy()
+    world[0, tr.LEFT_WRIST, 2] = -0.3  # MediaPipe: smaller z is nearer the camera
+    world[0, tr.LEFT_ELBOW, 2] = -0.15
+    world[0, tr.RIGHT_ANKLE, 2] = 0.3  # the right foot goes back, away from the camera
+    lm = tr.Landmarks(lm.image, world, lm.visibility, lm.found, lm.size, lm.fps)
+    pose = tr.trace_clip(lm).keys[0].pose
+    assert (pose.depth[1] == DEPTH_TOWARD).all()
+    assert pose.depth[4, 2:].tolist() == [DEPTH_AWAY, DEPTH_AWAY]  # the shank
+    assert not pose.depth[4, :2].any()  # the thigh stays in the picture
+
+
+def test_facing_yaw_from_the_shoulder_and_hip_lines():
+    lm = standing()
+    # turn the body 90 degrees: the left shoulder/hip come toward the camera (MediaPipe -z)
+    world = lm.world.copy()
+    for left, right in (tr.SHOULDERS, tr.HIPS):
+        world[0, left] = (0, world[0, left, 1], -0.2)
+        world[0, right] = (0, world[0, right, 1], 0.2)
+    yaw = tr.facing_yaw(tr.to_project_axes(world[0]), lm.visibility[0])
+    # the left side faces the viewer, so the figure faces the screen's left: -90
+    assert np.isclose(yaw, -90.0)
+    back = lm.world.copy()
+    back[0, :, 0] *= -1  # left and right swapped in 3D: the back is to the camera
+    assert np.isclose(abs(tr.facing_yaw(tr.to_project_axes(back[0]), lm.visibility[0])), 180.0)
+
+
+def test_a_part_not_seen_is_left_undrawn_with_a_message():
+    lm = standing()
+    vis = lm.visibility.copy()
+    vis[0, tr.RIGHT_WRIST] = 0.1
+    key = tr.trace_clip(tr.Landmarks(lm.image, lm.world, vis, lm.found, lm.size, lm.fps)).keys[0]
+    assert key.pose.has("left_arm") and not key.pose.has("right_arm")
+    assert key.messages == ("The right arm was not seen clearly: it is left undrawn.",)
+    vis[0, tr.LEFT_HIP] = 0.0
+    key = tr.trace_frame(lm.image[0], lm.world[0], vis[0], tr.placement_for(lm), frame=7)
+    assert key.pose is None and "frame 7" in key.messages[0]
+
+
+def waving(frames: int = 90, noise: float = 0.0, seed: int = 0) -> tuple[tr.Landmarks, np.ndarray]:
+    """The left wrist swings up and down twice (extremes at known frames), with pixel noise."""
+    lm = standing(frames)
+    t = np.arange(frames)
+    height = 60 * np.sin(2 * np.pi * t / 45.0)  # tops at 11, 56; bottoms at 34, 79
+    image = lm.image.copy()
+    image[:, tr.LEFT_WRIST, 1] -= height
+    image[:, tr.LEFT_ELBOW, 1] -= height / 2
+    clean = image.copy()
+    image += np.random.default_rng(seed).normal(0, noise, image.shape)
+    return tr.Landmarks(image, lm.world, lm.visibility, lm.found, lm.size, lm.fps), clean
+
+
+def test_smoothing_takes_out_jitter_and_keeps_the_motion():
+    lm, clean = waving(noise=3.0)
+    smoothed = tr.smooth(lm)
+    err_raw = np.abs(lm.image[:, tr.LEFT_WRIST] - clean[:, tr.LEFT_WRIST]).mean()
+    err_smooth = np.abs(smoothed.image[:, tr.LEFT_WRIST] - clean[:, tr.LEFT_WRIST]).mean()
+    assert err_smooth < 0.6 * err_raw
+    # the swing's extremes survive (a window of 0.2 s against a 1.5 s swing)
+    assert np.ptp(smoothed.image[:, tr.LEFT_WRIST, 1]) > 0.9 * np.ptp(clean[:, tr.LEFT_WRIST, 1])
+
+
+def test_keys_go_to_the_extremes_of_the_motion():
+    lm, _ = waving()
+    trace = tr.trace_clip(lm)
+    keys = sorted(trace.keys)
+    assert keys[0] == 0 and keys[-1] == 89
+    for extreme in (11, 34, 56, 79):
+        assert min(abs(k - extreme) for k in keys) <= 2, (extreme, keys)
+    assert len(keys) < 20  # a few keys, not every frame
+    every = sorted(tr.trace_clip(lm, every=30).keys)
+    assert {0, 30, 60} <= set(every) and len(every) > 4
+
+
+def test_frames_without_a_person_are_never_keys():
+    lm, _ = waving()
+    found = lm.found.copy()
+    found[40:50] = False
+    vis = lm.visibility.copy()
+    vis[40:50] = 0
+    trace = tr.trace_clip(tr.Landmarks(lm.image, lm.world, vis, found, lm.size, lm.fps))
+    assert not set(trace.keys) & set(range(40, 50))
+    assert trace.messages[-1] == "No person was found in 10 of 90 frames."
