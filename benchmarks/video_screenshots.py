@@ -56,13 +56,17 @@ def main() -> None:
         landmarks = pose_detect.landmarks_of_frames(rgbs, info.fps)
         trace = trace_clip(landmarks)
         f = sorted(trace.keys)[len(trace.keys) // 2]
-        picture(rgbs[f], trace.keys[f], placement_for(landmarks)).save(OUT / f"video_{path.stem}.png")
+        picture(rgbs[f], trace.keys[f], placement_for(landmarks)).save(
+            OUT / f"video_{path.stem}.png"
+        )
         print(path.name, "frame", f, "keys", len(trace.keys), "of", landmarks.frame_count)
     for name in ("p03_warrior_lunge_arms_out.jpg", "p09_skier_three_quarter.jpg"):
         rgb = pose_detect.read_image(MEDIA / name)
         landmarks = pose_detect.landmarks_of_image(rgb)
         trace = trace_clip(landmarks)
-        picture(rgb, trace.keys.get(0), placement_for(landmarks)).save(OUT / f"video_{Path(name).stem}.png")
+        picture(rgb, trace.keys.get(0), placement_for(landmarks)).save(
+            OUT / f"video_{Path(name).stem}.png"
+        )
         print(name, trace.messages)
 
 
