@@ -76,6 +76,18 @@ def _parser() -> argparse.ArgumentParser:
     imp.add_argument(
         "--every", default="15", help="a key every N frames of the project, at 30 fps (default 15)"
     )
+    vid = sub.add_parser(
+        "import-video",
+        help="trace keys from a video or a photo (needs the video extra)",
+        description="Trace a stick figure from each frame of a video (or one photo) and save "
+        "the keys as a project. Needs: pip install 'stickanimator[video]'.",
+    )
+    vid.add_argument("media", help="a video (.mp4, .mov, .avi, ...) or a photo (.jpg, .png)")
+    vid.add_argument("-o", "--output", required=True, help="the .stick project to write")
+    vid.add_argument(
+        "--every", help="also put a key every N frames (keys go where the motion changes anyway)"
+    )
+    vid.add_argument("--fps", help="the project's frames per second (default: the video's)")
     return p
 
 
@@ -251,9 +263,54 @@ def _render_range(args: argparse.Namespace, out: Path) -> int:
     return EXIT_OK
 
 
+def cmd_import_video(args: argparse.Namespace) -> int:
+    from .io import video_import
+
+    out = Path(args.output)
+    if out.suffix.lower() != ".stick":
+        raise BadInput(f"import-video writes a project: give -o a .stick file, not {out.name}")
+    if not out.parent.is_dir():
+        raise BadInput(f"cannot write {out}: the folder {out.parent} does not exist")
+    every = _whole_number("--every", args.every, 1, 100_000)
+    fps = _whole_number("--fps", args.fps, 1, 240)
+
+    def progress(done: int, total: int) -> None:
+        _progress(f"tracing frame {done} of about {total}…")
+
+    try:
+        result = video_import.import_media(args.media, every=every, fps=fps, progress=progress)
+    except video_import.ImportRefused as exc:
+        raise BadInput(str(exc)) from None
+    _progress("\n")
+    from .io.limits import shown
+
+    for sentence in result.messages:
+        print(f"stickanimator: {shown(sentence, 1000)}", file=sys.stderr)
+    try:
+        video_import.save(result, out)
+    except OSError as exc:
+        raise BadInput(f"cannot write {out}: {exc.strerror or exc}") from None
+    print(
+        f"wrote {out}: {len(result.project.keys)} keys over {result.project.settings.duration_frames} frames"
+    )
+    return EXIT_OK
+
+
+def _whole_number(flag: str, text: str | None, lo: int, hi: int) -> int | None:
+    if text is None:
+        return None
+    try:
+        value = int(text)
+    except ValueError:
+        raise BadInput(f"{flag} must be a whole number, got {text!r}") from None
+    if not lo <= value <= hi:
+        raise BadInput(f"{flag} must be from {lo} to {hi}, got {value}")
+    return value
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    commands = {"export", "inspect", "render", "import-bvh"}
+    commands = {"export", "inspect", "render", "import-bvh", "import-video"}
     if not argv or (argv[0] not in commands and argv[0] not in ("-h", "--help")):
         if len(argv) > 1:
             _parser().parse_args(argv)  # reports the unknown words, exit 2
@@ -278,6 +335,7 @@ def main(argv: list[str] | None = None) -> int:
             "inspect": cmd_inspect,
             "render": cmd_render,
             "import-bvh": cmd_import_bvh,
+            "import-video": cmd_import_video,
         }
         with warnings_to_log():  # library warnings go to the log; stderr has one line
             return run[args.command](args)
