@@ -6,9 +6,15 @@
 # dependencies in pyproject.toml, run the suite, and commit the file:
 #
 #     packaging/lock-constraints.sh            (uses python3; PYTHON=python3.12 to choose)
+#     packaging/lock-constraints.sh video      the video extra's own environment (numpy < 2):
+#                                              packaging/constraints-video.txt
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 python=${PYTHON:-python3}
+extras="test,bundle"; out="$root/packaging/constraints.txt"
+if [ "${1:-}" = "video" ]; then
+  extras="test,video"; out="$root/packaging/constraints-video.txt"
+fi
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
@@ -18,12 +24,12 @@ src=$work/src
 mkdir "$src"
 (cd "$root" && git ls-files -z --cached --others --exclude-standard | xargs -0 cp --parents -t "$src/")
 "$work/venv/bin/pip" install --quiet --upgrade pip
-"$work/venv/bin/pip" install --quiet "$src[test,bundle]"
+"$work/venv/bin/pip" install --quiet "$src[$extras]"
 {
-  echo "# The versions the suite is tested with: written by packaging/lock-constraints.sh"
+  echo "# The versions the suite is tested with ($extras): written by packaging/lock-constraints.sh"
   echo "# on $(date -u +%Y-%m-%d) with $("$work/venv/bin/python" -V), do not edit by hand."
   echo "# pyproject.toml keeps the loose ranges for installs from the wheel."
   "$work/venv/bin/pip" list --format=freeze --exclude pip --exclude stickanimator \
     | grep -v -i -E '^(setuptools|wheel)==' | LC_ALL=C sort -f
-} > "$root/packaging/constraints.txt"
-echo "wrote $root/packaging/constraints.txt ($(grep -vc '^#' "$root/packaging/constraints.txt") packages)"
+} > "$out"
+echo "wrote $out ($(grep -vc '^#' "$out") packages)"
