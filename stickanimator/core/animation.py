@@ -182,6 +182,7 @@ class Evaluator:
         self._frames2d: Frames2D | None = None
         self._key_arrays: KeyArrays | None = None
         self._facing: np.ndarray | None = None
+        self._turn: dict[int, int] | None = None
         self._invalidate_3d()
 
     @property
@@ -203,9 +204,11 @@ class Evaluator:
         """Replace the keys. With `changed_frames` (the frames of keys added, removed or edited),
         only the frames they influence are re-evaluated."""
         old = self._keys
+        old_turns = self._turns() if self._frames2d is not None else {}
         self._keys = dict(keys)
         self._key_arrays = None
         self._facing = None  # a guess reads the keys either side: cheap to redo whole
+        self._turn = None
         if changed_frames is None:
             self._incomplete = {f for f, p in self._keys.items() if not p.is_complete}
         else:  # only the named keys can have changed: keep the rest of the bookkeeping
@@ -233,8 +236,15 @@ class Evaluator:
         lo, hi = self._influence(all_frames, changed)
         if hi <= lo:
             return
+        # a key that turns round flips every bone's guess there; the guess of a plain key
+        # follows its neighbours', so an edit can turn keys it did not touch
+        new_turns = self._turns()
+        turned = {f for f, t in old_turns.items() if new_turns.get(f, t) != t}
+        if turned - set(changed):
+            self._invalidate()
+            return
         window = self._window(lo, hi)
-        kind = edit_kind(old, self._keys, changed, self._mode)
+        kind = None if turned else edit_kind(old, self._keys, changed, self._mode)
         if kind == 0:
             self._update_torso(lo, hi, window)
         elif kind is not None:
@@ -443,9 +453,25 @@ class Evaluator:
         assert self._measure is not None and self._lengths is not None
         m = self._measure
         at = np.clip(ka.frames, 0, self._frame_count - 1)
+        turn = self._turns()
+        facing = np.array([turn[int(f)] for f in ka.frames], np.int8)
         return bone_signs_at_keys(
-            ka.depth, m.split[at], m.arc[at], ka.parts, m.lengths[at], self._lengths
+            ka.depth, m.split[at], m.arc[at], ka.parts, m.lengths[at], self._lengths, facing
         )
+
+    def _turns(self) -> dict[int, int]:
+        """Each key frame -> +1 where the figure faces the viewer there, -1 where it turns its
+        back: the key's own facing where the user set one, else which side its left limbs
+        are on (`lift.facing_at_keys`; the guess over neighbouring keys spreads a wrong call
+        of one key to plain ones, which costs more depth than it saves). Cached until the keys
+        change."""
+        if self._turn is None:
+            ka = self.key_arrays
+            sides = facing_at_keys(ka.parts) if len(ka.frames) else np.zeros(0, np.int8)
+            own = ka.facing if ka.facing is not None else np.full(len(ka.frames), np.nan)
+            turn = np.where(np.isfinite(own), np.where(np.abs(own) > 90.0, -1, 1), sides)
+            self._turn = {int(f): int(t) for f, t in zip(ka.frames, turn, strict=True)}
+        return self._turn
 
     def _lift(self, parts: np.ndarray, frames: np.ndarray, m: Measure, ka: KeyArrays) -> np.ndarray:
         """Parts (n, 5, 5, 2) at `frames` with their measure `m` in 3D (n, 5, 5, 3)."""

@@ -300,13 +300,18 @@ def rule_signs(
 
 
 def sign_probabilities(
-    key_parts: np.ndarray, key_lengths: np.ndarray, lengths: np.ndarray
+    key_parts: np.ndarray,
+    key_lengths: np.ndarray,
+    lengths: np.ndarray,
+    facing: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The pose prior's view of keys' parts (K, 5, 5, 2), drawn bone lengths (K, 10) and true
     lengths (10,), in the keys' own frame: P(toward) of the torso's bones (K, 2), of each
     limb's upper bone (K, 4) and of its lower bone given the upper away or toward (K, 4, 2)
-    (NaN where the prior has no data), and the rule's signs (K, 10) to fall back on."""
-    facing = facing_at_keys(key_parts)
+    (NaN where the prior has no data), and the rule's signs (K, 10) to fall back on.
+    `facing` (K,) +1/-1: whether each key faces the viewer or turns its back (by default
+    `facing_at_keys`; the evaluator passes the keys' facing, set or guessed over the keys)."""
+    facing = facing_at_keys(key_parts) if facing is None else np.asarray(facing)
     c = cells(key_parts, key_lengths, lengths, facing)
     torso, upper, lower = probabilities(load_prior(), c)
     rule = rule_signs(key_parts, key_lengths, lengths, facing)
@@ -319,7 +324,10 @@ def sign_probabilities(
 
 
 def automatic_signs(
-    key_parts: np.ndarray, key_lengths: np.ndarray, lengths: np.ndarray
+    key_parts: np.ndarray,
+    key_lengths: np.ndarray,
+    lengths: np.ndarray,
+    facing: np.ndarray | None = None,
 ) -> np.ndarray:
     """(K, 10) the guessed sign of each bone at the keys, from their drawing: parts
     (K, 5, 5, 2), drawn bone lengths (K, 10) and true lengths (10,). Each bone takes the side
@@ -327,7 +335,7 @@ def automatic_signs(
     drawn like it, a lower bone given its upper bone's sign; where the prior has no data,
     the fixed rule (`rule_signs`). A limb's guess depends on its own drawing, its lengths and
     the figure's facing only, the torso's on the torso only."""
-    torso, upper, lower, rule = sign_probabilities(key_parts, key_lengths, lengths)
+    torso, upper, lower, rule = sign_probabilities(key_parts, key_lengths, lengths, facing)
     signs = rule.copy()
     signs[:, :2] = choose(torso, rule[:, :2])
     up = choose(upper, rule[:, 2::2])
@@ -405,6 +413,7 @@ def bone_signs_at_keys(
     key_parts: np.ndarray,
     key_lengths: np.ndarray,
     lengths: np.ndarray,
+    facing: np.ndarray | None = None,
 ) -> np.ndarray:
     """(K, 10) sign of each bone at the keys from their per-segment flags (K, 5, 4): a bone
     takes the sign of the flags of the segments whose middle lies in it, else the guess from
@@ -413,7 +422,7 @@ def bone_signs_at_keys(
     Measure."""
     key_depth = np.asarray(key_depth, dtype=np.int8)
     k = len(key_depth)
-    signs = automatic_signs(key_parts, key_lengths, lengths)
+    signs = automatic_signs(key_parts, key_lengths, lengths, facing)
     # torso: segment 0 is the neck, segments 1..3 the trunk
     neck = key_depth[:, 0, 0]
     trunk = key_depth[:, 0, 1:].sum(-1)

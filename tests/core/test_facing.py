@@ -162,3 +162,20 @@ def test_a_figure_drawn_from_behind_lifts_to_the_front_pose_turned_round(seed):
     assert Evaluator({0: back}, 1).facing[0] == pytest.approx(180.0)
     assert np.allclose(b3[..., 0], 2 * axis_x - f3[..., 0], atol=1e-9)
     assert np.allclose(relative_depth(b3), -relative_depth(f3), atol=1e-6)
+
+
+def test_a_facing_set_by_the_user_decides_front_or_back_for_the_depth_guess():
+    """A key marked as facing away has its depth guesses turned round, whichever side its
+    limbs' names are on; with no facing set, the names' sides decide as before."""
+    from stickanimator.core.animation import Evaluator
+
+    from .figures import random_figure
+    from .mocap import relative_depth
+
+    rng = np.random.default_rng(5)
+    pose = random_figure(rng)
+    plain = relative_depth(Evaluator({0: pose}, 1).stick3d)
+    marked = relative_depth(Evaluator({0: pose.with_facing(180.0)}, 1).stick3d)
+    assert np.abs(plain).max() > 1.0  # the guess gives the figure some depth
+    assert np.allclose(marked, -plain, atol=1e-6)
+    assert np.allclose(relative_depth(Evaluator({0: pose.with_facing(90.0)}, 1).stick3d), plain)
