@@ -18,7 +18,7 @@ from collections.abc import Iterable, Mapping
 import numpy as np
 
 from .anatomy import LIMB_ATTACH, LIMB_INDICES, TORSO, bone_columns
-from .facing import facing_at_frames, key_facings
+from .facing import FacingTrack
 from .interpolate import (
     Frames2D,
     KeyArrays,
@@ -126,7 +126,8 @@ class Evaluator:
         if self._stick3d is not None:
             other._stick3d = np.array(self._stick3d.transpose(3, 1, 2, 0)).transpose(3, 1, 2, 0)
         other._measure = None if self._measure is None else copied_measure(self._measure)
-        for name in ("_lengths", "_block_max", "_facing"):
+        other._facings = self._facings.copy()
+        for name in ("_lengths", "_block_max"):
             value = getattr(self, name)
             setattr(other, name, None if value is None else value.copy())
         return other
@@ -160,8 +161,7 @@ class Evaluator:
         return self._cycle
 
     def set_cycle(self, cycle: tuple[int, int] | None) -> None:
-        """Make the in-betweens of frames [start, end] cyclic (a looped playback range: the
-        last key there flows into the first, core.interpolate.cyclic_keys), or None for none."""
+        """In-betweens of frames [start, end] cyclic (a looped range: `cyclic_keys`), or None."""
         if cycle is not None:
             start, end = int(cycle[0]), int(cycle[1])
             if not 0 <= start < end:
@@ -181,8 +181,7 @@ class Evaluator:
     def _invalidate(self) -> None:
         self._frames2d: Frames2D | None = None
         self._key_arrays: KeyArrays | None = None
-        self._facing: np.ndarray | None = None
-        self._turn: dict[int, int] | None = None
+        self._facings = FacingTrack()
         self._invalidate_3d()
 
     @property
@@ -204,11 +203,10 @@ class Evaluator:
         """Replace the keys. With `changed_frames` (the frames of keys added, removed or edited),
         only the frames they influence are re-evaluated."""
         old = self._keys
-        old_turns = self._turns() if self._frames2d is not None else {}
+        old_turns = self._facings.turns(self.key_arrays) if self._frames2d is not None else {}
         self._keys = dict(keys)
         self._key_arrays = None
-        self._facing = None  # a guess reads the keys either side: cheap to redo whole
-        self._turn = None
+        self._facings.clear()
         if changed_frames is None:
             self._incomplete = {f for f, p in self._keys.items() if not p.is_complete}
         else:  # only the named keys can have changed: keep the rest of the bookkeeping
@@ -238,7 +236,7 @@ class Evaluator:
             return
         # a key that turns round flips every bone's guess there; the guess of a plain key
         # follows its neighbours', so an edit can turn keys it did not touch
-        new_turns = self._turns()
+        new_turns = self._facings.turns(self.key_arrays)
         turned = {f for f, t in old_turns.items() if new_turns.get(f, t) != t}
         if turned - set(changed):
             self._invalidate()
@@ -453,25 +451,11 @@ class Evaluator:
         assert self._measure is not None and self._lengths is not None
         m = self._measure
         at = np.clip(ka.frames, 0, self._frame_count - 1)
-        turn = self._turns()
+        turn = self._facings.turns(self.key_arrays)
         facing = np.array([turn[int(f)] for f in ka.frames], np.int8)
         return bone_signs_at_keys(
             ka.depth, m.split[at], m.arc[at], ka.parts, m.lengths[at], self._lengths, facing
         )
-
-    def _turns(self) -> dict[int, int]:
-        """Each key frame -> +1 where the figure faces the viewer there, -1 where it turns its
-        back: the key's own facing where the user set one, else which side its left limbs
-        are on (`lift.facing_at_keys`; the guess over neighbouring keys spreads a wrong call
-        of one key to plain ones, which costs more depth than it saves). Cached until the keys
-        change."""
-        if self._turn is None:
-            ka = self.key_arrays
-            sides = facing_at_keys(ka.parts) if len(ka.frames) else np.zeros(0, np.int8)
-            own = ka.facing if ka.facing is not None else np.full(len(ka.frames), np.nan)
-            turn = np.where(np.isfinite(own), np.where(np.abs(own) > 90.0, -1, 1), sides)
-            self._turn = {int(f): int(t) for f, t in zip(ka.frames, turn, strict=True)}
-        return self._turn
 
     def _lift(self, parts: np.ndarray, frames: np.ndarray, m: Measure, ka: KeyArrays) -> np.ndarray:
         """Parts (n, 5, 5, 2) at `frames` with their measure `m` in 3D (n, 5, 5, 3)."""
@@ -482,25 +466,17 @@ class Evaluator:
     @property
     def key_facing(self) -> np.ndarray:
         """(K,) each key's yaw in degrees, in key order: set or guessed (core.facing)."""
-        ka = self.key_arrays
-        return key_facings(ka.parts, ka.eyes, ka.facing)
+        return self._facings.key_yaw(self.key_arrays)
 
     @property
     def facing(self) -> np.ndarray:
         """(F,) the figure's yaw in degrees at every frame (0 faces the viewer, 90 the
         screen's right, 180 away), turning between keys the short way round."""
-        if self._facing is None:
-            self._facing = self._facing_at(np.arange(self._frame_count))
-        return self._facing
+        return self._facings.frames(self.key_arrays, self._frame_count)
 
     def facing_at(self, frame: int) -> float:
         """The yaw at one frame (clamped), without every frame's (a drag asks per move)."""
-        frame = int(np.clip(frame, 0, self._frame_count - 1))
-        f = self._facing
-        return float(f[frame] if f is not None else self._facing_at(np.array([frame]))[0])
-
-    def _facing_at(self, frames: np.ndarray) -> np.ndarray:
-        return facing_at_frames(self.key_arrays.frames, self.key_facing, frames)
+        return self._facings.at(self.key_arrays, self._frame_count, frame)
 
     # -- single frames -------------------------------------------------------------------------
     def pose_at(self, frame: int) -> Pose:

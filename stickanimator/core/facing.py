@@ -180,3 +180,54 @@ def facing_at_frames(key_frames: np.ndarray, key_yaw: np.ndarray, frames: np.nda
 
         values = PchipInterpolator(key_frames, unwrapped)(f)
     return wrap_degrees(values)
+
+
+class FacingTrack:
+    """An animation's facing, per key and per frame, cached until the keys change (the
+    evaluator keeps one and clears it on every key change: a guess reads the keys either side,
+    and for a hundred keys it costs less than a millisecond to redo whole). `ka` is the
+    evaluator's `interpolate.KeyArrays` of every key."""
+
+    def __init__(self) -> None:
+        self._frames: np.ndarray | None = None
+        self._turns: dict[int, int] | None = None
+
+    def clear(self) -> None:
+        self._frames = None
+        self._turns = None
+
+    def copy(self) -> FacingTrack:
+        other = FacingTrack()
+        other._frames = None if self._frames is None else self._frames.copy()
+        other._turns = None if self._turns is None else dict(self._turns)
+        return other
+
+    @staticmethod
+    def key_yaw(ka) -> np.ndarray:
+        """(K,) each key's yaw, in key order: set by the user or guessed (`key_facings`)."""
+        return key_facings(ka.parts, ka.eyes, ka.facing)
+
+    def frames(self, ka, frame_count: int) -> np.ndarray:
+        """(F,) the yaw at every frame (`facing_at_frames`)."""
+        if self._frames is None:
+            self._frames = facing_at_frames(ka.frames, self.key_yaw(ka), np.arange(frame_count))
+        return self._frames
+
+    def at(self, ka, frame_count: int, frame: int) -> float:
+        """The yaw at one frame (clamped), without every frame's (a drag asks per move)."""
+        frame = int(np.clip(frame, 0, frame_count - 1))
+        if self._frames is not None:
+            return float(self._frames[frame])
+        return float(facing_at_frames(ka.frames, self.key_yaw(ka), np.array([frame]))[0])
+
+    def turns(self, ka) -> dict[int, int]:
+        """Each key frame -> +1 where the figure faces the viewer there, -1 where it turns its
+        back, for the depth guesses: the key's own facing where the user set one, else which
+        side its left limbs are on (`side_votes`; the guess over neighbouring keys would
+        spread one key's wrong call to plain ones, which costs more depth than it saves)."""
+        if self._turns is None:
+            own = ka.facing if ka.facing is not None else np.full(len(ka.frames), np.nan)
+            sides = np.where(side_votes(ka.parts) < 0, -1, 1) if len(ka.frames) else own
+            turn = np.where(np.isfinite(own), np.where(np.abs(own) > 90.0, -1, 1), sides)
+            self._turns = {int(f): int(t) for f, t in zip(ka.frames, turn, strict=True)}
+        return self._turns
