@@ -244,3 +244,15 @@ class SetAvatarCommand(DocumentCommand):
 
     def is_noop(self) -> bool:
         return self.before == self.after
+
+
+# -- a part's depth reading ---------------------------------------------------------------------
+class PartDepthsCommand(KeysCommand):
+    """The four depth flags of one part at one frame, set together: one reading of the lifting
+    (`core.lift.readings`), chosen by the user; an in-between becomes a key in the same step."""
+
+    TEXT = "Set {part} Depth Reading"
+
+    def __init__(self, doc: CommandTarget, frame: int, part: str, pose: Pose) -> None:
+        super().__init__(doc, self.TEXT.format(part=label_title(part)), {int(frame): pose})
+        self.part = part

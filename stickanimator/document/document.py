@@ -29,10 +29,10 @@ from . import commands as cmd
 from .autosave import AutosaveController, RecoveredProject, discard_recovered
 from .avatar_session import AvatarSession
 from .change import DONE, UNCHANGED, Change, EditResult, refused
-from .edits import KeyEdits
+from .edits import DepthReadingEdits, KeyEdits
 
 
-class ProjectDocument(QObject, KeyEdits):
+class ProjectDocument(QObject, KeyEdits, DepthReadingEdits):
     """A project being edited. See docs/architecture.md, "Document", for the whole API.
 
     Frames are integers 0..frame_count-1; queries outside are clamped to that range, edits
@@ -280,12 +280,16 @@ class ProjectDocument(QObject, KeyEdits):
         note = f"{dropped} key{'s' if dropped > 1 else ''} removed." if dropped > 0 else ""
         return self._push(command, note)
 
-    def set_avatar(self, path: str | os.PathLike | None) -> EditResult:
-        """Use an avatar file, or the default avatar (None). A file that cannot be used is
-        refused with the reason and the old avatar stays."""
+    def set_avatar(
+        self, path: str | os.PathLike | None, mapping: Mapping[str, list[str]] | None = None
+    ) -> EditResult:
+        """Use an avatar file, or the default avatar (None), with `mapping` overrides
+        {role: [joint names]} (the mapping editor's for a rig detection refuses). A file that
+        cannot be used is refused with the reason and the old avatar stays."""
         if path is None:
             return self._push(cmd.SetAvatarCommand(self, None))
-        ref = AvatarRef(str(Path(path).expanduser().absolute()), {})
+        overrides = {str(r): [str(n) for n in names] for r, names in (mapping or {}).items()}
+        ref = AvatarRef(str(Path(path).expanduser().absolute()), overrides)
         problem = self._avatar_problem(ref)
         if problem:
             return refused(problem)

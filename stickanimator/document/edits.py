@@ -6,7 +6,7 @@ and pushes one undo command, or answers with a refusal (`EditResult`) and change
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
@@ -16,7 +16,7 @@ from .change import UNCHANGED, EditResult, refused
 from .commands import MergeId, key_edit_text
 
 if TYPE_CHECKING:
-    pass
+    from .commands import CommandTarget, DocumentCommand
 
 
 class KeyEdits:
@@ -240,3 +240,38 @@ def _replaced_note(frames: list[int]) -> str:
     if len(frames) == 1:
         return f"Replaced the key on frame {listed}."
     return f"Replaced the keys on frames {listed}."
+
+
+# -- a part's depth reading (issue 9: the user picks among the lifting's readings) ----------------
+class DepthReadingEdits:
+    """Set all four depth flags of one part in one undo step (a reading of `core.lift.readings`).
+    `ProjectDocument` inherits it beside `KeyEdits`."""
+
+    if TYPE_CHECKING:  # provided by ProjectDocument
+
+        def _check_frame(self, frame: int) -> str | None: ...
+
+        def _base_pose(self, frame: int) -> Pose: ...
+
+        def _push(self, command: DocumentCommand, note: str = "") -> EditResult: ...
+
+    def set_part_depths(self, frame: int, part: str, flags) -> EditResult:
+        """The depth flags (N_SEGMENTS,) of `part` at `frame`, each -1, 0 or +1."""
+        from .commands import PartDepthsCommand
+
+        frame = int(frame)
+        problem = self._check_frame(frame) or _check_part(part)
+        if problem:
+            return refused(problem)
+        values = np.asarray(flags).reshape(-1)
+        if values.shape != (N_SEGMENTS,) or not np.all(np.isin(values, DEPTH_FLAGS)):
+            return refused(f"A part's depth needs {N_SEGMENTS} flags, each -1, 0 or 1.")
+        base = self._base_pose(frame)
+        if not base.has(part):
+            return refused(f"The {label(part)} is not drawn on this frame.")
+        depth = base.depth.copy()
+        depth[PART_INDEX[part]] = values.astype(np.int8)
+        command = PartDepthsCommand(
+            cast("CommandTarget", self), frame, part, base.replace(depth=depth)
+        )
+        return self._push(command)

@@ -1,5 +1,5 @@
 """Dialogs: errors (and the exception hook that shows them), About with the licences of
-bundled assets, the avatar mapping, and the project settings."""
+bundled assets, and the project settings (the avatar mapping is ui/mapping_editor.py)."""
 
 from __future__ import annotations
 
@@ -10,7 +10,6 @@ import time
 import traceback
 from typing import TYPE_CHECKING
 
-from PySide6.QtCore import Qt
 from PySide6.QtWidgets import (
     QApplication,
     QCheckBox,
@@ -18,11 +17,8 @@ from PySide6.QtWidgets import (
     QDialog,
     QDialogButtonBox,
     QFormLayout,
-    QLabel,
     QMessageBox,
     QSpinBox,
-    QTableWidget,
-    QTableWidgetItem,
     QTextBrowser,
     QVBoxLayout,
     QWidget,
@@ -35,14 +31,11 @@ from ..core.anatomy import (
     FPS_MIN,
     INTERPOLATIONS,
     PROPORTION_PRESETS,
-    ROLE_NAMES,
-    label,
 )
 from ..resources import resource_path
 
 if TYPE_CHECKING:
-    from ..core.mapping import Mapping
-    from ..core.skeleton import Avatar
+    pass
 
 log = logging.getLogger("stickanimator")
 
@@ -215,53 +208,6 @@ class GuideDialog(QDialog):
         buttons.rejected.connect(self.reject)
         layout = QVBoxLayout(self)
         layout.addWidget(self.browser)
-        layout.addWidget(buttons)
-
-
-def mapping_rows(avatar: Avatar, mapping: Mapping) -> list[tuple[str, str]]:
-    """(role, joint names) rows for the mapping table, from a role -> joint indices mapping."""
-    from .avatar_view import role_of_joints
-
-    names = list(avatar.skeleton.names)
-    roles = role_of_joints(mapping, len(names))
-    # the head's row after the torso's: the body from the middle outwards
-    order = sorted(ROLE_NAMES, key=lambda role: (role not in ("torso", "head"), role != "torso"))
-    rows = []
-    for role in order:
-        joints = [names[j] for j, r in enumerate(roles) if r == role]
-        rows.append((label(role), " → ".join(joints) if joints else "(not found)"))
-    return rows
-
-
-class MappingDialog(QDialog):
-    """The role -> joint chains the app found in an avatar, so the user sees what drives what."""
-
-    def __init__(self, avatar: Avatar, mapping: Mapping, parent: QWidget | None = None) -> None:
-        super().__init__(parent)
-        self.setWindowTitle("Avatar Mapping")
-        self.resize(640, 320)
-        rows = mapping_rows(avatar, mapping)
-        title = avatar.name or "the avatar"
-        label = QLabel(
-            f"<b>{html.escape(str(title))}</b>: {avatar.skeleton.n_joints} joints. "
-            "Each stick part drives this chain of joints:"
-        )
-        table = QTableWidget(len(rows), 2)
-        table.setHorizontalHeaderLabels(["Stick part", "Avatar joints"])
-        table.verticalHeader().setVisible(False)
-        for r, (role, joints) in enumerate(rows):
-            for c, text in enumerate((role, joints)):
-                item = QTableWidgetItem(text)
-                item.setFlags(item.flags() & ~Qt.ItemFlag.ItemIsEditable)
-                table.setItem(r, c, item)
-        table.horizontalHeader().setStretchLastSection(True)
-        table.resizeColumnToContents(0)
-        self.table = table
-        buttons = QDialogButtonBox(QDialogButtonBox.StandardButton.Close)
-        buttons.rejected.connect(self.reject)
-        layout = QVBoxLayout(self)
-        layout.addWidget(label)
-        layout.addWidget(table)
         layout.addWidget(buttons)
 
 

@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING
 from PySide6.QtCore import QByteArray, QSettings, Qt, Signal
 from PySide6.QtGui import QCloseEvent, QDragEnterEvent, QDropEvent, QIcon, QKeySequence
 from PySide6.QtWidgets import (
+    QDialog,
     QDockWidget,
     QFileDialog,
     QLabel,
@@ -30,13 +31,14 @@ from ..core.anatomy import N_PARTS, PAIRS, PART_INDEX, PART_NAMES
 from ..resources import resource_path
 from .avatar_control import AvatarController
 from .avatar_view import AvatarView
-from .dialogs import AboutDialog, GuideDialog, MappingDialog, show_error
+from .dialogs import AboutDialog, GuideDialog, show_error
 from .editing import EditController
 from .exports import Export
 from .files import FileController
 from .menus import make_actions, make_menus
 from .messages import plural
 from .playback import PlaybackController
+from .readings import ReadingsController
 from .sketch import SketchView
 from .state import EditorState, Player, neighbour_keys
 from .timeline import TimelinePanel
@@ -49,6 +51,7 @@ if TYPE_CHECKING:
     from ..document.change import Change
     from ..document.document import ProjectDocument
     from .curves import CurvesPanel
+    from .mapping_editor import MappingEditor
 
 log = logging.getLogger(__name__)
 
@@ -82,6 +85,7 @@ class MainWindow(QMainWindow):
         self.editing = EditController(self)
         self.playback = PlaybackController(self)
         self.avatar_control = AvatarController(self)
+        self.readings = ReadingsController(self)
         self._enabled_for: tuple | None = None  # what the actions were last enabled for
         self.setAcceptDrops(True)
         self.setWindowIcon(QIcon(str(resource_path("icons", "stickanimator.svg"))))
@@ -105,6 +109,7 @@ class MainWindow(QMainWindow):
         self.setCentralWidget(splitter)
 
         self.named_actions: dict[str, QAction] = make_actions(self)
+        self.named_actions["next_reading"].setEnabled(False)  # until a part is selected
         self.timeline_panel = TimelinePanel(self.state, self.named_actions)
         self.timeline = self.timeline_panel.timeline
         self.timeline.message.connect(self.show_message)
@@ -131,6 +136,7 @@ class MainWindow(QMainWindow):
 
         self.state.frameChanged.connect(self.update_enabled)
         self.state.selectedKeysChanged.connect(self.update_enabled)
+        self.state.selectionChanged.connect(self.update_enabled)
         self.player.playingChanged.connect(self.playback.on_playing)
         self._restore_layout()
 
@@ -225,6 +231,7 @@ class MainWindow(QMainWindow):
                 act[f"erase_{name}"].setEnabled(drawn[i])
             for pair, sides in PAIRS.items():
                 act[f"swap_{pair}"].setEnabled(any(drawn[PART_INDEX[s]] for s in sides))
+        self.named_actions["next_reading"].setEnabled(self.readings.can_cycle())
         where = "key" if is_key else ("in-between" if keys else "no keys yet")
         self.part_label.setText(
             f"Frame {frame} ({where}) · {sum(drawn)}/{N_PARTS} parts · {plural(len(keys), 'key')}"
@@ -238,11 +245,12 @@ class MainWindow(QMainWindow):
         show_error(self, APP_NAME, text, details)
 
     def show_mapping_dialog(self) -> None:
-        if self.doc is None:
-            return
-        session = self.doc.avatar_session
-        if session.avatar is not None and session.mapping is not None:
-            MappingDialog(session.avatar, session.mapping, self).exec()
+        if self.doc is not None:
+            self.avatar_control.edit_mapping()
+
+    def ask_mapping(self, editor: MappingEditor) -> bool:
+        """Show the mapping editor; True when the person pressed OK."""
+        return editor.exec() == QDialog.DialogCode.Accepted
 
     def offer_recovery(self, entry: RecoveredProject) -> bool:
         """Ask whether to recover an autosave (`FileController.offer_recovery`)."""

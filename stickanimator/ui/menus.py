@@ -78,6 +78,8 @@ def make_actions(w: MainWindow) -> dict[str, QAction]:
         ("last_frame", "Las&t Frame", playback.last_frame, "End", "Go to the last frame"),
         ("guide", "&User Guide", w.open_guide, K.HelpContents, ""),
         ("about", "&About StickAnimator", w.about, None, ""),
+        ("next_reading", "Next Depth &Reading", w.readings.next_reading, "R",
+         "Show the selected part's next most likely depth (toward or away from you)"),
     ]  # fmt: skip
     checkable = {"onion", "skeleton", "loop"}
     actions: dict[str, QAction] = {}
@@ -146,6 +148,7 @@ def make_menus(w: MainWindow) -> Menus:
         )
         act[f"erase_{name}"] = action
     edit.addActions([act["clear_pose"], act["swap_arms"], act["swap_legs"]])
+    edit.addAction(act["next_reading"])
     edit.addSeparator()
     edit.addAction(act["settings"])
 

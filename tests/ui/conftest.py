@@ -29,6 +29,8 @@ class Answers:
         self.recover = False
         self.errors: list[str] = []
         self.mapping_shown = 0
+        self.mapping_offers: list[str] = []  # the mapping editors opened, by their intro
+        self.edit_mapping = None  # callable(editor) -> bool: the person's work in it; else Cancel
 
 
 @pytest.fixture
@@ -62,6 +64,12 @@ def install_answers(window, answers: Answers) -> None:
         answers.mapping_shown += 1
 
     window.show_mapping_dialog = mapping
+
+    def ask_mapping(editor):
+        answers.mapping_offers.append(editor.intro.text())
+        return bool(answers.edit_mapping(editor)) if answers.edit_mapping else False
+
+    window.ask_mapping = ask_mapping
 
 
 @pytest.fixture

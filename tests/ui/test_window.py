@@ -253,17 +253,26 @@ def test_project_settings_dialog(qtbot, window):
     dialog.close()
 
 
-def test_mapping_rows_of_the_default_avatar(qtbot, window):
-    from stickanimator.ui.dialogs import MappingDialog, mapping_rows
+def test_the_mapping_editor_shows_the_default_avatars_parts(qtbot, window, answers):
+    from stickanimator.ui.mapping_editor import PASSES, ROLE_ORDER
 
-    rows = dict(mapping_rows(window.doc.avatar_session.avatar, window.doc.avatar_session.mapping))
-    assert set(rows) == {"torso", "head", "left arm", "right arm", "left leg", "right leg"}
-    assert all(joints != "(not found)" for joints in rows.values())
-    dialog = MappingDialog(
-        window.doc.avatar_session.avatar, window.doc.avatar_session.mapping, window
-    )
-    assert dialog.table.rowCount() == 6
-    dialog.close()
+    shown = {}
+
+    def look(editor):
+        shown["rows"] = {
+            editor.table.item(r, 0).text(): editor.cells[r][0].text()
+            for r in range(len(ROLE_ORDER))
+        }
+        shown["check"], shown["ok"] = editor.check.text(), editor.ok_button.text()
+        return True
+
+    answers.edit_mapping = look
+    window.avatar_control.edit_mapping()
+    assert set(shown["rows"]) == {"Torso", "Head", "Left arm", "Right arm", "Left leg", "Right leg"}
+    assert all(joints != "(not picked)" for joints in shown["rows"].values())
+    assert shown["check"] == PASSES
+    assert shown["ok"] == "Close"  # the built-in avatar's mapping is not changed
+    assert window.doc.avatar_ref is None and not window.doc.undo_stack.canUndo()
 
 
 def test_user_guide_opens(qtbot, window):

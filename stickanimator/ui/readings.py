@@ -1,0 +1,79 @@
+"""Next Depth Reading: the selected part's other readings of depth at the playhead.
+
+A drawn part can be read in 3D several ways (each bone toward the viewer or away); the lifting
+answers with the likeliest (`core.lift.readings`, most likely first). This controller cycles
+the selected part through them, one undoable step each, and stores the choice as that part's
+four segment flags (`ProjectDocument.set_part_depths`). With no flags set the view shows the
+first reading; flags that match no reading start the cycle at the first.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..core.anatomy import PART_INDEX, label_capitalised
+from .controller import Controller
+
+if TYPE_CHECKING:
+    from .main_window import MainWindow
+
+
+class ReadingsController(Controller):
+    def __init__(self, window: MainWindow) -> None:
+        super().__init__(window)
+
+    def selected_part(self) -> str | None:
+        selection = self.window.state.selection
+        return selection[0] if selection is not None else None
+
+    def readings(self) -> list[np.ndarray]:
+        """The selected part's readings at the playhead, most likely first ([] when no part
+        is selected or it is not drawn there)."""
+        part = self.selected_part()
+        if part is None or not self.has_document:
+            return []
+        doc = self.doc
+        pose = doc.pose_at(self.window.state.frame)
+        if not pose.has(part):
+            return []
+        from ..core.lift import readings
+
+        lengths = doc.evaluator.true_lengths
+        return readings(pose.parts, lengths, PART_INDEX[part], doc.settings.proportions)
+
+    def shown_index(self, options: list[np.ndarray]) -> int | None:
+        """Which reading the part's flags show now: 0 with no flags set, None when the flags
+        match none of them."""
+        part = self.selected_part()
+        if part is None or not options:
+            return None
+        flags = self.doc.pose_at(self.window.state.frame).depth[PART_INDEX[part]]
+        if not np.any(flags):
+            return 0
+        for i, option in enumerate(options):
+            if np.array_equal(option, flags):
+                return i
+        return None
+
+    def can_cycle(self) -> bool:
+        return len(self.readings()) > 1
+
+    def next_reading(self) -> None:
+        part = self.selected_part()
+        options = self.readings()
+        if part is None or not options:
+            self.window.show_message("Select a drawn part first to see its other depth readings.")
+            return
+        if len(options) == 1:
+            self.window.show_message(f"The {label_capitalised(part)} has only one depth reading.")
+            return
+        shown = self.shown_index(options)
+        chosen = 0 if shown is None else (shown + 1) % len(options)
+        result = self.doc.set_part_depths(self.window.state.frame, part, options[chosen])
+        self.report(result, self.describe(part, chosen, len(options)))
+
+    @staticmethod
+    def describe(part: str, index: int, count: int) -> str:
+        return f"{label_capitalised(part)}: depth reading {index + 1} of {count}."
