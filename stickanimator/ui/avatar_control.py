@@ -103,7 +103,9 @@ class AvatarController(Controller):
             editor.ok_button.setToolTip("Load an avatar file to change its mapping.")
         if not self.window.ask_mapping(editor) or ref is None or session.error is not None:
             return
-        self.report(self.doc.set_mapping(editor.overrides()), "The avatar's mapping is saved.")
+        result = self.doc.set_mapping(editor.overrides())
+        if not result.unchanged:  # OK on the mapping as it was: nothing to say
+            self.report(result, "The avatar's mapping is saved.")
 
     def _offer_mapping(self, path: Path) -> bool:
         """The file loads but detection finds no humanoid in it: let the person pick the

@@ -170,7 +170,7 @@ class MappingEditor(QDialog):
     ) -> None:
         super().__init__(parent)
         self.setWindowTitle("Avatar Mapping")
-        self.resize(1040, 620)
+        self.resize(1180, 660)
         self.avatar = avatar
         self.skeleton = avatar.skeleton
         self.detected = detected
@@ -193,6 +193,8 @@ class MappingEditor(QDialog):
         self.candidates.setAccessibleName("Detected alternatives")
         self.candidates.activated.connect(self._on_candidate)
         self.hint = QLabel()
+        self.why = QLabel()
+        self.why.setWordWrap(True)
         self.hint.setWordWrap(True)
         self.check = QLabel()
         self.check.setWordWrap(True)
@@ -223,9 +225,11 @@ class MappingEditor(QDialog):
                 "If it is a person all the same, pick each part's chain: choose a part on the "
                 "right, then click its first and last joint in the tree."
             )
-        how = {"vrm": "its VRM humanoid map", "names": "its bone names"}.get(
-            self.detected.method if self.detected else "", "the shape of its hierarchy"
-        )
+        how = {
+            "vrm": "its VRM humanoid map",
+            "names": "its bone names",
+            "hierarchy": "the shape of its hierarchy",
+        }.get(self.detected.method if self.detected else "", "the chains picked by hand")
         return (
             f"<b>{name}</b>: {count} joints, mapped by {how}. Each stick part drives the chain "
             "shown; to change one, choose the part, then click its first and last joint."
@@ -256,6 +260,7 @@ class MappingEditor(QDialog):
             else:
                 self.items[parent].addChild(item)
             self.items.append(item)
+        tree.setIndentation(12)  # real rigs nest 10-20 deep
         tree.expandAll()
         for column in range(3):
             tree.resizeColumnToContents(column)
@@ -263,8 +268,8 @@ class MappingEditor(QDialog):
 
     def _make_table(self) -> QTableWidget:
         table = QTableWidget(len(ROLE_ORDER), 4)
-        self.cells: list[list[QTableWidgetItem]] = []  # per role row: chain, sure, why
-        table.setHorizontalHeaderLabels(["Stick part", "Avatar joints", "Sure", "Why"])
+        self.cells: list[list[QTableWidgetItem]] = []  # per role row: sure, chain, why
+        table.setHorizontalHeaderLabels(["Stick part", "Sure", "Avatar joints", "Why"])
         table.verticalHeader().setVisible(False)
         table.setSelectionBehavior(QAbstractItemView.SelectionBehavior.SelectRows)
         table.setSelectionMode(QAbstractItemView.SelectionMode.SingleSelection)
@@ -291,6 +296,7 @@ class MappingEditor(QDialog):
         alternatives.addWidget(QLabel("Detected alternatives:"))
         alternatives.addWidget(self.candidates, 1)
         column.addLayout(alternatives)
+        column.addWidget(self.why)
         column.addWidget(self.hint)
         column.addWidget(self.check)
         column.addWidget(self.sides)
@@ -314,6 +320,21 @@ class MappingEditor(QDialog):
             self._first = None
             self._fill_candidates()
             self._show_hint()
+            self._show_why()
+            chain = self.chains.get(self.role)
+            if chain:
+                self.tree.scrollToItem(self.items[chain[0]])
+
+    def _show_why(self) -> None:
+        """How sure detection is of the chosen part's chain, and why (or that it is yours)."""
+        detected = self.detected.chains().get(self.role) if self.detected else None
+        sure, why = self._confidence(self.role, self.chains.get(self.role, ()), detected)
+        if not why:
+            self.why.setText("")
+        elif sure == "yours":
+            self.why.setText(f"{label_capitalised(self.role)}: picked by you.")
+        else:
+            self.why.setText(f"{label_capitalised(self.role)}, {sure} sure: {why}.")
 
     def _on_joint_clicked(self, item: QTreeWidgetItem, _column: int = 0) -> None:
         self.pick(int(item.data(0, Qt.ItemDataRole.UserRole)))
@@ -402,7 +423,7 @@ class MappingEditor(QDialog):
         self.sides.setVisible(by_position)
         for row, role in enumerate(ROLE_ORDER):
             chain = self.chains.get(role, ())
-            joints, sure_cell, why_cell = self.cells[row]
+            sure_cell, joints, why_cell = self.cells[row]
             joints.setText(chain_summary(self.skeleton, chain))
             joints.setToolTip(chain_text(self.skeleton, chain))
             sure, why = self._confidence(role, chain, detected.get(role))
@@ -412,8 +433,10 @@ class MappingEditor(QDialog):
         for column in range(3):
             self.table.resizeColumnToContents(column)
         self._colour_tree()
+        self._show_why()
         mapping = mapping_of(self.chains) if usable else None
-        self.preview.show_mapping(mapping, self._posed(mapping))
+        # the chains picked so far coloured; posed on the drawing once the mapping is usable
+        self.preview.show_mapping(mapping or _partial(self.chains), self._posed(mapping))
 
     def _confidence(
         self, role: str, chain: tuple[int, ...], detected: tuple[int, ...] | None

@@ -23,6 +23,29 @@ if TYPE_CHECKING:
 class ReadingsController(Controller):
     def __init__(self, window: MainWindow) -> None:
         super().__init__(window)
+        self._said_for: tuple[str, int] | None = None
+        window.state.selectionChanged.connect(self._on_selection)
+
+    def _on_selection(self, selection: tuple[str, int] | None) -> None:
+        """A part is chosen: say which of its readings is shown, when it has several (once
+        per part and frame, not on every point of it)."""
+        if selection is None or not self.has_document:
+            self._said_for = None
+            return
+        said = (selection[0], self.window.state.frame)
+        if said == self._said_for:
+            return
+        self._said_for = said
+        options = self.readings()
+        if len(options) > 1:
+            shown = self.shown_index(options)
+            name = label_capitalised(selection[0])
+            self.window.show_message(
+                f"{name}: its depth flags match none of its {len(options)} readings; R shows "
+                "reading 1."
+                if shown is None
+                else f"{name}: depth reading {shown + 1} of {len(options)}; R shows the next."
+            )
 
     def selected_part(self) -> str | None:
         selection = self.window.state.selection

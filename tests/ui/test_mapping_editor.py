@@ -4,6 +4,8 @@ detection refuses is offered to the editor instead of only being refused."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from PySide6.QtCore import Qt
@@ -59,7 +61,7 @@ def test_pick_a_chain_ok_saves_it_and_undo_gives_the_same_file(qtbot, window, an
     def work(editor: MappingEditor) -> bool:
         show(qtbot, editor)
         seen["sides"] = editor.sides.text()
-        seen["sure"] = editor.cells[ROLE_ORDER.index("left_arm")][1].text()
+        seen["sure"] = editor.cells[ROLE_ORDER.index("left_arm")][0].text()
         # the arms picked the wrong way round: the live check says so and OK is off
         pick_chain(qtbot, editor, "left_arm", "arm_joint_R_1", "arm_joint_R_3")
         pick_chain(qtbot, editor, "right_arm", "arm_joint_L_3", "arm_joint_L_1")  # any order
@@ -69,7 +71,11 @@ def test_pick_a_chain_ok_saves_it_and_undo_gives_the_same_file(qtbot, window, an
         pick_chain(qtbot, editor, "left_arm", "arm_joint_L_2", "arm_joint_L_3")
         pick_chain(qtbot, editor, "right_arm", "arm_joint_R_1", "arm_joint_R_3")
         seen["fixed"] = editor.check.text()
-        seen["yours"] = editor.cells[ROLE_ORDER.index("left_arm")][1].text()
+        seen["why"] = editor.why.text()
+        seen["yours"] = editor.cells[ROLE_ORDER.index("left_arm")][0].text()
+        click_role(qtbot, editor, "left_arm")
+        seen["why_yours"] = editor.why.text()
+        click_role(qtbot, editor, "right_arm")
         return press_ok(qtbot, editor)
 
     answers.edit_mapping = work
@@ -79,6 +85,8 @@ def test_pick_a_chain_ok_saves_it_and_undo_gives_the_same_file(qtbot, window, an
     assert "arms are not on either side" in str(seen["swapped"])
     assert seen["ok_when_swapped"] is False
     assert seen["fixed"] == PASSES and seen["yours"] == "yours"
+    assert seen["why_yours"] == "Left arm: picked by you."
+    assert str(seen["why"]).startswith("Right arm, ") and "% sure: " in str(seen["why"])
     assert window.doc.avatar_ref.mapping == {"left_arm": ["arm_joint_L_2", "arm_joint_L_3"]}
     assert window.doc.avatar_session.mapping.left_arm == tuple(
         window.doc.avatar_session.avatar.skeleton.names.index(n)
@@ -207,3 +215,61 @@ def test_the_preview_poses_the_avatar_on_the_drawn_figure(qtbot, window):
     hand = session.mapping.left_arm[-1]
     assert np.linalg.norm(posed[hand] - rest[hand]) > 0.05  # the arm follows the drawing
     editor.close()
+
+
+ARTIFACTS = Path(__file__).resolve().parents[1] / "artifacts"
+
+
+def _picture(qtbot, editor: MappingEditor, name: str) -> np.ndarray:
+    """Save the editor's picture for a person to look at (docs/avatars.md shows them); the
+    preview's pixels (H, W, 3) for the test."""
+    from PySide6.QtGui import QImage
+
+    show(qtbot, editor)
+    qtbot.wait(100)
+    ARTIFACTS.mkdir(exist_ok=True)
+    assert editor.grab().save(str(ARTIFACTS / f"mapping_editor_{name}.png"))
+    image = editor.preview.grabFramebuffer().convertToFormat(QImage.Format.Format_RGB888)
+    rows = np.frombuffer(image.constBits(), np.uint8).reshape(image.height(), -1)
+    return rows[:, : image.width() * 3].reshape(image.height(), image.width(), 3).astype(int)
+
+
+def _covered(pixels: np.ndarray) -> float:
+    background = np.median(pixels.reshape(-1, 3), axis=0)
+    return float((np.abs(pixels - background).sum(axis=2) > 60).mean())
+
+
+@pytest.mark.assets
+@pytest.mark.parametrize(
+    ("rig", "refused"),
+    [("sketchfab_mixamo_male_basemesh.glb", False), ("Fox.glb", True)],
+)
+def test_screenshots_of_the_editor(qtbot, window, answers, rig, refused):
+    draw_figure(qtbot, window)
+    pictures: list[np.ndarray] = []
+
+    def look(editor: MappingEditor) -> bool:
+        if refused:  # a person tries the fox's spine and legs: the live check says why not
+            show(qtbot, editor)
+            pick_chain(qtbot, editor, "torso", "b_Hip_01", "b_Head_05")
+            pick_chain(qtbot, editor, "left_leg", "b_LeftLeg01_015", "b_LeftFoot02_018")
+            pick_chain(qtbot, editor, "right_leg", "b_RightLeg01_019", "b_RightFoot02_022")
+            pick_chain(qtbot, editor, "left_arm", "b_LeftUpperArm_09", "b_LeftHand_011")
+            pick_chain(qtbot, editor, "right_arm", "b_RightUpperArm_06", "b_RightHand_08")
+            click_role(qtbot, editor, "head")
+            click_joint(qtbot, editor, "b_Head_05")
+            assert "spine is not upright" in editor.check.text()
+        pictures.append(_picture(qtbot, editor, rig.split("_")[0].split(".")[0].lower()))
+        pictures.append(np.array([editor.ok_button.isEnabled()]))
+        return False
+
+    answers.edit_mapping = look
+    if refused:
+        assert not window.avatar_control.import_avatar(asset("gltf", rig))
+    else:
+        window.show_mapping_dialog = window.avatar_control.edit_mapping  # the real one
+        assert window.avatar_control.import_avatar(asset("gltf", rig)), answers.errors
+    preview, ok = pictures
+    print(f"{rig}: the avatar covers {_covered(preview):.3f} of the preview")
+    assert _covered(preview) > 0.02  # the avatar stands in the preview
+    assert bool(ok[0]) is not refused  # a detected rig can be kept as it is; the fox cannot

@@ -36,6 +36,9 @@ def test_next_reading_cycles_stores_the_flags_and_undoes(qtbot, window, tmp_path
         pose.parts, doc.evaluator.true_lengths, PART_INDEX["left_arm"], doc.settings.proportions
     )
     assert len(options) > 1 and action.isEnabled()
+    assert window.statusBar().currentMessage() == (
+        f"Left arm: depth reading 1 of {len(options)}; R shows the next."
+    )
     assert not np.any(pose.depth[PART_INDEX["left_arm"]])  # no flags: reading 1 is shown
     steps = doc.undo_stack.count()
     files = [tmp_path / "0.stick"]

@@ -260,7 +260,7 @@ def test_the_mapping_editor_shows_the_default_avatars_parts(qtbot, window, answe
 
     def look(editor):
         shown["rows"] = {
-            editor.table.item(r, 0).text(): editor.cells[r][0].text()
+            editor.table.item(r, 0).text(): editor.cells[r][1].text()
             for r in range(len(ROLE_ORDER))
         }
         shown["check"], shown["ok"] = editor.check.text(), editor.ok_button.text()
