@@ -231,7 +231,9 @@ class MainWindow(QMainWindow):
                 act[f"erase_{name}"].setEnabled(drawn[i])
             for pair, sides in PAIRS.items():
                 act[f"swap_{pair}"].setEnabled(any(drawn[PART_INDEX[s]] for s in sides))
-        self.named_actions["next_reading"].setEnabled(self.readings.can_cycle())
+        reading = self.named_actions["next_reading"]
+        if reading.isEnabled() != (can_cycle := self.readings.can_cycle()):
+            reading.setEnabled(can_cycle)  # playback frames touch no action
         where = "key" if is_key else ("in-between" if keys else "no keys yet")
         self.part_label.setText(
             f"Frame {frame} ({where}) · {sum(drawn)}/{N_PARTS} parts · {plural(len(keys), 'key')}"
