@@ -180,12 +180,18 @@ def test_a_refused_rig_is_offered_to_the_editor_and_used_with_the_picked_chains(
 
 
 @pytest.mark.assets
-def test_fox_is_offered_to_the_editor_which_says_why(qtbot, window, answers):
-    answers.edit_mapping = None
-    assert not window.avatar_control.import_avatar(asset("gltf", "Fox.glb"))
+@pytest.mark.parametrize(
+    ("rig", "why"), [("Fox.glb", "quadruped"), ("SimpleSkin.gltf", "it has only 3 joints")]
+)
+def test_non_humanoids_are_offered_to_the_editor_which_says_why(qtbot, window, answers, rig, why):
+    avatar = window.doc.avatar_session.avatar
+    answers.edit_mapping = None  # Cancel
+    assert not window.avatar_control.import_avatar(asset("gltf", rig))
     assert len(answers.mapping_offers) == 1
-    assert "No mapping was found for Fox.glb" in answers.mapping_offers[0]
-    assert "quadruped" in answers.mapping_offers[0]
+    assert f"No mapping was found for {rig}" in answers.mapping_offers[0]
+    assert why in answers.mapping_offers[0]
+    assert answers.errors and "current avatar stays" in answers.errors[0]
+    assert window.doc.avatar_session.avatar is avatar and window.doc.avatar_ref is None
 
 
 def test_a_chain_must_hang_from_its_first_joint(qtbot, window):
