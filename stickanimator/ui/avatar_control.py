@@ -41,10 +41,10 @@ class AvatarController(Controller):
         self.window.settings.setValue("files/last_dir", str(Path(path).parent))
         error = self._set_avatar(path)
         if error:
-            if self._offer_mapping(Path(path)):
-                return True
-            self.window.show_error(f"{error} The current avatar stays.")
-            return False
+            offer = self._offer_mapping(Path(path))
+            if offer is None:  # not offered, or the person cancelled
+                self.window.show_error(f"{error} The current avatar stays.")
+            return bool(offer)
         self.window.show_message(f"Now animating {Path(path).name}.")
         self.window.show_mapping_dialog()
         return True
@@ -107,34 +107,35 @@ class AvatarController(Controller):
         if not result.unchanged:  # OK on the mapping as it was: nothing to say
             self.report(result, "The avatar's mapping is saved.")
 
-    def _offer_mapping(self, path: Path) -> bool:
+    def _offer_mapping(self, path: Path) -> bool | None:
         """The file loads but detection finds no humanoid in it: let the person pick the
-        chains. True when they did and the avatar is now used."""
+        chains. True when they did and the avatar is now used; False when it still could not
+        be used (that was said); None when it was not offered or the person cancelled."""
         from ..core.mapping import NotHumanoidError, find_humanoid
         from ..io.avatar import AvatarError, load_avatar
 
         try:
             avatar = load_avatar(path)
         except (AvatarError, OSError):
-            return False  # not readable at all: nothing to map
+            return None  # not readable at all: nothing to map
         try:
             find_humanoid(avatar)
         except NotHumanoidError as exc:
             reason = exc.reason
         else:
-            return False  # refused for another reason than its shape
+            return None  # refused for another reason than its shape
         editor = self._editor(avatar, None, refusal=reason, title=path.name)
         if not self.window.ask_mapping(editor):
-            return False
+            return None
         overrides = {role: names for role, names in editor.overrides().items() if names}
         try:
             result = self.doc.set_avatar(path, mapping=overrides)
         except OSError as exc:
             self.window.show_error(f"{path.name} could not be read: {exc.strerror or exc}.")
-            return True
+            return False
         if not result.accepted:
             self.window.show_error(f"{result.reason} The current avatar stays.")
-            return True
+            return False
         self.window.show_message(f"Now animating {path.name} with the chains you picked.")
         return True
 
