@@ -30,6 +30,7 @@ __all__ = [
     "PROPORTION_PRESETS",
     "AvatarRef",
     "Project",
+    "ReferenceRef",
     "Settings",
 ]
 
@@ -73,6 +74,61 @@ class AvatarRef:
     mapping: dict[str, list[str]] = field(default_factory=dict)
 
 
+# -- the reference picture under the sketch (a block of its own: .stick version 2) -------------
+#: Opacity and scale (canvas units per picture pixel) a reference may take; the schema says
+#: the same.
+REFERENCE_OPACITY_RANGE = (0.0, 1.0)
+REFERENCE_SCALE_RANGE = (0.001, 1000.0)
+#: How far (canvas units) a reference's centre may be moved from the canvas centre.
+REFERENCE_OFFSET_MAX = 1_000_000.0
+
+
+@dataclass(frozen=True)
+class ReferenceRef:
+    """A picture or video under the sketch to trace from. `path` as for `AvatarRef`;
+    `opacity` in [0, 1]; `scale` canvas units per picture pixel; `offset` (x, y) canvas
+    units (+y up) of the picture's centre. Raises ValueError for a value out of range."""
+
+    path: str
+    opacity: float = 0.5
+    scale: float = 1.0
+    offset: tuple[float, float] = (0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        low, high = REFERENCE_OPACITY_RANGE
+        if not (isinstance(self.opacity, (int, float)) and low <= self.opacity <= high):
+            raise ValueError(f"the reference's opacity must be from {low} to {high}")
+        low, high = REFERENCE_SCALE_RANGE
+        if not (isinstance(self.scale, (int, float)) and low <= self.scale <= high):
+            raise ValueError(f"the reference's scale must be from {low} to {high}")
+        if len(self.offset) != 2 or not all(
+            isinstance(v, (int, float)) and math.isfinite(v) and abs(v) <= REFERENCE_OFFSET_MAX
+            for v in self.offset
+        ):
+            raise ValueError("the reference's offset must be two numbers within a million")
+        if not self.path:
+            raise ValueError("the reference's path must not be empty")
+        object.__setattr__(self, "opacity", float(self.opacity))
+        object.__setattr__(self, "scale", float(self.scale))
+        object.__setattr__(self, "offset", (float(self.offset[0]), float(self.offset[1])))
+
+    def with_changes(
+        self,
+        *,
+        path: str | None = None,
+        opacity: float | None = None,
+        scale: float | None = None,
+        offset: tuple[float, float] | None = None,
+    ) -> ReferenceRef:
+        """A copy with the values given (ValueError for one out of range)."""
+        return ReferenceRef(
+            self.path if path is None else path,
+            self.opacity if opacity is None else opacity,
+            self.scale if scale is None else scale,
+            self.offset if offset is None else offset,
+        )
+
+
 @dataclass
 class Project:
     """Plain project data. `keys` maps frame -> Pose. `extra` keeps unknown top-level keys
@@ -82,9 +138,13 @@ class Project:
     avatar: AvatarRef | None = None
     keys: dict[int, Pose] = field(default_factory=dict)
     extra: dict = field(default_factory=dict)
+    #: the reference picture or video under the sketch (None: none)
+    reference: ReferenceRef | None = None
 
     def copy(self) -> Project:
-        return Project(self.settings, self.avatar, dict(self.keys), dict(self.extra))
+        return Project(
+            self.settings, self.avatar, dict(self.keys), dict(self.extra), self.reference
+        )
 
 
 def rescale_frame(frame: int, old_fps: int, new_fps: int) -> int:

@@ -12,6 +12,7 @@ class Change:
     keys: the frames whose keys were added, removed or edited (empty: none; None: every frame
     may have changed, e.g. after Open or an fps change). settings: a Settings field changed.
     avatar: the avatar or its mapping changed. file: the file path or the clean state changed.
+    reference: the reference picture under the sketch, or its placement, changed.
     Views re-read what the event names from the document; it carries no data of its own.
     """
 
@@ -19,10 +20,11 @@ class Change:
     settings: bool = False
     avatar: bool = False
     file: bool = False
+    reference: bool = False
 
     @classmethod
     def everything(cls) -> Change:
-        return cls(keys=None, settings=True, avatar=True, file=True)
+        return cls(keys=None, settings=True, avatar=True, file=True, reference=True)
 
     @property
     def poses_changed(self) -> bool:

@@ -30,6 +30,7 @@ class MergeId(IntEnum):
     EYES = 1  # eye edits on the same frame
     FPS = 2  # a frame-rate control
     DURATION = 3  # a duration control
+    REFERENCE = 20  # the reference picture's opacity, scale or offset (a control or a drag)
 
 
 class CommandTarget(Protocol):

@@ -22,7 +22,9 @@ from ..io.stickfile import (
     StickFileError,
     read_project,
     with_absolute_avatar,
+    with_absolute_reference,
     with_avatar_relative_to,
+    with_reference_relative_to,
     write_project,
 )
 from . import commands as cmd
@@ -30,9 +32,10 @@ from .autosave import AutosaveController, RecoveredProject, discard_recovered
 from .avatar_session import AvatarSession
 from .change import DONE, UNCHANGED, Change, EditResult, refused
 from .edits import KeyEdits
+from .reference_edits import ReferenceEdits
 
 
-class ProjectDocument(QObject, KeyEdits):
+class ProjectDocument(QObject, KeyEdits, ReferenceEdits):
     """A project being edited. See docs/architecture.md, "Document", for the whole API.
 
     Frames are integers 0..frame_count-1; queries outside are clamped to that range, edits
@@ -332,6 +335,7 @@ class ProjectDocument(QObject, KeyEdits):
         project was read from, so Save As elsewhere keeps pointing at the same file."""
         if read_from is not None:
             project = with_absolute_avatar(project, read_from)
+            project = with_absolute_reference(project, read_from)
         self._stack.clear()
         self.autosave.restart()
         self._project = project
@@ -343,6 +347,7 @@ class ProjectDocument(QObject, KeyEdits):
         self._avatar.reload()
         self._warnings = []
         self._check_avatar_file()
+        self._check_reference_file()
         self.changed.emit(Change.everything())
 
     def _check_avatar_file(self) -> None:
@@ -391,8 +396,9 @@ class ProjectDocument(QObject, KeyEdits):
         return target
 
     def _project_for(self, target: Path) -> Project:
-        """The project as written to `target` (`stickfile.with_avatar_relative_to`)."""
-        return with_avatar_relative_to(self._project, target)
+        """The project as written to `target` (`stickfile.with_avatar_relative_to`, and the
+        same for the reference)."""
+        return with_reference_relative_to(with_avatar_relative_to(self._project, target), target)
 
     def _on_clean_changed(self, _clean: bool) -> None:
         self.changed.emit(Change(file=True))

@@ -1,4 +1,4 @@
-"""The `.stick` project file, version 1: read, validate, write (atomically).
+"""The `.stick` project file, version 2 (version 1 is migrated): read, validate, write (atomically).
 
 Reading goes text -> plain JSON -> format and version check -> schema check (jsonschema,
 the schema is `stick_schema.json` next to this module) -> the `Project` model. Every refusal
@@ -23,7 +23,7 @@ import numpy as np
 
 from ..core.anatomy import FORMAT_VERSION
 from ..core.pose import N_PARTS, N_POINTS, N_SEGMENTS, PART_INDEX, PART_NAMES, Pose
-from ..core.project import AvatarRef, Project, Settings
+from ..core.project import AvatarRef, Project, ReferenceRef, Settings
 from .limits import UnreadableFile, read_regular_file, shown
 
 FORMAT_NAME = "stickanimator"
@@ -46,7 +46,7 @@ MAX_EXTRA_DEPTH = 64
 #: engine's squares and sums stay finite.
 MAX_COORDINATE = 1_000_000
 
-_KNOWN_TOP = ("format", "version", "settings", "avatar", "keyframes")
+_KNOWN_TOP = ("format", "version", "settings", "avatar", "keyframes", "reference")
 _CHUNK_SIZE = 1 << 16
 
 
@@ -174,11 +174,13 @@ def read_project(path: str | os.PathLike) -> Project:
 
 
 def loads_project(data: str | bytes | bytearray) -> Project:
-    """Parse a version-1 project from text or UTF-8 bytes. Relative avatar paths are kept as
-    written (`resolve_avatar_path` and `with_absolute_avatar` resolve them)."""
+    """Parse a project (version 2, or an older one migrated) from text or UTF-8 bytes.
+    Relative avatar and reference paths are kept as written (`resolve_avatar_path`,
+    `with_absolute_avatar` and `with_absolute_reference` resolve them)."""
     raw = _parse_json(data)
     _check_header(raw)
     assert isinstance(raw, dict)  # _check_header refuses anything else
+    raw = _migrated(raw)
     error = _first_schema_error(raw)
     if error is not None:
         raise error
@@ -329,8 +331,23 @@ def _check_header(raw: object) -> None:
             field="version",
         )
     if version < 1:
-        raise StickFileError(f"version must be {VERSION}, found {version}", field="version")
-    # Older versions would be migrated to the current layout here; version 1 is the first.
+        raise StickFileError(f"version must be 1 to {VERSION}, found {version}", field="version")
+
+
+def _migrated(raw: dict) -> dict:
+    """The file's plain data in the current layout: each older version is brought one step
+    up until it is the current one (docs/file-format.md, "Versions")."""
+    if int(raw["version"]) == 1:
+        raw = _v2_from_v1(raw)
+    return raw
+
+
+def _v2_from_v1(raw: dict) -> dict:
+    """Version 1 -> 2: the defaults of the fields version 2 added."""
+    raw = dict(raw, version=2)
+    # -- reference (top level): no reference picture ----------------------------------------
+    raw["reference"] = None
+    return raw
 
 
 def _first_schema_error(raw: dict) -> StickFileError | None:
@@ -426,7 +443,34 @@ def _build_project(raw: dict) -> Project:
         except ValueError as error:
             raise StickFileError(f"keyframes[{i}]: {error}", field=f"keyframes[{i}]") from None
     extra = {k: v for k, v in raw.items() if k not in _KNOWN_TOP}
-    return Project(settings=settings, avatar=avatar, keys=keys, extra=extra)
+    reference = _reference_from_json(raw["reference"])
+    return Project(settings=settings, avatar=avatar, keys=keys, extra=extra, reference=reference)
+
+
+# -- reference (top level) ----------------------------------------------------------------------
+def _reference_from_json(value: dict | None) -> ReferenceRef | None:
+    if value is None:
+        return None
+    try:
+        return ReferenceRef(
+            value["path"],
+            float(value["opacity"]),
+            float(value["scale"]),
+            (float(value["offset"][0]), float(value["offset"][1])),
+        )
+    except ValueError as error:
+        raise StickFileError(f"reference: {error}", field="reference") from None
+
+
+def _reference_to_json(ref: ReferenceRef | None) -> dict | None:
+    if ref is None:
+        return None
+    return {
+        "path": ref.path,
+        "opacity": ref.opacity,
+        "scale": ref.scale,
+        "offset": list(ref.offset),
+    }
 
 
 def _pose_from_json(key: dict) -> Pose:
@@ -573,6 +617,7 @@ def dumps_project(project: Project) -> str:
         f'  "version": {VERSION},',
         f'  "settings": {_compact(settings)},',
         f'  "avatar": {_compact(avatar)},',
+        f'  "reference": {_compact(_reference_to_json(project.reference))},',
     ]
     frames = sorted(project.keys)
     if frames:
@@ -790,6 +835,35 @@ def with_avatar_relative_to(project: Project, target: str | os.PathLike) -> Proj
         written = ref.path
     project = project.copy()
     project.avatar = AvatarRef(written, ref.mapping)
+    return project
+
+
+def with_absolute_reference(project: Project, read_from: str | os.PathLike) -> Project:
+    """The project with its reference picture's path made absolute against the file it was
+    read from (the avatar's rule, `with_absolute_avatar`)."""
+    ref = project.reference
+    if ref is None:
+        return project
+    path = Path(ref.path).expanduser()
+    if not path.is_absolute():
+        path = Path(read_from).parent / path
+    project = project.copy()
+    project.reference = ref.with_changes(path=str(path.absolute()))
+    return project
+
+
+def with_reference_relative_to(project: Project, target: str | os.PathLike) -> Project:
+    """The project as written to `target`: a reference file inside the project's folder (or
+    below it) is written relative to it, any other with its absolute path."""
+    ref = project.reference
+    if ref is None:
+        return project
+    try:
+        written = Path(ref.path).relative_to(Path(target).parent.absolute()).as_posix()
+    except ValueError:
+        written = ref.path
+    project = project.copy()
+    project.reference = ref.with_changes(path=written)
     return project
 
 
