@@ -76,7 +76,7 @@ class ReferenceVideo:
             self._stream: Any = self._container.streams.video[0]
         except (av.FFmpegError, IndexError, OSError, UnicodeDecodeError):
             raise ReferenceMediaError(
-                f"{self.path.name} is not a picture or video this can show"
+                f"the file {self.path.name} is not a picture or video this can show"
             ) from None
         self._stream.thread_type = "AUTO"
         rate = self._stream.average_rate or self._stream.guessed_rate or Fraction(30)
@@ -105,7 +105,7 @@ class ReferenceVideo:
         self.seeks = 0
         if self.frame(0) is None:
             self.close()
-            raise ReferenceMediaError(f"{self.path.name} has no picture this can show")
+            raise ReferenceMediaError(f"the video {self.path.name} has no picture this can show")
 
     def index_at(self, seconds: float) -> int:
         """The frame on screen at `seconds` from the start."""
@@ -187,7 +187,9 @@ def open_reference(path: str | os.PathLike) -> ReferenceMedia:
     path = Path(path)
     if not path.is_file():
         raise ReferenceMediaError(
-            f"{path} is not a file" if path.exists() else f"the reference file {path} is missing"
+            f"the reference {path} is not a file"
+            if path.exists()
+            else f"the reference file {path} is missing"
         )
     try:
         with Image.open(path) as image:
@@ -197,7 +199,9 @@ def open_reference(path: str | os.PathLike) -> ReferenceMedia:
     except UnidentifiedImageError:
         pass
     except (OSError, ValueError) as error:
-        raise ReferenceMediaError(f"cannot read {path.name}: {error}") from None
+        raise ReferenceMediaError(
+            f"the reference file {path.name} cannot be read ({error})"
+        ) from None
     except Image.DecompressionBombError:
-        raise ReferenceMediaError(f"{path.name} is too large a picture to show") from None
+        raise ReferenceMediaError(f"the picture {path.name} is too large to show") from None
     return ReferenceVideo(path)

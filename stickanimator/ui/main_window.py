@@ -37,6 +37,7 @@ from .files import FileController
 from .menus import make_actions, make_menus
 from .messages import plural
 from .playback import PlaybackController
+from .reference_actions import ReferenceController, TraceRangeDialog
 from .sketch import SketchView
 from .state import EditorState, Player, neighbour_keys
 from .timeline import TimelinePanel
@@ -44,6 +45,7 @@ from .timeline import TimelinePanel
 if TYPE_CHECKING:
     from PySide6.QtCore import QMimeData
     from PySide6.QtGui import QAction
+    from PySide6.QtWidgets import QProgressDialog
 
     from ..document.autosave import RecoveredProject
     from ..document.change import Change
@@ -56,6 +58,10 @@ APP_NAME = "StickAnimator"
 STICK_FILTER = "StickAnimator projects (*.stick)"
 AVATAR_FILTER = "Avatars (*.glb *.gltf *.vrm *.md5mesh);;All files (*)"
 STATUS_TIMEOUT_MS = 8000
+REFERENCE_FILTER = (
+    "Pictures and videos (*.png *.jpg *.jpeg *.bmp *.gif *.webp *.tif *.tiff *.mp4 *.mov "
+    "*.m4v *.mkv *.webm *.avi);;All files (*)"
+)
 
 
 def app_version() -> str:
@@ -93,6 +99,8 @@ class MainWindow(QMainWindow):
         self.sketch.previewChanged.connect(self.avatar_control.on_preview)
         self.sketch.previewEnded.connect(self.avatar_control.end_preview)
         self.sketch.editStarted.connect(self.player.pause)
+        self.reference = ReferenceController(self)  # the picture under the sketch, tracing
+        self.progress: QProgressDialog | None = None  # a long trace's progress, while it runs
         self.avatar_view = AvatarView(self.state)
         self.avatar_view.message.connect(self.show_message)
         self.avatar_view.filesDropped.connect(self.files.open_dropped)
@@ -167,6 +175,7 @@ class MainWindow(QMainWindow):
         self.state.set_frame_count(doc.frame_count)
         self.player.set_fps(doc.settings.fps)
         self.sketch.set_document(doc)
+        self.reference.set_document(doc)
         self.timeline_panel.set_document(doc)
         self.avatar_view.set_document(doc)
         curves = CurvesPanel(self.state)
@@ -280,6 +289,16 @@ class MainWindow(QMainWindow):
         path, _ = QFileDialog.getOpenFileName(self, "Import Avatar", start, AVATAR_FILTER)
         return path
 
+    def ask_reference_path(self) -> str:
+        start = self.files.last_dir()
+        path, _ = QFileDialog.getOpenFileName(self, "Load Reference", start, REFERENCE_FILTER)
+        return path
+
+    def ask_trace_range(self, first: int, last: int) -> tuple[int, int, int] | None:
+        """(from, to, every) for Trace Every N Frames, or None when cancelled."""
+        dialog = TraceRangeDialog(first, last, last, self)
+        return dialog.answer() if dialog.exec() == TraceRangeDialog.DialogCode.Accepted else None
+
     def ask_export_path(self, export: Export) -> str:
         start = str(Path(self.files.last_dir()) / f"{self._display_name()}{export.suffix}")
         title = f"Export {export.label.rstrip('…')}"
@@ -348,6 +367,7 @@ class MainWindow(QMainWindow):
             event.ignore()
             return
         self.player.pause()
+        self.reference.layer.close()
         self.save_layout()
         if self.doc is not None:
             self.doc.autosave.discard()

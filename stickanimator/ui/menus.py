@@ -35,6 +35,7 @@ def make_actions(w: MainWindow) -> dict[str, QAction]:
     while the menu bar is hidden or a dock has focus."""
     K = QKeySequence.StandardKey
     files, editing, playback, avatar = w.files, w.editing, w.playback, w.avatar_control
+    reference = w.reference
     # name, text, slot, shortcut, tip
     table: list[tuple[str, str, Callable[..., object], Shortcut, str]] = [
         ("new", "&New", files.new_project, K.New, "Start a new, empty project"),
@@ -78,6 +79,15 @@ def make_actions(w: MainWindow) -> dict[str, QAction]:
         ("last_frame", "Las&t Frame", playback.last_frame, "End", "Go to the last frame"),
         ("guide", "&User Guide", w.open_guide, K.HelpContents, ""),
         ("about", "&About StickAnimator", w.about, None, ""),
+        ("load_reference", "&Load…", reference.load_dialog, None,
+         "Show a picture or video under the sketch to trace from"),
+        ("reference_settings", "&Opacity, Scale and Offset…", reference.show_dialog, None,
+         "Place the reference picture under the sketch"),
+        ("remove_reference", "&Remove", reference.remove, None, "Remove the reference picture"),
+        ("trace_pose", "&Trace Pose", reference.trace_pose, "Ctrl+T",
+         "Make a key at this frame from the person in the reference"),
+        ("trace_every", "Trace &Every N Frames…", reference.trace_every, None,
+         "Make keys over a range of the reference video"),
     ]  # fmt: skip
     checkable = {"onion", "skeleton", "loop"}
     actions: dict[str, QAction] = {}
@@ -127,6 +137,7 @@ def make_menus(w: MainWindow) -> Menus:
     file_menu.addSeparator()
     file_menu.addActions([act["import_avatar"], act["default_avatar"]])
     file_menu.addAction("Import &Motion (BVH)…", functools.partial(import_motion_dialog, w))
+    _reference_menu(w, file_menu)
     export = file_menu.addMenu("&Export")
     for item in EXPORTS:
         export.addAction(item.label, functools.partial(w.files.export_dialog, item))
@@ -156,6 +167,8 @@ def make_menus(w: MainWindow) -> Menus:
     view.addSeparator()
     view.addAction(w.timeline_dock.toggleViewAction())
     view.addAction(w.curves_dock.toggleViewAction())
+    view.addSeparator()
+    _reference_menu(w, view)
 
     anim = bar.addMenu("&Animation")
     anim.addActions([act["play"], act["loop"]])
@@ -164,6 +177,19 @@ def make_menus(w: MainWindow) -> Menus:
     anim.addSeparator()
     anim.addActions([act["first_frame"], act["prev_frame"], act["next_frame"], act["last_frame"]])
 
+    edit.addSeparator()
+    edit.addActions([act["trace_pose"], act["trace_every"]])
+
     help_menu = bar.addMenu("&Help")
     help_menu.addActions([act["guide"], act["about"]])
     return Menus(edit, recent, examples, export, undo_placeholder)
+
+
+def _reference_menu(w: MainWindow, parent: QMenu) -> QMenu:
+    """File ▸ Reference and View ▸ Reference: the same actions in both."""
+    menu = parent.addMenu("Re&ference")
+    act = w.named_actions
+    menu.addActions([act["load_reference"], act["reference_settings"], act["remove_reference"]])
+    menu.addSeparator()
+    menu.addActions([act["trace_pose"], act["trace_every"]])
+    return menu
