@@ -1,5 +1,5 @@
 """Reference files for the tests: a picture and a short video made on the spot, whose frames
-say which they are (the red channel holds the frame number times 8)."""
+say which they are (the red channel holds the frame number times 12, which a 16-bit display still tells apart)."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ import numpy as np
 VIDEO_FPS = 10
 VIDEO_FRAMES = 20
 SIZE = (64, 48)  # W, H
+RED_STEP = 12
 
 
 def make_picture(path: Path, size: tuple[int, int] = (80, 120)) -> Path:
@@ -24,7 +25,7 @@ def make_picture(path: Path, size: tuple[int, int] = (80, 120)) -> Path:
 
 
 def make_video(path: Path, frames: int = VIDEO_FRAMES, fps: int = VIDEO_FPS) -> Path:
-    """An MP4 (H.264, a keyframe every 5 frames) whose frame i is grey with red = 8 i."""
+    """An MP4 (H.264, a keyframe every 5 frames) whose frame i is grey with red = 12 i."""
     import av
 
     w, h = SIZE
@@ -34,7 +35,7 @@ def make_video(path: Path, frames: int = VIDEO_FRAMES, fps: int = VIDEO_FPS) -> 
         stream.options = {"g": "5", "crf": "10"}
         for i in range(frames):
             rgb = np.full((h, w, 3), 60, np.uint8)
-            rgb[..., 0] = 8 * i
+            rgb[..., 0] = RED_STEP * i
             frame = av.VideoFrame.from_ndarray(rgb, format="rgb24")
             for packet in stream.encode(frame):
                 container.mux(packet)
@@ -45,4 +46,4 @@ def make_video(path: Path, frames: int = VIDEO_FRAMES, fps: int = VIDEO_FPS) -> 
 
 def frame_number(rgb: np.ndarray) -> int:
     """Which frame of `make_video` this is (from its red channel)."""
-    return round(float(rgb[..., 0].mean()) / 8)
+    return round(float(rgb[..., 0].mean()) / RED_STEP)

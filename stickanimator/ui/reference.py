@@ -134,6 +134,9 @@ class ReferenceLayer(QObject):
         self._reload()
 
     def _on_changed(self, change: Change) -> None:
+        if change.reference and change.file:  # a project opened: look at the file again
+            self._close_media()
+            self._path = None
         if change.reference or change.settings:
             self._reload()
 
