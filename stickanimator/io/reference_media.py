@@ -20,8 +20,6 @@ from typing import Any
 
 import numpy as np
 
-from .pose_detect import INSTALL_SENTENCE
-
 #: Decoded frames kept per video (a 1920x1080 RGB frame is 6 MB: 24 of them about 150 MB at
 #: the worst; most references are far smaller).
 CACHE_FRAMES = 24
@@ -38,6 +36,8 @@ def tracing_problem() -> str | None:
     """The sentence to show when the detector (the `video` extra) is not installed, else
     None. Looks for the package without importing it (MediaPipe takes seconds to load)."""
     if importlib.util.find_spec("mediapipe") is None:
+        from .pose_detect import INSTALL_SENTENCE  # the tracer's module loads scipy
+
         return INSTALL_SENTENCE[0].upper() + INSTALL_SENTENCE[1:] + "."
     return None
 
@@ -53,6 +53,9 @@ class ReferencePicture:
         self.frame_count = 1
 
     def frame_at(self, seconds: float) -> np.ndarray:
+        return self.rgb
+
+    def cached(self, seconds: float) -> np.ndarray:
         return self.rgb
 
     def frames_at(self, times: list[float]) -> Iterator[np.ndarray | None]:

@@ -19,15 +19,14 @@ from PySide6.QtCore import QEvent, QObject, QPointF, Qt, Signal
 from PySide6.QtGui import QImage, QMouseEvent, QPixmap
 from PySide6.QtWidgets import QGraphicsItem, QGraphicsPixmapItem
 
-from ..core.tracing import Placement
-from ..document.reference_edits import open_reference_media
-from ..io.reference_media import ReferenceMedia, ReferenceMediaError, ReferenceVideo
 from .geometry import canvas_from_scene, scene_from_canvas
 
 if TYPE_CHECKING:
     from ..core.project import ReferenceRef
+    from ..core.tracing import Placement
     from ..document.change import Change
     from ..document.document import ProjectDocument
+    from ..io.reference_media import ReferenceMedia
     from .sketch import SketchView
     from .state import EditorState
 
@@ -48,6 +47,8 @@ def pixmap_from_rgb(rgb: np.ndarray) -> QPixmap:
 def placement_of(ref: ReferenceRef, size: tuple[int, int]) -> Placement:
     """The tracer's pixel -> canvas mapping for a picture of `size` (W, H) placed by `ref`:
     its centre at `ref.offset`, `ref.scale` canvas units per pixel."""
+    from ..core.tracing import Placement  # scipy: not with the window
+
     width, height = size
     x0 = width / 2 - ref.offset[0] / ref.scale
     y0 = height / 2 + ref.offset[1] / ref.scale
@@ -146,6 +147,9 @@ class ReferenceLayer(QObject):
 
     def _reload(self) -> None:
         """Open the file when the reference's path changed, then place and show it."""
+        from ..document.reference_edits import open_reference_media
+        from ..io.reference_media import ReferenceMediaError
+
         ref = self.reference
         path = ref.path if ref is not None else None
         if path != self._path:
@@ -204,7 +208,7 @@ class ReferenceLayer(QObject):
         if seconds == self._wanted:
             return
         self._wanted = seconds
-        cached = media.cached(seconds) if isinstance(media, ReferenceVideo) else None
+        cached = media.cached(seconds)
         if cached is not None:
             self._put(seconds, cached)
         elif self._loader is not None:

@@ -26,7 +26,6 @@ from PySide6.QtWidgets import (
 )
 
 from ..core.project import REFERENCE_OFFSET_MAX, REFERENCE_SCALE_RANGE
-from ..io.reference_media import ReferenceMediaError, ReferenceVideo, tracing_problem
 from .controller import Controller
 from .messages import plural
 from .reference import ReferenceLayer
@@ -35,6 +34,7 @@ if TYPE_CHECKING:
     from ..core.pose import Pose
     from ..document.change import Change
     from ..document.document import ProjectDocument
+    from ..io.reference_media import ReferenceVideo
     from .main_window import MainWindow
 
 #: Trace Every N Frames' first suggestion.
@@ -63,6 +63,8 @@ class ReferenceDialog(QDialog):
         self.offset_y = QDoubleSpinBox(decimals=1, singleStep=10.0)
         for box in (self.offset_x, self.offset_y):
             box.setRange(-REFERENCE_OFFSET_MAX, REFERENCE_OFFSET_MAX)
+        for box in (self.scale, self.offset_x, self.offset_y):
+            box.setKeyboardTracking(False)  # a typed number is one edit, not one per key
         self.remove = QPushButton("&Remove")
         offset = QHBoxLayout()
         offset.addWidget(self.offset_x)
@@ -88,6 +90,7 @@ class ReferenceDialog(QDialog):
         self.offset_y.valueChanged.connect(self._offset_changed)
         self.remove.clicked.connect(doc.remove_reference)
         doc.changed.connect(self._on_changed)
+        self._following = True  # connected to the document until the dialog is done
 
     def _offset_changed(self, _value: float) -> None:
         self._doc.set_reference_placement(offset=(self.offset_x.value(), self.offset_y.value()))
@@ -113,7 +116,9 @@ class ReferenceDialog(QDialog):
 
     def done(self, result: int) -> None:
         self._held.close()
-        self._doc.changed.disconnect(self._on_changed)
+        if self._following:
+            self._following = False
+            self._doc.changed.disconnect(self._on_changed)
         super().done(result)
 
 
@@ -183,6 +188,8 @@ class ReferenceController(Controller):
 
     # -- tracing --------------------------------------------------------------------------------
     def _cannot_trace(self) -> str | None:
+        from ..io.reference_media import tracing_problem
+
         if not self.has_document:
             return "The project is still loading."
         problem = tracing_problem()
@@ -230,6 +237,8 @@ class ReferenceController(Controller):
         if problem:
             self.window.show_message(problem)
             return
+        from ..io.reference_media import ReferenceVideo
+
         media = self.layer.media
         if not isinstance(media, ReferenceVideo):
             self.window.show_message("A still picture has one pose: use Trace Pose.")
@@ -256,6 +265,7 @@ class ReferenceController(Controller):
         self, media: ReferenceVideo, start: int, stop: int, every: int
     ) -> tuple[dict[int, Pose], tuple[str, ...]] | None:
         from ..io.pose_detect import MediaError, VideoExtraMissing
+        from ..io.reference_media import ReferenceMediaError, ReferenceVideo
         from ..io.video_import import trace_frames
 
         placement = self.layer.placement()

@@ -391,7 +391,7 @@ def test_no_merge_into_the_saved_command(doc, tmp_path):
 
 
 def test_merge_ids_are_one_enum():
-    assert {m.name for m in MergeId} == {"EYES", "FPS", "DURATION"}
+    assert {m.name for m in MergeId} == {"EYES", "FPS", "DURATION", "REFERENCE"}
     assert len({int(m) for m in MergeId}) == len(MergeId)
 
 
