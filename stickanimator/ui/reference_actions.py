@@ -227,7 +227,7 @@ class ReferenceController(Controller):
         if traced.pose is None:
             self.window.show_message(" ".join(traced.messages) or "No person was found.")
             return
-        # the traced facing, traced.yaw_deg, belongs in the key's facing once keys have one
+        # traced.yaw_deg, the facing, is not kept: a key has no facing field in this version
         result = self.doc.trace_keys({frame: traced.pose})
         self.report(result, " ".join((f"Traced the pose on frame {frame}.", *traced.messages)))
 

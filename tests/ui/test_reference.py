@@ -249,3 +249,20 @@ def test_trace_every_n_frames_of_a_video_is_one_command_and_cancel_makes_none(
     window.named_actions["trace_every"].trigger()
     assert "cancelled" in status(window)
     assert doc.undo_stack.count() == steps + 1 and doc.key_frames() == []
+
+
+def test_the_tracer_s_placement_is_where_the_sketch_draws_the_picture(qtbot, window, tmp_path):
+    """Picture pixels map to the canvas points the pixmap item covers, so a traced key lies
+    on the person the user sees."""
+    from stickanimator.ui.reference import placement_of
+
+    load(window, make_picture(tmp_path / "ref.png", (80, 120)))
+    window.doc.set_reference_placement(offset=(35.0, -12.0), scale=1.7)
+    layer = window.reference.layer
+    placement = placement_of(window.doc.reference, (80, 120))
+    item = layer.item
+    for u, v in ((0, 0), (80, 120), (40, 60), (13, 101)):
+        scene = item.mapToScene(u, v)
+        canvas = placement.to_canvas(np.array([u, v], float))
+        assert canvas == pytest.approx([scene.x(), -scene.y()], abs=1e-9)
+    assert placement.to_canvas(np.array([40.0, 60.0])) == pytest.approx([35.0, -12.0])
