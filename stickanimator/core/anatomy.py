@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 #: The `.stick` format version this code writes and reads (older ones are migrated).
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
 
 # -- parts and points ---------------------------------------------------------------------------
 #: The five parts, always in this order (a pose's `parts` axis).
@@ -118,6 +118,9 @@ FPS_MIN, FPS_MAX = 1, 240
 DURATION_MIN, DURATION_MAX = 1, 36_000
 INTERPOLATIONS: tuple[str, ...] = ("spline", "linear", "bspline")
 PROPORTION_PRESETS: tuple[str, ...] = ("adult", "child", "cartoon")
+#: Playback speed, a factor of real time (settings.playback.speed), and the speeds offered.
+SPEED_MIN, SPEED_MAX = 0.25, 2.0
+PLAYBACK_SPEEDS: tuple[float, ...] = (0.25, 0.5, 1.0, 1.5, 2.0)
 #: Depth flags per segment: 0 infer, +1 the far end comes toward the viewer, -1 it goes away.
 DEPTH_AUTO, DEPTH_TOWARD, DEPTH_AWAY = 0, 1, -1
 DEPTH_FLAGS: tuple[int, ...] = (DEPTH_AWAY, DEPTH_AUTO, DEPTH_TOWARD)

@@ -17,6 +17,8 @@ from .anatomy import (
     FPS_MIN,
     INTERPOLATIONS,
     PROPORTION_PRESETS,
+    SPEED_MAX,
+    SPEED_MIN,
 )
 from .pose import Pose
 
@@ -29,9 +31,63 @@ __all__ = [
     "MAX_DURATION_FRAMES",
     "PROPORTION_PRESETS",
     "AvatarRef",
+    "Playback",
     "Project",
     "Settings",
 ]
+
+
+@dataclass(frozen=True)
+class Playback:
+    """What Play plays: frames start..end (end None: up to the last key, or the last frame
+    without keys beyond the start), looped or once, at `speed` times real time. The stored
+    frames may lie past a later, shorter duration: `frames()` clamps them."""
+
+    start: int = 0
+    end: int | None = None
+    loop: bool = True
+    speed: float = 1.0
+
+    def __post_init__(self) -> None:
+        if isinstance(self.start, bool) or not isinstance(self.start, int) or self.start < 0:
+            raise ValueError(f"playback start must be a frame (0 or more), got {self.start!r}")
+        if self.end is not None and (
+            isinstance(self.end, bool) or not isinstance(self.end, int) or self.end < 0
+        ):
+            raise ValueError(f"playback end must be a frame or None, got {self.end!r}")
+        if not isinstance(self.loop, bool):
+            raise ValueError(f"playback loop must be True or False, got {self.loop!r}")
+        if (
+            isinstance(self.speed, bool)
+            or not isinstance(self.speed, (int, float))
+            or not SPEED_MIN <= self.speed <= SPEED_MAX
+        ):
+            raise ValueError(
+                f"playback speed must be from {SPEED_MIN:g} to {SPEED_MAX:g}, got {self.speed!r}"
+            )
+
+    def frames(self, frame_count: int, key_frames: list[int]) -> tuple[int, int]:
+        """(first, last) frame played, inside 0..frame_count-1 with first <= last."""
+        last_frame = max(frame_count - 1, 0)
+        start = min(self.start, last_frame)
+        if self.end is not None:
+            end = self.end
+        else:
+            end = key_frames[-1] if key_frames and key_frames[-1] > start else last_frame
+        return start, min(max(end, start), last_frame)
+
+    def cycle(self, frame_count: int, key_frames: list[int]) -> tuple[int, int] | None:
+        """The range whose in-betweens are cyclic (`Evaluator.set_cycle`): the played range
+        when it loops and spans more than one frame, else None."""
+        if not self.loop:
+            return None
+        start, end = self.frames(frame_count, key_frames)
+        return (start, end) if start < end else None
+
+    def rescaled(self, old_fps: int, new_fps: int) -> Playback:
+        """The same times at another frame rate."""
+        end = None if self.end is None else rescale_frame(self.end, old_fps, new_fps)
+        return replace(self, start=rescale_frame(self.start, old_fps, new_fps), end=end)
 
 
 @dataclass(frozen=True)
@@ -41,6 +97,7 @@ class Settings:
     interpolation: str = "spline"
     proportions: str = "adult"
     root_motion: bool = True
+    playback: Playback = field(default_factory=Playback)
 
     def __post_init__(self) -> None:
         if not (isinstance(self.fps, int) and FPS_MIN <= self.fps <= FPS_MAX):
@@ -59,6 +116,8 @@ class Settings:
             raise ValueError(f"interpolation must be one of {', '.join(INTERPOLATIONS)}")
         if self.proportions not in PROPORTION_PRESETS:
             raise ValueError(f"proportions must be one of {', '.join(PROPORTION_PRESETS)}")
+        if not isinstance(self.playback, Playback):
+            raise ValueError(f"playback must be a Playback, got {self.playback!r}")
 
     def with_changes(self, **changes) -> Settings:
         return replace(self, **changes)
@@ -122,6 +181,8 @@ def settings_outcome(
             changes[name] = int(float(value))
     new = settings.with_changes(**changes)
     new_keys = dict(keys)
+    if new.fps != settings.fps and "playback" not in changes:
+        new = new.with_changes(playback=new.playback.rescaled(settings.fps, new.fps))
     if new.fps != settings.fps:
         if "duration_frames" not in changes:
             duration = max(1, rescale_frame(settings.duration_frames, settings.fps, new.fps))

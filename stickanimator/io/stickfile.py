@@ -1,4 +1,4 @@
-"""The `.stick` project file, version 1: read, validate, write (atomically).
+"""The `.stick` project file, version 2 (version 1 is migrated): read, validate, write (atomically).
 
 Reading goes text -> plain JSON -> format and version check -> schema check (jsonschema,
 the schema is `stick_schema.json` next to this module) -> the `Project` model. Every refusal
@@ -23,7 +23,7 @@ import numpy as np
 
 from ..core.anatomy import FORMAT_VERSION
 from ..core.pose import N_PARTS, N_POINTS, N_SEGMENTS, PART_INDEX, PART_NAMES, Pose
-from ..core.project import AvatarRef, Project, Settings
+from ..core.project import AvatarRef, Playback, Project, Settings
 from .limits import UnreadableFile, read_regular_file, shown
 
 FORMAT_NAME = "stickanimator"
@@ -177,8 +177,10 @@ def loads_project(data: str | bytes | bytearray) -> Project:
     """Parse a version-1 project from text or UTF-8 bytes. Relative avatar paths are kept as
     written (`resolve_avatar_path` and `with_absolute_avatar` resolve them)."""
     raw = _parse_json(data)
-    _check_header(raw)
+    version = _check_header(raw)
     assert isinstance(raw, dict)  # _check_header refuses anything else
+    if version < 2:
+        _migrate_from_1(raw)
     error = _first_schema_error(raw)
     if error is not None:
         raise error
@@ -297,7 +299,7 @@ def _unique_keys(pairs: list[tuple[str, object]]) -> dict:
     return result
 
 
-def _check_header(raw: object) -> None:
+def _check_header(raw: object) -> int:
     """The format name and version, before anything else, so a newer file gets the right
     sentence rather than a schema complaint about a field it added."""
     if not isinstance(raw, dict):
@@ -330,7 +332,40 @@ def _check_header(raw: object) -> None:
         )
     if version < 1:
         raise StickFileError(f"version must be {VERSION}, found {version}", field="version")
-    # Older versions would be migrated to the current layout here; version 1 is the first.
+    return version
+
+
+def _migrate_from_1(raw: dict) -> None:
+    """Version 1 -> 2, in place, before the schema check; each block fills its own fields'
+    defaults and leaves anything malformed for the schema to name."""
+    raw["version"] = 2
+    # -- playback range and easing (issue 12): settings.playback gets the defaults (play up
+    # to the last key, looped, real time); keys get no easing (null: the project's mode)
+    settings = raw.get("settings")
+    if isinstance(settings, dict) and "playback" not in settings:
+        settings["playback"] = _playback_json(Playback())
+    keys = raw.get("keyframes")
+    for key in keys if isinstance(keys, list) else ():
+        if isinstance(key, dict) and "easing" not in key:
+            key["easing"] = None
+
+
+def _playback_json(playback: Playback) -> dict:
+    return {
+        "start": playback.start,
+        "end": playback.end,
+        "loop": playback.loop,
+        "speed": float(playback.speed),
+    }
+
+
+def _playback_from_json(raw: dict) -> Playback:
+    return Playback(
+        start=int(raw["start"]),
+        end=None if raw["end"] is None else int(raw["end"]),
+        loop=raw["loop"],
+        speed=float(raw["speed"]),
+    )
 
 
 def _first_schema_error(raw: dict) -> StickFileError | None:
@@ -410,6 +445,7 @@ def _build_project(raw: dict) -> Project:
             interpolation=s["interpolation"],
             proportions=s["proportions"],
             root_motion=s["root_motion"],
+            playback=_playback_from_json(s["playback"]),
         )
     except ValueError as error:
         raise StickFileError(f"settings: {error}", field="settings") from None
@@ -443,6 +479,7 @@ def _pose_from_json(key: dict) -> Pose:
         eyes=head.get("eyes", [0.0, 0.0]),
         parts=parts,
         depth=depth,
+        easing=key.get("easing"),
     )
 
 
@@ -560,6 +597,7 @@ def dumps_project(project: Project) -> str:
         "interpolation": s.interpolation,
         "proportions": s.proportions,
         "root_motion": bool(s.root_motion),
+        "playback": _playback_json(s.playback),
     }
     avatar = None
     if project.avatar is not None:
@@ -619,7 +657,8 @@ def _key_lines(frame: int, pose: Pose, last: bool) -> list[str]:
     else:
         out.append('      "parts": {},')
     depth = {name: [int(v) for v in pose.depth[i]] for i, name in enumerate(PART_NAMES)}
-    out.append(f'      "depth": {_compact(depth)}')
+    out.append(f'      "depth": {_compact(depth)},')
+    out.append(f'      "easing": {_compact(pose.easing)}')
     out.append("    }" + ("" if last else ","))
     return out
 
