@@ -41,11 +41,12 @@ __all__ = [
 class Playback:
     """What Play plays: frames start..end (end None: up to the last key, or the last frame
     without keys beyond the start), looped or once, at `speed` times real time. The stored
-    frames may lie past a later, shorter duration: `frames()` clamps them."""
+    frames may lie past a later, shorter duration: `frames()` clamps them. Looping is off by
+    default: a looped range changes its in-betweens (they become cyclic)."""
 
     start: int = 0
     end: int | None = None
-    loop: bool = True
+    loop: bool = False
     speed: float = 1.0
 
     def __post_init__(self) -> None:

@@ -20,7 +20,7 @@ from PySide6.QtGui import QUndoCommand
 
 from ..core.anatomy import label_title
 from ..core.pose import Pose
-from ..core.project import AvatarRef, Settings, settings_outcome
+from ..core.project import AvatarRef, Playback, Settings, settings_outcome
 
 
 class MergeId(IntEnum):
@@ -166,10 +166,12 @@ _SETTING_TEXT = {
 _SETTING_MERGE = {"fps": MergeId.FPS, "duration_frames": MergeId.DURATION}
 
 
-def _settings_text(changes: Mapping[str, object]) -> str:
+def _settings_text(changes: Mapping[str, object], before: Settings) -> str:
     if len(changes) != 1:
         return "Change Settings"
     ((name, value),) = changes.items()
+    if name == "playback" and isinstance(value, Playback):
+        return _playback_text(before.playback, value)
     if name == "root_motion":
         return "Turn Root Motion " + ("On" if value else "Off")
     return _SETTING_TEXT[name]
@@ -187,7 +189,7 @@ class SetSettingsCommand(DocumentCommand):
         keys = doc.keys_snapshot()
         settings_after, keys_after = settings_outcome(doc.settings, keys, changes)
         merge = _SETTING_MERGE.get(next(iter(changes))) if len(changes) == 1 else None
-        super().__init__(doc, _settings_text(changes), merge)
+        super().__init__(doc, _settings_text(changes, doc.settings), merge)
         self.changes = changes
         self.settings_before: Settings = doc.settings
         self.keys_before: dict[int, Pose] = keys
@@ -222,6 +224,18 @@ class SetSettingsCommand(DocumentCommand):
         self._doc.write_state(self.settings_after, self.keys_after, None)
         self.setObsolete(self.is_noop())
         return True
+
+
+def _playback_text(before: Playback, after: Playback) -> str:
+    """The undo text of a playback change: the one field that changed, else all of them."""
+    texts = {
+        "start": "Set Playback Start",
+        "end": "Set Playback End",
+        "speed": "Change Playback Speed",
+        "loop": "Turn Loop " + ("On" if after.loop else "Off"),
+    }
+    changed = [name for name in texts if getattr(before, name) != getattr(after, name)]
+    return texts[changed[0]] if len(changed) == 1 else "Change Playback Range"
 
 
 # -- avatar -------------------------------------------------------------------------------------

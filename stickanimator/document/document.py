@@ -30,9 +30,10 @@ from .autosave import AutosaveController, RecoveredProject, discard_recovered
 from .avatar_session import AvatarSession
 from .change import DONE, UNCHANGED, Change, EditResult, refused
 from .edits import KeyEdits
+from .timing import TimingEdits
 
 
-class ProjectDocument(QObject, KeyEdits):
+class ProjectDocument(QObject, KeyEdits, TimingEdits):
     """A project being edited. See docs/architecture.md, "Document", for the whole API.
 
     Frames are integers 0..frame_count-1; queries outside are clamped to that range, edits
@@ -139,6 +140,8 @@ class ProjectDocument(QObject, KeyEdits):
         elif self._pending:
             self._evaluator.set_keys(self._keys, changed_frames=self._pending)
         self._pending = set()
+        # a looped playback range makes its in-betweens cyclic (settings.playback)
+        self._evaluator.set_cycle(s.playback.cycle(s.duration_frames, self.key_frames()))
         return self._evaluator
 
     def pose_at(self, frame: int) -> Pose:
@@ -277,7 +280,12 @@ class ProjectDocument(QObject, KeyEdits):
             return UNCHANGED
         command = cmd.SetSettingsCommand(self, changes)
         dropped = len(command.keys_before) - len(command.keys_after)
-        note = f"{dropped} key{'s' if dropped > 1 else ''} removed." if dropped > 0 else ""
+        note = (
+            f"Removed {dropped} key{'s' if dropped > 1 else ''} past the new end; "
+            "Ctrl+Z restores them."
+            if dropped > 0
+            else ""
+        )
         return self._push(command, note)
 
     def set_avatar(self, path: str | os.PathLike | None) -> EditResult:

@@ -340,7 +340,7 @@ def _migrate_from_1(raw: dict) -> None:
     defaults and leaves anything malformed for the schema to name."""
     raw["version"] = 2
     # -- playback range and easing (issue 12): settings.playback gets the defaults (play up
-    # to the last key, looped, real time); keys get no easing (null: the project's mode)
+    # to the last key, not looped, real time); keys get no easing (null: the project's mode)
     settings = raw.get("settings")
     if isinstance(settings, dict) and "playback" not in settings:
         settings["playback"] = _playback_json(Playback())

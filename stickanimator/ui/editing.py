@@ -92,6 +92,7 @@ class EditController(Controller):
             menu.addAction(f"Add Key at Frame {frame}", lambda: self.add_key_at(frame))
         actions = self.window.named_actions
         menu.addActions([actions[n] for n in ("copy", "paste", "duplicate", "delete_keys")])
+        self.window.playback.add_easing_menu(menu)
         menu.exec(global_pos)
 
     def settings_dialog(self) -> None:

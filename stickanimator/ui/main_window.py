@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from PySide6.QtCore import QByteArray, QSettings, Qt, Signal
-from PySide6.QtGui import QCloseEvent, QDragEnterEvent, QDropEvent, QIcon, QKeySequence
+from PySide6.QtGui import QCloseEvent, QDragEnterEvent, QDropEvent, QIcon
 from PySide6.QtWidgets import (
     QDockWidget,
     QFileDialog,
@@ -40,6 +40,7 @@ from .playback import PlaybackController
 from .sketch import SketchView
 from .state import EditorState, Player, neighbour_keys
 from .timeline import TimelinePanel
+from .undo_actions import make_undo_actions
 
 if TYPE_CHECKING:
     from PySide6.QtCore import QMimeData
@@ -156,10 +157,7 @@ class MainWindow(QMainWindow):
             doc.setParent(self)  # its signals must not outlive the views they drive
         doc.changed.connect(self._on_changed)
         doc.warning.connect(self.show_error)
-        undo = doc.undo_stack.createUndoAction(self, "&Undo")
-        undo.setShortcut(QKeySequence.StandardKey.Undo)
-        redo = doc.undo_stack.createRedoAction(self, "&Redo")
-        redo.setShortcut(QKeySequence.StandardKey.Redo)
+        undo, redo = make_undo_actions(self, doc.undo_stack, self.show_message)
         self.named_actions["undo"], self.named_actions["redo"] = undo, redo
         self.edit_menu.insertActions(self._undo_before_document, [undo, redo])
         self.edit_menu.removeAction(self._undo_before_document)
@@ -168,6 +166,7 @@ class MainWindow(QMainWindow):
         self.player.set_fps(doc.settings.fps)
         self.sketch.set_document(doc)
         self.timeline_panel.set_document(doc)
+        self.playback.sync()
         self.avatar_view.set_document(doc)
         curves = CurvesPanel(self.state)
         curves.set_document(doc)
@@ -185,6 +184,8 @@ class MainWindow(QMainWindow):
         if change.settings or change.file:
             self.state.set_frame_count(self.doc.frame_count)
             self.player.set_fps(self.doc.settings.fps)
+        if change.poses_changed:
+            self.playback.sync()
         if change.avatar:
             self.avatar_control.avatar_changed()
         self.update_title()

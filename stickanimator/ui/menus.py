@@ -76,6 +76,24 @@ def make_actions(w: MainWindow) -> dict[str, QAction]:
         ("next_frame", "Next &Frame", lambda: playback.step(1), "Right", ""),
         ("first_frame", "F&irst Frame", playback.first_frame, "Home", "Go to the first frame"),
         ("last_frame", "Las&t Frame", playback.last_frame, "End", "Go to the last frame"),
+        ("easing_default", "&Project Default", lambda: playback.set_easing(None), None,
+         "The selected keys follow the project's interpolation"),
+        ("easing_spline", "&Spline", lambda: playback.set_easing("spline"), None,
+         "A smooth curve through the keys (diamond)"),
+        ("easing_linear", "&Linear", lambda: playback.set_easing("linear"), None,
+         "Constant speed to the next key (triangle)"),
+        ("easing_smooth", "S&mooth (Ease In and Out)", lambda: playback.set_easing("smooth"),
+         None, "Ease out of the key and into the next (circle)"),
+        ("easing_hold", "&Hold (Step)", lambda: playback.set_easing("hold"), None,
+         "The pose holds until the next key (square)"),
+        ("cycle_easing", "Next &Easing", playback.cycle_easing, "E",
+         "Give the selected keys the next easing"),
+        ("play_to_last_key", "Play to the Last &Key", playback.play_to_last_key, None,
+         "The playback range ends at the last key"),
+        ("zoom_timeline_in", "Zoom Timeline In", lambda: w.timeline.set_zoom(
+            w.timeline.zoom * 1.25), "Ctrl+Shift+=", ""),
+        ("zoom_timeline_out", "Zoom Timeline Out", lambda: w.timeline.set_zoom(
+            w.timeline.zoom * 0.8), "Ctrl+Shift+-", ""),
         ("guide", "&User Guide", w.open_guide, K.HelpContents, ""),
         ("about", "&About StickAnimator", w.about, None, ""),
     ]  # fmt: skip
@@ -161,6 +179,11 @@ def make_menus(w: MainWindow) -> Menus:
     anim.addActions([act["play"], act["loop"]])
     anim.addSeparator()
     anim.addActions([act["add_key"], act["prev_key"], act["next_key"]])
+    easing = anim.addMenu("Key &Easing")
+    easing.addActions([act[n] for n in ("easing_default", "easing_spline", "easing_linear")])
+    easing.addActions([act[n] for n in ("easing_smooth", "easing_hold", "cycle_easing")])
+    anim.addAction(act["play_to_last_key"])
+    anim.addActions([act["zoom_timeline_in"], act["zoom_timeline_out"]])
     anim.addSeparator()
     anim.addActions([act["first_frame"], act["prev_frame"], act["next_frame"], act["last_frame"]])
 

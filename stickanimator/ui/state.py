@@ -97,9 +97,10 @@ class Clock(Protocol):
 
 
 class Player(QObject):
-    """Plays the animation in real time: the frame shown is the one the wall clock says, so a
-    slow repaint drops frames instead of slowing the clip down. `clock` can be replaced
-    (a test's clock that it moves by hand)."""
+    """Plays the animation in real time times `speed`: the frame shown is the one the wall
+    clock says, so a slow repaint drops frames instead of slowing the clip down. It plays
+    the frames `set_range(first, last)` (all of them by default), once or in a `loop`.
+    `clock` can be replaced (a test's clock that it moves by hand)."""
 
     playingChanged = Signal(bool)
 
@@ -108,6 +109,8 @@ class Player(QObject):
         self._state = state
         self._fps = 30
         self.loop = True
+        self._speed = 1.0
+        self._range: tuple[int, int] | None = None  # None: every frame
         self._timer = QTimer(self)
         self._timer.setTimerType(Qt.TimerType.PreciseTimer)
         self._timer.timeout.connect(self._tick)
@@ -129,11 +132,35 @@ class Player(QObject):
             self._restart_clock()
             self._timer.setInterval(max(1, int(1000 / self._fps / 2)))
 
+    @property
+    def speed(self) -> float:
+        return self._speed
+
+    def set_speed(self, speed: float) -> None:
+        """A factor of real time (settings.playback.speed)."""
+        if speed > 0 and speed != self._speed:
+            self._speed = float(speed)
+            if self.playing:
+                self._restart_clock()
+
+    def set_range(self, first: int, last: int) -> None:
+        """Play frames first..last (clamped to the animation when played)."""
+        self._range = (int(first), int(max(first, last)))
+
+    def frames(self) -> tuple[int, int]:
+        """(first, last) frame played, inside the animation."""
+        last_frame = self._state.frame_count - 1
+        if self._range is None:
+            return 0, last_frame
+        first = min(self._range[0], last_frame)
+        return first, min(max(self._range[1], first), last_frame)
+
     def play(self) -> None:
         if self.playing:
             return
-        if self._state.frame >= self._state.frame_count - 1:
-            self._state.set_frame(0)
+        first, last = self.frames()
+        if not first <= self._state.frame < last:
+            self._state.set_frame(first)
         self.frames_shown = 0
         self._restart_clock()
         # tick at twice the frame rate so a frame is never shown late by a whole period
@@ -153,14 +180,14 @@ class Player(QObject):
         self.clock.start()
 
     def _tick(self) -> None:
-        count = self._state.frame_count
-        frame = self._start_frame + int(self.clock.elapsed() * self._fps / 1000)
-        if frame >= count:
+        first, last = self.frames()
+        frame = self._start_frame + int(self.clock.elapsed() * self._fps * self._speed / 1000)
+        if frame > last:
             if not self.loop:
-                self._state.set_frame(count - 1)
+                self._state.set_frame(last)
                 self.pause()
                 return
-            frame %= count
+            frame = first + (frame - first) % (last - first + 1)
         if frame != self._state.frame:
             self.frames_shown += 1
             self._ticking = True

@@ -1,6 +1,7 @@
-"""The timeline: a ruler in seconds and frames, keys as black marks, the playhead, and key
-editing by mouse (select, drag to move with one command on release, context menu), plus the
-transport bar (play/pause, loop, previous/next key, frame number).
+"""The timeline: a ruler in seconds and frames, keys marked by their easing, the playhead,
+the playback range with in and out markers, zoom and pan, and key editing by mouse (select,
+drag to move with one command on release, context menu), plus the transport bar
+(play/pause, loop, speed, previous/next key, frame number, the easing legend).
 """
 
 from __future__ import annotations
@@ -11,15 +12,20 @@ from typing import TYPE_CHECKING
 from PySide6.QtCore import QEvent, QPointF, QRectF, QSize, Qt, Signal
 from PySide6.QtGui import QColor, QFont, QPainter, QPen, QPolygonF
 from PySide6.QtWidgets import (
+    QComboBox,
     QHBoxLayout,
     QLabel,
     QSizePolicy,
     QSpinBox,
     QToolButton,
+    QToolTip,
     QVBoxLayout,
     QWidget,
 )
 
+from ..core.anatomy import PLAYBACK_SPEEDS
+from ..core.pose import EASINGS
+from ..document.timing import EASING_LABELS, easing_label, speed_label
 from .messages import edit_message, plural
 
 if TYPE_CHECKING:
@@ -31,12 +37,19 @@ if TYPE_CHECKING:
     from .state import EditorState
 
 MARGIN = 14  # pixels left and right of frames 0 and last
-KEY_HIT = 5  # pixels: the key's diamond itself; beside it, a press scrubs
+KEY_HIT = 5  # pixels: the key's mark itself; beside it, a press scrubs
+KEY_Y = 37  # the key track's centre line
+RANGE_TOP, RANGE_BOTTOM = 50, 64  # the playback range bar, with its in and out markers
+MARKER_HIT = 7  # pixels either side of a range marker that grab it
+MAX_PIXELS_PER_FRAME = 48.0
+ZOOM_STEP = 1.25  # per wheel notch with Ctrl
 
 
 class TimelineWidget(QWidget):
-    """Frames 0 .. frame_count - 1 along the width. Emits `message` for the status bar and
-    asks its owner for the key menu through `contextMenuRequested`."""
+    """Frames 0 .. frame_count - 1 along the width, zoomed and panned (Ctrl+wheel zooms about
+    the mouse, the wheel or a middle-button drag pans). Keys are marked by their easing,
+    the playback range is a bar with draggable in and out markers. Emits `message` for the
+    status bar and asks its owner for the key menu through `contextMenuRequested`."""
 
     message = Signal(str)
     contextMenuRequested = Signal(object, int)  # global QPoint, frame under the mouse
@@ -48,23 +61,29 @@ class TimelineWidget(QWidget):
         self._keys: list[int] = []
         self._fps = 30
         self._drag: dict | None = None
-        self.setMinimumHeight(56)
+        self._zoom = 1.0  # 1: every frame fits the width
+        self._first = 0.0  # the frame at the left margin
+        self._range = (0, 0)  # the playback range as last read
+        self.setMinimumHeight(RANGE_BOTTOM + 4)
         self.setSizePolicy(QSizePolicy.Policy.Expanding, QSizePolicy.Policy.Fixed)
         self.setFocusPolicy(Qt.FocusPolicy.ClickFocus)
+        self.setMouseTracking(False)
         self.setAccessibleName("Timeline")
         self._shown_frame = 0
         state.frameChanged.connect(self._frame_changed)
         state.selectedKeysChanged.connect(self.update)
 
     def _frame_changed(self, frame: int) -> None:
-        """Repaint only the strips under the old and the new playhead."""
+        """Repaint only the strips under the old and the new playhead (all of it when the
+        playhead leaves a zoomed view, which then follows it)."""
+        self.show_frame(frame)
         for f in (self._shown_frame, frame):
             x = int(self.x_of(f))
             self.update(x - 8, 0, 16, self.height())
         self._shown_frame = frame
 
     def sizeHint(self) -> QSize:  # noqa: N802
-        return QSize(600, 60)
+        return QSize(600, RANGE_BOTTOM + 6)
 
     @property
     def doc(self) -> ProjectDocument:
@@ -89,25 +108,93 @@ class TimelineWidget(QWidget):
         """The document's key frames as last read (sorted; re-read on every change)."""
         return self._keys
 
+    @property
+    def playback_range(self) -> tuple[int, int]:
+        """(first, last) frame Play plays, as last read from the document."""
+        return self._range
+
     def refresh(self, *_args: object) -> None:
         self._keys = self.doc.key_frames()
-        self._fps = self.doc.settings.fps
+        settings = self.doc.settings
+        self._fps = settings.fps
+        self._range = settings.playback.frames(settings.duration_frames, self._keys)
         self._state.set_selected_keys(set(self._state.selected_keys) & set(self._keys))
+        self._set_view(self._zoom, self._first)
         self.update()
 
-    # -- geometry --------------------------------------------------------------------------
+    # -- geometry: zoom and pan --------------------------------------------------------------
+    @property
+    def zoom(self) -> float:
+        """How many times wider than "every frame fits" the frames are drawn (1 or more)."""
+        return self._zoom
+
+    @property
+    def first_visible(self) -> float:
+        return self._first
+
+    def _span(self) -> int:
+        return max(self._state.frame_count - 1, 1)
+
+    def _track_width(self) -> float:
+        return max(self.width() - 2 * MARGIN, 1)
+
+    def pixels_per_frame(self) -> float:
+        return self._track_width() / self._span() * self._zoom
+
+    def _max_zoom(self) -> float:
+        fit = self._track_width() / self._span()
+        return max(1.0, MAX_PIXELS_PER_FRAME / fit)
+
+    def _set_view(self, zoom: float, first: float) -> None:
+        self._zoom = min(max(zoom, 1.0), self._max_zoom())
+        visible = self._track_width() / self.pixels_per_frame()
+        self._first = min(max(first, 0.0), max(self._span() - visible, 0.0))
+
+    def set_zoom(self, zoom: float, about_x: float | None = None) -> None:
+        """Zoom keeping the frame under `about_x` (pixels; the middle by default) in place."""
+        x = self.width() / 2 if about_x is None else about_x
+        anchor = self._frame_float(x)
+        self._zoom = min(max(zoom, 1.0), self._max_zoom())
+        self._set_view(self._zoom, anchor - (x - MARGIN) / self.pixels_per_frame())
+        self.update()
+
+    def pan_by_frames(self, frames: float) -> None:
+        self._set_view(self._zoom, self._first + frames)
+        self.update()
+
+    def show_frame(self, frame: int) -> None:
+        """Pan so that `frame` is on screen (the playhead while playing zoomed in)."""
+        visible = self._track_width() / self.pixels_per_frame()
+        if not self._first <= frame <= self._first + visible:
+            self._set_view(self._zoom, frame - visible / 2)
+            self.update()
+
+    def _frame_float(self, x: float) -> float:
+        return (x - MARGIN) / self.pixels_per_frame() + self._first
+
     def x_of(self, frame: float) -> float:
-        span = max(self._state.frame_count - 1, 1)
-        return MARGIN + frame * (self.width() - 2 * MARGIN) / span
+        return MARGIN + (frame - self._first) * self.pixels_per_frame()
 
     def frame_at(self, x: float) -> int:
-        span = max(self._state.frame_count - 1, 1)
-        frame = round((x - MARGIN) * span / max(self.width() - 2 * MARGIN, 1))
+        frame = round(self._frame_float(x))
         return min(max(frame, 0), self._state.frame_count - 1)
 
     def key_at(self, x: float) -> int | None:
         near = [k for k in self._keys if abs(self.x_of(k) - x) <= KEY_HIT]
         return min(near, key=lambda k: abs(self.x_of(k) - x)) if near else None
+
+    def marker_at(self, x: float, y: float) -> str | None:
+        """ "start" or "end" when (x, y) grabs that range marker, else None."""
+        if not RANGE_TOP - 2 <= y <= RANGE_BOTTOM + 2:
+            return None
+        start, end = self._range
+        hits = [(abs(self.x_of(f) - x), name) for name, f in (("end", end), ("start", start))]
+        distance, name = min(hits)
+        return name if distance <= MARKER_HIT else None
+
+    def resizeEvent(self, event) -> None:  # noqa: N802
+        super().resizeEvent(event)
+        self._set_view(self._zoom, self._first)
 
     # -- painting --------------------------------------------------------------------------
     def paintEvent(self, event) -> None:  # noqa: N802
@@ -120,15 +207,16 @@ class TimelineWidget(QWidget):
         painter.fillRect(rect, QColor(246, 246, 244))
         count = self._state.frame_count
         fps = max(self._fps, 1)
-        # frames whose marks can reach into the rectangle (a diamond is 5 px wide, a label
+        # frames whose marks can reach into the rectangle (a mark is 5 px wide, a label
         # starts 3 px right of its line and runs further right)
         first = self.frame_at(rect.left() - 8)
         last = self.frame_at(rect.right() + 8)
         small = QFont(self.font())
         small.setPointSizeF(max(7.0, small.pointSizeF() * 0.8))
         painter.setFont(small)
+        painter.setClipRect(QRectF(MARGIN - 8, 0, w - 2 * MARGIN + 16, h))
         # ticks: every frame when there is room, every second labelled
-        px_per_frame = (w - 2 * MARGIN) / max(count - 1, 1)
+        px_per_frame = self.pixels_per_frame()
         step = 1 if px_per_frame >= 4 else (5 if px_per_frame * 5 >= 4 else fps)
         painter.setPen(QPen(QColor(190, 190, 190), 1))
         for f in range(-(-first // step) * step, last + 1, step):
@@ -139,11 +227,12 @@ class TimelineWidget(QWidget):
         label_first = self.frame_at(rect.left() - label_width)
         for f in range(-(-label_first // fps) * fps, last + 1, fps):
             x = self.x_of(f)
-            painter.drawLine(QPointF(x, 14), QPointF(x, h - 4))
+            painter.drawLine(QPointF(x, 14), QPointF(x, RANGE_TOP - 2))
             painter.drawText(QPointF(x + 3, 12), f"{f // fps}s · {f}")
         # key track
         track = QRectF(MARGIN, 28, w - 2 * MARGIN, 18)
         painter.fillRect(track.intersected(QRectF(rect)), QColor(232, 232, 228))
+        self._paint_range(painter)
         selected = self._state.selected_keys
         drag = self._drag if self._drag and self._drag.get("delta") else None
         if drag is None:
@@ -154,30 +243,117 @@ class TimelineWidget(QWidget):
             for k in self._keys:
                 if k in moving:
                     self._paint_key(painter, k, QColor(0, 0, 0, 60), False)
-                    self._paint_key(painter, k + drag["delta"], QColor(0, 0, 0), True)
+                    self._paint_key(painter, k + drag["delta"], QColor(0, 0, 0), True, k)
                 else:
                     self._paint_key(painter, k, QColor(0, 0, 0), k in selected)
         # playhead
         x = self.x_of(self._state.frame)
         painter.setPen(QPen(QColor(220, 40, 40), 2))
-        painter.drawLine(QPointF(x, 14), QPointF(x, h))
+        painter.drawLine(QPointF(x, 14), QPointF(x, RANGE_TOP - 2))
         painter.setBrush(QColor(220, 40, 40))
         painter.drawPolygon(QPolygonF([QPointF(x - 5, 14), QPointF(x + 5, 14), QPointF(x, 21)]))
 
-    def _paint_key(self, painter: QPainter, frame: int, colour: QColor, selected: bool) -> None:
-        x, y = self.x_of(frame), 37
-        diamond = QPolygonF(
-            [QPointF(x, y - 7), QPointF(x + 5, y), QPointF(x, y + 7), QPointF(x - 5, y)]
-        )
+    def _paint_range(self, painter: QPainter) -> None:
+        start, end = self._shown_range()
+        x0, x1 = self.x_of(start), self.x_of(end)
+        loop = self._doc is not None and self.doc.settings.playback.loop
+        colour = QColor(60, 130, 200) if loop else QColor(120, 120, 120)
+        bar = QRectF(x0, RANGE_TOP + 4, max(x1 - x0, 1.0), RANGE_BOTTOM - RANGE_TOP - 8)
+        painter.fillRect(bar, QColor(colour.red(), colour.green(), colour.blue(), 70))
+        painter.setPen(QPen(colour, 2))
+        painter.setBrush(colour)
+        # in: a bracket opening right; out: one opening left
+        for x, facing in ((x0, 1), (x1, -1)):
+            painter.drawLine(QPointF(x, RANGE_TOP), QPointF(x, RANGE_BOTTOM))
+            painter.drawPolygon(
+                QPolygonF(
+                    [
+                        QPointF(x, RANGE_TOP),
+                        QPointF(x + 6 * facing, RANGE_TOP),
+                        QPointF(x, RANGE_TOP + 6),
+                    ]
+                )
+            )
+
+    def _shown_range(self) -> tuple[int, int]:
+        if self._drag and self._drag.get("marker"):
+            start, end = self._range
+            frame = self._drag["frame"]
+            return (frame, end) if self._drag["marker"] == "start" else (start, frame)
+        return self._range
+
+    def _easing_of(self, frame: int) -> str | None:
+        pose = self._doc.key(frame) if self._doc is not None else None
+        return pose.easing if pose is not None else None
+
+    def _paint_key(
+        self,
+        painter: QPainter,
+        frame: int,
+        colour: QColor,
+        selected: bool,
+        source: int | None = None,
+    ) -> None:
+        """The key's mark at `frame`, shaped by the easing of the key at `source` (the key
+        itself unless it is being dragged there)."""
+        easing = self._easing_of(frame if source is None else source)
+        x = self.x_of(frame)
         painter.setPen(QPen(QColor(230, 120, 20) if selected else colour, 2 if selected else 1))
         painter.setBrush(colour)
-        painter.drawPolygon(diamond)
+        paint_easing_mark(painter, easing, QPointF(x, KEY_Y))
+
+    # -- tooltips -----------------------------------------------------------------------------
+    def event(self, event) -> bool:
+        if event.type() == QEvent.Type.ToolTip and self._doc is not None:
+            pos = event.pos()
+            text = self.tooltip_at(pos.x(), pos.y())
+            if text:
+                QToolTip.showText(event.globalPos(), text, self)
+            else:
+                QToolTip.hideText()
+                event.ignore()
+            return True
+        return super().event(event)
+
+    def tooltip_at(self, x: float, y: float) -> str:
+        marker = self.marker_at(x, y)
+        if marker is not None:
+            frame = self._range[0 if marker == "start" else 1]
+            return (
+                f"Playback {'start' if marker == 'start' else 'end'}: frame {frame}. "
+                "Drag to move it."
+            )
+        key = self.key_at(x) if 24 <= y < RANGE_TOP - 2 else None
+        if key is None:
+            return ""
+        easing = self._easing_of(key)
+        shown = self.doc.settings.interpolation if easing is None else easing
+        return (
+            f"Key at frame {key}: {easing_label(easing)}"
+            + (f" ({shown})" if easing is None else "")
+            + f" — {EASING_HELP[shown]}. Right-click or press E to change it."
+        )
 
     # -- mouse -----------------------------------------------------------------------------
+    def wheelEvent(self, event) -> None:  # noqa: N802
+        delta = event.angleDelta()
+        notches = (delta.y() or delta.x()) / 120
+        if not notches:
+            return
+        if event.modifiers() & Qt.KeyboardModifier.ControlModifier:
+            self.set_zoom(self._zoom * ZOOM_STEP**notches, event.position().x())
+        else:  # a notch pans a tenth of what is shown, up or left going back in time
+            visible = self._track_width() / self.pixels_per_frame()
+            self.pan_by_frames(-notches * visible / 10)
+        event.accept()
+
     def mousePressEvent(self, event) -> None:  # noqa: N802
         if self._doc is None:
             return
-        x = event.position().x()
+        x, y = event.position().x(), event.position().y()
+        if event.button() == Qt.MouseButton.MiddleButton:
+            self._drag = {"pan": x, "first": self._first}
+            return
         if event.button() == Qt.MouseButton.RightButton:
             key = self.key_at(x)
             if key is not None and key not in self._state.selected_keys:
@@ -186,7 +362,12 @@ class TimelineWidget(QWidget):
             return
         if event.button() != Qt.MouseButton.LeftButton:
             return
-        key = self.key_at(x) if event.position().y() >= 24 else None
+        marker = self.marker_at(x, y)
+        if marker is not None:
+            start, end = self._range
+            self._drag = {"marker": marker, "frame": start if marker == "start" else end}
+            return
+        key = self.key_at(x) if 24 <= y < RANGE_TOP - 2 else None
         toggle = bool(event.modifiers() & Qt.KeyboardModifier.ControlModifier)
         if key is not None:
             selected = set(self._state.selected_keys)
@@ -206,7 +387,25 @@ class TimelineWidget(QWidget):
     def mouseMoveEvent(self, event) -> None:  # noqa: N802
         if self._drag is None:
             return
-        frame = self.frame_at(event.position().x())
+        x = event.position().x()
+        if "pan" in self._drag:
+            self._set_view(
+                self._zoom, self._drag["first"] - (x - self._drag["pan"]) / self.pixels_per_frame()
+            )
+            self.update()
+            return
+        frame = self.frame_at(x)
+        if self._drag.get("marker"):
+            start, end = self._range
+            if self._drag["marker"] == "start":
+                frame = min(frame, end - 1) if end > 0 else 0
+            else:
+                frame = max(frame, start + 1)
+            frame = min(max(frame, 0), self._state.frame_count - 1)
+            if frame != self._drag["frame"]:
+                self._drag["frame"] = frame
+                self.update()
+            return
         if self._drag.get("scrub"):
             self._state.set_frame(frame)
             return
@@ -223,7 +422,10 @@ class TimelineWidget(QWidget):
 
     def mouseReleaseEvent(self, event) -> None:  # noqa: N802
         drag, self._drag = self._drag, None
-        if not drag or drag.get("scrub") or not drag["delta"]:
+        if drag and drag.get("marker"):
+            self._drop_marker(drag["marker"], drag["frame"])
+            return
+        if not drag or "pan" in drag or drag.get("scrub") or not drag["delta"]:
             self.update()
             return
         frames, delta = drag["frames"], drag["delta"]
@@ -240,6 +442,16 @@ class TimelineWidget(QWidget):
         )
         self.update()
 
+    def _drop_marker(self, marker: str, frame: int) -> None:
+        """One undo step per marker drag, on release."""
+        if frame == self._range[0 if marker == "start" else 1]:
+            self.update()
+            return
+        result = self.doc.set_playback(**{marker: frame})
+        name = "starts" if marker == "start" else "ends"
+        self.message.emit(edit_message(result, f"Playback {name} at frame {frame}."))
+        self.update()
+
     def keyPressEvent(self, event) -> None:  # noqa: N802
         if event.key() == Qt.Key.Key_Escape and self._drag is not None:
             self._drag = None
@@ -247,6 +459,66 @@ class TimelineWidget(QWidget):
             self.update()
             return
         super().keyPressEvent(event)
+
+
+#: What each easing does, for tooltips and the legend.
+EASING_HELP: dict[str, str] = {
+    "spline": "a smooth curve through the keys",
+    "linear": "constant speed to the next key",
+    "smooth": "eases out of this key and into the next",
+    "hold": "the pose holds until the next key",
+    "bspline": "a smooth curve that passes near the keys",
+}
+
+
+def paint_easing_mark(painter: QPainter, easing: str | None, centre: QPointF) -> None:
+    """A key's mark, shaped by its easing: a diamond for the spline (and the project's
+    default), a triangle for linear, a circle for smooth, a square for hold."""
+    x, y = centre.x(), centre.y()
+    if easing == "hold":
+        painter.drawRect(QRectF(x - 5, y - 5, 10, 10))
+    elif easing == "smooth":
+        painter.drawEllipse(centre, 5.5, 5.5)
+    elif easing == "linear":
+        painter.drawPolygon(
+            QPolygonF([QPointF(x, y - 6), QPointF(x + 6, y + 5), QPointF(x - 6, y + 5)])
+        )
+    else:
+        painter.drawPolygon(
+            QPolygonF([QPointF(x, y - 7), QPointF(x + 5, y), QPointF(x, y + 7), QPointF(x - 5, y)])
+        )
+
+
+class EasingLegend(QWidget):
+    """The marks and their names, beside the transport bar."""
+
+    def __init__(self, parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        self.setToolTip(
+            "How the motion leaves each key. Right-click a key or press E to change it."
+        )
+        self.setAccessibleName("Easing legend")
+        self._entries = [(e, EASING_LABELS[e].split(" (")[0]) for e in EASINGS]
+        metrics = self.fontMetrics()
+        self._width = sum(metrics.horizontalAdvance(name) + 26 for _, name in self._entries)
+        self.setFixedSize(self._width, 20)
+
+    def paintEvent(self, _event) -> None:  # noqa: N802
+        painter = QPainter(self)
+        painter.setRenderHint(QPainter.RenderHint.Antialiasing)
+        x = 8.0
+        metrics = self.fontMetrics()
+        for easing, name in self._entries:
+            painter.setPen(QPen(QColor(0, 0, 0), 1))
+            painter.setBrush(QColor(0, 0, 0))
+            painter.save()
+            painter.translate(x, 10)
+            painter.scale(0.8, 0.8)
+            paint_easing_mark(painter, easing, QPointF(0, 0))
+            painter.restore()
+            painter.setPen(QColor(60, 60, 60))
+            painter.drawText(QPointF(x + 8, 14), name)
+            x += metrics.horizontalAdvance(name) + 26
 
 
 def tool_button(action) -> QToolButton:
@@ -302,7 +574,18 @@ class TimelinePanel(QWidget):
         self.time_label = QLabel()
         self.time_label.setMinimumWidth(150)
         bar.addWidget(self.time_label)
+        bar.addSpacing(8)
+        bar.addWidget(QLabel("Speed"))
+        self.speed_box = QComboBox()
+        self.speed_box.setAccessibleName("Playback speed")
+        self.speed_box.setToolTip("Playback speed (a factor of real time)")
+        for speed in PLAYBACK_SPEEDS:
+            self.speed_box.addItem(speed_label(speed), speed)
+        self.speed_box.activated.connect(self._speed_chosen)
+        bar.addWidget(self.speed_box)
         bar.addStretch(1)
+        self.legend = EasingLegend()
+        bar.addWidget(self.legend)
         for name in ("add_key", "delete_keys", "onion"):
             bar.addWidget(tool_button(actions[name]))
         layout = QVBoxLayout(self)
@@ -332,7 +615,18 @@ class TimelinePanel(QWidget):
         self.frame_box.blockSignals(True)
         self.frame_box.setRange(0, self.doc.frame_count - 1)
         self.frame_box.blockSignals(False)
+        speed = self.doc.settings.playback.speed
+        index = self.speed_box.findData(speed)
+        if index < 0:  # a speed from the file that the box does not offer
+            self.speed_box.addItem(speed_label(speed), speed)
+            index = self.speed_box.count() - 1
+        self.speed_box.setCurrentIndex(index)
         self._show_frame(self._state.frame)
+
+    def _speed_chosen(self, index: int) -> None:
+        speed = float(self.speed_box.itemData(index))
+        result = self.doc.set_playback(speed=speed)
+        self.timeline.message.emit(edit_message(result, f"Playing at {speed_label(speed)}."))
 
     def _show_frame(self, frame: int) -> None:
         self.frame_box.blockSignals(True)

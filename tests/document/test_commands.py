@@ -266,7 +266,7 @@ def test_shorter_duration_drops_keys_and_undo_restores(doc):
     poses = {0: figure(), 100: figure(3), 150: figure(4)}
     with_keys(doc, poses)
     result = doc.set_settings(duration_frames=120)
-    assert result.reason == "1 key removed."
+    assert result.reason == "Removed 1 key past the new end; Ctrl+Z restores them."
     assert doc.key_frames() == [0, 100]
     doc.undo_stack.undo()
     assert doc.key_frames() == [0, 100, 150]

@@ -19,7 +19,9 @@ def project_with(easings: dict[int, str | None], playback: Playback) -> Project:
 
 def test_easing_and_playback_round_trip_byte_identical():
     playback = Playback(start=3, end=40, loop=False, speed=0.5)
-    project = project_with({0: None, 10: "hold", 20: "smooth", 30: "linear", 40: "spline"}, playback)
+    project = project_with(
+        {0: None, 10: "hold", 20: "smooth", 30: "linear", 40: "spline"}, playback
+    )
     text = dumps_project(project)
     back = loads_project(text)
     assert {f: p.easing for f, p in back.keys.items()} == {
@@ -40,7 +42,7 @@ def test_a_version_1_file_migrates_to_no_easing_and_default_playback():
     v1["keyframes"] = [{k: v for k, v in key.items() if k != "easing"} for key in v2["keyframes"]]
     project = loads_project(json.dumps(v1))
     assert all(p.easing is None for p in project.keys.values())
-    assert project.settings.playback == Playback(start=0, end=None, loop=True, speed=1.0)
+    assert project.settings.playback == Playback(start=0, end=None, loop=False, speed=1.0)
     # written back as version 2, identical to a project made new
     assert dumps_project(project) == dumps_project(project_with({0: None, 12: None}, Playback()))
 
@@ -76,5 +78,6 @@ def test_playback_frames_follow_the_last_key_and_clamp():
     assert Playback().frames(180, []) == (0, 179)
     assert Playback(start=100).frames(180, [0, 30, 60]) == (100, 179)
     assert Playback(start=5, end=500).frames(180, [0]) == (5, 179)
-    assert Playback(loop=False).cycle(180, [0, 60]) is None
-    assert Playback().cycle(180, [0, 60]) == (0, 60)
+    assert Playback().cycle(180, [0, 60]) is None
+    assert Playback(loop=True).cycle(180, [0, 60]) == (0, 60)
+    assert Playback(loop=True, start=60).cycle(180, [0, 60]) == (60, 179)
