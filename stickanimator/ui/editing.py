@@ -101,7 +101,7 @@ class EditController(Controller):
         if dialog.exec():
             changes = dialog.changes(settings)
             if changes:
-                try:
-                    self.doc.set_settings(**changes)
+                try:  # a duration that drops keys says how many, and that undo restores them
+                    self.report(self.doc.set_settings(**changes))
                 except ValueError as exc:
                     self.window.show_error(str(exc))
