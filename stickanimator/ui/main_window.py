@@ -170,6 +170,7 @@ class MainWindow(QMainWindow):
         self.avatar_view.set_document(doc)
         curves = CurvesPanel(self.state)
         curves.set_document(doc)
+        curves.message.connect(self.show_message)
         self.curves = curves
         self.curves_dock.setWidget(curves)
         self.update_title()
