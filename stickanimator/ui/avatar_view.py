@@ -234,6 +234,29 @@ def _shader_source(name: str, defines: dict | None = None) -> str:
     return text
 
 
+#: At most this many frames are solved to find the animation's extent (evenly spaced, and
+#: every key), so a 10-minute project frames its camera in a moment.
+EXTENT_FRAMES = 240
+
+
+def animation_joints(doc: ProjectDocument) -> np.ndarray | None:
+    """(N, 3) the avatar's joint positions over the animation (the keys and evenly spaced
+    frames), for the camera to frame; None without an avatar."""
+    session = doc.avatar_session
+    count = doc.frame_count
+    step = max(1, -(-count // EXTENT_FRAMES))
+    motion = session.motion(slice(0, count, step))
+    if motion is None:
+        return None
+    positions = [np.asarray(motion.world_matrices)[:, :, :3, 3].reshape(-1, 3)]
+    for frame in doc.key_frames():
+        if frame % step:
+            at = session.motion_at(frame)
+            if at is not None:
+                positions.append(np.asarray(at.world_matrices)[:, :, :3, 3].reshape(-1, 3))
+    return np.concatenate(positions)
+
+
 def joint_world(motion: AvatarMotion) -> np.ndarray:
     """(J, 4, 4) world matrices of the avatar's joints from an `AvatarMotion` of one frame."""
     return np.asarray(motion.world_matrices[0])
@@ -254,6 +277,8 @@ class AvatarRenderer:
         self.roles: list[str | None] = []
         self.show_skeleton = False
         self.bounds = (np.array([0.0, 0.9, 0.0]), 1.8)  # centre, height
+        self._skin_margin = (np.zeros(3), np.zeros(3))
+        self._grid_dirty = True
         self.yaw, self.pitch, self.distance = 0.0, 8.0, 1.0
         self.target = np.zeros(3)
         self._line_program = None
@@ -274,14 +299,33 @@ class AvatarRenderer:
             return
         skeleton = avatar.skeleton
         rest = skeleton.rest_world_positions()
-        lo, hi = rest.min(axis=0), rest.max(axis=0)
+        joints_lo, joints_hi = rest.min(axis=0), rest.max(axis=0)
+        lo, hi = joints_lo.copy(), joints_hi.copy()
         for mesh in avatar.meshes:
             if len(mesh.positions):
                 lo = np.minimum(lo, np.min(mesh.positions, axis=0))
                 hi = np.maximum(hi, np.max(mesh.positions, axis=0))
+        # how far the skin reaches past the joints at rest, kept around a moving skeleton
+        self._skin_margin = (joints_lo - lo, hi - joints_hi)
+        self._set_bounds(lo, hi)
+        self.roles = role_of_joints(mapping, skeleton.n_joints)
+        self.front_view()
+
+    def _set_bounds(self, lo: np.ndarray, hi: np.ndarray) -> None:
         height = float(max(hi[1] - lo[1], np.linalg.norm(hi - lo) * 0.5, 1e-3))
         self.bounds = ((lo + hi) / 2, height)
-        self.roles = role_of_joints(mapping, skeleton.n_joints)
+        self._grid_dirty = True
+
+    def frame_positions(self, joints: np.ndarray) -> None:
+        """Frame the camera on joint positions (N, 3) gathered over the animation (raised
+        hands, a jump, a walk across the floor), with the skin's margin around them, and
+        look from the front."""
+        joints = np.asarray(joints, dtype=float).reshape(-1, 3)
+        joints = joints[np.all(np.isfinite(joints), axis=1)]
+        if self.avatar is None or not len(joints):
+            return
+        below, above = self._skin_margin
+        self._set_bounds(joints.min(axis=0) - below, joints.max(axis=0) + above)
         self.front_view()
 
     def set_world(self, world: np.ndarray) -> None:
@@ -350,6 +394,8 @@ class AvatarRenderer:
             return
         if self._avatar_dirty:
             self._upload_avatar()
+        if self._grid_dirty:
+            self._upload_grid()
         self._draw(*self.matrices(aspect))
 
     def _upload_avatar(self) -> None:
@@ -389,6 +435,7 @@ class AvatarRenderer:
         colours[axis] = [0.35, 0.37, 0.42, 1.0]
         assert self._grid is not None  # made in initialize_gl
         self._grid.set(positions, colours)
+        self._grid_dirty = False
 
     def _draw(self, view: np.ndarray, projection: np.ndarray) -> None:
         assert self._grid is not None  # made in initialize_gl
@@ -416,7 +463,8 @@ class AvatarRenderer:
             GL.glBindVertexArray(buffers.vao)
             GL.glDrawElements(GL.GL_TRIANGLES, buffers.count, GL.GL_UNSIGNED_INT, None)
 
-        if self.show_skeleton and len(self.joint_positions):
+        # an avatar without a mesh (a bare VRM skeleton) is shown by its bones
+        if (self.show_skeleton or not self._meshes) and len(self.joint_positions):
             self._draw_skeleton(view, projection)
         GL.glBindVertexArray(0)
 
@@ -507,8 +555,15 @@ class AvatarView(QOpenGLWindow):
             return
         session = self._doc.avatar_session
         self.renderer.set_avatar(session.avatar, session.mapping)
+        self._frame_animation()
         self._update_pose()
         self.update()
+
+    def _frame_animation(self) -> None:
+        if self._doc is not None and self.renderer.avatar is not None:
+            joints = animation_joints(self._doc)
+            if joints is not None:
+                self.renderer.frame_positions(joints)
 
     def show_motion(self, motion: AvatarMotion) -> None:
         """Show a pose the document does not hold yet (a drag preview); the next frame or
@@ -546,6 +601,8 @@ class AvatarView(QOpenGLWindow):
 
     # -- camera ----------------------------------------------------------------------------
     def front_view(self) -> None:
+        """From the front, framing the whole animation as it is now."""
+        self._frame_animation()
         self.renderer.front_view()
         self.update()
 

@@ -23,7 +23,7 @@ from PySide6.QtCore import qInstallMessageHandler
 from PySide6.QtGui import QGuiApplication, QImage, QOffscreenSurface, QOpenGLContext
 from PySide6.QtOpenGL import QOpenGLFramebufferObject, QOpenGLFramebufferObjectFormat
 
-from .avatar_view import AvatarRenderer, joint_world, surface_format
+from .avatar_view import AvatarRenderer, animation_joints, joint_world, surface_format
 
 if TYPE_CHECKING:
     from ..core.mapping import Mapping
@@ -75,7 +75,8 @@ def render_png(
             if loaded is None or motion is None:
                 raise RuntimeError("the avatar code is not available (a broken installation)")
             no_gl = _no_gl_sentence(app, project, frame, output, size)
-            image = _draw(loaded.avatar, loaded.mapping, joint_world(motion), size, no_gl)
+            extent = animation_joints(doc)
+            image = _draw(loaded.avatar, loaded.mapping, joint_world(motion), size, no_gl, extent)
         finally:
             doc.autosave.discard()  # nothing was edited: leave no autosave session behind
     if image.width() != width or image.height() != height:
@@ -151,8 +152,16 @@ class OffscreenAvatar:
     """An offscreen GL context, framebuffer and `AvatarRenderer` kept for many frames:
     `draw(world)` returns one RGB32 QImage, top row first. Use as a context manager."""
 
-    def __init__(self, avatar: Avatar, mapping: Mapping, size: tuple[int, int], no_gl: str) -> None:
+    def __init__(
+        self,
+        avatar: Avatar,
+        mapping: Mapping,
+        size: tuple[int, int],
+        no_gl: str,
+        extent: np.ndarray | None = None,
+    ) -> None:
         self.size = (int(size[0]), int(size[1]))
+        self._extent = extent  # joint positions over the animation, for the camera
         self._avatar, self._mapping = avatar, mapping
         self._no_gl = no_gl
         self._context: QOpenGLContext | None = None
@@ -186,6 +195,8 @@ class OffscreenAvatar:
             self._fbo.bind()
             self._renderer.initialize_gl()
             self._renderer.set_avatar(self._avatar, self._mapping)
+            if self._extent is not None:
+                self._renderer.frame_positions(self._extent)
             self._fbo.release()
         except BaseException:
             self.__exit__(None, None, None)
@@ -217,10 +228,15 @@ class OffscreenAvatar:
 
 
 def _draw(
-    avatar: Avatar, mapping: Mapping, world: np.ndarray, size: tuple[int, int], no_gl: str
+    avatar: Avatar,
+    mapping: Mapping,
+    world: np.ndarray,
+    size: tuple[int, int],
+    no_gl: str,
+    extent: np.ndarray | None = None,
 ) -> QImage:
     """The avatar drawn once by an `OffscreenAvatar`; an RGB32 image, top row first."""
-    with OffscreenAvatar(avatar, mapping, size, no_gl) as offscreen:
+    with OffscreenAvatar(avatar, mapping, size, no_gl, extent) as offscreen:
         return offscreen.draw(world)
 
 
@@ -236,11 +252,17 @@ def pil_image(image: QImage):
 
 
 def posed_pictures(
-    avatar: Avatar, mapping: Mapping, world_matrices: np.ndarray, size: tuple[int, int], no_gl: str
+    avatar: Avatar,
+    mapping: Mapping,
+    world_matrices: np.ndarray,
+    size: tuple[int, int],
+    no_gl: str,
+    extent: np.ndarray | None = None,
 ):
     """RGB PIL images of `avatar` posed by each of `world_matrices` (F, J, 4, 4), drawn by
-    one offscreen renderer (a Qt GUI application must exist: `gui_application`)."""
-    with OffscreenAvatar(avatar, mapping, size, no_gl) as offscreen:
+    one offscreen renderer (a Qt GUI application must exist: `gui_application`), the
+    camera framing `extent` (joint positions over the animation) when given."""
+    with OffscreenAvatar(avatar, mapping, size, no_gl, extent) as offscreen:
         for world in world_matrices:
             yield pil_image(offscreen.draw(world))
 
@@ -270,7 +292,9 @@ def avatar_pictures(
     loaded = session.loaded
     if loaded is None or motion is None:
         raise RuntimeError("the avatar code is not available (a broken installation)")
-    yield from posed_pictures(loaded.avatar, loaded.mapping, motion.world_matrices, size, no_gl)
+    yield from posed_pictures(
+        loaded.avatar, loaded.mapping, motion.world_matrices, size, no_gl, animation_joints(doc)
+    )
 
 
 def render_range(
