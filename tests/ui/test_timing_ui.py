@@ -340,3 +340,28 @@ def test_a_shorter_duration_says_how_many_keys_it_removed(qtbot, window, monkeyp
     assert status(window) == "Removed 2 keys past the new end; Ctrl+Z restores them."
     qtbot.keyClick(window, Qt.Key.Key_Z, Qt.KeyboardModifier.ControlModifier)
     assert saved(window) == before
+
+
+def test_screenshot_of_the_easing_marks_and_the_range_markers(qtbot, window):
+    """The timeline with a key of each easing and a looped range, for docs/user-guide.md."""
+    from .test_screenshots import ARTIFACTS
+
+    wave(window, frames=(0, 12, 24, 36, 48))
+    doc = window.doc
+    for frame, easing in ((12, "linear"), (24, "smooth"), (36, "hold"), (48, "spline")):
+        assert doc.set_easing([frame], easing)
+    doc.set_settings(duration_frames=72)
+    assert doc.set_playback(start=6, end=60, loop=True)
+    window.state.set_selected_keys({24})
+    window.state.set_frame(30)
+    panel = window.timeline_panel
+    panel.resize(900, 110)
+    qtbot.wait(50)
+    ARTIFACTS.mkdir(exist_ok=True)
+    image = panel.grab().toImage()
+    assert image.save(str(ARTIFACTS / "timeline-easing-range.png"))
+    # what the picture must show: the looped range's blue bar between its markers
+    timeline = window.timeline
+    origin = timeline.mapTo(panel, QPoint(0, 0))
+    colour = image.pixelColor(origin + QPoint(round(timeline.x_of(30)), RANGE_Y))
+    assert colour.blue() > colour.red() + 30
