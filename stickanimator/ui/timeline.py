@@ -45,7 +45,93 @@ MAX_PIXELS_PER_FRAME = 48.0
 ZOOM_STEP = 1.25  # per wheel notch with Ctrl
 
 
-class TimelineWidget(QWidget):
+class ZoomedFrames(QWidget):
+    """Frames 0 .. frame_count - 1 along the width between the margins, zoomed (1: every
+    frame fits) and panned (`first_visible`: the frame at the left margin). Ctrl+wheel
+    zooms about the mouse, the wheel pans; `x_of`/`frame_at` convert, a click rounding to
+    the nearest whole frame at any zoom."""
+
+    def __init__(self, state: EditorState, parent: QWidget | None = None) -> None:
+        super().__init__(parent)
+        self._state = state
+        self._zoom = 1.0
+        self._first = 0.0
+
+    # -- geometry: zoom and pan --------------------------------------------------------------
+    @property
+    def zoom(self) -> float:
+        """How many times wider than "every frame fits" the frames are drawn (1 or more)."""
+        return self._zoom
+
+    @property
+    def first_visible(self) -> float:
+        return self._first
+
+    def _span(self) -> int:
+        return max(self._state.frame_count - 1, 1)
+
+    def _track_width(self) -> float:
+        return max(self.width() - 2 * MARGIN, 1)
+
+    def pixels_per_frame(self) -> float:
+        return self._track_width() / self._span() * self._zoom
+
+    def _max_zoom(self) -> float:
+        fit = self._track_width() / self._span()
+        return max(1.0, MAX_PIXELS_PER_FRAME / fit)
+
+    def _set_view(self, zoom: float, first: float) -> None:
+        self._zoom = min(max(zoom, 1.0), self._max_zoom())
+        visible = self._track_width() / self.pixels_per_frame()
+        self._first = min(max(first, 0.0), max(self._span() - visible, 0.0))
+
+    def set_zoom(self, zoom: float, about_x: float | None = None) -> None:
+        """Zoom keeping the frame under `about_x` (pixels; the middle by default) in place."""
+        x = self.width() / 2 if about_x is None else about_x
+        anchor = self._frame_float(x)
+        self._zoom = min(max(zoom, 1.0), self._max_zoom())
+        self._set_view(self._zoom, anchor - (x - MARGIN) / self.pixels_per_frame())
+        self.update()
+
+    def pan_by_frames(self, frames: float) -> None:
+        self._set_view(self._zoom, self._first + frames)
+        self.update()
+
+    def show_frame(self, frame: int) -> None:
+        """Pan so that `frame` is on screen (the playhead while playing zoomed in)."""
+        visible = self._track_width() / self.pixels_per_frame()
+        if not self._first <= frame <= self._first + visible:
+            self._set_view(self._zoom, frame - visible / 2)
+            self.update()
+
+    def _frame_float(self, x: float) -> float:
+        return (x - MARGIN) / self.pixels_per_frame() + self._first
+
+    def x_of(self, frame: float) -> float:
+        return MARGIN + (frame - self._first) * self.pixels_per_frame()
+
+    def frame_at(self, x: float) -> int:
+        frame = round(self._frame_float(x))
+        return min(max(frame, 0), self._state.frame_count - 1)
+
+    def resizeEvent(self, event) -> None:  # noqa: N802
+        super().resizeEvent(event)
+        self._set_view(self._zoom, self._first)
+
+    def wheelEvent(self, event) -> None:  # noqa: N802
+        delta = event.angleDelta()
+        notches = (delta.y() or delta.x()) / 120
+        if not notches:
+            return
+        if event.modifiers() & Qt.KeyboardModifier.ControlModifier:
+            self.set_zoom(self._zoom * ZOOM_STEP**notches, event.position().x())
+        else:  # a notch pans a tenth of what is shown, up or left going back in time
+            visible = self._track_width() / self.pixels_per_frame()
+            self.pan_by_frames(-notches * visible / 10)
+        event.accept()
+
+
+class TimelineWidget(ZoomedFrames):
     """Frames 0 .. frame_count - 1 along the width, zoomed and panned (Ctrl+wheel zooms about
     the mouse, the wheel or a middle-button drag pans). Keys are marked by their easing,
     the playback range is a bar with draggable in and out markers. Emits `message` for the
@@ -55,14 +141,11 @@ class TimelineWidget(QWidget):
     contextMenuRequested = Signal(object, int)  # global QPoint, frame under the mouse
 
     def __init__(self, state: EditorState, parent: QWidget | None = None) -> None:
-        super().__init__(parent)
-        self._state = state
+        super().__init__(state, parent)
         self._doc: ProjectDocument | None = None
         self._keys: list[int] = []
         self._fps = 30
         self._drag: dict | None = None
-        self._zoom = 1.0  # 1: every frame fits the width
-        self._first = 0.0  # the frame at the left margin
         self._range = (0, 0)  # the playback range as last read
         self.setMinimumHeight(RANGE_BOTTOM + 4)
         self.setSizePolicy(QSizePolicy.Policy.Expanding, QSizePolicy.Policy.Fixed)
@@ -122,63 +205,6 @@ class TimelineWidget(QWidget):
         self._set_view(self._zoom, self._first)
         self.update()
 
-    # -- geometry: zoom and pan --------------------------------------------------------------
-    @property
-    def zoom(self) -> float:
-        """How many times wider than "every frame fits" the frames are drawn (1 or more)."""
-        return self._zoom
-
-    @property
-    def first_visible(self) -> float:
-        return self._first
-
-    def _span(self) -> int:
-        return max(self._state.frame_count - 1, 1)
-
-    def _track_width(self) -> float:
-        return max(self.width() - 2 * MARGIN, 1)
-
-    def pixels_per_frame(self) -> float:
-        return self._track_width() / self._span() * self._zoom
-
-    def _max_zoom(self) -> float:
-        fit = self._track_width() / self._span()
-        return max(1.0, MAX_PIXELS_PER_FRAME / fit)
-
-    def _set_view(self, zoom: float, first: float) -> None:
-        self._zoom = min(max(zoom, 1.0), self._max_zoom())
-        visible = self._track_width() / self.pixels_per_frame()
-        self._first = min(max(first, 0.0), max(self._span() - visible, 0.0))
-
-    def set_zoom(self, zoom: float, about_x: float | None = None) -> None:
-        """Zoom keeping the frame under `about_x` (pixels; the middle by default) in place."""
-        x = self.width() / 2 if about_x is None else about_x
-        anchor = self._frame_float(x)
-        self._zoom = min(max(zoom, 1.0), self._max_zoom())
-        self._set_view(self._zoom, anchor - (x - MARGIN) / self.pixels_per_frame())
-        self.update()
-
-    def pan_by_frames(self, frames: float) -> None:
-        self._set_view(self._zoom, self._first + frames)
-        self.update()
-
-    def show_frame(self, frame: int) -> None:
-        """Pan so that `frame` is on screen (the playhead while playing zoomed in)."""
-        visible = self._track_width() / self.pixels_per_frame()
-        if not self._first <= frame <= self._first + visible:
-            self._set_view(self._zoom, frame - visible / 2)
-            self.update()
-
-    def _frame_float(self, x: float) -> float:
-        return (x - MARGIN) / self.pixels_per_frame() + self._first
-
-    def x_of(self, frame: float) -> float:
-        return MARGIN + (frame - self._first) * self.pixels_per_frame()
-
-    def frame_at(self, x: float) -> int:
-        frame = round(self._frame_float(x))
-        return min(max(frame, 0), self._state.frame_count - 1)
-
     def key_at(self, x: float) -> int | None:
         near = [k for k in self._keys if abs(self.x_of(k) - x) <= KEY_HIT]
         return min(near, key=lambda k: abs(self.x_of(k) - x)) if near else None
@@ -191,10 +217,6 @@ class TimelineWidget(QWidget):
         hits = [(abs(self.x_of(f) - x), name) for name, f in (("end", end), ("start", start))]
         distance, name = min(hits)
         return name if distance <= MARKER_HIT else None
-
-    def resizeEvent(self, event) -> None:  # noqa: N802
-        super().resizeEvent(event)
-        self._set_view(self._zoom, self._first)
 
     # -- painting --------------------------------------------------------------------------
     def paintEvent(self, event) -> None:  # noqa: N802
@@ -335,18 +357,6 @@ class TimelineWidget(QWidget):
         )
 
     # -- mouse -----------------------------------------------------------------------------
-    def wheelEvent(self, event) -> None:  # noqa: N802
-        delta = event.angleDelta()
-        notches = (delta.y() or delta.x()) / 120
-        if not notches:
-            return
-        if event.modifiers() & Qt.KeyboardModifier.ControlModifier:
-            self.set_zoom(self._zoom * ZOOM_STEP**notches, event.position().x())
-        else:  # a notch pans a tenth of what is shown, up or left going back in time
-            visible = self._track_width() / self.pixels_per_frame()
-            self.pan_by_frames(-notches * visible / 10)
-        event.accept()
-
     def mousePressEvent(self, event) -> None:  # noqa: N802
         if self._doc is None:
             return
