@@ -42,6 +42,7 @@ def test_dragging_a_key_in_the_curves_panel_edits_it_with_a_live_preview(qtbot, 
     viewport = curves.plot.viewport()
     qtbot.mousePress(viewport, Qt.MouseButton.LeftButton, pos=start)
     for t in np.linspace(0, 1, 9)[1:]:
+        qtbot.wait(15)  # pyqtgraph drops moves closer than 1/mouseRateLimit (10 ms) apart
         qtbot.mouseMove(
             viewport, pos=QPoint(start.x(), round(start.y() + (end.y() - start.y()) * t))
         )

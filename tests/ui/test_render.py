@@ -49,7 +49,9 @@ def assert_a_picture_of_the_avatar(image: np.ndarray) -> None:
     top = image[: h // 2]
     saturation = top.max(axis=2) - top.min(axis=2)
     avatar = (saturation > 60) & (np.abs(top - sky).sum(axis=2) > 90)
-    assert avatar.mean() > 0.03, avatar.mean()
+    # the camera frames the whole animation (a raised hand included), so the avatar takes a
+    # little less of the picture than the rest pose alone would
+    assert avatar.mean() > 0.02, avatar.mean()
 
 
 def changed_share(a: np.ndarray, b: np.ndarray) -> float:
@@ -79,9 +81,14 @@ def test_two_frames_of_the_wave_differ(rendered):
     assert rest.shape == waving.shape == (400, 320, 3)
     assert changed_share(rest, waving) > 0.01
     # the wave raises the figure's left arm: the avatar's LeftArm, on the picture's right
-    # (+x); in the top third, where the raised hand is, most of the change is right of centre
+    # (+x); in the top third, where the raised hand is, most of the change is right of the
+    # body's centre (the camera frames the whole animation, so the body stands left of the
+    # picture's centre to leave room for the raised hand)
+    sky = rest[2, 2]
+    body = np.abs(rest - sky)[: 400 // 2].sum(axis=2) > 90
+    centre = np.nonzero(body)[1].mean()
     _rows, columns = np.nonzero(np.abs(rest - waving)[: 400 // 3].sum(axis=2) > 30)
-    assert (columns > 160).sum() > 2 * (columns < 160).sum()
+    assert (columns > centre).sum() > 2 * (columns < centre).sum()
 
 
 def test_the_command_in_a_process_of_its_own(rendered, tmp_path):
