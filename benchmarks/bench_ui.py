@@ -174,6 +174,9 @@ def bench_drag(qapp, window, seconds: float = 3.0) -> dict:
 
 
 def bench_playback(qapp, window, seconds: float = 3.0) -> dict:
+    # play the whole duration (a new project's range ends at its last key, frame 76 here,
+    # which would stop the player inside the measured 3 s)
+    window.doc.set_playback(end=window.doc.frame_count - 1)
     window.state.set_frame(0)
     avatar_paints, sketch_paints = window.avatar_view.paint_count, window.sketch.paint_count
     window.player.play()

@@ -91,9 +91,9 @@ def make_actions(w: MainWindow) -> dict[str, QAction]:
         ("play_to_last_key", "Play to the Last &Key", playback.play_to_last_key, None,
          "The playback range ends at the last key"),
         ("zoom_timeline_in", "Zoom Timeline In", lambda: w.timeline.set_zoom(
-            w.timeline.zoom * 1.25), "Ctrl+Shift+=", ""),
+            w.timeline.zoom * 1.25), None, "Ctrl+wheel on the timeline does the same"),
         ("zoom_timeline_out", "Zoom Timeline Out", lambda: w.timeline.set_zoom(
-            w.timeline.zoom * 0.8), "Ctrl+Shift+-", ""),
+            w.timeline.zoom * 0.8), None, "Ctrl+wheel on the timeline does the same"),
         ("guide", "&User Guide", w.open_guide, K.HelpContents, ""),
         ("about", "&About StickAnimator", w.about, None, ""),
     ]  # fmt: skip
