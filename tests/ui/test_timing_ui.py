@@ -29,28 +29,14 @@ def saved(window) -> str:
     return dumps_project(window.doc.project)
 
 
-def wave(window, frames=(0, 10, 20, 30)):
+def wave(qtbot, window, frames=(0, 10, 20, 30)):
     """A figure drawn by hand on frame 0, then keys with the left hand elsewhere."""
-    draw_figure(qtbot_of(window), window, FIGURE)
+    draw_figure(qtbot, window, FIGURE)
     base = window.doc.key(0)
     hands = [(70.0, 10.0), (80.0, 60.0), (40.0, 90.0), (75.0, 30.0)]
     window.doc.paste_keys(
         {f: base.with_point("left_arm", 4, hands[i % 4]) for i, f in enumerate(frames) if f}
     )
-
-
-_QTBOT = {}
-
-
-def qtbot_of(_window):
-    return _QTBOT["bot"]
-
-
-@pytest.fixture(autouse=True)
-def _remember_qtbot(qtbot):
-    _QTBOT["bot"] = qtbot
-    yield
-    _QTBOT.clear()
 
 
 def key_point(timeline, frame) -> QPoint:
@@ -66,8 +52,8 @@ def choose_from_menu(path: list[str]) -> None:
             if action.text().replace("&", "") == names[0]:
                 if len(names) == 1:
                     action.trigger()
-                    QApplication.activePopupWidget() and QApplication.activePopupWidget().close()
-                    menu.close()
+                    while QApplication.activePopupWidget() is not None:
+                        QApplication.activePopupWidget().close()
                     return
                 pick(action.menu(), names[1:])
                 return
@@ -85,7 +71,7 @@ def choose_from_menu(path: list[str]) -> None:
 
 
 def test_easing_from_the_key_menu_and_the_e_key_undoes_to_the_same_bytes(qtbot, window):
-    wave(window)
+    wave(qtbot, window)
     doc, timeline = window.doc, window.timeline
     before = saved(window)
     count = doc.undo_stack.count()
@@ -120,7 +106,7 @@ def test_easing_from_the_key_menu_and_the_e_key_undoes_to_the_same_bytes(qtbot, 
 
 
 def test_each_easing_has_its_own_mark(qtbot, window):
-    wave(window)
+    wave(qtbot, window)
     doc, timeline = window.doc, window.timeline
     for frame, easing in ((10, "linear"), (20, "smooth"), (30, "hold")):
         assert doc.set_easing([frame], easing)
@@ -129,7 +115,7 @@ def test_each_easing_has_its_own_mark(qtbot, window):
 
     def dark(frame, dx, dy):
         x, y = round(timeline.x_of(frame)) + dx, KEY_Y + dy
-        return QColorValue(image.pixel(x, y)) < 100
+        return brightness(image.pixel(x, y)) < 100
 
     # a square fills its corners; a circle and a diamond do not; a triangle is wide at the
     # bottom and a point at the top
@@ -142,12 +128,12 @@ def test_each_easing_has_its_own_mark(qtbot, window):
     assert "Project Default (spline)" in timeline.tooltip_at(timeline.x_of(0), KEY_Y)
 
 
-def QColorValue(rgb: int) -> int:  # noqa: N802
+def brightness(rgb: int) -> int:
     return ((rgb >> 16) & 255) // 3 + ((rgb >> 8) & 255) // 3 + (rgb & 255) // 3
 
 
 def test_range_markers_drag_one_undo_step_each_and_the_player_plays_only_the_range(qtbot, window):
-    wave(window)
+    wave(qtbot, window)
     doc, timeline = window.doc, window.timeline
     assert timeline.playback_range == (0, 30)  # new projects play up to the last key
     before = saved(window)
@@ -210,7 +196,7 @@ def steps(parts: np.ndarray) -> np.ndarray:
 
 
 def test_a_looped_range_plays_from_its_last_frame_into_its_first_with_no_pop(qtbot, window):
-    wave(window)
+    wave(qtbot, window)
     doc, timeline = window.doc, window.timeline
     drag(
         qtbot,
@@ -327,7 +313,7 @@ def test_ctrl_y_redoes_and_undo_says_what_it_did(qtbot, window):
 def test_a_shorter_duration_says_how_many_keys_it_removed(qtbot, window, monkeypatch):
     from stickanimator.ui import dialogs
 
-    wave(window, frames=(0, 10, 100, 150))
+    wave(qtbot, window, frames=(0, 10, 100, 150))
     before = saved(window)
 
     def accept(dialog):
@@ -346,7 +332,7 @@ def test_screenshot_of_the_easing_marks_and_the_range_markers(qtbot, window):
     """The timeline with a key of each easing and a looped range, for docs/user-guide.md."""
     from .test_screenshots import ARTIFACTS
 
-    wave(window, frames=(0, 12, 24, 36, 48))
+    wave(qtbot, window, frames=(0, 12, 24, 36, 48))
     doc = window.doc
     for frame, easing in ((12, "linear"), (24, "smooth"), (36, "hold"), (48, "spline")):
         assert doc.set_easing([frame], easing)
