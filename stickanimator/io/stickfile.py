@@ -23,7 +23,7 @@ import numpy as np
 
 from ..core.anatomy import FORMAT_VERSION
 from ..core.pose import N_PARTS, N_POINTS, N_SEGMENTS, PART_INDEX, PART_NAMES, Pose
-from ..core.project import AvatarRef, Project, ReferenceRef, Settings
+from ..core.project import AvatarRef, Playback, Project, ReferenceRef, Settings
 from .limits import UnreadableFile, read_regular_file, shown
 
 FORMAT_NAME = "stickanimator"
@@ -299,7 +299,7 @@ def _unique_keys(pairs: list[tuple[str, object]]) -> dict:
     return result
 
 
-def _check_header(raw: object) -> None:
+def _check_header(raw: object) -> int:
     """The format name and version, before anything else, so a newer file gets the right
     sentence rather than a schema complaint about a field it added."""
     if not isinstance(raw, dict):
@@ -332,11 +332,13 @@ def _check_header(raw: object) -> None:
         )
     if version < 1:
         raise StickFileError(f"version must be 1 to {VERSION}, found {version}", field="version")
+    return version
 
 
 def _migrated(raw: dict) -> dict:
     """The file's plain data in the current layout: each older version is brought one step
-    up until it is the current one (docs/file-format.md, "Versions")."""
+    up until it is the current one (docs/file-format.md, "Versions"), before the schema
+    check; anything malformed is left for the schema to name."""
     if int(raw["version"]) == 1:
         raw = _v2_from_v1(raw)
     return raw
@@ -347,7 +349,36 @@ def _v2_from_v1(raw: dict) -> dict:
     raw = dict(raw, version=2)
     # -- reference (top level): no reference picture ----------------------------------------
     raw["reference"] = None
+    # -- playback range and easing: settings.playback gets the defaults (play up to the last
+    # key, not looped, real time); keys get no easing (null: the project's interpolation)
+    settings = raw.get("settings")
+    if isinstance(settings, dict) and "playback" not in settings:
+        raw["settings"] = dict(settings, playback=_playback_json(Playback()))
+    keys = raw.get("keyframes")
+    if isinstance(keys, list):
+        raw["keyframes"] = [
+            dict(key, easing=None) if isinstance(key, dict) and "easing" not in key else key
+            for key in keys
+        ]
     return raw
+
+
+def _playback_json(playback: Playback) -> dict:
+    return {
+        "start": playback.start,
+        "end": playback.end,
+        "loop": playback.loop,
+        "speed": float(playback.speed),
+    }
+
+
+def _playback_from_json(raw: dict) -> Playback:
+    return Playback(
+        start=int(raw["start"]),
+        end=None if raw["end"] is None else int(raw["end"]),
+        loop=raw["loop"],
+        speed=float(raw["speed"]),
+    )
 
 
 def _first_schema_error(raw: dict) -> StickFileError | None:
@@ -427,6 +458,7 @@ def _build_project(raw: dict) -> Project:
             interpolation=s["interpolation"],
             proportions=s["proportions"],
             root_motion=s["root_motion"],
+            playback=_playback_from_json(s["playback"]),
         )
     except ValueError as error:
         raise StickFileError(f"settings: {error}", field="settings") from None
@@ -487,6 +519,7 @@ def _pose_from_json(key: dict) -> Pose:
         eyes=head.get("eyes", [0.0, 0.0]),
         parts=parts,
         depth=depth,
+        easing=key.get("easing"),
     )
 
 
@@ -604,6 +637,7 @@ def dumps_project(project: Project) -> str:
         "interpolation": s.interpolation,
         "proportions": s.proportions,
         "root_motion": bool(s.root_motion),
+        "playback": _playback_json(s.playback),
     }
     avatar = None
     if project.avatar is not None:
@@ -664,7 +698,8 @@ def _key_lines(frame: int, pose: Pose, last: bool) -> list[str]:
     else:
         out.append('      "parts": {},')
     depth = {name: [int(v) for v in pose.depth[i]] for i, name in enumerate(PART_NAMES)}
-    out.append(f'      "depth": {_compact(depth)}')
+    out.append(f'      "depth": {_compact(depth)},')
+    out.append(f'      "easing": {_compact(pose.easing)}')
     out.append("    }" + ("" if last else ","))
     return out
 

@@ -92,6 +92,7 @@ class EditController(Controller):
             menu.addAction(f"Add Key at Frame {frame}", lambda: self.add_key_at(frame))
         actions = self.window.named_actions
         menu.addActions([actions[n] for n in ("copy", "paste", "duplicate", "delete_keys")])
+        self.window.playback.add_easing_menu(menu)
         menu.exec(global_pos)
 
     def settings_dialog(self) -> None:
@@ -100,7 +101,7 @@ class EditController(Controller):
         if dialog.exec():
             changes = dialog.changes(settings)
             if changes:
-                try:
-                    self.doc.set_settings(**changes)
+                try:  # a duration that drops keys says how many, and that undo restores them
+                    self.report(self.doc.set_settings(**changes))
                 except ValueError as exc:
                     self.window.show_error(str(exc))

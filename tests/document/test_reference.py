@@ -150,8 +150,10 @@ def test_reference_round_trips_through_the_file():
 def test_bad_references_in_a_file_are_refused_with_a_sentence(reference, words):
     from stickanimator.io.stickfile import StickFileError
 
-    data = json.loads(_v1_text())
-    data.update(version=2, reference=reference)
+    from stickanimator.io.stickfile import dumps_project
+
+    data = json.loads(dumps_project(loads_project(_v1_text())))  # a valid version 2 file
+    data.update(reference=reference)
     with pytest.raises(StickFileError) as caught:
         loads_project(json.dumps(data))
     assert "reference" in str(caught.value) and words in str(caught.value)

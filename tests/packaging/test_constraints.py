@@ -67,5 +67,7 @@ def test_readme_install_and_test_commands_use_the_constraints():
     installs = re.findall(r"pip install ([^&\n]*-e [^&\n]*)", readme)
     assert len(installs) >= 2, installs  # the install command and the test command
     for args in installs:
-        lock = "constraints-video.txt" if "[video]" in args or "video]" in args else "constraints.txt"
+        lock = (
+            "constraints-video.txt" if "[video]" in args or "video]" in args else "constraints.txt"
+        )
         assert f"-c packaging/{lock}" in args, args
