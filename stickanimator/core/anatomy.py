@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 #: The `.stick` format version this code writes and reads (older ones are migrated).
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
 
 # -- parts and points ---------------------------------------------------------------------------
 #: The five parts, always in this order (a pose's `parts` axis).

@@ -72,6 +72,17 @@ KEY_EDIT_TEXT: dict[str, tuple[str, str]] = {  # (one, several)
     "move_keys": ("Move Key", "Move {n} Keys"),
     "duplicate": ("Duplicate Key", "Duplicate Key"),
     "paste": ("Paste Key", "Paste {n} Keys"),
+    # -- issue 10 and 12 (editing): facing, whole-pose drags, mirror, limb paste --
+    "facing": ("Set Facing", "Set Facing"),
+    "facing_swap": ("Set Facing (Left and Right Swapped)", "Set Facing (Left and Right Swapped)"),
+    "move_figure": ("Move Figure", "Move Figure"),
+    "rotate_figure": ("Rotate Figure", "Rotate Figure"),
+    "move_head": ("Move Head", "Move Head"),
+    "rotate_part": ("Rotate {part}", "Rotate {part}"),
+    "stretch_part": ("Stretch {part}", "Stretch {part}"),
+    "reach_part": ("Reach {part}", "Reach {part}"),
+    "mirror": ("Mirror Pose", "Mirror Pose"),
+    "paste_limb": ("Paste {part}", "Paste {part}"),
 }
 
 

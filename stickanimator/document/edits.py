@@ -13,10 +13,10 @@ import numpy as np
 from ..core.anatomy import DEPTH_FLAGS, N_SEGMENTS, PAIRS, PART_INDEX, PART_NAMES, label
 from ..core.pose import Pose
 from .change import UNCHANGED, EditResult, refused
-from .commands import MergeId, key_edit_text
+from .commands import KEY_EDIT_TEXT, MergeId, key_edit_text
 
 if TYPE_CHECKING:
-    pass
+    from ..core.animation import Evaluator
 
 
 class KeyEdits:
@@ -32,6 +32,9 @@ class KeyEdits:
         def frame_count(self) -> int: ...
 
         def pose_at(self, frame: int) -> Pose: ...
+
+        @property
+        def evaluator(self) -> Evaluator: ...
 
         def _edit(
             self,
@@ -60,13 +63,15 @@ class KeyEdits:
     def add_stroke(self, frame: int, points):
         """Add a drawn stroke (N, 2), canvas units +y up, to the pose at `frame`. Returns the
         engine's `core.strokes.StrokeResult`; when accepted, one command was pushed."""
-        from ..core.strokes import StrokeBuilder, StrokeResult
+        from ..core.strokes import StrokeBuilder, StrokeResult, expected_pose
 
         frame = int(frame)
         problem = self._check_frame(frame)
         if problem:
             return StrokeResult(False, None, problem, self.pose_at(frame))
-        result = StrokeBuilder(self._base_pose(frame)).add(points)
+        # a stroke at a key with neighbours takes the name of the limb it continues there
+        expected = expected_pose(self._keys, frame)
+        result = StrokeBuilder(self._base_pose(frame), expected).add(points)
         if result.accepted and result.part is not None:
             self._edit(key_edit_text("draw", part=result.part), {frame: result.pose})
         return result
@@ -149,6 +154,91 @@ class KeyEdits:
             return refused(f"The {label(part)} is not drawn on this frame.")
         pose = base.with_depth(part, int(segment), int(flag))
         return self._edit(key_edit_text("depth", part=part), {frame: pose})
+
+    # -- facing, whole-pose edits, mirror and limb paste (issues 10 and 12) -------------------
+    def set_facing(self, frame: int, yaw: float | None) -> EditResult:
+        """The key's facing: a yaw in degrees (0 faces the viewer, 90 the screen's right, 180
+        away) or None to guess it from the drawing. Turning a key between front-ish (|yaw| <=
+        90) and back-ish, when its limbs are named the other way round by screen side
+        (`core.facing.side_votes`), swaps both pairs in the same command, so the names agree
+        with the facing."""
+        from ..core.facing import side_votes
+
+        frame = int(frame)
+        problem = self._check_frame(frame)
+        if problem:
+            return refused(problem)
+        if yaw is not None:
+            try:
+                yaw = float(yaw)
+            except (TypeError, ValueError):
+                return refused("The facing must be a number of degrees, or Auto.")
+            if not np.isfinite(yaw):
+                return refused("The facing must be a finite number of degrees, or Auto.")
+        base = self._base_pose(frame)
+        pose = base.with_facing(yaw)
+        kind = "facing"
+        if yaw is not None:
+            back_now = abs(self.evaluator.facing_at(frame)) > 90.0
+            back_after = abs(float(pose.facing or 0.0)) > 90.0
+            votes = float(side_votes(base.parts[None])[0])
+            named_back = votes < 0
+            if back_now != back_after and votes != 0 and named_back != back_after:
+                pose = pose.swapped("arms").swapped("legs")
+                kind = "facing_swap"
+        if pose == base and frame in self._keys:
+            return EditResult(False, "The key already faces that way.", unchanged=True)
+        return self._edit(key_edit_text(kind), {frame: pose})
+
+    def set_pose(
+        self, frame: int, pose: Pose, kind: str = "move_figure", part: str = ""
+    ) -> EditResult:
+        """The whole pose at `frame`, as a drag on the sketch left it (the root handle, the
+        head, an FK, stretch or IK drag): one command, named by `kind` (a KEY_EDIT_TEXT entry)
+        and `part`."""
+        frame = int(frame)
+        problem = self._check_frame(frame) or (_check_part(part) if part else None)
+        if problem:
+            return refused(problem)
+        if not isinstance(pose, Pose):
+            return refused("Only a pose can be set on a frame.")
+        if kind not in KEY_EDIT_TEXT:
+            return refused(f'"{kind}" is not a kind of edit.')
+        if frame in self._keys and self._keys[frame] == pose:
+            return UNCHANGED
+        return self._edit(key_edit_text(kind, part=part), {frame: pose})
+
+    def mirror_pose(self, frame: int) -> EditResult:
+        """Left and right exchanged across the torso's line (`core.kinematics.mirrored`)."""
+        from ..core.kinematics import mirrored
+
+        frame = int(frame)
+        problem = self._check_frame(frame)
+        if problem:
+            return refused(problem)
+        base = self._base_pose(frame)
+        if base.drawn_count == 0:
+            return refused("There is no figure on this frame to mirror.")
+        return self._edit(key_edit_text("mirror"), {frame: mirrored(base)})
+
+    def paste_limb(
+        self, frame: int, part: str, shape, depth=None, mirror: bool = False
+    ) -> EditResult:
+        """Put a copied limb's shape (5, 2) on `part`, hanging from its torso joint
+        (`core.kinematics.with_limb_shape`; `mirror` reflects it across the torso first)."""
+        from ..core.kinematics import with_limb_shape
+
+        frame = int(frame)
+        problem = self._check_frame(frame) or _check_part(part)
+        if problem:
+            return refused(problem)
+        if part == "torso":
+            return refused("Only an arm or a leg can be pasted.")
+        try:
+            pose = with_limb_shape(self._base_pose(frame), part, shape, depth, mirror)
+        except ValueError as error:
+            return refused(f"{str(error).capitalize()}.")
+        return self._edit(key_edit_text("paste_limb", part=part), {frame: pose})
 
     # -- edits of keys -----------------------------------------------------------------------------
     def add_key(self, frame: int) -> EditResult:

@@ -1,4 +1,4 @@
-"""The `.stick` project file, version 1: read, validate, write (atomically).
+"""The `.stick` project file, version 2 (version 1 files are migrated): read, validate, write (atomically).
 
 Reading goes text -> plain JSON -> format and version check -> schema check (jsonschema,
 the schema is `stick_schema.json` next to this module) -> the `Project` model. Every refusal
@@ -72,7 +72,7 @@ def _schema() -> dict:
 
 
 def schema() -> dict:
-    """The JSON schema (draft 2020-12) of a version-1 file, as a new dict."""
+    """The JSON schema (draft 2020-12) of a version-2 file, as a new dict."""
     import copy
 
     return copy.deepcopy(_schema())
@@ -174,11 +174,12 @@ def read_project(path: str | os.PathLike) -> Project:
 
 
 def loads_project(data: str | bytes | bytearray) -> Project:
-    """Parse a version-1 project from text or UTF-8 bytes. Relative avatar paths are kept as
+    """Parse a version-2 (or version-1, migrated) project from text or UTF-8 bytes. Relative avatar paths are kept as
     written (`resolve_avatar_path` and `with_absolute_avatar` resolve them)."""
     raw = _parse_json(data)
     _check_header(raw)
     assert isinstance(raw, dict)  # _check_header refuses anything else
+    raw = _migrated(raw)
     error = _first_schema_error(raw)
     if error is not None:
         raise error
@@ -329,8 +330,28 @@ def _check_header(raw: object) -> None:
             field="version",
         )
     if version < 1:
-        raise StickFileError(f"version must be {VERSION}, found {version}", field="version")
-    # Older versions would be migrated to the current layout here; version 1 is the first.
+        raise StickFileError(
+            f"version must be from 1 to {VERSION}, found {version}", field="version"
+        )
+
+
+def _migrated(raw: dict) -> dict:
+    """A file of an older version in the current layout (a new dict; the caller's is kept).
+    Version 1 -> 2 fills each new field with its default."""
+    if raw["version"] >= VERSION:
+        return raw
+    out = dict(raw, version=VERSION)
+    keyframes = raw.get("keyframes")
+    if isinstance(keyframes, list):
+        migrated_keys = []
+        for key in keyframes:
+            if isinstance(key, dict):
+                key = dict(key)
+                # -- version 2, per key: facing (null = guessed from the drawing) --
+                key.setdefault("facing", None)
+            migrated_keys.append(key)
+        out["keyframes"] = migrated_keys
+    return out
 
 
 def _first_schema_error(raw: dict) -> StickFileError | None:
@@ -443,6 +464,7 @@ def _pose_from_json(key: dict) -> Pose:
         eyes=head.get("eyes", [0.0, 0.0]),
         parts=parts,
         depth=depth,
+        facing=key.get("facing"),  # version 2: yaw in degrees, or None to guess
     )
 
 
@@ -619,7 +641,9 @@ def _key_lines(frame: int, pose: Pose, last: bool) -> list[str]:
     else:
         out.append('      "parts": {},')
     depth = {name: [int(v) for v in pose.depth[i]] for i, name in enumerate(PART_NAMES)}
-    out.append(f'      "depth": {_compact(depth)}')
+    out.append(f'      "depth": {_compact(depth)},')
+    facing = None if pose.facing is None else float(pose.facing)
+    out.append(f'      "facing": {_compact(facing)}')  # version 2
     out.append("    }" + ("" if last else ","))
     return out
 

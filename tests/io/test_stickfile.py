@@ -217,7 +217,7 @@ def refuse(data) -> StickFileError:
             '{"format": "stickanimator", "version": "1"}',
             'version must be a whole number, found "1"',
         ),
-        ('{"format": "stickanimator", "version": 0}', "version must be 1, found 0"),
+        ('{"format": "stickanimator", "version": 0}', "version must be from 1 to 2, found 0"),
         ('{"format": "stickanimator", "version": 1.5}', "version must be a whole number"),
         ('{"format": "stickanimator", "version": 1, "version": 1}', '"version" appears twice'),
         ("[" * 100000, "nested too deeply"),
@@ -228,11 +228,11 @@ def test_not_a_project(data, expected):
 
 
 def test_newer_version_refused_before_anything_else():
-    raw = {"format": "stickanimator", "version": 2, "settings": "a new layout"}
+    raw = {"format": "stickanimator", "version": 3, "settings": "a new layout"}
     error = refuse(raw)
     assert (
         str(error)
-        == "the file was written by a newer StickAnimator (version 2); this one reads version 1"
+        == "the file was written by a newer StickAnimator (version 3); this one reads version 2"
     )
     assert error.field == "version"
 
