@@ -43,6 +43,20 @@ from .geometry import (
     smooth_curve,
 )
 from .messages import edit_message
+from .sketch_tools import (
+    LEFT_SIDE,
+    RIGHT_SIDE,
+    ROOT_COLOUR,
+    Drag,
+    facing_name,
+    head_drag,
+    is_root,
+    nose_triangle,
+    on_head_rim,
+    point_drag,
+    side_legend,
+    side_of,
+)
 from .state import neighbour_keys
 
 if TYPE_CHECKING:
@@ -69,6 +83,8 @@ NEXT_DEPTH = {DEPTH_AUTO: DEPTH_TOWARD, DEPTH_TOWARD: DEPTH_AWAY, DEPTH_AWAY: DE
 HANDLE_RADIUS = 4.5  # screen pixels
 HIT_RADIUS = 8.0  # screen pixels
 CLICK_SLOP = 4.0  # screen pixels a press may wander and still be a click
+#: the modes in which the pose shown is a drag's preview
+DRAG_MODES = ("point", "head", "eyes")
 
 
 def next_step_hint(pose: Pose | None, key_count: int = 0) -> str:
@@ -113,13 +129,47 @@ class FigureItem(QGraphicsItem):
         self._handles = handles
         self._depth_colours = True
         self._pose: Pose | None = None
-        self._segments: list[tuple[QPainterPath, int]] = []  # (path, depth flag)
+        self._segments: list[tuple[QPainterPath, int, str | None]] = []  # (path, flag, side)
         self._curves: list[tuple[str, int, np.ndarray]] = []  # (part, segment, samples)
         self._points: list[tuple[QPointF, tuple[str, int]]] = []
         self._head = QRectF()
         self._eyes: list[QPointF] = []
         self._bounds = QRectF()
         self._selected: tuple[str, int] | None = None
+        self._facing: tuple[float, bool] | None = None  # (yaw, guessed)
+        self._nose: QPainterPath | None = None
+
+    def set_facing(self, yaw: float | None, guessed: bool = True) -> None:
+        """Show the way the figure faces as a nose on the head (None: no indicator)."""
+        facing = None if yaw is None else (float(yaw), guessed)
+        if facing != self._facing:
+            self._facing = facing
+            self._build_nose()
+            self.update()
+
+    def facing(self) -> tuple[float, bool] | None:
+        return self._facing
+
+    def show_facing_of(self, doc: ProjectDocument, frame: int) -> None:
+        """Show the facing of `frame` (set at its key, or guessed), with a tooltip saying it."""
+        key = doc.key(frame)
+        shown = self._pose is not None and self._pose.drawn_count > 0
+        guessed = key is None or key.facing is None
+        self.set_facing(doc.evaluator.facing_at(frame) if shown else None, guessed)
+        if self._facing is not None:
+            how = "guessed; set it in Edit ▸ Facing" if guessed else "set"
+            self.setToolTip(f"Facing: {facing_name(self._facing[0])} ({how})")
+
+    def _build_nose(self) -> None:
+        self._nose = None
+        if self._pose is None or self._facing is None:
+            return
+        tri = nose_triangle(self._pose.head_center, self._pose.head_radius, self._facing[0])
+        path = QPainterPath(scene_from_canvas(tri[0]))
+        for xy in tri[1:]:
+            path.lineTo(scene_from_canvas(xy))
+        path.closeSubpath()
+        self._nose = path
 
     def set_style(self, color: QColor, *, depth_colours: bool = True) -> None:
         if color != self._color or depth_colours != self._depth_colours:
@@ -153,7 +203,7 @@ class FigureItem(QGraphicsItem):
                 path = QPainterPath(scene_from_canvas(samples[0]))
                 for xy in samples[1:]:
                     path.lineTo(scene_from_canvas(xy))
-                self._segments.append((path, int(pose.depth[p, s])))
+                self._segments.append((path, int(pose.depth[p, s]), side_of(PART_NAMES[p])))
                 self._curves.append((PART_NAMES[p], s, samples))
         if self._handles:
             for name, i in handle_points(pose):
@@ -163,8 +213,9 @@ class FigureItem(QGraphicsItem):
         c = scene_from_canvas(pose.head_center)
         self._head = QRectF(c.x() - r, c.y() - r, 2 * r, 2 * r)
         self._eyes = [scene_from_canvas(e) for e in eye_positions(pose.head_center, r, pose.eyes)]
+        self._build_nose()
         bounds = QRectF(self._head)
-        for path, _ in self._segments:
+        for path, _, _ in self._segments:
             bounds = bounds.united(path.boundingRect())
         self._bounds = bounds.adjusted(-12, -12, 12, 12)
         self.update()
@@ -183,10 +234,19 @@ class FigureItem(QGraphicsItem):
         painter.setPen(pen)
         painter.drawEllipse(self._head)
         colours = {DEPTH_TOWARD: TOWARD, DEPTH_AWAY: AWAY} if self._depth_colours else {}
-        for path, flag in self._segments:
-            pen.setColor(colours.get(flag, self._color))
+        sides = self._side_colours()
+        for path, flag, side in self._segments:
+            pen.setColor(colours.get(flag, sides.get(side, self._color)))
             painter.setPen(pen)
             painter.drawPath(path)
+        if self._nose is not None and self._facing is not None:
+            yaw, guessed = self._facing
+            nose = QColor(self._color)
+            if guessed:
+                nose.setAlpha(110)
+            painter.setPen(QPen(nose, 1.5))
+            painter.setBrush(Qt.BrushStyle.NoBrush if abs(yaw) > 90.0 else nose)
+            painter.drawPath(self._nose)
         painter.setPen(Qt.PenStyle.NoPen)
         painter.setBrush(self._color)
         eye_r = max(2.0, 0.09 * self._pose.head_radius)
@@ -199,7 +259,23 @@ class FigureItem(QGraphicsItem):
             painter.setPen(QPen(self._color, 1.2 / scale))
             for point, handle in self._points:
                 painter.setBrush(SELECTED if handle == self._selected else QColor(255, 255, 255))
-                painter.drawEllipse(point, r, r)
+                if is_root(handle):  # the root handle: bigger, in Pivot's orange
+                    if handle != self._selected:
+                        painter.setBrush(ROOT_COLOUR)
+                    painter.drawEllipse(point, 1.5 * r, 1.5 * r)
+                else:
+                    painter.drawEllipse(point, r, r)
+
+    def _side_colours(self) -> dict[str | None, QColor]:
+        """Left and right limbs in two colours on the editable figure; faded between keys;
+        the onion skins keep their own colour."""
+        if not self._depth_colours:
+            return {}
+        left, right = QColor(LEFT_SIDE), QColor(RIGHT_SIDE)
+        if self._color == INBETWEEN:
+            left.setAlpha(120)
+            right.setAlpha(120)
+        return {"left": left, "right": right}
 
 
 def hit_point(pose: Pose | None, xy: np.ndarray, radius: float) -> tuple[str, int] | None:
@@ -284,6 +360,7 @@ class SketchView(QGraphicsView):
         self._mode: str | None = None  # "stroke", "point", "eyes", "pan", "click"
         self._stroke: list[np.ndarray] = []
         self._drag_target: tuple[str, int] | None = None
+        self._drag: Drag | None = None  # the point or head drag under way
         self._press_pos = QPointF()
         self._press_frame = 0
         self._press_segment: tuple[str, int] | None = None
@@ -291,6 +368,7 @@ class SketchView(QGraphicsView):
         self._shown_once = False
         self._onion_shown: tuple | None = None  # (previous key, next key) the onion shows
         self.paint_count = 0
+        self._legend = side_legend(self)
         self.reset_view()
 
         state.frameChanged.connect(self.refresh)
@@ -318,7 +396,7 @@ class SketchView(QGraphicsView):
         if not change.poses_changed:
             return  # the avatar or the file's state: the figure is as it was
         self._onion_shown = None  # the neighbouring keys may have changed
-        if self._mode in ("point", "eyes"):
+        if self._mode in DRAG_MODES:
             # the document moved under a drag (an undo from the menu): drop the preview
             self.cancel_interaction()
         self.refresh()
@@ -331,18 +409,19 @@ class SketchView(QGraphicsView):
     @property
     def dragging(self) -> bool:
         """A point or the eyes are being dragged (the pose shown is a preview)."""
-        return self._mode in ("point", "eyes")
+        return self._mode in DRAG_MODES
 
     @property
     def is_key(self) -> bool:
         return self._is_key
 
     def refresh(self, *_args: object) -> None:
-        if self._doc is None or self._mode in ("point", "eyes"):
+        if self._doc is None or self._mode in DRAG_MODES:
             return
         frame = self._state.frame
         self._is_key = bool(self.doc.is_key(frame))
         self._pose = self.doc.pose_at(frame)
+        self._figure.show_facing_of(self.doc, frame)
         # grey means "between keys": with no key at all there is nothing in between
         inbetween = not self._is_key and bool(self.doc.key_frames())
         self._figure.set_style(INBETWEEN if inbetween else INK)
@@ -382,6 +461,10 @@ class SketchView(QGraphicsView):
     def paintEvent(self, event) -> None:  # noqa: N802
         self.paint_count += 1
         super().paintEvent(event)
+
+    def resizeEvent(self, event) -> None:  # noqa: N802
+        super().resizeEvent(event)
+        self._legend.move(6, self.viewport().height() - self._legend.height() - 6)
 
     def showEvent(self, event) -> None:  # noqa: N802
         super().showEvent(event)
@@ -437,9 +520,14 @@ class SketchView(QGraphicsView):
         # the gesture edits the frame it started on, even if the playhead moves meanwhile
         self._press_frame = self._state.frame
         target = hit_point(self._pose, xy, HIT_RADIUS * self._pixels())
+        pose = self.doc.pose_at(self._press_frame)
         if target is not None and not starts_stroke_at(self._pose, target):
             self._mode, self._drag_target = "point", target
+            self._drag = point_drag(pose, target, xy, event.modifiers(), self._pixels())
             self._state.set_selection(target)
+        elif target is None and on_head_rim(self._pose, xy, self._pixels()):
+            self._mode = "head"
+            self._drag = head_drag(pose, xy, event.modifiers())
         elif target is None and hit_head(self._pose, xy):
             self._mode = "eyes"
             self._stroke = [xy]  # kept in case the drag leaves the head: then it is the torso
@@ -479,9 +567,8 @@ class SketchView(QGraphicsView):
             for p in self._stroke[1:]:
                 path.lineTo(scene_from_canvas(p))
             self._raw.setPath(path)
-        elif self._mode == "point" and self._drag_target is not None:
-            name, index = self._drag_target
-            self._show_preview(self.doc.pose_at(self._press_frame).with_point(name, index, xy))
+        elif self._mode in ("point", "head") and self._drag is not None:
+            self._show_preview(self._drag.pose_at(xy))
         elif self._mode == "eyes":
             pose = self.doc.pose_at(self._press_frame)
             self._stroke.append(xy)
@@ -505,6 +592,8 @@ class SketchView(QGraphicsView):
         xy = self._canvas(pos)
         target = hit_point(self._pose, xy, HIT_RADIUS * self._pixels())
         if target is not None and not starts_stroke_at(self._pose, target):
+            shape = Qt.CursorShape.SizeAllCursor
+        elif target is None and on_head_rim(self._pose, xy, self._pixels()):
             shape = Qt.CursorShape.SizeAllCursor
         elif target is None and hit_head(self._pose, xy):
             shape = Qt.CursorShape.OpenHandCursor
@@ -547,12 +636,10 @@ class SketchView(QGraphicsView):
                 self.set_depth(name, segment, NEXT_DEPTH[flag])
             else:
                 self.message.emit("A click does not draw: press and drag to draw a part.")
-        elif mode == "point" and self._drag_target is not None:
-            name, index = self._drag_target
-            xy = pose.parts[PART_NAMES.index(name), index]
-            original = self.doc.pose_at(frame).parts[PART_NAMES.index(name), index]
-            if not np.allclose(xy, original):
-                self._report(self.doc.move_point(frame, name, index, tuple(float(v) for v in xy)))
+        elif mode in ("point", "head") and self._drag is not None:
+            drag, self._drag = self._drag, None
+            if pose != drag.start:  # one command for the whole drag
+                self._report(self.doc.set_pose(frame, pose, drag.kind, drag.part))
             self.refresh()
             self.previewEnded.emit()
         elif mode == "eyes":
@@ -570,8 +657,9 @@ class SketchView(QGraphicsView):
 
     def cancel_interaction(self) -> None:
         """Drop whatever the mouse is doing, leaving no trace in the document."""
-        was_dragging = self._mode in ("point", "eyes")
+        was_dragging = self._mode in DRAG_MODES
         self._mode = None
+        self._drag = None
         self._stroke = []
         self._raw.setPath(QPainterPath())
         self.refresh()

@@ -90,11 +90,20 @@ def view_pos(view, xy) -> QPoint:
     return view.mapFromScene(scene_from_canvas(xy))
 
 
-def drag(qtbot, widget, points, *, button=Qt.MouseButton.LeftButton, steps=6, key=None):
-    """Press at points[0], move through every point with `steps` intermediate moves per leg,
-    release at the last one (unless `key` is pressed instead to cancel). Points are QPoints
-    in `widget` pixels."""
-    qtbot.mousePress(widget, button, pos=points[0])
+def drag(
+    qtbot,
+    widget,
+    points,
+    *,
+    button=Qt.MouseButton.LeftButton,
+    steps=6,
+    key=None,
+    modifier=Qt.KeyboardModifier.NoModifier,
+):
+    """Press at points[0] (holding `modifier`), move through every point with `steps`
+    intermediate moves per leg, release at the last one (unless `key` is pressed instead to
+    cancel). Points are QPoints in `widget` pixels."""
+    qtbot.mousePress(widget, button, modifier, pos=points[0])
     last = points[0]
     for target in points[1:]:
         for t in np.linspace(0, 1, steps + 1)[1:]:
@@ -108,7 +117,7 @@ def drag(qtbot, widget, points, *, button=Qt.MouseButton.LeftButton, steps=6, ke
         # a viewport's key events go to its scroll area (the QGraphicsView)
         scroll_area = isinstance(widget.parent(), QAbstractScrollArea)
         qtbot.keyClick(widget.parent() if scroll_area else widget, key)
-    qtbot.mouseRelease(widget, button, pos=last)
+    qtbot.mouseRelease(widget, button, modifier, pos=last)
 
 
 def draw(qtbot, view, canvas_points, **kwargs):

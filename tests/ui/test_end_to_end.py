@@ -55,8 +55,10 @@ def test_a_whole_session(qtbot, window, answers, tmp_path, settings):
     assert window.isWindowModified()
     assert window.windowTitle() == "Untitled[*] — StickAnimator"
 
-    # -- fix a point by dragging: one command, the point where it was dropped -----------------
-    drag_point(qtbot, window, "left_arm", 4, (80.0, 40.0))
+    # -- fix a point by a Shift drag (stretch): one command, the point where it was dropped ------
+    drag_point(
+        qtbot, window, "left_arm", 4, (80.0, 40.0), modifier=Qt.KeyboardModifier.ShiftModifier
+    )
     assert stack.count() == 6
     assert np.allclose(doc.key(0).part("left_arm")[4], (80.0, 40.0), atol=1.5)
     assert "Undo" in window.named_actions["undo"].text()
@@ -77,7 +79,9 @@ def test_a_whole_session(qtbot, window, answers, tmp_path, settings):
     click_timeline(qtbot, window, 90)
     qtbot.keyClick(window.sketch, Qt.Key.Key_K)
     assert doc.key_frames() == [0, 45, 90]
-    drag_point(qtbot, window, "right_leg", 4, (-70.0, -100.0))
+    # Ctrl on a foot reaches it there with two-bone IK
+    ik = Qt.KeyboardModifier.ControlModifier
+    drag_point(qtbot, window, "right_leg", 4, (-70.0, -100.0), modifier=ik)
     assert np.allclose(doc.key(90).part("right_leg")[4], (-70.0, -100.0), atol=1.5)
 
     # -- scrub: the in-betweens show in light grey ------------------------------------------
