@@ -56,6 +56,10 @@ def make_actions(w: MainWindow) -> dict[str, QAction]:
         ("swap_arms", "Swap Left and Right &Arms", lambda: editing.swap("arms"), None, ""),
         ("swap_legs", "Swap Left and Right &Legs", lambda: editing.swap("legs"), None, ""),
         ("settings", "Project &Settings…", editing.settings_dialog, K.Preferences, ""),
+        ("cycle_facing", "&Next Facing", editing.cycle_facing, "Shift+F",
+         "Turn this key to the next facing: front, three-quarter, profile, back, … auto"),
+        ("mirror_pose", "&Mirror Pose", editing.mirror_pose, "Ctrl+M",
+         "Exchange left and right across the torso"),
         ("zoom_in", "Zoom &In", lambda: w.sketch.zoom_by(1.25), K.ZoomIn, ""),
         ("zoom_out", "Zoom &Out", lambda: w.sketch.zoom_by(0.8), K.ZoomOut, ""),
         ("reset_zoom", "&Reset Sketch View", w.sketch.reset_view, "Ctrl+0", ""),
@@ -146,6 +150,18 @@ def make_menus(w: MainWindow) -> Menus:
         )
         act[f"erase_{name}"] = action
     edit.addActions([act["clear_pose"], act["swap_arms"], act["swap_legs"]])
+    facing = edit.addMenu("&Facing")
+    facing.aboutToShow.connect(functools.partial(w.editing.fill_facing_menu, facing))
+    w.editing.fill_facing_menu(facing)
+    edit.addAction(act["mirror_pose"])
+    for kind, text in (
+        ("copy", "Cop&y Limb"),
+        ("paste", "Paste Li&mb"),
+        ("paste_mirrored", "Paste Limb Mi&rrored"),
+    ):
+        limb_menu = edit.addMenu(text)
+        limb_menu.aboutToShow.connect(functools.partial(w.editing.fill_limb_menu, limb_menu, kind))
+        w.editing.fill_limb_menu(limb_menu, kind)
     edit.addSeparator()
     edit.addAction(act["settings"])
 
