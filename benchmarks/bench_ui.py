@@ -6,6 +6,8 @@
    (and to the document being ready), median of several runs;
 2. dragging a point: the mouse moves at 120 Hz for 3 s over a 6-second project on the default
    avatar; how many times per second the sketch and the avatar view repaint with a new pose;
+   then the same FK drag of the hand, and a drag of the root handle, on a 10-minute project
+   with 120 keys (the wave's keys repeated, a key every 150 frames);
 3. playback: the same project played for 3 s; frames shown per second against its fps.
 """
 
@@ -86,8 +88,15 @@ def bench_startup(runs: int = 5) -> dict:
     }
 
 
-def _window(tmp: str):
-    """A shown main window on a 6-second copy of the wave example."""
+def _long_keys(keys: dict, count: int = 120, gap: int = 150) -> dict:
+    """`count` keys `gap` frames apart, cycling through the given keys' poses."""
+    poses = [keys[f] for f in sorted(keys)]
+    return {i * gap: poses[i % len(poses)] for i in range(count)}
+
+
+def _window(tmp: str, minutes: float = 0.1):
+    """A shown main window on a copy of the wave example: 6 seconds with its own keys, or
+    `minutes` long with 120 keys."""
     from PySide6.QtCore import QSettings
 
     from stickanimator.app import create_application
@@ -99,8 +108,10 @@ def _window(tmp: str):
 
     qapp = create_application(sys.argv)
     wave = read_project(resource_path("examples", "wave.stick"))
-    path = Path(tmp) / "six-seconds.stick"
-    write_project(Project(settings=Settings(fps=30, duration_frames=180), keys=wave.keys), path)
+    frames = round(minutes * 60 * 30)
+    keys = wave.keys if frames <= 180 else _long_keys(wave.keys)
+    path = Path(tmp) / f"{frames}-frames.stick"
+    write_project(Project(settings=Settings(fps=30, duration_frames=frames), keys=keys), path)
     window = MainWindow(QSettings(f"{tmp}/settings.ini", QSettings.Format.IniFormat))
     window.resize(1400, 860)
     window.show()
@@ -122,7 +133,7 @@ def _run_for(qapp, seconds: float) -> None:
     loop.exec()
 
 
-def bench_drag(qapp, window, seconds: float = 3.0) -> dict:
+def bench_drag(qapp, window, seconds: float = 3.0, frame: int = 14, point=("left_arm", 4)) -> dict:
     import numpy as np
     from PySide6.QtCore import QPoint, Qt, QTimer
     from PySide6.QtTest import QTest
@@ -131,10 +142,10 @@ def bench_drag(qapp, window, seconds: float = 3.0) -> dict:
     from stickanimator.ui.geometry import scene_from_canvas
 
     sketch, avatar = window.sketch, window.avatar_view
-    window.state.set_frame(14)
+    window.state.set_frame(frame)
     qapp.processEvents()
     viewport = sketch.viewport()
-    hand = sketch.pose.parts[PART_INDEX["left_arm"], 4]
+    hand = sketch.pose.parts[PART_INDEX[point[0]], point[1]]
     centre = sketch.mapFromScene(scene_from_canvas(hand))
     commands = window.doc.undo_stack.count()
     QTest.mousePress(viewport, Qt.MouseButton.LeftButton, Qt.KeyboardModifier.NoModifier, centre)
@@ -170,6 +181,7 @@ def bench_drag(qapp, window, seconds: float = 3.0) -> dict:
         "move_handler_ms_median": 1000 * statistics.median(moves["handler"]),
         "move_handler_ms_p95": 1000 * sorted(moves["handler"])[int(0.95 * len(moves["handler"]))],
         "undo_commands_added": window.doc.undo_stack.count() - commands,
+        "undo_text": window.doc.undo_stack.undoText(),
     }
 
 
@@ -200,6 +212,14 @@ def main() -> int:
         qapp, window = _window(tmp)
         figures["drag"] = bench_drag(qapp, window)
         figures["playback"] = bench_playback(qapp, window)
+        window.doc.undo_stack.setClean()
+        window.close()
+    with tempfile.TemporaryDirectory() as tmp:
+        qapp, window = _window(tmp, minutes=10.0)
+        figures["drag_10min_120keys"] = bench_drag(qapp, window, frame=9014)
+        figures["root_drag_10min_120keys"] = bench_drag(
+            qapp, window, frame=9014, point=("torso", 4)
+        )
         window.doc.undo_stack.setClean()
         window.close()
     for section, values in figures.items():

@@ -35,11 +35,16 @@ def pixels_of(image: QImage) -> np.ndarray:
 
 
 def ink_near(pixels: np.ndarray, window, canvas_xy, radius: int = 3) -> bool:
-    """A pixel of the figure's ink (near black) within `radius` of a canvas point."""
+    """A pixel of the figure's ink within `radius` of a canvas point: near black, or the red
+    and green of left and right limbs."""
+    from stickanimator.ui.sketch_tools import LEFT_SIDE, RIGHT_SIDE
+
     sketch = window.sketch
     p = sketch.viewport().mapTo(window, view_pos(sketch, canvas_xy))
     patch = pixels[p.y() - radius : p.y() + radius + 1, p.x() - radius : p.x() + radius + 1]
-    return bool((patch.max(axis=2) < 80).any())
+    inks = [(20, 20, 20)] + [(c.red(), c.green(), c.blue()) for c in (LEFT_SIDE, RIGHT_SIDE)]
+    near = [np.abs(patch.astype(int) - ink).sum(axis=2) < 90 for ink in inks]
+    return bool(np.any(near))
 
 
 def avatar_region(pixels: np.ndarray, window) -> np.ndarray:
