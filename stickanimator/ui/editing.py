@@ -12,7 +12,7 @@ from PySide6.QtCore import QPoint
 from PySide6.QtGui import QAction, QActionGroup
 from PySide6.QtWidgets import QMenu
 
-from ..core.anatomy import PART_INDEX, label, label_capitalised
+from ..core.anatomy import ATTACH_POINT, PART_INDEX, label, label_capitalised
 from ..core.facing import COMMON_FACINGS, wrap_degrees
 from .controller import Controller
 from .dialogs import SettingsDialog
@@ -181,7 +181,7 @@ class EditController(Controller):
     def fill_limb_menu(self, menu: QMenu, kind: str) -> None:
         """Copy Limb, Paste Limb or Paste Limb Mirrored: one entry per limb."""
         menu.clear()
-        for part in ("left_arm", "right_arm", "left_leg", "right_leg"):
+        for part in ATTACH_POINT:  # the limbs, in part order
             if kind == "copy":
                 action = menu.addAction(
                     label_capitalised(part), functools.partial(self.copy_limb, part)

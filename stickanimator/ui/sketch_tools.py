@@ -17,7 +17,7 @@ from PySide6.QtGui import QColor
 from PySide6.QtWidgets import QLabel, QWidget
 
 from ..core import kinematics
-from ..core.anatomy import N_POINTS, PART_INDEX
+from ..core.anatomy import N_POINTS, PAIRS, PART_INDEX
 from ..core.facing import COMMON_FACINGS, wrap_degrees
 from ..core.pose import Pose
 
@@ -37,11 +37,13 @@ _END = N_POINTS - 1
 
 
 def side_of(part: str) -> str | None:
-    """ "left", "right" or None (the torso)."""
-    if part.startswith("left_"):
-        return "left"
-    if part.startswith("right_"):
-        return "right"
+    """Whether `part` is a left or a right limb (None: the torso), from the anatomy's pairs
+    (left first)."""
+    for left, right in PAIRS.values():
+        if part == left:
+            return "left"
+        if part == right:
+            return "right"
     return None
 
 
