@@ -214,7 +214,8 @@ class FigureItem(QGraphicsItem):
         self._head = QRectF(c.x() - r, c.y() - r, 2 * r, 2 * r)
         self._eyes = [scene_from_canvas(e) for e in eye_positions(pose.head_center, r, pose.eyes)]
         self._build_nose()
-        bounds = QRectF(self._head)
+        # room for the facing nose, which pokes out of the head in profile
+        bounds = self._head.adjusted(-0.3 * r, 0.0, 0.3 * r, 0.0)
         for path, _, _ in self._segments:
             bounds = bounds.united(path.boundingRect())
         self._bounds = bounds.adjusted(-12, -12, 12, 12)
