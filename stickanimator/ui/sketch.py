@@ -48,6 +48,7 @@ from .sketch_tools import (
     RIGHT_SIDE,
     ROOT_COLOUR,
     Drag,
+    PreviewPacer,
     facing_name,
     head_drag,
     is_root,
@@ -370,6 +371,8 @@ class SketchView(QGraphicsView):
         self._onion_shown: tuple | None = None  # (previous key, next key) the onion shows
         self.paint_count = 0
         self._legend = side_legend(self)
+        self._pacer = PreviewPacer(self.previewChanged.emit, self)
+        self.previewEnded.connect(self._pacer.reset)
         self.reset_view()
 
         state.frameChanged.connect(self.refresh)
@@ -611,7 +614,7 @@ class SketchView(QGraphicsView):
         self._pose = pose
         self._figure.set_style(INK)
         self._figure.set_pose(pose)
-        self.previewChanged.emit()
+        self._pacer.moved()  # previewChanged, paced so that the sketch keeps up
 
     def mouseReleaseEvent(self, event) -> None:  # noqa: N802
         # only the button that started the gesture ends it

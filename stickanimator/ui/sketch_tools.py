@@ -9,10 +9,12 @@ live without drifting, and the view sends the last preview as ONE document comma
 
 from __future__ import annotations
 
+import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from PySide6.QtCore import Qt
+from PySide6.QtCore import QObject, Qt, QTimer
 from PySide6.QtGui import QColor
 from PySide6.QtWidgets import QLabel, QWidget
 
@@ -138,6 +140,43 @@ def on_head_rim(pose: Pose | None, xy: np.ndarray, pixels: float) -> bool:
     r = pose.head_radius
     inside = max(RIM_PIXELS * pixels, RIM_INSIDE * r)
     return r - inside <= d <= r + RIM_PIXELS * pixels
+
+
+class PreviewPacer(QObject):
+    """Paces a drag's avatar preview so the sketch keeps up: the preview runs on the same
+    thread between mouse moves, and on a long project one preview can take longer than a
+    frame (an FK drag that changes a limb's true length re-lifts that limb over every frame).
+    When a mouse move arrives more than a frame after the one before (the loop was busy), this
+    move only repaints the sketch and the preview waits for the next move, or for a frame's
+    time if none comes; it never skips two moves in a row, so the avatar still follows."""
+
+    FRAME_S = 1.0 / 30.0
+
+    def __init__(self, emit: Callable[[], None], parent: QObject | None = None) -> None:
+        super().__init__(parent)
+        self._emit = emit
+        self._timer = QTimer(self, singleShot=True, interval=round(1000 * self.FRAME_S))
+        self._timer.timeout.connect(emit)
+        self._last: float | None = None
+        self._skipped = False
+
+    def reset(self) -> None:
+        """The drag is over: nothing pending."""
+        self._timer.stop()
+        self._last, self._skipped = None, False
+
+    def moved(self) -> None:
+        """The dragged pose changed: emit now, or at the next move when the loop is busy."""
+        now = time.perf_counter()
+        busy = self._last is not None and now - self._last > self.FRAME_S
+        self._last = now
+        if busy and not self._skipped:
+            self._skipped = True
+            self._timer.start()  # the avatar catches up if no move follows
+            return
+        self._skipped = False
+        self._timer.stop()
+        self._emit()
 
 
 # -- the facing indicator -------------------------------------------------------------------------

@@ -251,3 +251,28 @@ def test_the_facing_control_sets_and_cycles_the_keys_facing(qtbot, figure):
     assert figure.sketch._figure.facing() == (BACK, False)
     assert "Back (set)" in figure.sketch._figure.toolTip()
     undo_redo_same_bytes(doc, before)
+
+
+def test_the_avatar_preview_waits_a_move_when_the_loop_is_busy_and_always_catches_up(qtbot):
+    import time
+
+    from stickanimator.ui.sketch_tools import PreviewPacer
+
+    emitted: list[int] = []
+    pacer = PreviewPacer(lambda: emitted.append(1))
+    pacer.moved()
+    assert len(emitted) == 1
+    time.sleep(0.05)  # the loop was busy (a slow preview) for more than a frame
+    pacer.moved()
+    assert len(emitted) == 1  # this move only repaints the sketch
+    pacer.moved()
+    assert len(emitted) == 2  # the next one previews: never two skips in a row
+    time.sleep(0.05)
+    pacer.moved()
+    assert len(emitted) == 2
+    qtbot.waitUntil(lambda: len(emitted) == 3, timeout=1000)  # no move followed: caught up
+    time.sleep(0.05)
+    pacer.moved()
+    pacer.reset()  # the drag ended: nothing pending fires afterwards
+    qtbot.wait(100)
+    assert len(emitted) == 3
