@@ -156,9 +156,13 @@ class PreviewPacer(QObject):
         super().__init__(parent)
         self._emit = emit
         self._timer = QTimer(self, singleShot=True, interval=round(1000 * self.FRAME_S))
-        self._timer.timeout.connect(emit)
+        self._timer.timeout.connect(self._catch_up)
         self._last: float | None = None
         self._skipped = False
+
+    def _catch_up(self) -> None:
+        self._skipped = False
+        self._emit()
 
     def reset(self) -> None:
         """The drag is over: nothing pending."""
