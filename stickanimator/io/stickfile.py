@@ -72,7 +72,7 @@ def _schema() -> dict:
 
 
 def schema() -> dict:
-    """The JSON schema (draft 2020-12) of a version-1 file, as a new dict."""
+    """The JSON schema (draft 2020-12) of a version-2 file, as a new dict."""
     import copy
 
     return copy.deepcopy(_schema())
@@ -356,8 +356,10 @@ def _v2_from_v1(raw: dict) -> dict:
         raw["settings"] = dict(settings, playback=_playback_json(Playback()))
     keys = raw.get("keyframes")
     if isinstance(keys, list):
+        # -- per key: no easing (null: the project's interpolation), no facing (null:
+        # guessed from the drawing)
         raw["keyframes"] = [
-            dict(key, easing=None) if isinstance(key, dict) and "easing" not in key else key
+            {"easing": None, "facing": None, **key} if isinstance(key, dict) else key
             for key in keys
         ]
     return raw
@@ -520,6 +522,7 @@ def _pose_from_json(key: dict) -> Pose:
         parts=parts,
         depth=depth,
         easing=key.get("easing"),
+        facing=key.get("facing"),  # version 2: yaw in degrees, or None to guess
     )
 
 
@@ -699,7 +702,9 @@ def _key_lines(frame: int, pose: Pose, last: bool) -> list[str]:
         out.append('      "parts": {},')
     depth = {name: [int(v) for v in pose.depth[i]] for i, name in enumerate(PART_NAMES)}
     out.append(f'      "depth": {_compact(depth)},')
-    out.append(f'      "easing": {_compact(pose.easing)}')
+    out.append(f'      "easing": {_compact(pose.easing)},')
+    facing = None if pose.facing is None else float(pose.facing)
+    out.append(f'      "facing": {_compact(facing)}')
     out.append("    }" + ("" if last else ","))
     return out
 

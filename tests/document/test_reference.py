@@ -148,9 +148,7 @@ def test_reference_round_trips_through_the_file():
     ],
 )
 def test_bad_references_in_a_file_are_refused_with_a_sentence(reference, words):
-    from stickanimator.io.stickfile import StickFileError
-
-    from stickanimator.io.stickfile import dumps_project
+    from stickanimator.io.stickfile import StickFileError, dumps_project
 
     data = json.loads(dumps_project(loads_project(_v1_text())))  # a valid version 2 file
     data.update(reference=reference)
