@@ -391,6 +391,8 @@ def test_the_cursor_says_what_a_press_would_do(qtbot, window):
         target = view_pos(sketch, xy)
         qtbot.mouseMove(viewport, pos=target + QPoint(1, 0))  # the first move only enters
         qtbot.mouseMove(viewport, pos=target)
+        qtbot.wait(20)  # a loaded machine may merge the two moves: move once more
+        qtbot.mouseMove(viewport, pos=target)
         return viewport.cursor().shape()
 
     assert hover((150, -100)) == Qt.CursorShape.CrossCursor
