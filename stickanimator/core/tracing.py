@@ -459,3 +459,11 @@ def _summary(frames: list[TracedKey | None], keys: dict[int, TracedKey]) -> tupl
     if missing and len(frames) > 1:
         out.append(f"No person was found in {missing} of {len(frames)} frames.")
     return tuple(out)
+
+
+def faced(pose: Pose, yaw_deg: float | None) -> Pose:
+    """The traced pose with the facing the landmarks gave (whole degrees; None or NaN leaves
+    it to the guess from the drawing)."""
+    if yaw_deg is None or not np.isfinite(yaw_deg):
+        return pose
+    return pose.with_facing(float(round(yaw_deg)))

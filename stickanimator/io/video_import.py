@@ -21,6 +21,7 @@ from ..core.tracing import (
     Landmarks,
     Placement,
     TracedKey,
+    faced,
     trace_clip,
 )
 from . import pose_detect
@@ -98,7 +99,8 @@ def import_media(
     if not trace.keys:
         raise ImportRefused(f"no whole body was seen in {path.name}: no key could be made")
     settings = Settings(fps=int(project_fps), duration_frames=int(duration))
-    project = Project(settings=settings, keys={f: k.pose for f, k in trace.keys.items() if k.pose})
+    keys = {f: faced(k.pose, k.yaw_deg) for f, k in trace.keys.items() if k.pose}
+    project = Project(settings=settings, keys=keys)
     yaw = {f: k.yaw_deg for f, k in trace.keys.items()}
     return ImportResult(project, trace, trace.messages, yaw)
 

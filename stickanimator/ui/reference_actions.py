@@ -227,8 +227,9 @@ class ReferenceController(Controller):
         if traced.pose is None:
             self.window.show_message(" ".join(traced.messages) or "No person was found.")
             return
-        # traced.yaw_deg, the facing, is not kept: a key has no facing field in this version
-        result = self.doc.trace_keys({frame: traced.pose})
+        from ..core.tracing import faced
+
+        result = self.doc.trace_keys({frame: faced(traced.pose, traced.yaw_deg)})
         self.report(result, " ".join((f"Traced the pose on frame {frame}.", *traced.messages)))
 
     def trace_every(self) -> None:
@@ -309,7 +310,13 @@ class ReferenceController(Controller):
             video.close()
             progress.close()
             self.window.progress = None
-        poses = {start + k: key.pose for k, key in clip.keys.items() if key.pose is not None}
+        from ..core.tracing import faced
+
+        poses = {
+            start + k: faced(key.pose, key.yaw_deg)
+            for k, key in clip.keys.items()
+            if key.pose is not None
+        }
         if not poses:
             self.window.show_message(" ".join(clip.messages) or "No person was found.")
             return None

@@ -151,3 +151,14 @@ def test_frames_without_a_person_are_never_keys():
     trace = tr.trace_clip(tr.Landmarks(lm.image, lm.world, vis, found, lm.size, lm.fps))
     assert not set(trace.keys) & set(range(40, 50))
     assert trace.messages[-1] == "No person was found in 10 of 90 frames."
+
+
+def test_a_traced_key_keeps_the_facing_the_landmarks_gave():
+    from stickanimator.core.pose import Pose
+    from stickanimator.core.tracing import faced
+
+    pose = Pose()
+    assert faced(pose, 91.6).facing == 92.0
+    assert faced(pose, -179.9).facing == 180.0
+    assert faced(pose, float("nan")).facing is None
+    assert faced(pose, None).facing is None
