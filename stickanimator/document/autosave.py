@@ -8,6 +8,7 @@ a crash the lock is stale, and `find_recovered` offers the session; a clean exit
 from __future__ import annotations
 
 import json
+import logging
 import os
 import re
 import time
@@ -16,15 +17,20 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Protocol
 
-from PySide6.QtCore import QCoreApplication, QLockFile, QObject, QTimer
+from PySide6.QtCore import QCoreApplication, QLockFile, QObject, QTimer, Signal
 
 from ..core.project import Project
 from ..io.stickfile import write_project
+
+log = logging.getLogger("stickanimator")
 
 _SESSION_NAME = re.compile(r"[0-9a-f]{32}")
 
 #: Autosave interval while the document is dirty.
 AUTOSAVE_INTERVAL_MS = 60_000
+#: After this many failed autosaves in a row the window says so in a dialog (the first
+#: failure is a status-bar warning).
+AUTOSAVE_FAILURES_SHOWN = 3
 #: Overrides the autosave folder (tests, portable installs).
 ENV_AUTOSAVE_DIR = "STICKANIMATOR_AUTOSAVE_DIR"
 
@@ -148,6 +154,8 @@ def _remove(path: Path) -> None:
         os.unlink(path)
     except FileNotFoundError:
         pass
+    except OSError as error:  # a file that cannot go stays; deleting is never worth a crash
+        log.warning("could not delete %s: %s", path, error)
 
 
 class AutosaveSource(Protocol):
@@ -166,7 +174,12 @@ class AutosaveSource(Protocol):
 class AutosaveController(QObject):
     """Autosave beside a document: a timer that writes the project every `interval_ms`
     while it has unsaved changes, the write on a quit that skipped the window's question,
-    and the clean exit that deletes the session (`discard`)."""
+    and the clean exit that deletes the session (`discard`).
+
+    `failed(path, reason, count)` is emitted on each failed write: where it tried to write,
+    why (a phrase), and how many writes in a row have failed."""
+
+    failed = Signal(str, str, int)
 
     def __init__(
         self,
@@ -183,6 +196,7 @@ class AutosaveController(QObject):
         self.timer.timeout.connect(self._tick)
         self.timer.start()
         self.last_error: str | None = None
+        self.failures = 0  # failed writes in a row
         self._settled = False  # discard() was called: the user has decided
         app = QCoreApplication.instance()
         if app is not None:
@@ -209,9 +223,14 @@ class AutosaveController(QObject):
         try:
             path = self.session.save(self._source.project, self._source.file_path)
         except (OSError, ValueError) as error:
-            self.last_error = str(error)
+            reason = (error.strerror if isinstance(error, OSError) else None) or str(error)
+            self.last_error = reason
+            self.failures += 1
+            log.warning("autosave to %s failed: %s", self.path, error)
+            self.failed.emit(str(self.path), reason, self.failures)
             return None
         self.last_error = None
+        self.failures = 0
         return path
 
     def saved(self) -> None:

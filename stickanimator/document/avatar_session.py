@@ -19,6 +19,7 @@ import numpy as np
 
 from ..core.pose import Pose
 from ..core.project import AvatarRef, Settings
+from ..io.limits import shown
 
 if TYPE_CHECKING:
     from ..core.animation import Evaluator
@@ -62,6 +63,18 @@ class _State:
     error: str | None  # why the reference's own avatar is not the one loaded
 
 
+@dataclass(frozen=True)
+class PreparedAvatar:
+    """An avatar reference loaded ahead of use (`AvatarSession.prepare`)."""
+
+    state: _State
+
+    @property
+    def error(self) -> str | None:
+        """Why the reference's own avatar cannot be shown (the built-in one will be)."""
+        return self.state.error
+
+
 class AvatarSession:
     """The avatar of one `MotionSource`. Avatar paths are absolute (the rule: absolute in
     memory, relative only when written, resolved once on read by `io.stickfile`)."""
@@ -97,33 +110,50 @@ class AvatarSession:
             self._override = ref
             self.invalidate()
 
-    def reload(self) -> None:
+    def reload(self, prepared: PreparedAvatar | None = None) -> None:
         """Look at the reference's file again on next use (a project was opened: its file
-        may have appeared or gone since it was last loaded)."""
-        self._state = None
+        may have appeared or gone since it was last loaded). `prepared` (from `prepare`, for
+        the reference now in use) is taken as the answer instead of loading again."""
+        self._state = prepared.state if prepared is not None else None
+        if self._state is not None and self._state.ref != self.reference:
+            self._state = None
         self.invalidate()
 
-    def _state_now(self) -> _State:
-        ref = self.reference
-        if self._state is not None and self._state.ref == ref:
-            return self._state
+    def prepare(self, ref: AvatarRef | None) -> PreparedAvatar:
+        """Load `ref`'s avatar (or find why it cannot be used) without changing what the
+        session shows: a project being opened is checked whole before it replaces the open
+        one. Never raises for the file; the reason is in `PreparedAvatar.error`."""
         from ..io.avatar import AvatarError
 
         loaded: LoadedAvatar | None = None
         error: str | None = None
         if ref is not None:
             path = Path(ref.path)
-            if not path.is_file():
-                error = f"The avatar file {path} was not found."
+            try:
+                found = path.exists()
+            except OSError:
+                found = True  # a name the system refuses: the loader says why
+            if not found:
+                error = f"The avatar file {shown(path, 500)} was not found."
             else:
                 try:
                     loaded = self._loaded(ref)
                 except AvatarError as exc:
                     error = str(exc)
+                except (OSError, ValueError, MemoryError) as exc:
+                    # a defect the reader did not name: still one sentence, never a traceback
+                    reason = getattr(exc, "strerror", None) or type(exc).__name__
+                    error = f"The avatar file {shown(path, 500)} could not be read ({reason})."
         if loaded is None:
             loaded = self._default_loaded()
             error = error or self._default_error
-        self._state = _State(ref, loaded, error)
+        return PreparedAvatar(_State(ref, loaded, error))
+
+    def _state_now(self) -> _State:
+        ref = self.reference
+        if self._state is not None and self._state.ref == ref:
+            return self._state
+        self._state = self.prepare(ref).state
         self.invalidate()
         return self._state
 

@@ -23,13 +23,13 @@ from ..io.stickfile import (
     read_project,
     with_absolute_avatar,
     with_avatar_relative_to,
-    write_project,
 )
 from . import commands as cmd
 from .autosave import AutosaveController, RecoveredProject, discard_recovered
-from .avatar_session import AvatarSession
+from .avatar_session import AvatarSession, PreparedAvatar
 from .change import DONE, UNCHANGED, Change, EditResult, refused
 from .edits import KeyEdits
+from .projectfile import FileInUse, ProjectFile, SaveConflict, fingerprint, take_lock
 
 
 class ProjectDocument(QObject, KeyEdits):
@@ -48,7 +48,7 @@ class ProjectDocument(QObject, KeyEdits):
     ):
         super().__init__(parent)
         self._project = Project()
-        self._file_path: Path | None = None
+        self._file = ProjectFile()  # the lock and fingerprint of the file on disk
         self._forced_dirty = False  # a recovered autosave is unsaved work with a clean stack
         self._warnings: list[str] = []
         self._gesture: int | None = None  # see gesture()
@@ -91,7 +91,7 @@ class ProjectDocument(QObject, KeyEdits):
 
     @property
     def file_path(self) -> Path | None:
-        return self._file_path
+        return self._file.path
 
     @property
     def is_dirty(self) -> bool:
@@ -99,7 +99,8 @@ class ProjectDocument(QObject, KeyEdits):
 
     @property
     def display_name(self) -> str:
-        return self._file_path.stem if self._file_path is not None else "Untitled"
+        path = self._file.path
+        return path.stem if path is not None else "Untitled"
 
     @property
     def warnings(self) -> list[str]:
@@ -325,35 +326,37 @@ class ProjectDocument(QObject, KeyEdits):
         )
 
     # -- files -------------------------------------------------------------------------------------
-    def _reset(
-        self, project: Project, path: Path | None, dirty: bool, read_from: Path | None = None
-    ) -> None:
-        """Replace everything. A relative avatar path is made absolute against the file the
-        project was read from, so Save As elsewhere keeps pointing at the same file."""
-        if read_from is not None:
-            project = with_absolute_avatar(project, read_from)
+    @property
+    def is_read_only(self) -> bool:
+        """Opened read-only (another window has the file): Save needs a new name."""
+        return self._file.read_only
+
+    def _reset(self, project: Project, dirty: bool, avatar: PreparedAvatar | None = None) -> None:
+        """Replace everything (the file is adopted just before), in one step that cannot
+        fail: the project and its avatar are read and checked before (`_read`)."""
         self._stack.clear()
         self.autosave.restart()
         self._project = project
-        self._file_path = path
         self._forced_dirty = dirty
         self._evaluator = None
         self._pending = set()
         self._invalidate(None)
-        self._avatar.reload()
+        self._avatar.reload(avatar)
         self._warnings = []
-        self._check_avatar_file()
-        self.changed.emit(Change.everything())
-
-    def _check_avatar_file(self) -> None:
-        if self._project.avatar is None:
-            return
-        problem = self._avatar.error
+        problem = self._avatar.error if self._project.avatar is not None else None
         if problem:
             self._warn(
                 f"{problem} The default avatar is shown; the project keeps its reference to "
                 "the file, so saving does not lose it."
             )
+        self.changed.emit(Change.everything())
+
+    def _read(self, path: Path) -> tuple[Project, PreparedAvatar]:
+        """Read a project and load its avatar, changing nothing. A relative avatar path is
+        made absolute against the file it was read from, so Save As elsewhere keeps pointing
+        at the same file. Raises StickFileError."""
+        project = with_absolute_avatar(read_project(path), path)
+        return project, self._avatar.prepare(project.avatar)
 
     def _warn(self, message: str) -> None:
         self._warnings.append(message)
@@ -361,27 +364,42 @@ class ProjectDocument(QObject, KeyEdits):
 
     def new(self) -> None:
         """An empty, untitled project (the current autosave is discarded)."""
-        self._reset(Project(), None, dirty=False)
+        self._file.release()
+        self._reset(Project(), dirty=False)
 
-    def open(self, path: str | os.PathLike) -> None:
-        """Open a .stick file. Raises StickFileError (the document is unchanged). A missing
-        or unusable avatar file opens on the default avatar with a warning."""
+    def open(
+        self,
+        path: str | os.PathLike,
+        *,
+        read_only: bool = False,
+        anyway: bool = False,
+        lock: bool = True,
+    ) -> None:
+        """Open a .stick file. Nothing changes until it is read whole: on StickFileError
+        (one sentence) the document, its undo stack and its autosave are as they were. A
+        missing or unusable avatar file opens on the default avatar with a warning.
+
+        The file is locked while it is open here; FileInUse when another window or process
+        has it open, unless `read_only` (saving it needs a new name) or `anyway` (open it
+        unlocked). `lock` False: no lock at all (the bundled examples)."""
         path = Path(path).absolute()
-        project = read_project(path)
-        self._reset(project, path, dirty=False, read_from=path)
+        known = fingerprint(path)  # before reading: a change made meanwhile is seen at save
+        project, avatar = self._read(path)
+        held = take_lock(path) if lock and not (read_only or anyway) else None
+        self._file.adopt(path, held, known, read_only)
+        self._reset(project, dirty=False, avatar=avatar)
 
-    def save(self, path: str | os.PathLike | None = None) -> Path:
-        """Save to `path` (Save As) or to the current file. Atomic, keeping the previous file
-        as name.stick.bak. Raises OSError (or ValueError without any path); on failure the
-        document is unchanged and still dirty."""
+    def save(self, path: str | os.PathLike | None = None, *, overwrite: bool = False) -> Path:
+        """Save to `path` (Save As) or the current file, atomically, keeping name.stick.bak.
+        Raises SaveConflict (file changed on disk, or read-only) unless `overwrite`, FileInUse,
+        OSError, ValueError (no usable path); then the document is unchanged and dirty."""
         if path is None:
-            if self._file_path is None:
-                raise ValueError("The project has no file yet; choose where to save it.")
-            target = self._file_path
+            if self._file.path is None or self._file.read_only:
+                raise ValueError("The project has no file of its own yet; choose where to save it.")
+            target = self._file.path
         else:
             target = Path(path).absolute()
-        write_project(self._project_for(target), target, backup=True)
-        self._file_path = target
+        self._file.write(self._project_for(target), target, overwrite)
         self._forced_dirty = False
         self.autosave.saved()
         was_clean = self._stack.isClean()
@@ -389,6 +407,10 @@ class ProjectDocument(QObject, KeyEdits):
         if was_clean:  # no cleanChanged from Qt: say so ourselves
             self.changed.emit(Change(file=True))
         return target
+
+    def close_file(self) -> None:
+        """The window closes: other windows may have the file now (its lock goes)."""
+        self._file.adopt(self._file.path, None, self._file.known, self._file.read_only)
 
     def _project_for(self, target: Path) -> Project:
         """The project as written to `target` (`stickfile.with_avatar_relative_to`)."""
@@ -401,12 +423,14 @@ class ProjectDocument(QObject, KeyEdits):
     def recover(self, entry: RecoveredProject) -> None:
         """Open a recovered autosave: the project it holds, under its original file name
         (not written until the user saves), dirty. Raises StickFileError when the autosave
-        itself is unreadable (the document is unchanged). The old autosave files are
-        replaced by this document's own at once."""
-        project = read_project(entry.autosave_path)
-        self._reset(project, entry.original_path, dirty=True, read_from=entry.autosave_path)
-        discard_recovered(entry)
-        self.autosave.save_now()
+        itself is unreadable (the document is unchanged). The work is written to this
+        document's own autosave first; only then are the old autosave files deleted (when
+        that write fails, they stay to be offered again)."""
+        project, avatar = self._read(entry.autosave_path)
+        self._file.adopt_if_free(entry.original_path)
+        self._reset(project, dirty=True, avatar=avatar)
+        if self.autosave.save_now() is not None:
+            discard_recovered(entry)
 
 
-__all__ = ["ProjectDocument", "Change", "EditResult", "StickFileError"]
+__all__ = ["ProjectDocument", "Change", "EditResult", "FileInUse", "SaveConflict", "StickFileError"]

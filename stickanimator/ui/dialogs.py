@@ -8,6 +8,7 @@ import logging
 import sys
 import time
 import traceback
+from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 from PySide6.QtCore import Qt
@@ -63,15 +64,42 @@ LIBRARIES = (
 LICENCE_FILE_HINTS = ("licen", "credit", "readme", "attribution", "notice", "copying")
 
 
+def message_box(
+    parent: QWidget | None, title: str, text: str, icon: QMessageBox.Icon
+) -> QMessageBox:
+    """A message box whose text is shown as plain text: messages quote file names and file
+    contents, and markup in them (a link, bold) must show as the characters it is."""
+    box = QMessageBox(parent)
+    box.setIcon(icon)
+    box.setWindowTitle(title)
+    box.setTextFormat(Qt.TextFormat.PlainText)
+    box.setText(text)
+    return box
+
+
 def show_error(parent: QWidget | None, title: str, text: str, details: str = "") -> None:
     """An error for the user: one clear sentence, with the technical part tucked away."""
-    box = QMessageBox(parent)
-    box.setIcon(QMessageBox.Icon.Warning)
-    box.setWindowTitle(title)
-    box.setText(text)
+    box = message_box(parent, title, text, QMessageBox.Icon.Warning)
     if details:
         box.setDetailedText(details)
     box.exec()
+
+
+def ask_choice(
+    parent: QWidget | None,
+    title: str,
+    text: str,
+    choices: Sequence[tuple[str, QMessageBox.ButtonRole]],
+    default: int = 0,
+) -> int | None:
+    """Ask a question with buttons named `choices` (label, role); the index of the button
+    pressed, None when the box was closed another way. Plain text, as `message_box`."""
+    box = message_box(parent, title, text, QMessageBox.Icon.Question)
+    buttons = [box.addButton(name, role) for name, role in choices]
+    box.setDefaultButton(buttons[default])
+    box.exec()
+    clicked = box.clickedButton()
+    return buttons.index(clicked) if clicked in buttons else None
 
 
 class ExceptionHook:

@@ -3,16 +3,18 @@ exports and files dropped on the window."""
 
 from __future__ import annotations
 
+import enum
 import functools
 from collections.abc import Iterable
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, TypeVar
 
 from PySide6.QtCore import Qt, QTimer
 from PySide6.QtWidgets import QApplication, QMessageBox, QProgressDialog
 
 from ..resources import resource_path
 from .controller import Controller
+from .dialogs import ask_choice
 from .exports import Export
 
 if TYPE_CHECKING:
@@ -22,7 +24,57 @@ MAX_RECENT = 8
 AVATAR_SUFFIXES = (".glb", ".gltf", ".vrm", ".md5mesh")
 
 
+class InUseAnswer(enum.Enum):
+    """What to do with a project another window or process has open."""
+
+    READ_ONLY = "Open Read-Only"
+    ANYWAY = "Open Anyway"
+    CANCEL = "Cancel"
+
+
+class OverwriteAnswer(enum.Enum):
+    """What to do when saving would overwrite a change made elsewhere or a read-only file."""
+
+    OVERWRITE = "Overwrite"
+    SAVE_AS = "Save As…"
+    CANCEL = "Cancel"
+
+
+_ROLE = QMessageBox.ButtonRole
+Answer = TypeVar("Answer", InUseAnswer, OverwriteAnswer)
+
+
 class FileController(Controller):
+    # -- questions (the window's ask_* methods call these; tests answer there) -------------
+    def ask_file_in_use(self, text: str) -> InUseAnswer:
+        choices = [
+            (InUseAnswer.READ_ONLY, _ROLE.AcceptRole),
+            (InUseAnswer.ANYWAY, _ROLE.DestructiveRole),
+            (InUseAnswer.CANCEL, _ROLE.RejectRole),
+        ]
+        text += " Open it read-only (saving then asks for a new name), or anyway?"
+        return self._ask(text, choices, InUseAnswer.CANCEL)
+
+    def ask_overwrite(self, text: str) -> OverwriteAnswer:
+        choices = [
+            (OverwriteAnswer.OVERWRITE, _ROLE.DestructiveRole),
+            (OverwriteAnswer.SAVE_AS, _ROLE.AcceptRole),
+            (OverwriteAnswer.CANCEL, _ROLE.RejectRole),
+        ]
+        text += " Overwrite it, or save your work under a new name?"
+        return self._ask(text, choices, OverwriteAnswer.CANCEL, default=1)
+
+    def _ask(
+        self,
+        text: str,
+        choices: list[tuple[Answer, QMessageBox.ButtonRole]],
+        cancel: Answer,
+        default: int = 0,
+    ) -> Answer:
+        named = [(answer.value, role) for answer, role in choices]
+        index = ask_choice(self.window, "StickAnimator", text, named, default)
+        return choices[index][0] if index is not None else cancel
+
     # -- the current file ------------------------------------------------------------------
     def maybe_save(self) -> bool:
         """True when it is fine to drop the current document (saved, discarded, or clean)."""
@@ -49,23 +101,34 @@ class FileController(Controller):
             self.open_path(path, ask=False)
 
     def open_path(self, path: str | Path, *, ask: bool = True) -> bool:
-        """Open a project; on failure say why and keep the current one."""
+        """Open a project; on failure say why and keep the current one. A file another
+        window has open is opened read-only or anyway, as the user answers."""
+        from ..document.projectfile import FileInUse
         from ..io.stickfile import StickFileError  # the file layer loads after the window
 
         if ask and not self.maybe_save():
             return False
         self.window.player.pause()
+        name = Path(path).name
+        options = {"lock": not self._is_example(path)}
         try:
-            self.doc.open(path)
+            try:
+                self.doc.open(path, **options)
+            except FileInUse as exc:
+                answer = self.window.ask_file_in_use(str(exc))
+                if answer is InUseAnswer.CANCEL:
+                    return False
+                self.doc.open(path, read_only=answer is InUseAnswer.READ_ONLY, anyway=True)
         except StickFileError as exc:
-            self.window.show_error(f"Could not open {Path(path).name}: {exc}")
+            self.window.show_error(f"Could not open {name}: {exc}")
             return False
         except OSError as exc:
-            self.window.show_error(f"Could not open {Path(path).name}: {exc.strerror or exc}.")
+            self.window.show_error(f"Could not open {name}: {exc.strerror or exc}.")
             return False
         self.after_load()
         self._add_recent(path)
-        self.window.show_message(f"Opened {Path(path).name}.")
+        read_only = " (read-only: Save asks for a new name)" if self.doc.is_read_only else ""
+        self.window.show_message(f"Opened {name}{read_only}.")
         return True
 
     def open_example(self, path: Path) -> None:
@@ -87,7 +150,7 @@ class FileController(Controller):
 
     def save(self) -> bool:
         path = self.doc.file_path
-        if path is None or self._is_example(path):
+        if path is None or self._is_example(path) or self.doc.is_read_only:
             return self.save_as()
         return self._save_to(path)
 
@@ -95,16 +158,45 @@ class FileController(Controller):
         path = self.window.ask_save_path()
         return bool(path) and self._save_to(path)
 
-    def _save_to(self, path: str | Path) -> bool:
+    def _save_to(self, path: str | Path, overwrite: bool = False) -> bool:
+        from ..document.projectfile import FileInUse, SaveConflict
+
+        name = Path(path).name
         try:
-            self.doc.save(path)
-        except (OSError, ValueError) as exc:
-            self.window.show_error(f"Could not save {Path(path).name}: {exc}")
+            self.doc.save(path, overwrite=overwrite)
+        except SaveConflict as exc:
+            answer = self.window.ask_overwrite(str(exc))
+            if answer is OverwriteAnswer.OVERWRITE:
+                return self._save_to(path, overwrite=True)
+            return answer is OverwriteAnswer.SAVE_AS and self.save_as()
+        except FileInUse as exc:
+            self.window.show_error(f"Could not save {name}: {exc} Choose another name.")
+            return False
+        except OSError as exc:
+            self.window.show_error(f"Could not save {name}: {exc.strerror or exc}.")
+            return False
+        except ValueError as exc:
+            self.window.show_error(f"Could not save {name}: {exc}")
             return False
         self._add_recent(path)
-        self.window.show_message(f"Saved {Path(path).name}.")
+        self.window.show_message(f"Saved {name}.")
         self.window.update_title()
         return True
+
+    def autosave_failed(self, path: str, reason: str, count: int) -> None:
+        """An autosave could not be written: a status-bar warning the first time, a dialog
+        naming where and why once it has failed AUTOSAVE_FAILURES_SHOWN times in a row."""
+        from ..document.autosave import AUTOSAVE_FAILURES_SHOWN
+
+        if count == 1:
+            self.window.show_message(
+                f"Autosave failed ({reason}). Your work is still open; save it to keep it."
+            )
+        elif count == AUTOSAVE_FAILURES_SHOWN:
+            self.window.show_error(
+                f"Autosave has failed {count} times in a row. It tried to write {path}: "
+                f"{reason}. Your work is still open; save it (File > Save As) to keep it."
+            )
 
     def offer_recovery(self, entry: RecoveredProject) -> bool:
         """Ask whether to recover an autosave; recover it or throw it away. True when

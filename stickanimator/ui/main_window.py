@@ -28,12 +28,13 @@ from PySide6.QtWidgets import (
 
 from ..core.anatomy import N_PARTS, PAIRS, PART_INDEX, PART_NAMES
 from ..resources import resource_path
+from . import dialogs
 from .avatar_control import AvatarController
 from .avatar_view import AvatarView
 from .dialogs import AboutDialog, GuideDialog, MappingDialog, show_error
 from .editing import EditController
 from .exports import Export
-from .files import FileController
+from .files import FileController, InUseAnswer, OverwriteAnswer
 from .menus import make_actions, make_menus
 from .messages import plural
 from .playback import PlaybackController
@@ -156,6 +157,7 @@ class MainWindow(QMainWindow):
             doc.setParent(self)  # its signals must not outlive the views they drive
         doc.changed.connect(self._on_changed)
         doc.warning.connect(self.show_error)
+        doc.autosave.failed.connect(self.files.autosave_failed)
         undo = doc.undo_stack.createUndoAction(self, "&Undo")
         undo.setShortcut(QKeySequence.StandardKey.Undo)
         redo = doc.undo_stack.createRedoAction(self, "&Redo")
@@ -253,15 +255,27 @@ class MainWindow(QMainWindow):
         return self.doc.display_name if self.doc is not None else "Untitled"
 
     def ask_save_changes(self) -> QMessageBox.StandardButton:
-        return QMessageBox.question(
+        box = dialogs.message_box(
             self,
             APP_NAME,
             f"Save the changes to {self._display_name()} first?",
+            QMessageBox.Icon.Question,
+        )
+        box.setStandardButtons(
             QMessageBox.StandardButton.Save
             | QMessageBox.StandardButton.Discard
-            | QMessageBox.StandardButton.Cancel,
-            QMessageBox.StandardButton.Save,
+            | QMessageBox.StandardButton.Cancel
         )
+        box.setDefaultButton(QMessageBox.StandardButton.Save)
+        return QMessageBox.StandardButton(box.exec())
+
+    def ask_file_in_use(self, text: str) -> InUseAnswer:
+        """Another window has the file open: read-only, open anyway, or cancel."""
+        return self.files.ask_file_in_use(text)
+
+    def ask_overwrite(self, text: str) -> OverwriteAnswer:
+        """The file changed on disk, or is read-only: overwrite, save as, or cancel."""
+        return self.files.ask_overwrite(text)
 
     def ask_open_path(self) -> str:
         start = self.files.last_dir()
@@ -289,15 +303,17 @@ class MainWindow(QMainWindow):
         return path
 
     def ask_recover(self, description: str) -> bool:
-        answer = QMessageBox.question(
+        answer = dialogs.ask_choice(
             self,
             APP_NAME,
             f"StickAnimator did not close properly last time. Recover the unsaved work "
             f"({description})?",
-            QMessageBox.StandardButton.Yes | QMessageBox.StandardButton.No,
-            QMessageBox.StandardButton.Yes,
+            [
+                ("Recover", QMessageBox.ButtonRole.YesRole),
+                ("Discard", QMessageBox.ButtonRole.NoRole),
+            ],
         )
-        return answer == QMessageBox.StandardButton.Yes
+        return answer == 0
 
     # -- help ------------------------------------------------------------------------------
     def about(self) -> None:
@@ -351,4 +367,5 @@ class MainWindow(QMainWindow):
         self.save_layout()
         if self.doc is not None:
             self.doc.autosave.discard()
+            self.doc.close_file()
         event.accept()

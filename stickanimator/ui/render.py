@@ -90,7 +90,7 @@ def _open_document(project: str | os.PathLike) -> ProjectDocument:
     from ..document.document import ProjectDocument
 
     doc = ProjectDocument()
-    doc.open(project)
+    doc.open(project, read_only=True)  # only read: no lock, open beside a window editing it
     return doc
 
 

@@ -67,7 +67,7 @@ def test_save_open_round_trip_and_clean_state(doc, tmp_path, qapp):
     other = ProjectDocument()
     seen = []
     other.changed.connect(seen.append)
-    other.open(path)
+    other.open(path, read_only=True)  # `doc` holds the file's lock
     assert seen[-1] == Change.everything()
     assert keys_of(other) == keys_of(doc) and other.settings == doc.settings
     assert not other.is_dirty and other.undo_stack.count() == 0

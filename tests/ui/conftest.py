@@ -27,6 +27,9 @@ class Answers:
         self.save_path = None
         self.avatar_path = None
         self.recover = False
+        self.file_in_use = None  # an InUseAnswer
+        self.overwrite = None  # an OverwriteAnswer
+        self.asked: list[str] = []  # the text of every file_in_use / overwrite question
         self.errors: list[str] = []
         self.mapping_shown = 0
 
@@ -56,6 +59,16 @@ def install_answers(window, answers: Answers) -> None:
     window.ask_save_path = ask("save_path")
     window.ask_avatar_path = ask("avatar_path")
     window.ask_recover = lambda *_a: answers.recover
+
+    def ask_text(name):
+        def answer(text):
+            answers.asked.append(text)
+            return ask(name)()
+
+        return answer
+
+    window.ask_file_in_use = ask_text("file_in_use")
+    window.ask_overwrite = ask_text("overwrite")
     window.show_error = lambda text, details="": answers.errors.append(text)
 
     def mapping():
