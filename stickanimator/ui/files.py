@@ -52,7 +52,6 @@ class FileController(Controller):
             (InUseAnswer.ANYWAY, _ROLE.DestructiveRole),
             (InUseAnswer.CANCEL, _ROLE.RejectRole),
         ]
-        text += " Open it read-only (saving then asks for a new name), or anyway?"
         return self._ask(text, choices, InUseAnswer.CANCEL)
 
     def ask_overwrite(self, text: str) -> OverwriteAnswer:
@@ -61,7 +60,6 @@ class FileController(Controller):
             (OverwriteAnswer.SAVE_AS, _ROLE.AcceptRole),
             (OverwriteAnswer.CANCEL, _ROLE.RejectRole),
         ]
-        text += " Overwrite it, or save your work under a new name?"
         return self._ask(text, choices, OverwriteAnswer.CANCEL, default=1)
 
     def _ask(
@@ -115,7 +113,9 @@ class FileController(Controller):
             try:
                 self.doc.open(path, **options)
             except FileInUse as exc:
-                answer = self.window.ask_file_in_use(str(exc))
+                answer = self.window.ask_file_in_use(
+                    f"{exc} Open it read-only (saving then asks for a new name), or anyway?"
+                )
                 if answer is InUseAnswer.CANCEL:
                     return False
                 self.doc.open(path, read_only=answer is InUseAnswer.READ_ONLY, anyway=True)
@@ -165,7 +165,9 @@ class FileController(Controller):
         try:
             self.doc.save(path, overwrite=overwrite)
         except SaveConflict as exc:
-            answer = self.window.ask_overwrite(str(exc))
+            answer = self.window.ask_overwrite(
+                f"{exc} Overwrite it, or save your work under a new name?"
+            )
             if answer is OverwriteAnswer.OVERWRITE:
                 return self._save_to(path, overwrite=True)
             return answer is OverwriteAnswer.SAVE_AS and self.save_as()

@@ -195,7 +195,8 @@ class MainWindow(QMainWindow):
     def update_title(self) -> None:
         if self.doc is None:
             return
-        self.setWindowTitle(f"{self.doc.display_name}[*] — {APP_NAME}")
+        read_only = " (read-only)" if self.doc.is_read_only else ""
+        self.setWindowTitle(f"{self.doc.display_name}{read_only}[*] — {APP_NAME}")
         self.setWindowModified(self.doc.is_dirty)
 
     def update_enabled(self, *_args: object) -> None:
