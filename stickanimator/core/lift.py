@@ -97,8 +97,9 @@ def _limb_rows(x: np.ndarray, y: np.ndarray, upper_share: np.ndarray) -> tuple[n
         # the lines must meet ahead of both end segments and not far off the stroke
         good = bent & (a >= 1.0 - 1e-9) & (b >= 1.0 - 1e-9)
         good &= a * seg[:, 0] + b * seg[:, 3] <= 1.5 * total
-    kx = np.where(good, x[:, 0] + a * ux, np.nan)
-    ky = np.where(good, y[:, 0] + a * uy, np.nan)
+        # a is inf where the end segments are parallel; those products are not picked
+        kx = np.where(good, x[:, 0] + a * ux, np.nan)
+        ky = np.where(good, y[:, 0] + a * uy, np.nan)
     # otherwise the stroke point farthest from the chord (ties to the first, as argmax)
     for k, d in ((3, d3), (2, d2), (1, d1)):
         pick = bent & ~good & (d >= far)

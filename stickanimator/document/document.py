@@ -29,7 +29,7 @@ from .autosave import AutosaveController, RecoveredProject, discard_recovered
 from .avatar_session import AvatarSession, PreparedAvatar
 from .change import DONE, UNCHANGED, Change, EditResult, refused
 from .edits import KeyEdits
-from .projectfile import FileInUse, ProjectFile, SaveConflict, fingerprint, take_lock
+from .projectfile import FileInUse, ProjectFile, SaveConflict, fingerprint
 
 
 class ProjectDocument(QObject, KeyEdits):
@@ -385,7 +385,7 @@ class ProjectDocument(QObject, KeyEdits):
         path = Path(path).absolute()
         known = fingerprint(path)  # before reading: a change made meanwhile is seen at save
         project, avatar = self._read(path)
-        held = take_lock(path) if lock and not (read_only or anyway) else None
+        held = self._file.lock_for_open(path) if lock and not (read_only or anyway) else None
         self._file.adopt(path, held, known, read_only)
         self._reset(project, dirty=False, avatar=avatar)
 

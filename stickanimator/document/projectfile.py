@@ -148,6 +148,13 @@ class ProjectFile:
         if target.exists() and not os.access(target, os.W_OK):
             raise SaveConflict(Conflict.READ_ONLY_FILE, target)
 
+    def lock_for_open(self, path: Path) -> QLockFile | None:
+        """The lock to hold after opening `path`: the one held when it is this file (opened
+        again), else a new one (FileInUse when another window has it open)."""
+        if path == self.path and self._lock is not None:
+            return self._lock
+        return take_lock(path)
+
     def lock_for_save(self, target: Path) -> QLockFile | None:
         """The lock to hold after saving to `target`: the one held when it is this file,
         else a new one (FileInUse when another window has `target` open)."""

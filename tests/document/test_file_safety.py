@@ -201,6 +201,8 @@ def test_a_second_document_on_the_same_file_is_told(qapp, tmp_path):
         second.save()  # read-only: only Save As
     copy = second.save(tmp_path / "copy.stick")
     assert not second.is_read_only and lock_path(copy).exists()
+    first.open(path)  # the same file again in the same document: its own lock
+    assert first.file_path == path
     first.new()  # the lock goes with the file
     assert not lock_path(path).exists()
     second.open(path)  # free now
