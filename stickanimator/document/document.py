@@ -20,8 +20,6 @@ from ..core.pose import Pose
 from ..core.project import AvatarRef, Project, Settings
 from ..io.stickfile import (
     StickFileError,
-    read_project,
-    with_absolute_avatar,
     with_avatar_relative_to,
 )
 from . import commands as cmd
@@ -29,7 +27,7 @@ from .autosave import AutosaveController, RecoveredProject, discard_recovered
 from .avatar_session import AvatarSession, PreparedAvatar
 from .change import DONE, UNCHANGED, Change, EditResult, refused
 from .edits import KeyEdits
-from .projectfile import FileInUse, ProjectFile, SaveConflict, fingerprint
+from .projectfile import FileInUse, ProjectFile, SaveConflict, fingerprint, read_whole
 
 
 class ProjectDocument(QObject, KeyEdits):
@@ -352,10 +350,9 @@ class ProjectDocument(QObject, KeyEdits):
         self.changed.emit(Change.everything())
 
     def _read(self, path: Path) -> tuple[Project, PreparedAvatar]:
-        """Read a project and load its avatar, changing nothing. A relative avatar path is
-        made absolute against the file it was read from, so Save As elsewhere keeps pointing
-        at the same file. Raises StickFileError."""
-        project = with_absolute_avatar(read_project(path), path)
+        """Read a project (`projectfile.read_whole`) and load its avatar, changing nothing.
+        Raises StickFileError."""
+        project = read_whole(path)
         return project, self._avatar.prepare(project.avatar)
 
     def _warn(self, message: str) -> None:

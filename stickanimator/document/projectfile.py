@@ -12,6 +12,7 @@ import enum
 import hashlib
 import os
 import socket
+import stat
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -19,7 +20,24 @@ from PySide6.QtCore import QLockFile
 
 from ..core.project import Project
 from ..io.limits import UnreadableFile, read_regular_file, shown
-from ..io.stickfile import MAX_FILE_BYTES, write_project
+from ..io.stickfile import (
+    MAX_FILE_BYTES,
+    StickFileError,
+    read_project,
+    with_absolute_avatar,
+    write_project,
+)
+
+
+def read_whole(path: Path) -> Project:
+    """The project in `path`, its avatar path made absolute against the file, so Save As
+    elsewhere keeps pointing at the same file. Raises StickFileError (one sentence), also
+    for an avatar path that cannot be resolved (``~nobody/hero.glb``)."""
+    project = read_project(path)
+    try:
+        return with_absolute_avatar(project, path)
+    except (OSError, RuntimeError) as error:
+        raise StickFileError(f"its avatar path cannot be used ({error})", path=path) from None
 
 
 def lock_path(path: Path) -> Path:
@@ -102,6 +120,16 @@ def changed_since(path: Path, known: Fingerprint) -> bool:
     return now is None or now.digest != known.digest
 
 
+def _read_only(path: Path) -> bool:
+    """Whether `path` is a file marked read-only (no owner write permission, or none for
+    this user); a missing file is not."""
+    try:
+        info = os.stat(path)
+    except OSError:
+        return False
+    return not info.st_mode & stat.S_IWUSR or not os.access(path, os.W_OK)
+
+
 def take_lock(path: Path) -> QLockFile | None:
     """Lock `path` for this document. A lock left by a process that is gone is stale and
     taken over. Raises FileInUse when a live window or process holds it; None when no lock
@@ -145,7 +173,7 @@ class ProjectFile:
         or a read-only file."""
         if target == self.path and self.known is not None and changed_since(target, self.known):
             raise SaveConflict(Conflict.CHANGED_ON_DISK, target)
-        if target.exists() and not os.access(target, os.W_OK):
+        if _read_only(target):
             raise SaveConflict(Conflict.READ_ONLY_FILE, target)
 
     def lock_for_open(self, path: Path) -> QLockFile | None:

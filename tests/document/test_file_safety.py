@@ -287,8 +287,6 @@ def test_a_file_changed_on_disk_is_not_overwritten_without_asking(qapp, tmp_path
 
 
 def test_saving_over_a_read_only_file_asks_first(qapp, tmp_path):
-    if os.geteuid() == 0:
-        pytest.skip("root writes read-only files")
     path = saved_project(tmp_path)
     path.chmod(0o444)
     doc = ProjectDocument()
@@ -302,6 +300,17 @@ def test_saving_over_a_read_only_file_asks_first(qapp, tmp_path):
     assert path.read_text("utf-8") == dumps_project(doc.project)
     doc.autosave.discard()
     doc.new()
+
+
+def test_an_avatar_path_that_cannot_be_resolved_is_one_sentence(qapp, tmp_path):
+    doc, mine, autosaved = open_with_work(tmp_path)
+    path = saved_project(tmp_path, "tilde.stick", avatar="~no-such-user-here/hero.glb")
+    with pytest.raises(StickFileError) as caught:
+        doc.open(path)
+    assert "avatar path cannot be used" in str(caught.value)
+    assert doc.file_path == mine and doc.undo_stack.count() == 1
+    assert doc.autosave.path.read_bytes() == autosaved
+    doc.autosave.discard()
 
 
 # -- 5. autosave failures are counted and reported --------------------------------------------

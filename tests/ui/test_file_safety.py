@@ -5,7 +5,6 @@ shown, and text from a file is shown as plain text in every message box."""
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
 import pytest
@@ -103,7 +102,6 @@ def test_overwrite_replaces_the_file_changed_on_disk(qtbot, window, answers, tmp
     assert not window.doc.is_dirty
 
 
-@pytest.mark.skipif(os.geteuid() == 0, reason="root writes read-only files")
 def test_saving_over_a_read_only_file_asks_first(qtbot, window, answers, tmp_path):
     path = a_project(tmp_path)
     path.chmod(0o444)
