@@ -59,39 +59,71 @@ def work_survives(folder: Path, keys: set[int]) -> bool:
     return False
 
 
-def run(count: int, seed: int = 15) -> tuple[int, int]:
+def start_recovery(tmp: str) -> subprocess.Popen:
+    """A crashed session's autosave in `tmp`, and a child about to recover it."""
+    subprocess.run([sys.executable, "-c", CRASH, tmp], cwd=ROOT, check=True)
+    child = subprocess.Popen(
+        [sys.executable, "-c", RECOVER, tmp],
+        cwd=ROOT,
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    assert child.stdin is not None and child.stdout is not None
+    assert child.stdout.readline().strip() == "ready"
+    return child
+
+
+def go(child: subprocess.Popen) -> None:
+    assert child.stdin is not None
+    child.stdin.write("\n")
+    child.stdin.flush()
+
+
+def stop(child: subprocess.Popen) -> None:
+    child.kill()  # SIGKILL: what kill -9 does
+    child.wait()
+    for pipe in (child.stdin, child.stdout):
+        if pipe is not None:
+            pipe.close()
+
+
+def recover_seconds() -> float:
+    """How long a recovery takes in the child, from the go to its "done"."""
+    with tempfile.TemporaryDirectory() as tmp:
+        child = start_recovery(tmp)
+        start = time.perf_counter()
+        go(child)
+        assert child.stdout is not None and child.stdout.readline().strip() == "done"
+        seconds = time.perf_counter() - start
+        stop(child)
+    return seconds
+
+
+def run(count: int, seed: int = 15) -> tuple[int, int, float]:
+    """Kill `count` recoveries at moments spread evenly over a recovery's duration."""
     rng = random.Random(seed)
+    span = recover_seconds()
     lost = 0
     for _ in range(count):
         with tempfile.TemporaryDirectory() as tmp:
-            folder = Path(tmp)
-            subprocess.run([sys.executable, "-c", CRASH, tmp], cwd=ROOT, check=True)
-            child = subprocess.Popen(
-                [sys.executable, "-c", RECOVER, tmp],
-                cwd=ROOT,
-                stdin=subprocess.PIPE,
-                stdout=subprocess.PIPE,
-                text=True,
-            )
-            assert child.stdin is not None and child.stdout is not None
-            assert child.stdout.readline().strip() == "ready"
-            child.stdin.write("\n")
-            child.stdin.flush()
-            time.sleep(rng.uniform(0.0, 0.03))  # recover() takes a few milliseconds
-            child.kill()
-            child.wait()
-            child.stdin.close()
-            child.stdout.close()
-            if not work_survives(folder, {0, 15, 30}):
+            child = start_recovery(tmp)
+            go(child)
+            time.sleep(rng.uniform(0.0, 1.2 * span))
+            stop(child)
+            if not work_survives(Path(tmp), {0, 15, 30}):
                 lost += 1
-    return count, lost
+    return count, lost, span
 
 
 def main() -> None:
     count = int(sys.argv[1]) if len(sys.argv) > 1 else 70
     start = time.perf_counter()
-    runs, lost = run(count)
-    print(f"{runs} kills during recover(): work lost in {lost} ({time.perf_counter() - start:.0f} s)")
+    runs, lost, span = run(count)
+    print(
+        f"{runs} kills spread over recover() ({span * 1000:.0f} ms): work lost in {lost} "
+        f"({time.perf_counter() - start:.0f} s)"
+    )
 
 
 if __name__ == "__main__":

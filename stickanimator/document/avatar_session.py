@@ -67,12 +67,12 @@ class _State:
 class PreparedAvatar:
     """An avatar reference loaded ahead of use (`AvatarSession.prepare`)."""
 
-    state: _State
+    state: _State | None  # None: the default avatar, loaded on first use
 
     @property
     def error(self) -> str | None:
         """Why the reference's own avatar cannot be shown (the built-in one will be)."""
-        return self.state.error
+        return self.state.error if self.state is not None else None
 
 
 class AvatarSession:
@@ -123,6 +123,11 @@ class AvatarSession:
         """Load `ref`'s avatar (or find why it cannot be used) without changing what the
         session shows: a project being opened is checked whole before it replaces the open
         one. Never raises for the file; the reason is in `PreparedAvatar.error`."""
+        if ref is None:
+            return PreparedAvatar(None)  # nothing to check: the built-in avatar, when asked
+        return PreparedAvatar(self._resolved(ref))
+
+    def _resolved(self, ref: AvatarRef | None) -> _State:
         from ..io.avatar import AvatarError
 
         loaded: LoadedAvatar | None = None
@@ -147,13 +152,13 @@ class AvatarSession:
         if loaded is None:
             loaded = self._default_loaded()
             error = error or self._default_error
-        return PreparedAvatar(_State(ref, loaded, error))
+        return _State(ref, loaded, error)
 
     def _state_now(self) -> _State:
         ref = self.reference
         if self._state is not None and self._state.ref == ref:
             return self._state
-        self._state = self.prepare(ref).state
+        self._state = self._resolved(ref)
         self.invalidate()
         return self._state
 
