@@ -25,15 +25,18 @@ from ..io.stickfile import (
 )
 from . import commands as cmd
 from .autosave import AutosaveController, RecoveredProject, discard_recovered
+from .avatar_edits import AvatarEdits
 from .avatar_session import AvatarSession, PreparedAvatar
-from .change import DONE, UNCHANGED, Change, EditResult, refused
+from .change import DONE, UNCHANGED, Change, EditResult
 from .edits import DepthReadingEdits, KeyEdits
 from .projectfile import FileInUse, ProjectFile, SaveConflict, fingerprint, read_whole
 from .reference_edits import ReferenceEdits
 from .timing import TimingEdits
 
 
-class ProjectDocument(QObject, KeyEdits, DepthReadingEdits, ReferenceEdits, TimingEdits):
+class ProjectDocument(
+    QObject, KeyEdits, DepthReadingEdits, ReferenceEdits, TimingEdits, AvatarEdits
+):
     """A project being edited. See docs/architecture.md, "Document", for the whole API.
 
     Frames are integers 0..frame_count-1; queries outside are clamped to that range, edits
@@ -288,54 +291,6 @@ class ProjectDocument(QObject, KeyEdits, DepthReadingEdits, ReferenceEdits, Timi
             else ""
         )
         return self._push(command, note)
-
-    def set_avatar(
-        self, path: str | os.PathLike | None, mapping: Mapping[str, list[str]] | None = None
-    ) -> EditResult:
-        """Use an avatar file, or the default avatar (None), with `mapping` overrides
-        {role: [joint names]} (the mapping editor's for a rig detection refuses). A file that
-        cannot be used is refused with the reason and the old avatar stays."""
-        if path is None:
-            return self._push(cmd.SetAvatarCommand(self, None))
-        overrides = {str(r): [str(n) for n in names] for r, names in (mapping or {}).items()}
-        ref = AvatarRef(str(Path(path).expanduser().absolute()), overrides)
-        problem = self._avatar_problem(ref)
-        if problem:
-            return refused(problem)
-        return self._push(cmd.SetAvatarCommand(self, ref))
-
-    def _avatar_problem(self, ref: AvatarRef) -> str | None:
-        from ..io.avatar import AvatarError  # scipy and pygltflib: not at start-up
-
-        try:
-            self._avatar.check(ref)
-        except AvatarError as error:
-            return str(error)
-        return None
-
-    def set_mapping(self, overrides: Mapping[str, list[str] | None]) -> EditResult:
-        """Override roles' joint chains: {role: [joint names]}. Roles not named keep their
-        override; a role given None or [] goes back to the detected chain."""
-        ref = self._project.avatar
-        if ref is None:
-            return refused(
-                "The default avatar's mapping cannot be changed; load an avatar file first."
-            )
-        mapping = {role: list(names) for role, names in ref.mapping.items()}
-        for role, names in overrides.items():
-            if names:
-                mapping[str(role)] = [str(n) for n in names]
-            else:
-                mapping.pop(str(role), None)
-        new_ref = AvatarRef(ref.path, mapping)
-        problem = self._avatar_problem(new_ref)
-        if problem:
-            return refused(problem)
-        return self._push(
-            cmd.SetAvatarCommand(
-                self, new_ref, "Override Mapping" if new_ref.mapping else "Reset Mapping"
-            )
-        )
 
     # -- files -------------------------------------------------------------------------------------
     @property

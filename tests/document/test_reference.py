@@ -104,6 +104,7 @@ def test_path_is_relative_when_written_and_absolute_when_read(doc, tmp_path):
         "offset": [0.0, 0.0],
     }
     moved = tmp_path / "moved"
+    doc.close_file()  # the user closes the project, moves its folder and opens it again
     (folder).rename(moved)
     doc.open(moved / "p.stick")
     assert doc.reference.path == str((moved / "refs" / "walk.png").absolute())
