@@ -16,28 +16,17 @@ from ..core.mapping import Mapping, parse_name
 from ..core.retarget import AvatarMotion
 from ..core.skeleton import Avatar
 from .avatar import load_humanoid
-
-_DIGITS = 7
+from .frames_export import AVATAR_DIGITS, avatar_section
 
 
 def avatar_frames_section(avatar: Avatar, motion: AvatarMotion, mapping: Mapping) -> dict:
-    """The frames export's "avatar" object: source, joints, parents, mapping (role -> joint
-    names: torso pelvis to head, arms upper arm to hand, legs upper leg to foot, head),
-    local_rotations F x J x 4 (x, y, z, w), root_translation F x 3, world_positions F x J x 3."""
-    sk = avatar.skeleton
-    return {
-        "source": avatar.source if avatar.source == "default" else str(avatar.source),
-        "joints": list(sk.names),
-        "parents": [int(p) for p in sk.parents],
-        "mapping": mapping.names(sk),
-        "local_rotations": _rounded(motion.local_rotations),
-        "root_translation": _rounded(motion.root_translation),
-        "world_positions": _rounded(motion.world_positions),
-    }
+    """The frames export's "avatar" object (`frames_export.avatar_section`) as plain lists,
+    rounded to the frames export's digits."""
+    return avatar_section(avatar, motion, mapping, _rounded)
 
 
 def _rounded(array) -> list:
-    return np.round(np.asarray(array, dtype=float), _DIGITS).tolist()
+    return np.round(np.asarray(array, dtype=float), AVATAR_DIGITS).tolist()
 
 
 def mirrored_labels(avatar: Avatar, mapping: Mapping) -> bool:

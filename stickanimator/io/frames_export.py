@@ -20,7 +20,10 @@ from typing import IO, Any
 import numpy as np
 import orjson
 
+from ..core.mapping import Mapping
 from ..core.pose import PART_NAMES
+from ..core.retarget import AvatarMotion
+from ..core.skeleton import Avatar
 
 #: digits kept: stick figures (canvas units) and avatar data (metres, quaternions)
 STICK_DIGITS, AVATAR_DIGITS = 6, 7
@@ -80,18 +83,27 @@ def frames_document(
     }
 
 
-def avatar_section(avatar, motion, mapping) -> dict:
-    """The "avatar" object of the frames export (CONVENTIONS.md) with its arrays kept as
-    `Rounded`, the same layout as `avatar_export.avatar_frames_section`."""
+def avatar_section(
+    avatar: Avatar,
+    motion: AvatarMotion,
+    mapping: Mapping,
+    array: Callable[[np.ndarray], Any] | None = None,
+) -> dict:
+    """The "avatar" object of the frames export (CONVENTIONS.md): source, joints, parents,
+    mapping (role -> joint names: torso pelvis to head, arms upper arm to hand, legs upper leg
+    to foot, head), local_rotations F x J x 4 (x, y, z, w), root_translation F x 3,
+    world_positions F x J x 3. Arrays are kept as `Rounded` for the streamed writer, or
+    turned by `array` (plain lists for `json.dumps`: `avatar_export.avatar_frames_section`)."""
+    wrap = array if array is not None else (lambda a: Rounded(a, AVATAR_DIGITS))
     sk = avatar.skeleton
     return {
         "source": avatar.source if avatar.source == "default" else str(avatar.source),
         "joints": list(sk.names),
         "parents": [int(p) for p in sk.parents],
         "mapping": mapping.names(sk),
-        "local_rotations": Rounded(motion.local_rotations, AVATAR_DIGITS),
-        "root_translation": Rounded(motion.root_translation, AVATAR_DIGITS),
-        "world_positions": Rounded(motion.world_positions, AVATAR_DIGITS),
+        "local_rotations": wrap(motion.local_rotations),
+        "root_translation": wrap(motion.root_translation),
+        "world_positions": wrap(motion.world_positions),
     }
 
 
