@@ -10,7 +10,8 @@ Yaw is in degrees: 0 faces the viewer (+z), +90 faces the screen's right (+x), -
 - **Which side the left limbs are on.** Strokes are named by screen side at a first key, so a
   drawing names itself front-facing; traced or imported poses (mocap, video) carry their true
   names, and a left arm on the screen's left means the back is turned.
-- **The eyes**: pushed to one side, the head (and by default the body) turns that way.
+- **The eyes**: pushed to one side, the head turns that way; pushed all the way, the body
+  turns a three-quarter way too.
 - **The keys either side**: a key with no evidence of its own takes the nearest confident key's
   facing.
 """
@@ -37,8 +38,10 @@ PROFILE_EVIDENCE = 0.7
 #: Confidence of a front or back reading when the arms and the legs agree on which side their
 #: left limb is.
 SIDES_CONFIDENCE = 0.5
-#: Eyes pushed this far to one side turn the figure a three-quarter way, and this far a profile.
-EYES_THREE_QUARTER, EYES_PROFILE = 0.35, 0.8
+#: Eyes pushed this far to one side (nearly all the way) turn the body a three-quarter way
+#: too; less is a glance, which turns the head only (the head's turn adds to the body's, so
+#: eyes pushed fully round a three-quarter body look about in profile).
+EYES_TURN_BODY = 0.9
 #: Weights of a knee's and an elbow's bend: knees bend one way only, elbows are freer.
 KNEE_WEIGHT, ELBOW_WEIGHT = 1.0, 0.5
 
@@ -105,9 +108,8 @@ def guess_facing(
     back = votes < 0
     yaw = np.where(back, BACK, FRONT)
     confidence = np.where(np.abs(votes) >= 2, SIDES_CONFIDENCE, 0.0)
-    eyes_side = np.abs(ex) >= EYES_THREE_QUARTER
-    eyes_yaw = np.where(np.abs(ex) >= EYES_PROFILE, RIGHT, 45.0) * np.sign(ex)
-    yaw = np.where(eyes_side, np.where(back, np.sign(ex) * 135.0, eyes_yaw), yaw)
+    eyes_side = np.abs(ex) >= EYES_TURN_BODY
+    yaw = np.where(eyes_side, np.sign(ex) * np.where(back, 135.0, 45.0), yaw)
     confidence = np.where(eyes_side, np.abs(ex), confidence)
     profile = np.abs(side) >= PROFILE_EVIDENCE
     yaw = np.where(profile, np.where(side > 0, RIGHT, LEFT), yaw)

@@ -68,12 +68,12 @@ def test_a_symmetric_front_figure_faces_the_viewer_and_swapped_names_turn_its_ba
     assert yaw[0] == BACK and confidence[0] > 0
 
 
-def test_eyes_pushed_to_a_side_turn_an_undecided_figure_that_way():
+def test_a_glance_turns_the_head_only_and_eyes_pushed_all_the_way_turn_the_body():
     key = front_key()[None]
-    yaw, _ = guess_facing(key, np.array([[0.5, 0.0]]))
-    assert yaw[0] == 45.0
+    yaw, _ = guess_facing(key, np.array([[0.5, 0.0]]))  # a glance at a waving hand
+    assert yaw[0] == FRONT
     yaw, _ = guess_facing(key, np.array([[-1.0, 0.0]]))
-    assert yaw[0] == LEFT
+    assert yaw[0] == -45.0
 
 
 def test_a_key_with_no_evidence_takes_the_nearest_confident_keys_facing():
