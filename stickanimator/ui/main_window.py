@@ -138,7 +138,7 @@ class MainWindow(QMainWindow):
         menus = make_menus(self)
         self.edit_menu, self.recent_menu = menus.edit, menus.recent
         self.examples_menu, self.export_menu = menus.examples, menus.export
-        self._undo_before_document = menus.undo_placeholder
+        self._undo_before_document = menus.undo_stand_in
         self.files.fill_examples()
         self.part_label = QLabel()
         self.statusBar().addPermanentWidget(self.part_label)

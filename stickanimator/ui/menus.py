@@ -27,7 +27,7 @@ class Menus:
     recent: QMenu
     examples: QMenu
     export: QMenu
-    undo_placeholder: QAction  # replaced by the document's undo and redo actions
+    undo_stand_in: QAction  # replaced by the document's undo and redo actions
 
 
 def make_actions(w: MainWindow) -> dict[str, QAction]:
@@ -169,8 +169,8 @@ def make_menus(w: MainWindow) -> Menus:
     file_menu.addAction(act["quit"])
 
     edit = bar.addMenu("&Edit")
-    undo_placeholder = edit.addAction("Undo")
-    undo_placeholder.setEnabled(False)
+    undo_stand_in = edit.addAction("Undo")
+    undo_stand_in.setEnabled(False)
     edit.addSeparator()
     edit.addActions([act["copy"], act["paste"], act["duplicate"], act["delete_keys"]])
     edit.addSeparator()
@@ -224,7 +224,7 @@ def make_menus(w: MainWindow) -> Menus:
 
     help_menu = bar.addMenu("&Help")
     help_menu.addActions([act["guide"], act["about"]])
-    return Menus(edit, recent, examples, export, undo_placeholder)
+    return Menus(edit, recent, examples, export, undo_stand_in)
 
 
 def _reference_menu(w: MainWindow, parent: QMenu) -> QMenu:
