@@ -203,7 +203,6 @@ class Evaluator:
         """Replace the keys. With `changed_frames` (the frames of keys added, removed or edited),
         only the frames they influence are re-evaluated."""
         old = self._keys
-        old_turns = self._facings.turns(self.key_arrays) if self._frames2d is not None else {}
         self._keys = dict(keys)
         self._key_arrays = None
         self._facings.clear()
@@ -234,15 +233,10 @@ class Evaluator:
         lo, hi = self._influence(all_frames, changed)
         if hi <= lo:
             return
-        # a key that turns round flips every bone's guess there; the guess of a plain key
-        # follows its neighbours', so an edit can turn keys it did not touch
-        new_turns = self._facings.turns(self.key_arrays)
-        turned = {f for f, t in old_turns.items() if new_turns.get(f, t) != t}
-        if turned - set(changed):
-            self._invalidate()
-            return
         window = self._window(lo, hi)
-        kind = None if turned else edit_kind(old, self._keys, changed, self._mode)
+        # a key's turn (its own facing, or its limbs' sides) changes only with that key:
+        # edit_kind leaves the fast paths when it does
+        kind = edit_kind(old, self._keys, changed, self._mode)
         if kind == 0:
             self._update_torso(lo, hi, window)
         elif kind is not None:

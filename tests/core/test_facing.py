@@ -179,3 +179,22 @@ def test_a_facing_set_by_the_user_decides_front_or_back_for_the_depth_guess():
     assert np.abs(plain).max() > 1.0  # the guess gives the figure some depth
     assert np.allclose(marked, -plain, atol=1e-6)
     assert np.allclose(relative_depth(Evaluator({0: pose.with_facing(90.0)}, 1).stick3d), plain)
+
+
+def test_setting_a_keys_facing_updates_like_evaluating_everything():
+    from stickanimator.core.animation import Evaluator
+
+    from .figures import random_figure
+
+    rng = np.random.default_rng(9)
+    frames = np.cumsum(rng.integers(5, 25, size=8))
+    keys = {int(f): random_figure(rng) for f in frames}
+    count = int(frames[-1]) + 10
+    ev = Evaluator(keys, count)
+    ev.stick3d  # noqa: B018  (fill the caches)
+    for k, yaw in ((int(frames[3]), 180.0), (int(frames[5]), 90.0), (int(frames[3]), None)):
+        keys[k] = keys[k].with_facing(yaw)
+        ev.set_keys(keys, [k])
+        fresh = Evaluator(keys, count)
+        assert np.allclose(ev.stick3d, fresh.stick3d, atol=1e-5, equal_nan=True)
+        assert np.allclose(ev.facing, fresh.facing)
