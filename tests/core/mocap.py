@@ -81,27 +81,29 @@ def resample3d(poly: np.ndarray, fixed_first: int | None = None) -> np.ndarray:
     return out
 
 
-def _joints(motion: BVHMotion, step: int) -> tuple[dict[str, np.ndarray], np.ndarray]:
-    """World positions (F, 3) of our joints every `step` frames (the first frame, a T-pose
-    in cgspeed's MotionBuilder files, skipped), and those of the first frame."""
+def joints_at(motion: BVHMotion, frames: slice | np.ndarray) -> dict[str, np.ndarray]:
+    """World positions (F, 3) of our joints (JOINTS, with "shoulders" and "hips" added) at
+    `frames` of the clip, in either of cgspeed's namings."""
     daz = "hip" in motion.names
-    w = motion.world_positions(slice(1, None, step))
-    first = motion.world_positions(slice(0, 1))
+    w = motion.world_positions(frames)
     out: dict[str, np.ndarray] = {}
-    first_out: dict[str, np.ndarray] = {}
     for ours, names in JOINTS.items():
         name = names[1] if daz else names[0]
-        if name is None:
-            continue
-        out[ours], first_out[ours] = w[:, motion.index(name)], first[:, motion.index(name)]
+        if name is not None:
+            out[ours] = w[:, motion.index(name)]
     if daz:  # no head-top end site: the head reaches as far above the head joint as the neck
-        for d in (out, first_out):
-            d["head_top"] = d["head"] + (d["head"] - d["neck"])
-    for d in (out, first_out):
-        d["shoulders"] = 0.5 * (d["l_shoulder"] + d["r_shoulder"])
-        d["hips"] = 0.5 * (d["l_hip"] + d["r_hip"])
-    return out, np.array(
-        [first_out["head_top"][0, 1], first_out["l_toe"][0, 1], first_out["r_toe"][0, 1]]
+        out["head_top"] = out["head"] + (out["head"] - out["neck"])
+    out["shoulders"] = 0.5 * (out["l_shoulder"] + out["r_shoulder"])
+    out["hips"] = 0.5 * (out["l_hip"] + out["r_hip"])
+    return out
+
+
+def _joints(motion: BVHMotion, step: int) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """Our joints every `step` frames (the first frame, a T-pose in cgspeed's MotionBuilder
+    files, skipped), and the first frame's head top and toe heights."""
+    first = joints_at(motion, slice(0, 1))
+    return joints_at(motion, slice(1, None, step)), np.array(
+        [first["head_top"][0, 1], first["l_toe"][0, 1], first["r_toe"][0, 1]]
     )
 
 

@@ -13,7 +13,7 @@ import numpy as np
 from stickanimator.core.retarget import Retargeter
 from stickanimator.core.tracing import LIMB_LANDMARKS
 from stickanimator.io.bvh import BVHMotion
-from tests.core.mocap import LIMBS, TORSO, resample3d
+from tests.core.mocap import LIMBS, TORSO, joints_at, resample3d
 
 SIZE = (640, 480)
 
@@ -32,16 +32,11 @@ class RenderedFrames:
 
 def clip_sticks(motion: BVHMotion, frames: np.ndarray) -> np.ndarray:
     """(F, 5, 5, 3) stick figures of the clip, absolute (mocap units), for the retargeter."""
-    w = motion.world_positions(frames)
-    idx = {n: motion.index(n) for n in motion.names}
-    mids = {"shoulders": ("LeftArm", "RightArm"), "hips": ("LeftUpLeg", "RightUpLeg")}
-    for name, (a, b) in mids.items():
-        idx[name] = w.shape[1]
-        w = np.concatenate([w, 0.5 * (w[:, idx[a]] + w[:, idx[b]])[:, None]], axis=1)
-    torso = resample3d(w[:, [idx[n] for n in TORSO]], fixed_first=1)
-    # the stick's torso runs neck -> pelvis: resample3d gave head -> pelvis with point 1 at
+    j = joints_at(motion, frames)
+    # the stick's torso runs neck -> pelvis: resample3d gives head -> pelvis with point 1 at
     # the shoulders, which is the same order
-    parts = [torso] + [resample3d(w[:, [idx[n] for n in LIMBS[p]]]) for p in LIMBS]
+    torso = resample3d(np.stack([j[n] for n in TORSO], axis=1), fixed_first=1)
+    parts = [torso] + [resample3d(np.stack([j[n] for n in LIMBS[p]], axis=1)) for p in LIMBS]
     return np.stack(parts, axis=1)
 
 
@@ -58,12 +53,14 @@ def landmark_joints(mapping) -> dict[int, int]:
 def render_clip(avatar, mapping, sticks: np.ndarray, yaw_deg: float = 0.0, size=SIZE):
     """Pose `avatar` by `sticks` (F, 5, 5, 3) and draw each frame from the default camera
     turned by `yaw_deg` about the avatar (90: from the avatar's left side)."""
-    from PySide6.QtGui import QGuiApplication, QImage, QOffscreenSurface, QOpenGLContext
+    from PySide6.QtGui import QImage, QOffscreenSurface, QOpenGLContext
+    from PySide6.QtWidgets import QApplication
 
     from stickanimator.ui.avatar_view import AvatarRenderer, surface_format
     from stickanimator.ui.render import _framebuffer
 
-    app = QGuiApplication.instance() or QGuiApplication(["tests"])
+    # a widgets application, as pytest-qt's `qapp` expects when a GUI test runs after this
+    app = QApplication.instance() or QApplication(["tests"])
     motion = Retargeter(avatar, mapping).solve(sticks, root_motion=False)
     width, height = size
     context = QOpenGLContext()
