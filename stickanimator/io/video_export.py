@@ -9,6 +9,7 @@ offscreen by `ui.render`) and side-by-side pictures go through the same code.
 
 from __future__ import annotations
 
+import itertools
 import os
 import re
 from collections.abc import Callable, Iterable, Iterator
@@ -161,17 +162,12 @@ def gif_durations(count: int, fps: float) -> list[int]:
     return np.diff(np.concatenate([[0.0], ends])).astype(int).tolist()
 
 
-def _gif_palette(first: Image.Image) -> tuple[Image.Image, int, int]:
-    """(palette image of 255 colours from the first picture, the palette index of its
-    top-left pixel, a second index holding that same colour)."""
-    quantized = first.quantize(colors=254, method=Image.Quantize.MEDIANCUT)
-    colours = (quantized.getpalette() or [])[: 254 * 3]
-    colours += [0] * (254 * 3 - len(colours))
-    corner = int(quantized.getpixel((0, 0)))  # type: ignore[arg-type]
-    colours += colours[3 * corner : 3 * corner + 3]
+def _gif_palette(first: Image.Image) -> Image.Image:
+    """A palette image of up to 256 colours from the first picture."""
+    quantized = first.quantize(colors=256, method=Image.Quantize.MEDIANCUT)
     palette = Image.new("P", (1, 1))
-    palette.putpalette(colours)
-    return palette, corner, 254
+    palette.putpalette(quantized.getpalette() or [0, 0, 0])
+    return palette
 
 
 class _Cancelled(Exception):
@@ -179,32 +175,28 @@ class _Cancelled(Exception):
 
 
 def _gif_frames(pictures: Iterable[Image.Image], count: int, progress: Progress | None):
-    """The pictures quantized to one palette made from the first; a repeated frame gets its
-    corner pixel under a twin palette index of the same colour, because GIF writers fold a
-    repeated frame into the one before, and then a hold would lose its frames in players
-    that count them."""
+    """The pictures quantized to one palette made from the first."""
     palette: Image.Image | None = None
-    corner = twin = 0
-    previous = b""
-    flipped = False
     for i, pic in enumerate(pictures):
         rgb = pic if pic.mode == "RGB" else pic.convert("RGB")
         if palette is None:
-            palette, corner, twin = _gif_palette(rgb)
-        q = rgb.quantize(palette=palette, dither=Image.Dither.NONE)
-        if i == 0:  # the quantizer may pick either of the two indices of the corner's colour
-            first = int(q.getpixel((0, 0)))  # type: ignore[arg-type]
-            corner, twin = (first, twin if first != twin else corner)
-        raw = q.tobytes()
-        if raw == previous and not flipped and q.getpixel((0, 0)) == corner:
-            q.putpixel((0, 0), twin)
-            flipped = True
-        else:
-            flipped = False
-        previous = raw
-        yield q
+            palette = _gif_palette(rgb)
+        yield rgb.quantize(palette=palette, dither=Image.Dither.NONE)
         if not _tick(progress, i, count):
             raise _Cancelled
+
+
+def _changed_box(previous: np.ndarray | None, current: np.ndarray) -> tuple[int, int, int, int]:
+    """The rectangle (left, top, right, bottom) of pixels that differ from the previous
+    frame: the whole picture for the first, one pixel for a repeated frame (a GIF frame must
+    cover at least one pixel; with "do not dispose" the rest stays as it was)."""
+    if previous is None:
+        return (0, 0, current.shape[1], current.shape[0])
+    diff = previous != current
+    rows, cols = np.flatnonzero(diff.any(axis=1)), np.flatnonzero(diff.any(axis=0))
+    if rows.size == 0:
+        return (0, 0, 1, 1)
+    return (int(cols[0]), int(rows[0]), int(cols[-1]) + 1, int(rows[-1]) + 1)
 
 
 def write_gif(
@@ -214,25 +206,39 @@ def write_gif(
     fps: float,
     progress: Progress | None = None,
 ) -> bool:
-    """A looping animated GIF of `count` pictures at `fps`, one GIF frame per picture;
-    False when cancelled (nothing written)."""
+    """A looping animated GIF of `count` pictures at `fps`, one GIF frame per picture (a held
+    pose keeps all its frames); False when cancelled (nothing written).
+
+    Written a frame at a time with Pillow's GIF encoder (`GifImagePlugin.getheader` and
+    `getdata`), each frame cropped to what changed since the last: Pillow's `save_all` keeps
+    every frame until the end (it compares and merges frames), which took 399 MB for a
+    minute at 480x360; this holds two."""
+    from PIL import GifImagePlugin
+
     path = Path(path)
     frames = _gif_frames(pictures, count, progress)
     first = next(frames, None)
     if first is None:
         raise ValueError("there are no frames to export")
+    durations = gif_durations(count, fps)
     tmp = _temp_beside(path)
     try:
-        first.save(
-            tmp,
-            "GIF",
-            save_all=True,
-            append_images=frames,  # consumed one by one while Pillow writes
-            duration=gif_durations(count, fps),
-            loop=0,
-            disposal=1,
-            optimize=False,
-        )
+        with open(tmp, "wb") as fp:
+            header, _ = GifImagePlugin.getheader(first, info={"loop": 0})
+            fp.write(b"".join(header))
+            previous: np.ndarray | None = None
+            for i, frame in enumerate(itertools.chain([first], frames)):
+                current = np.asarray(frame)
+                box = _changed_box(previous, current)
+                data = GifImagePlugin.getdata(
+                    frame.crop(box),
+                    offset=box[:2],
+                    duration=durations[min(i, len(durations) - 1)],
+                    disposal=1,
+                )
+                fp.write(b"".join(data))
+                previous = current
+            fp.write(b";")  # the GIF trailer
         os.replace(tmp, path)
     except _Cancelled:
         return False

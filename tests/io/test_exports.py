@@ -340,6 +340,34 @@ def test_gif_has_every_frame_at_the_project_fps_and_shows_the_figure(anim, tmp_p
     assert (_ink(frames[0]) ^ _ink(frames[15])).sum() > 100
 
 
+def test_gif_frames_decode_to_the_pictures_with_holds_kept_and_the_old_file_kept_on_cancel(
+    tmp_path,
+):
+    """Every GIF frame decodes to its picture's colours exactly, a held pose keeps all its
+    frames, and a cancelled export leaves the file that was there."""
+    from PIL import Image, ImageDraw, ImageSequence
+
+    def picture(x: int) -> Image.Image:
+        img = Image.new("RGB", (64, 48), (255, 255, 255))
+        ImageDraw.Draw(img).ellipse((x, 10, x + 12, 22), fill=(170, 40, 40), outline=(20, 20, 24))
+        return img
+
+    xs = [0, 8, 8, 8, 16, 40, 40]  # frames 1-3 hold, then a jump, then a hold
+    pictures = [picture(x) for x in xs]
+    out = tmp_path / "moves.gif"
+    assert write_gif(out, iter(pictures), len(pictures), 30)
+    with Image.open(out) as gif:
+        got = [np.asarray(f.convert("RGB")) for f in ImageSequence.Iterator(gif)]
+    assert len(got) == len(pictures)
+    for want, frame in zip(pictures, got, strict=True):
+        assert np.array_equal(np.asarray(want), frame)
+
+    before = out.read_bytes()
+    assert not write_gif(out, iter(pictures), len(pictures), 30, progress=lambda f: f < 0.5)
+    assert out.read_bytes() == before
+    assert [p.name for p in tmp_path.iterdir()] == ["moves.gif"]
+
+
 def test_gif_durations_keep_the_clock():
     d = gif_durations(300, 30)
     assert sum(d) == 10_000 and set(d) <= {30, 40}
