@@ -1,5 +1,6 @@
 """Dialogs: errors (and the exception hook that shows them), About with the licences of
-bundled assets, and the project settings (the avatar mapping is ui/mapping_editor.py)."""
+bundled assets, the project settings and the export options (the avatar mapping is
+ui/mapping_editor.py)."""
 
 from __future__ import annotations
 
@@ -14,12 +15,14 @@ from typing import TYPE_CHECKING
 from PySide6.QtCore import Qt
 from PySide6.QtWidgets import (
     QApplication,
+    QButtonGroup,
     QCheckBox,
     QComboBox,
     QDialog,
     QDialogButtonBox,
     QFormLayout,
     QMessageBox,
+    QRadioButton,
     QSpinBox,
     QTextBrowser,
     QVBoxLayout,
@@ -35,6 +38,7 @@ from ..core.anatomy import (
     PROPORTION_PRESETS,
 )
 from ..resources import resource_path
+from .exports import MAX_SIDE, MIN_SIDE, ExportOptions
 
 if TYPE_CHECKING:
     pass
@@ -284,3 +288,66 @@ class SettingsDialog(QDialog):
             "root_motion": self.root_motion.isChecked(),
         }
         return {k: v for k, v in new.items() if getattr(settings, k) != v}
+
+
+class ExportOptionsDialog(QDialog):
+    """Which frames an export writes (the whole animation or the playback range) and, for
+    pictures, their size: `size` None for an export without pictures; `even` for MP4,
+    whose sides must be even."""
+
+    def __init__(
+        self,
+        title: str,
+        frame_count: int,
+        playback: tuple[int, int],
+        size: tuple[int, int] | None,
+        even: bool = False,
+        parent: QWidget | None = None,
+    ) -> None:
+        super().__init__(parent)
+        self.setWindowTitle(title)
+        self._count, self._playback = frame_count, playback
+        first, last = playback
+        self.whole = QRadioButton(f"Whole animation (frames 0–{frame_count - 1})")
+        self.range = QRadioButton(f"Playback range (frames {first}–{last})")
+        self.range.setEnabled((first, last) != (0, frame_count - 1))
+        self.whole.setChecked(True)
+        group = QButtonGroup(self)
+        group.addButton(self.whole)
+        group.addButton(self.range)
+        form = QFormLayout()
+        form.addRow("Frames", self.whole)
+        form.addRow("", self.range)
+        self.width_box: QSpinBox | None = None
+        self.height_box: QSpinBox | None = None
+        if size is not None:
+            step = 2 if even else 1
+            self.width_box, self.height_box = (
+                QSpinBox(minimum=MIN_SIDE, maximum=MAX_SIDE, singleStep=step, value=side)
+                for side in size
+            )
+            for box in (self.width_box, self.height_box):
+                box.setSuffix(" px")
+                if even:
+                    box.editingFinished.connect(lambda b=box: b.setValue(b.value() // 2 * 2))
+            form.addRow("Width", self.width_box)
+            form.addRow("Height", self.height_box)
+        buttons = QDialogButtonBox(
+            QDialogButtonBox.StandardButton.Ok | QDialogButtonBox.StandardButton.Cancel
+        )
+        buttons.button(QDialogButtonBox.StandardButton.Ok).setText("Export")
+        buttons.accepted.connect(self.accept)
+        buttons.rejected.connect(self.reject)
+        layout = QVBoxLayout(self)
+        layout.addLayout(form)
+        layout.addWidget(buttons)
+
+    def options(self) -> ExportOptions:
+        frames = None
+        if self.range.isChecked():
+            first, last = self._playback
+            frames = slice(first, last + 1)
+        size = None
+        if self.width_box is not None and self.height_box is not None:
+            size = (self.width_box.value(), self.height_box.value())
+        return ExportOptions(frames, size)

@@ -1,8 +1,10 @@
 """The exports offered under File ▸ Export, each run in steps so a progress dialog can show
 how far it got and stop it.
 
-Each `run(doc, path, progress)` calls `progress(fraction)` between steps; when that returns
-False the export stops before writing anything and `run` returns False.
+Each `run(doc, path, progress, options)` calls `progress(fraction)` between steps; when that
+returns False the export stops before writing anything and `run` returns False. `options`
+says which frames (the whole animation or the playback range) and, for pictures, what size,
+as `stickanimator export --frames A:B --size WxH` does.
 """
 
 from __future__ import annotations
@@ -18,13 +20,31 @@ if TYPE_CHECKING:
 
 Progress = Callable[[float], bool]
 
+#: picture sides File ▸ Export offers (the CLI's --size limits)
+MIN_SIDE, MAX_SIDE = 16, 8192
+
+
+@dataclass(frozen=True)
+class ExportOptions:
+    """frames: the exported frames (None: all); size: each view's picture size (None: the
+    format's default, video_export.SIZE_FOR)."""
+
+    frames: slice | None = None
+    size: tuple[int, int] | None = None
+
 
 @dataclass(frozen=True)
 class Export:
     label: str  # menu text
     pattern: str  # file dialog filter
     suffix: str
-    run: Callable[[ProjectDocument, Path, Progress], bool]
+    run: Callable[[ProjectDocument, Path, Progress, ExportOptions], bool]
+    pictures: bool = False  # a picture export: it takes a size
+
+
+def selected(doc: ProjectDocument, options: ExportOptions) -> slice:
+    """The frames an export writes."""
+    return options.frames if options.frames is not None else slice(0, doc.frame_count)
 
 
 def document_motion(doc: ProjectDocument, frames: slice | None = None) -> AvatarMotion | None:
@@ -38,8 +58,8 @@ def _scaled(progress: Progress, lo: float, hi: float) -> Progress:
     return lambda f: progress(lo + (hi - lo) * f)
 
 
-def export_frames_json(doc, path: Path, progress: Progress) -> bool:
-    """Every frame as the frames JSON of CONVENTIONS.md, streamed to the file."""
+def export_frames_json(doc, path: Path, progress: Progress, options: ExportOptions) -> bool:
+    """The frames as the frames JSON of CONVENTIONS.md, streamed to the file."""
     from ..io.frames_export import avatar_section, frames_document, write_frames
 
     if not progress(0.05):
@@ -50,7 +70,8 @@ def export_frames_json(doc, path: Path, progress: Progress) -> bool:
     stick3d = doc.stick3d
     if not progress(0.35):
         return False
-    motion = document_motion(doc)
+    frames = selected(doc, options)
+    motion = document_motion(doc, frames)
     avatar = (
         None
         if motion is None
@@ -58,27 +79,27 @@ def export_frames_json(doc, path: Path, progress: Progress) -> bool:
     )
     if not progress(0.6):
         return False
-    document = frames_document(doc.settings.fps, frames2d, stick3d, None, avatar)
+    document = frames_document(doc.settings.fps, frames2d, stick3d, frames, avatar)
     if not write_frames(document, path, _scaled(progress, 0.6, 1.0)):
         return False
     progress(1.0)
     return True
 
 
-def _needs_avatar(doc):
-    motion = document_motion(doc)
+def _needs_avatar(doc, frames: slice):
+    motion = document_motion(doc, frames)
     if motion is None:
         raise ValueError("no avatar could be loaded, so there is no avatar motion to export")
     return motion
 
 
-def export_gltf(doc, path: Path, progress: Progress) -> bool:
+def export_gltf(doc, path: Path, progress: Progress, options: ExportOptions) -> bool:
     """The avatar with the animation, as GLB (or glTF with embedded data, by suffix)."""
     from ..io.gltf_export import write_animated_gltf
 
     if not progress(0.02):
         return False
-    motion = _needs_avatar(doc)
+    motion = _needs_avatar(doc, selected(doc, options))
     if not progress(0.3):
         return False
     return write_animated_gltf(
@@ -91,13 +112,13 @@ def export_gltf(doc, path: Path, progress: Progress) -> bool:
     )
 
 
-def export_avatar_bvh(doc, path: Path, progress: Progress) -> bool:
+def export_avatar_bvh(doc, path: Path, progress: Progress, options: ExportOptions) -> bool:
     """The avatar's skeleton and its animation as BVH."""
     from ..io.bvh_export import avatar_bvh, write_bvh
 
     if not progress(0.02):
         return False
-    motion = _needs_avatar(doc)
+    motion = _needs_avatar(doc, selected(doc, options))
     if not progress(0.5):
         return False
     data = avatar_bvh(doc.avatar_session.avatar.skeleton, motion, doc.settings.fps)
@@ -108,13 +129,13 @@ def export_avatar_bvh(doc, path: Path, progress: Progress) -> bool:
     return True
 
 
-def export_stick_bvh(doc, path: Path, progress: Progress) -> bool:
+def export_stick_bvh(doc, path: Path, progress: Progress, options: ExportOptions) -> bool:
     """The lifted 3D stick figure as a BVH skeleton."""
     from ..io.bvh_export import stick_bvh, write_bvh
 
     if not progress(0.05):
         return False
-    data = stick_bvh(doc.stick3d, doc.settings.fps)
+    data = stick_bvh(doc.stick3d[selected(doc, options)], doc.settings.fps)
     if not progress(0.7):
         return False
     write_bvh(path, data)
@@ -151,21 +172,25 @@ def document_pictures(doc, view: str, size: tuple[int, int], frames: slice | Non
 
 
 def _picture_export(suffix: str, view: str):
-    def run(doc, path: Path, progress: Progress) -> bool:
+    def run(doc, path: Path, progress: Progress, options: ExportOptions) -> bool:
         from ..io import video_export
 
         if not progress(0.01):
             return False
-        width, height = video_export.SIZE_FOR[suffix]
-        pictures = document_pictures(doc, view, (width, height))
-        count = doc.frame_count
+        size = options.size or video_export.SIZE_FOR[suffix]
+        if suffix == ".mp4" and (size[0] % 2 or size[1] % 2):
+            raise ValueError(f"an MP4 needs even sides, and {size[0]}x{size[1]} is not")
+        frames = selected(doc, options)
+        pictures = document_pictures(doc, view, size, frames)
+        count = frames.stop - frames.start
         fps = doc.settings.fps
         if suffix == ".gif":
             return video_export.write_gif(path, pictures, count, fps, progress)
         if suffix == ".mp4":
             return video_export.write_mp4(path, pictures, count, fps, progress)
         pattern = video_export.sequence_pattern(path)
-        written = video_export.write_png_sequence(pattern, pictures, range(count), count, progress)
+        numbers = range(frames.start, frames.stop)
+        written = video_export.write_png_sequence(pattern, pictures, numbers, count, progress)
         return len(written) == count
 
     run.__doc__ = f"{VIEWS[view]} pictures as {suffix}"
@@ -184,7 +209,7 @@ EXPORTS = (
     Export("BVH (Avatar Skeleton)…", "BVH motion (*.bvh)", ".bvh", export_avatar_bvh),
     Export("BVH (Stick Figure Skeleton)…", "BVH motion (*.bvh)", ".bvh", export_stick_bvh),
     *(
-        Export(f"{name} ({VIEWS[view]})…", pattern, suffix, _picture_export(suffix, view))
+        Export(f"{name} ({VIEWS[view]})…", pattern, suffix, _picture_export(suffix, view), True)
         for suffix, name, pattern in _PICTURE_FORMATS
         for view in VIEWS
     ),

@@ -10,12 +10,12 @@ from pathlib import Path
 from typing import TYPE_CHECKING, TypeVar
 
 from PySide6.QtCore import Qt, QTimer
-from PySide6.QtWidgets import QApplication, QMessageBox, QProgressDialog
+from PySide6.QtWidgets import QApplication, QDialog, QMessageBox, QProgressDialog
 
 from ..resources import resource_path
 from .controller import Controller
 from .dialogs import ask_choice
-from .exports import Export
+from .exports import Export, ExportOptions
 
 if TYPE_CHECKING:
     from ..document.autosave import RecoveredProject
@@ -271,11 +271,56 @@ class FileController(Controller):
     # -- exports ---------------------------------------------------------------------------
     def export_dialog(self, export: Export) -> None:
         path = self.window.ask_export_path(export)
-        if path:
-            self.run_export(export, path)
+        if not path:
+            return
+        options = self.ask_export_options(export, Path(path).name)
+        if options is not None:
+            self.run_export(export, path, options)
+
+    def ask_export_options(self, export: Export, name: str) -> ExportOptions | None:
+        """The frames and (for pictures) size of an export, asked in a dialog that starts
+        at the last size used for this format; None when cancelled."""
+        from ..io.video_export import SIZE_FOR
+        from .dialogs import ExportOptionsDialog
+
+        settings = self.window.settings
+        key = f"export/size{export.suffix}"
+        size = None
+        if export.pictures:
+            default = SIZE_FOR[export.suffix]
+            stored = settings.value(key, [])
+            size = default
+            if isinstance(stored, list | tuple) and len(stored) == 2:
+                try:
+                    size = (int(stored[0]), int(stored[1]))
+                except (TypeError, ValueError):
+                    pass  # a settings file edited by hand: the format's default
+            if export.suffix == ".mp4":
+                size = (size[0] // 2 * 2, size[1] // 2 * 2)
+        doc_settings = self.doc.settings
+        playback = doc_settings.playback.frames(doc_settings.duration_frames, self.doc.key_frames())
+        dialog = ExportOptionsDialog(
+            f"Export {name}",
+            self.doc.frame_count,
+            playback,
+            size,
+            even=export.suffix == ".mp4",
+            parent=self.window,
+        )
+        if dialog.exec() != QDialog.DialogCode.Accepted:
+            return None
+        options = dialog.options()
+        if options.size is not None:
+            settings.setValue(key, list(options.size))
+        return options
 
     def run_export(
-        self, export: Export, path: str | Path, *, cancel_at: float | None = None
+        self,
+        export: Export,
+        path: str | Path,
+        options: ExportOptions | None = None,
+        *,
+        cancel_at: float | None = None,
     ) -> bool:
         """Run an export with a cancellable progress dialog; True when the file was written.
         `cancel_at` presses Cancel once progress reaches that fraction (for tests)."""
@@ -298,7 +343,7 @@ class FileController(Controller):
         from .render import RenderError
 
         try:
-            done = export.run(self.doc, path, progress)
+            done = export.run(self.doc, path, progress, options or ExportOptions())
         except (OSError, ValueError, RenderError) as exc:
             dialog.close()
             self.window.show_error(f"Could not export {path.name}: {exc}")

@@ -8,6 +8,7 @@ import json
 import numpy as np
 import pytest
 from PIL import Image
+from PySide6.QtCore import Qt
 
 from stickanimator.api import Animation
 from stickanimator.cli import main
@@ -185,3 +186,75 @@ def test_cancelled_png_sequence_leaves_no_pictures(window, tmp_path):
     assert list(tmp_path.glob("wave_*.png")) == []
     assert window.files.run_export(export, tmp_path / "wave.png")
     assert len(list(tmp_path.glob("wave_*.png"))) == window.doc.frame_count
+
+
+def _menu_action(window, label):
+    return next(a for a in window.export_menu.actions() if a.text() == label)
+
+
+def _fill_export_options(qtbot, fill):
+    """Once the Export options dialog opens (it is modal), let `fill` act on it as a user,
+    then press its Export button."""
+    from PySide6.QtCore import QTimer
+    from PySide6.QtWidgets import QApplication, QDialogButtonBox
+
+    from stickanimator.ui.dialogs import ExportOptionsDialog
+
+    def act():
+        dialog = QApplication.activeModalWidget()
+        if not isinstance(dialog, ExportOptionsDialog):
+            QTimer.singleShot(20, act)
+            return
+        fill(dialog)
+        button = dialog.findChild(QDialogButtonBox).button(QDialogButtonBox.StandardButton.Ok)
+        qtbot.mouseClick(button, Qt.MouseButton.LeftButton)
+
+    QTimer.singleShot(20, act)
+
+
+def test_file_export_asks_the_size_and_the_range_and_remembers_the_size(
+    qtbot, window, tmp_path, monkeypatch
+):
+    """File ▸ Export ▸ GIF: the user types a size and picks the playback range; the GIF has
+    that size and those frames, and the next GIF export starts at that size."""
+    from PySide6.QtWidgets import QFileDialog
+
+    window.doc.open(WAVE)
+    assert window.doc.set_playback(start=10, end=39)
+    out = tmp_path / "wave.gif"
+    monkeypatch.setattr(QFileDialog, "getSaveFileName", lambda *a, **k: (str(out), ""))
+
+    def fill(dialog):
+        for box, text in ((dialog.width_box, "200"), (dialog.height_box, "150")):
+            box.selectAll()
+            qtbot.keyClicks(box, text)
+        qtbot.mouseClick(dialog.range, Qt.MouseButton.LeftButton)
+
+    _fill_export_options(qtbot, fill)
+    _menu_action(window, "GIF (Stick Figure)…").trigger()
+    with Image.open(out) as gif:
+        assert gif.size == (200, 150) and gif.n_frames == 30
+    seen = {}
+
+    def look(dialog):
+        seen["size"] = (dialog.width_box.value(), dialog.height_box.value())
+        seen["whole"] = dialog.whole.isChecked()
+
+    _fill_export_options(qtbot, look)
+    _menu_action(window, "GIF (Stick Figure)…").trigger()
+    assert seen == {"size": (200, 150), "whole": True}
+    with Image.open(out) as gif:
+        assert gif.n_frames == window.doc.frame_count
+
+
+def test_file_export_of_the_range_for_motion_formats(window, answers, tmp_path):
+    from stickanimator.ui.exports import ExportOptions
+
+    window.doc.open(WAVE)
+    export = {e.label: e for e in EXPORTS}["BVH (Stick Figure Skeleton)…"]
+    out = tmp_path / "wave.bvh"
+    assert window.files.run_export(export, out, ExportOptions(frames=slice(5, 25)))
+    assert read_bvh(out).frame_count == 20
+    mp4 = {e.label: e for e in EXPORTS}["MP4 Video (Stick Figure)…"]
+    assert not window.files.run_export(mp4, tmp_path / "odd.mp4", ExportOptions(size=(201, 150)))
+    assert "even sides" in answers.errors[-1]  # shown to the user in plain words
