@@ -6,14 +6,12 @@ from __future__ import annotations
 import os
 from collections.abc import Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING, cast
+from typing import cast
 
-from ..core.project import AvatarRef, Project
+from ..core.project import AvatarRef
 from . import commands as cmd
 from .change import EditResult, refused
-
-if TYPE_CHECKING:
-    from .avatar_session import AvatarSession
+from .mixin import DocumentMixin
 
 
 def _target(doc: AvatarEdits) -> cmd.CommandTarget:
@@ -21,15 +19,9 @@ def _target(doc: AvatarEdits) -> cmd.CommandTarget:
     return cast("cmd.CommandTarget", doc)
 
 
-class AvatarEdits:
+class AvatarEdits(DocumentMixin):
     """set_avatar and set_mapping; a file or mapping that cannot be used is refused with the
     loader's sentence and the old avatar stays."""
-
-    if TYPE_CHECKING:  # provided by ProjectDocument
-        _project: Project
-        _avatar: AvatarSession
-
-        def _push(self, command: cmd.DocumentCommand, note: str = "") -> EditResult: ...
 
     def set_avatar(
         self, path: str | os.PathLike | None, mapping: Mapping[str, list[str]] | None = None

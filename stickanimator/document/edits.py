@@ -14,36 +14,15 @@ from ..core.anatomy import DEPTH_FLAGS, N_SEGMENTS, PAIRS, PART_INDEX, PART_NAME
 from ..core.pose import Pose
 from .change import UNCHANGED, EditResult, refused
 from .commands import KEY_EDIT_TEXT, MergeId, key_edit_text
+from .mixin import DocumentMixin
 
 if TYPE_CHECKING:
-    from ..core.animation import Evaluator
-    from .commands import CommandTarget, DocumentCommand
+    from .commands import CommandTarget
 
 
-class KeyEdits:
+class KeyEdits(DocumentMixin):
     """Edits of one pose (draw, move a point, eyes, erase, clear, swap, depth) and of keys
     (add, delete, move, duplicate, paste). Frames outside the animation are refused."""
-
-    if TYPE_CHECKING:  # provided by ProjectDocument
-
-        @property
-        def _keys(self) -> dict[int, Pose]: ...
-
-        @property
-        def frame_count(self) -> int: ...
-
-        def pose_at(self, frame: int) -> Pose: ...
-
-        @property
-        def evaluator(self) -> Evaluator: ...
-
-        def _edit(
-            self,
-            text: str,
-            after: Mapping[int, Pose | None],
-            note: str = "",
-            merge: MergeId | None = None,
-        ) -> EditResult: ...
 
     # -- edits of a pose ------------------------------------------------------------------------
     def _check_frame(self, frame: int) -> str | None:
@@ -334,17 +313,15 @@ def _replaced_note(frames: list[int]) -> str:
 
 
 # -- a part's depth reading (issue 9: the user picks among the lifting's readings) ----------------
-class DepthReadingEdits:
+class DepthReadingEdits(DocumentMixin):
     """Set all four depth flags of one part in one undo step (a reading of `core.lift.readings`).
     `ProjectDocument` inherits it beside `KeyEdits`."""
 
-    if TYPE_CHECKING:  # provided by ProjectDocument
+    if TYPE_CHECKING:  # provided by KeyEdits, beside it in ProjectDocument
 
         def _check_frame(self, frame: int) -> str | None: ...
 
         def _base_pose(self, frame: int) -> Pose: ...
-
-        def _push(self, command: DocumentCommand, note: str = "") -> EditResult: ...
 
     def set_part_depths(self, frame: int, part: str, flags) -> EditResult:
         """The depth flags (N_SEGMENTS,) of `part` at `frame`, each -1, 0 or +1."""

@@ -11,13 +11,13 @@ from __future__ import annotations
 import os
 from collections.abc import Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING, Protocol
+from typing import Protocol
 
 import numpy as np
 from PySide6.QtGui import QImage, QUndoCommand
 
 from ..core.pose import Pose
-from ..core.project import Project, ReferenceRef
+from ..core.project import ReferenceRef
 from ..io.reference_media import (
     ReferenceMedia,
     ReferenceMediaError,
@@ -26,9 +26,7 @@ from ..io.reference_media import (
 )
 from .change import UNCHANGED, Change, EditResult, refused
 from .commands import DocumentCommand, MergeId
-
-if TYPE_CHECKING:
-    from PySide6.QtCore import SignalInstance
+from .mixin import DocumentMixin
 
 #: A new reference is scaled so that its height is this many canvas units (about the height
 #: of a figure drawn at 100 % zoom, with room round it).
@@ -108,30 +106,8 @@ class SetReferenceCommand(DocumentCommand):
         return True
 
 
-class ReferenceEdits:
+class ReferenceEdits(DocumentMixin):
     """The reference edits of `ProjectDocument`: load, place, remove, and keys traced."""
-
-    if TYPE_CHECKING:  # provided by ProjectDocument
-        _project: Project
-        changed: SignalInstance
-
-        @property
-        def frame_count(self) -> int: ...
-
-        @property
-        def gesture_id(self) -> int | None: ...
-
-        def _warn(self, message: str) -> None: ...
-
-        def _push(self, command: DocumentCommand, note: str = "") -> EditResult: ...
-
-        def _edit(
-            self,
-            text: str,
-            after: Mapping[int, Pose | None],
-            note: str = "",
-            merge: MergeId | None = None,
-        ) -> EditResult: ...
 
     @property
     def reference(self) -> ReferenceRef | None:

@@ -3,17 +3,13 @@ pushes one command or answers why not; `ProjectDocument` inherits them."""
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
-from typing import TYPE_CHECKING
+from collections.abc import Iterable
 
 from ..core.anatomy import SPEED_MAX, SPEED_MIN
-from ..core.pose import EASINGS, Pose
+from ..core.pose import EASINGS
 from ..core.project import Playback
 from .change import UNCHANGED, EditResult, refused
-
-if TYPE_CHECKING:
-    from ..core.project import Settings
-    from .commands import MergeId
+from .mixin import DocumentMixin
 
 #: How an easing is named in menus, undo steps and the status bar.
 EASING_LABELS: dict[str, str] = {
@@ -37,26 +33,8 @@ def speed_label(speed: float) -> str:
     return f"{whole or ''}{fraction}×" if fraction else f"{whole}×"
 
 
-class TimingEdits:
+class TimingEdits(DocumentMixin):
     """`set_easing` and `set_playback` (provided to ProjectDocument)."""
-
-    if TYPE_CHECKING:  # provided by ProjectDocument
-
-        @property
-        def _keys(self) -> dict[int, Pose]: ...
-
-        @property
-        def settings(self) -> Settings: ...
-
-        def _edit(
-            self,
-            text: str,
-            after: Mapping[int, Pose | None],
-            note: str = "",
-            merge: MergeId | None = None,
-        ) -> EditResult: ...
-
-        def set_settings(self, **changes: object) -> EditResult: ...
 
     def set_easing(self, frames: Iterable[int], easing: str | None) -> EditResult:
         """How the motion leaves each of the keys `frames`: one of `core.pose.EASINGS`, or
