@@ -22,70 +22,31 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from stickanimator.core.facing import facing_over_keys, guess_facing, wrap_degrees  # noqa: E402
 from stickanimator.io.bvh import BVHMotion, read_bvh  # noqa: E402
-from tests.core.mocap import mocap_sticks, resample3d  # noqa: E402
+from tests.core.mocap import facing_truth, mocap_sticks  # noqa: E402
 
 TUNING_SUBJECTS = ("01", "02")
+#: Mocap frames per traced frame (120 fps -> 30 fps) and traced frames between keys.
+STEP, SPARSE = 4, 15
 VIEWS = {"front": 0.0, "profile right": 90.0, "profile left": -90.0, "back": 180.0}
-
-#: Joint names per naming style: head, left/right shoulder (upper arm), elbow, wrist, hip,
-#: knee, ankle.
-STYLES = {
-    "MB": {
-        "head": "Head",
-        "arm": ("{s}Arm", "{s}ForeArm", "{s}Hand"),
-        "leg": ("{s}UpLeg", "{s}Leg", "{s}Foot"),
-        "sides": ("Left", "Right"),
-    },
-    "DAZ": {
-        "head": "head",
-        "arm": ("{s}Shldr", "{s}ForeArm", "{s}Hand"),
-        "leg": ("{s}Thigh", "{s}Shin", "{s}Foot"),
-        "sides": ("l", "r"),
-    },
-}
-
-
-def _style(motion: BVHMotion) -> dict:
-    return STYLES["MB"] if "LeftArm" in motion.names else STYLES["DAZ"]
 
 
 def traced_keys(
-    motion: BVHMotion, view_yaw: float, every: int = 15
+    motion: BVHMotion, view_yaw: float, every: int = SPARSE
 ) -> tuple[np.ndarray, np.ndarray]:
     """(K, 5, 5, 2) traced 2D keys and (K,) the performer's true yaw in degrees, for the clip
-    turned so that its median facing is `view_yaw`, a key every `every` frames at 30 fps."""
-    step = max(1, round(every / (30.0 * motion.frame_time)))
-    frames = np.arange(0, motion.frame_count, step)
-    w = motion.world_positions(frames)
-    st = _style(motion)
-    idx = motion.index
-    left, right = st["sides"]
-    j = {
-        f"{side}_{kind}": [idx(n.format(s=s)) for n in st[kind]]
-        for side, s in (("left", left), ("right", right))
-        for kind in ("arm", "leg")
-    }
-    hip_l, hip_r = w[:, j["left_leg"][0]], w[:, j["right_leg"][0]]
-    across = hip_l - hip_r
-    yaw = np.degrees(np.arctan2(-across[:, 2], across[:, 0]))  # facing = across × up
-    turn = view_yaw - float(np.degrees(np.angle(np.exp(1j * np.radians(yaw)).mean())))
-    rot = Rotation.from_euler("y", turn, degrees=True).as_matrix()
-    w = w @ rot.T
-    shoulders = 0.5 * (w[:, j["left_arm"][0]] + w[:, j["right_arm"][0]])
-    hips = 0.5 * (hip_l + hip_r) @ rot.T
-    torso = np.stack([w[:, idx(st["head"])], shoulders, 0.5 * (shoulders + hips), hips], 1)
-    parts = [resample3d(torso, fixed_first=1)]
-    for name in ("left_arm", "right_arm", "left_leg", "right_leg"):
-        parts.append(resample3d(w[:, j[name]]))
-    sticks = np.stack(parts, axis=1)
-    return sticks[..., :2], wrap_degrees(yaw + turn)
+    turned `view_yaw` from facing the viewer on average: traced as `tests/core/mocap.py` (and
+    the app's video tracing) traces, each limb moved to start at its torso joint, a key every
+    `every` frames at 30 fps."""
+    sticks, _ = mocap_sticks(motion, step=STEP, view_yaw=view_yaw)
+    truth = facing_truth(motion, step=STEP, view_yaw=view_yaw)
+    keys = np.arange(0, len(sticks), every)
+    return sticks[keys, ..., :2], truth[keys]
 
 
 def accuracy(motion: BVHMotion, view_yaw: float) -> tuple[float, float, int]:
@@ -98,11 +59,11 @@ def accuracy(motion: BVHMotion, view_yaw: float) -> tuple[float, float, int]:
     return float(right.mean()), float(right_over.mean()), len(parts)
 
 
-def depth_by_view(path: Path, view_yaw: float, every: int = 15) -> tuple[float, float]:
+def depth_by_view(path: Path, view_yaw: float, every: int = SPARSE) -> tuple[float, float]:
     """Mean depth error at the keys, as a fraction of the figure's height, of the app's lift
     (facing guessed, no flags set) and of answering flat, for the clip turned `view_yaw`
     from facing the viewer; one global mirror allowed, as in lifting_accuracy.py."""
-    from benchmarks.lifting_accuracy import STEP, _err, _mirror, lifted
+    from benchmarks.lifting_accuracy import _err, _mirror, lifted
 
     truth, height = mocap_sticks(read_bvh(path), step=STEP, view_yaw=view_yaw)
     keys = np.arange(0, len(truth), every)

@@ -205,6 +205,7 @@ class Evaluator:
         old = self._keys
         self._keys = dict(keys)
         self._key_arrays = None
+        old_turns = self._facings.known_turns()
         self._facings.clear()
         if changed_frames is None:
             self._incomplete = {f for f, p in self._keys.items() if not p.is_complete}
@@ -228,6 +229,9 @@ class Evaluator:
             return
         changed = sorted({int(f) for f in changed_frames})
         if not changed:
+            return
+        if self._facings.moved(old_turns, self.key_arrays, changed):
+            self._invalidate()  # another key of the edited one's run turned round with it
             return
         all_frames = sorted(set(old) | set(self._keys))
         lo, hi = self._influence(all_frames, changed)

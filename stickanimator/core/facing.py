@@ -9,7 +9,12 @@ Yaw is in degrees: 0 faces the viewer (+z), +90 faces the screen's right (+x), -
   way. Seen from the front a bend points at the viewer and foreshortens instead.
 - **Which side the left limbs are on.** Strokes are named by screen side at a first key, so a
   drawing names itself front-facing; traced or imported poses (mocap, video) carry their true
-  names, and a left arm on the screen's left means the back is turned.
+  names, and a left arm on the screen's left means the back is turned. A stick figure has no
+  shoulder or hip width, so this is weak evidence: legs within the hips' width cross on screen
+  as often as not (a walker's feet fall near the midline), and arms reaching forward cross.
+  So the legs count only when spread wider than the hips, and a figure cannot turn from front
+  to back without passing through profile: every run of keys between profile keys takes one
+  side, the one its keys' evidence adds up to (`turned_back`).
 - **The eyes**: pushed to one side, the head turns that way; pushed all the way, the body
   turns a three-quarter way too.
 - **The keys either side**: a key with no evidence of its own takes the nearest confident key's
@@ -38,6 +43,15 @@ PROFILE_EVIDENCE = 0.7
 #: Confidence of a front or back reading when the arms and the legs agree on which side their
 #: left limb is.
 SIDES_CONFIDENCE = 0.5
+#: The hips' width (between the hip joints, about 17 cm) over a leg's length (hip to ankle,
+#: about 85 cm): legs whose points lie further apart than this are spread wider than the
+#: hips, and only then does their order on screen say front or back (anthropometry, not
+#: fitted). Arms hang clear of the hips, so their order counts however close.
+LEG_SPREAD = 0.2
+#: The shoulders' width over an arm's length (about 36 cm over 55 cm): a key whose arms are
+#: spread wider than this and legs wider than LEG_SPREAD, the two pairs agreeing, keeps its
+#: own side whatever its neighbours say (a user's Swap of both pairs on one key turns it).
+ARM_SPREAD = 0.65
 #: Eyes pushed this far to one side (nearly all the way) turn the body a three-quarter way
 #: too; less is a glance, which turns the head only (the head's turn adds to the body's, so
 #: eyes pushed fully round a three-quarter body look about in profile).
@@ -91,27 +105,95 @@ def side_votes(parts: np.ndarray) -> np.ndarray:
     return np.nan_to_num(np.sign(x[:, [0, 2]] - x[:, [1, 3]])).sum(axis=-1)
 
 
+def _limb_lengths(limbs: np.ndarray) -> np.ndarray:
+    """(4,) each limb's full length as drawn over the keys (the 90th percentile of its pair's
+    drawn lengths; NaN for a pair never drawn), from limbs (K, 4, 5, 2)."""
+    drawn = np.linalg.norm(np.diff(limbs, axis=2), axis=-1).sum(axis=-1)  # (K, 4)
+    full = np.full(drawn.shape[1], np.nan)
+    for i, column in enumerate(drawn.T):  # 4 limbs
+        if np.isfinite(column).any():
+            full[i] = np.nanpercentile(column, 90)
+    return np.fmax(full[[0, 0, 2, 2]], full[[1, 1, 3, 3]])
+
+
+def side_spread(parts: np.ndarray) -> np.ndarray:
+    """How far each key's left limbs lie on the screen's right of its right limbs, from parts
+    (K, 5, 5, 2): (K, 2) for the arms and the legs, the difference of the limbs' points after
+    the root (on average, from the root) over the pair's full length; 0 where a limb is
+    undrawn. > 0 says the figure faces the viewer, < 0 that it turns its back."""
+    limbs = np.asarray(parts, dtype=float)[:, 1:]
+    if len(limbs) == 0:
+        return np.zeros((0, 2))
+    x = limbs[:, :, 1:, 0].mean(axis=-1) - limbs[:, :, 0, 0]  # (K, 4)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        rel = x / _limb_lengths(limbs)
+    return np.nan_to_num(rel[:, [0, 2]] - rel[:, [1, 3]], nan=0.0, posinf=0.0, neginf=0.0)
+
+
+def front_evidence(parts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(K,) how much each key's limbs' sides say it faces the viewer (> 0) or turns its back
+    (< 0): the arms' spread plus the legs' beyond the hips' width (`side_spread`,
+    LEG_SPREAD); and (K,) bool, the keys decisive on their own (both pairs spread wider than
+    the body, ARM_SPREAD and LEG_SPREAD, the same way round)."""
+    spread = side_spread(parts)
+    arms, legs = spread[:, 0], spread[:, 1]
+    beyond = np.sign(legs) * np.maximum(np.abs(legs) - LEG_SPREAD, 0.0)
+    decisive = (np.abs(arms) > ARM_SPREAD) & (np.abs(legs) > LEG_SPREAD) & (arms * legs > 0)
+    return arms + beyond, decisive
+
+
+def turned_back(
+    parts: np.ndarray, explicit: np.ndarray | None = None, profile: np.ndarray | None = None
+) -> np.ndarray:
+    """(K,) bool: where each key, in key order, turns its back. A key the user set (`explicit`
+    (K,) yaw, NaN where not) is as set; a profile key (`profile` (K,) bool, by default the
+    bends' say, `sideways_evidence`) or one whose limbs are decisive (`front_evidence`) goes
+    by its own limbs; every other key by the sum of the evidence over its run, the keys
+    between two set or profile keys: a figure cannot turn from front to back without passing
+    through profile, and pooled over a run, a few keys with arms crossed or legs near the
+    midline no longer turn it round."""
+    parts = np.asarray(parts, dtype=float)
+    k = len(parts)
+    evidence, decisive = front_evidence(parts)
+    if profile is None:
+        profile = np.abs(sideways_evidence(parts)) >= PROFILE_EVIDENCE if k else np.zeros(0, bool)
+    own = np.full(k, np.nan) if explicit is None else np.asarray(explicit, dtype=float)
+    set_ = np.isfinite(own)
+    breaks = set_ | profile
+    run = np.cumsum(breaks)  # keys between two breaks share a run number
+    pooled = np.bincount(run[~breaks], evidence[~breaks], minlength=k + 1)[run]
+    back = np.where(breaks | decisive, evidence < 0, pooled < 0)
+    return np.where(set_, np.abs(wrap_degrees(np.nan_to_num(own))) > 90.0, back)
+
+
 def guess_facing(
-    parts: np.ndarray, eyes: np.ndarray | None = None
+    parts: np.ndarray, eyes: np.ndarray | None = None, explicit: np.ndarray | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The facing of each key from its drawing alone: yaw (K,) in degrees and confidence (K,)
-    in [0, 1] (0: nothing in the drawing says anything, the answer is front by default).
+    """The facing of each key, in key order, from the drawings: yaw (K,) in degrees and
+    confidence (K,) in [0, 1] (0: nothing in the drawing says anything, the answer is front
+    by default).
 
     parts: (K, 5, 5, 2) canvas units, NaN for undrawn parts. eyes: (K, 2) in [-1, 1] or None.
+    explicit: (K,) the user's yaw, NaN where not set (it bounds the runs of `turned_back`).
     Profile when the bends agree on a side (`sideways_evidence`); otherwise the eyes; otherwise
-    front or, when the limbs' names are on the other sides, back."""
+    front or back, by the limbs' sides pooled over the run of keys (`turned_back`)."""
     parts = np.asarray(parts, dtype=float)
     k = len(parts)
     ex = np.zeros(k) if eyes is None else np.asarray(eyes, dtype=float).reshape(k, 2)[:, 0]
     side = sideways_evidence(parts)
-    votes = side_votes(parts)
-    back = votes < 0
+    profile = np.abs(side) >= PROFILE_EVIDENCE
+    evidence, _ = front_evidence(parts)
+    back = turned_back(parts, explicit, profile)
     yaw = np.where(back, BACK, FRONT)
-    confidence = np.where(np.abs(votes) >= 2, SIDES_CONFIDENCE, 0.0)
+    said = evidence != 0.0
+    if k:  # a run's keys share its evidence: one key that says something speaks for all
+        breaks = profile | (np.zeros(k, bool) if explicit is None else np.isfinite(explicit))
+        run = np.cumsum(breaks)
+        said = np.where(breaks, said, np.bincount(run, said, minlength=k + 1)[run] > 0)
+    confidence = np.where(said, SIDES_CONFIDENCE, 0.0)
     eyes_side = np.abs(ex) >= EYES_TURN_BODY
     yaw = np.where(eyes_side, np.sign(ex) * np.where(back, 135.0, 45.0), yaw)
     confidence = np.where(eyes_side, np.abs(ex), confidence)
-    profile = np.abs(side) >= PROFILE_EVIDENCE
     yaw = np.where(profile, np.where(side > 0, RIGHT, LEFT), yaw)
     confidence = np.where(profile, np.clip(np.abs(side), 0.0, 1.0), confidence)
     return yaw, confidence
@@ -155,7 +237,7 @@ def key_facings(
     the nearest key's that is sure, a key the user set counting as sure."""
     parts = np.asarray(parts, dtype=float)
     k = len(parts)
-    yaw, confidence = guess_facing(parts, eyes)
+    yaw, confidence = guess_facing(parts, eyes, explicit)
     if explicit is not None:
         set_ = np.isfinite(np.asarray(explicit, dtype=float))
         yaw = np.where(set_, explicit, yaw)
@@ -224,12 +306,24 @@ class FacingTrack:
 
     def turns(self, ka) -> dict[int, int]:
         """Each key frame -> +1 where the figure faces the viewer there, -1 where it turns its
-        back, for the depth guesses: the key's own facing where the user set one, else which
-        side its left limbs are on (`side_votes`; the guess over neighbouring keys would
-        spread one key's wrong call to plain ones, which costs more depth than it saves)."""
+        back, for the depth guesses: the key's own facing where the user set one, else its
+        limbs' sides pooled over its run of keys (`turned_back`), so a key's turn can change
+        with an edit of another key of its run (`moved`)."""
         if self._turns is None:
-            own = ka.facing if ka.facing is not None else np.full(len(ka.frames), np.nan)
-            sides = np.where(side_votes(ka.parts) < 0, -1, 1) if len(ka.frames) else own
-            turn = np.where(np.isfinite(own), np.where(np.abs(own) > 90.0, -1, 1), sides)
+            turn = np.where(turned_back(ka.parts, ka.facing), -1, 1) if len(ka.frames) else ()
             self._turns = {int(f): int(t) for f, t in zip(ka.frames, turn, strict=True)}
+        return self._turns
+
+    def moved(self, old: dict[int, int] | None, ka, changed: list[int]) -> bool:
+        """Whether a key other than the `changed` ones turned round with an edit of those:
+        `old` is the turns before (None when they were never asked for, and nothing was
+        lifted with them)."""
+        if old is None:
+            return False
+        new = self.turns(ka)
+        edited = set(changed)
+        return any(new.get(f, t) != t for f, t in old.items() if f not in edited)
+
+    def known_turns(self) -> dict[int, int] | None:
+        """The turns if they were asked for since the keys last changed, else None."""
         return self._turns

@@ -166,3 +166,14 @@ def _facing_viewer(j: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     c, s = np.cos(yaw), np.sin(yaw)
     rot = np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
     return {k: v @ rot.T for k, v in j.items()}
+
+
+def facing_truth(motion: BVHMotion, step: int = 4, view_yaw: float = 0.0) -> np.ndarray:
+    """(F,) the performer's true facing in degrees (0 faces the viewer, +90 the screen's
+    right, 180 away; from the hips' left-right line) at the frames of `mocap_sticks` with the
+    same `step` and `view_yaw`."""
+    j, _ = _joints(motion, step)
+    j = _facing_viewer(j)
+    across = j["l_hip"] - j["r_hip"]
+    yaw = np.degrees(np.arctan2(-across[:, 2], across[:, 0])) + view_yaw  # facing = across x up
+    return np.mod(yaw + 180.0, 360.0) - 180.0

@@ -12,6 +12,7 @@ from stickanimator.core.facing import (
     RIGHT,
     facing_over_keys,
     guess_facing,
+    side_votes,
     wrap_degrees,
     yaw_between,
 )
@@ -198,3 +199,109 @@ def test_setting_a_keys_facing_updates_like_evaluating_everything():
         fresh = Evaluator(keys, count)
         assert np.allclose(ev.stick3d, fresh.stick3d, atol=1e-5, equal_nan=True)
         assert np.allclose(ev.facing, fresh.facing)
+
+
+def traced_front_key(legs_cross: float, arms_out: float, hands_up: float = 0.0) -> np.ndarray:
+    """A figure facing the viewer traced from a person (true names, no shoulder or hip
+    width: each limb starts at its torso joint): the arms hang `arms_out` outward at the
+    hands, and the feet fall `legs_cross` inside the hips, so that on screen the legs cross
+    a little, as a walker's do. `hands_up` raises the hands (the arms drawn shorter: reaching
+    toward or away from the viewer)."""
+    elbow = 35 + hands_up / 2
+    arms = [
+        [SHOULDER, (arms_out / 2, elbow), (arms_out, hands_up)],
+        [SHOULDER, (-arms_out / 2, elbow), (-arms_out, hands_up)],
+    ]
+    legs = [
+        [HIP, (-legs_cross, -50), (-legs_cross, -100)],
+        [HIP, (legs_cross, -50), (legs_cross, -100)],
+    ]
+    return _parts(TORSO, arms, legs)
+
+
+def test_legs_within_the_hips_width_do_not_turn_a_traced_figure_round():
+    from stickanimator.core.facing import front_evidence
+
+    key = traced_front_key(legs_cross=8.0, arms_out=6.0)
+    assert side_votes(key[None])[0] == 0  # the names' vote alone would be a tie
+    evidence, decisive = front_evidence(key[None])
+    assert evidence[0] > 0 and not decisive[0]
+    yaw, confidence = guess_facing(key[None])
+    assert yaw[0] == FRONT and confidence[0] > 0
+    # seen from behind (mirrored, names kept) it turns its back
+    behind = key.copy()
+    behind[..., 0] *= -1
+    assert guess_facing(behind[None])[0][0] == BACK
+
+
+def test_a_run_of_keys_between_profiles_takes_one_side_from_its_keys_pooled():
+    """A few keys with the arms reaching across the body (their sides reversed) among keys
+    with the arms hanging: no profile key between, so they cannot have turned round."""
+    from stickanimator.core.facing import turned_back
+
+    hanging = traced_front_key(legs_cross=8.0, arms_out=10.0)
+    reaching = traced_front_key(legs_cross=8.0, arms_out=-4.0)
+    keys = np.stack([hanging, reaching, reaching, hanging, hanging])
+    assert not turned_back(keys).any()
+    yaw, _ = guess_facing(keys)
+    assert np.all(yaw == FRONT)
+    # the same figures seen from behind
+    behind = keys.copy()
+    behind[..., 0] *= -1
+    assert turned_back(behind).all()
+    # a profile key bounds a run: after it, the figure may face the other way
+    profile = profile_walk_key(1, 20)
+    mixed = np.stack([hanging, hanging, profile, behind[0], behind[1]])
+    assert turned_back(mixed).tolist()[3:] == [True, True]
+    assert turned_back(mixed).tolist()[:2] == [False, False]
+    # a key the user set bounds a run too, and is as set
+    explicit = np.array([np.nan, np.nan, 180.0, np.nan, np.nan])
+    assert turned_back(keys, explicit).tolist() == [False, False, True, False, False]
+
+
+def test_a_key_with_both_pairs_swapped_turns_its_back_among_front_keys():
+    from stickanimator.core.facing import turned_back
+
+    front = front_key()
+    swapped = front[[0, 2, 1, 4, 3]]
+    keys = np.stack([front, front, swapped, front])
+    assert turned_back(keys).tolist() == [False, False, True, False]
+    assert guess_facing(keys)[0].tolist() == [FRONT, FRONT, BACK, FRONT]
+
+
+def test_an_edit_that_turns_the_other_keys_of_its_run_updates_like_a_fresh_evaluation():
+    from stickanimator.core.animation import Evaluator
+    from stickanimator.core.pose import Pose
+
+    def pose(parts: np.ndarray) -> Pose:
+        return Pose(head_center=(0.0, 120.0), head_radius=25.0, parts=parts)
+
+    frames = range(0, 110, 10)
+    keys = {f: pose(traced_front_key(8.0, 2.0, hands_up=30.0 * (f % 20 == 0))) for f in frames}
+    ev = Evaluator(keys, 120)
+    ev.stick3d  # noqa: B018  (fill the caches)
+    assert np.all(ev.key_facing == FRONT)
+    # the first key's arms crossed far: the run's pooled evidence now says back, for the
+    # keys far beyond the frames that key's edit reaches too
+    keys[0] = pose(traced_front_key(legs_cross=8.0, arms_out=-60.0))
+    ev.set_keys(keys, [0])
+    fresh = Evaluator(keys, 120)
+    assert np.all(fresh.key_facing == BACK)
+    assert np.allclose(ev.key_facing, fresh.key_facing)
+    assert np.allclose(ev.stick3d, fresh.stick3d, atol=1e-6, equal_nan=True)
+
+
+@pytest.mark.assets
+def test_mocap_seen_from_behind_lifts_as_well_as_from_the_front(assets):
+    """The back view is the front view mirrored (names kept): with the facing right, its
+    lift is the front one turned round, so the depth error is the same."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
+    from benchmarks.facing_accuracy import depth_by_view
+
+    clip = assets / "bvh" / "cmu_07_01_walk.bvh"  # held out of the tuning
+    front, _ = depth_by_view(clip, FRONT)
+    back, _ = depth_by_view(clip, BACK)
+    assert back == pytest.approx(front, abs=1e-3)
