@@ -28,7 +28,7 @@ sys.path.insert(0, str(ROOT))
 
 from stickanimator.core.facing import facing_over_keys, guess_facing, wrap_degrees  # noqa: E402
 from stickanimator.io.bvh import BVHMotion, read_bvh  # noqa: E402
-from tests.core.mocap import facing_truth, mocap_sticks  # noqa: E402
+from tests.core.mocap import facing_truth, mocap_sticks, subject  # noqa: E402
 
 TUNING_SUBJECTS = ("01", "02")
 #: Mocap frames per traced frame (120 fps -> 30 fps) and traced frames between keys.
@@ -84,8 +84,7 @@ def main() -> None:
     print("|---|---|---|" + "---|" * len(VIEWS))
     totals: dict[str, dict[str, list[float]]] = {"tuning": {}, "held out": {}}
     for clip in clips:
-        subject = clip.stem.split("_")[1] if clip.stem.startswith("cmu_") else clip.stem[:2]
-        group = "tuning" if subject in TUNING_SUBJECTS else "held out"
+        group = _group(clip)
         motion = read_bvh(clip)
         cells = []
         n = 0
@@ -103,19 +102,26 @@ def main() -> None:
     print()
     print("| clip | " + " | ".join(VIEWS) + " |")
     print("|---|" + "---|" * len(VIEWS))
-    sums: dict[str, list[tuple[float, float]]] = {v: [] for v in VIEWS}
+    sums: dict[str, dict[str, list[tuple[float, float]]]] = {"tuning": {}, "held out": {}}
     for clip in clips:
         cells = []
         for view, yaw in VIEWS.items():
             app, flat = depth_by_view(clip, yaw)
-            sums[view].append((app, flat))
+            sums[_group(clip)].setdefault(view, []).append((app, flat))
             cells.append(f"{app:.1%} / {flat:.1%}")
         print(f"| {clip.stem} | " + " | ".join(cells) + " |")
-    means = " | ".join(
-        f"**{np.mean([a for a, _ in sums[v]]):.1%} / {np.mean([f for _, f in sums[v]]):.1%}**"
-        for v in VIEWS
-    )
-    print(f"| mean | {means} |")
+    for group, by_view in sums.items():
+        if by_view:
+            means = " | ".join(
+                f"**{np.mean([a for a, _ in by_view[v]]):.1%} / "
+                f"{np.mean([f for _, f in by_view[v]]):.1%}**"
+                for v in VIEWS
+            )
+            print(f"| mean, {group} | {means} |")
+
+
+def _group(clip: Path) -> str:
+    return "tuning" if subject(clip) in TUNING_SUBJECTS else "held out"
 
 
 if __name__ == "__main__":
