@@ -82,7 +82,7 @@ def main() -> None:
         sys.exit(f"no BVH clips in {args.assets}/bvh")
     print("| clip | set | keys | " + " | ".join(VIEWS) + " |")
     print("|---|---|---|" + "---|" * len(VIEWS))
-    totals: dict[str, dict[str, list[float]]] = {"tuning": {}, "held out": {}}
+    totals: dict[str, dict[str, list[tuple[float, int]]]] = {"tuning": {}, "held out": {}}
     for clip in clips:
         group = _group(clip)
         motion = read_bvh(clip)
@@ -90,13 +90,16 @@ def main() -> None:
         n = 0
         for view, yaw in VIEWS.items():
             _, acc, n = accuracy(motion, yaw)
-            totals[group].setdefault(view, []).append(acc)
+            totals[group].setdefault(view, []).append((acc, n))
             cells.append(f"{acc:.0%}")
         print(f"| {clip.stem} | {group} | {n} | " + " | ".join(cells) + " |")
     for group, by_view in totals.items():
         if by_view:
-            means = " | ".join(f"**{np.mean(by_view[v]):.0%}**" for v in VIEWS)
-            print(f"| mean, {group} | | | {means} |")
+            keys = sum(n for _, n in by_view["front"])
+            over_clips = " | ".join(f"**{np.mean([a for a, _ in by_view[v]]):.0%}**" for v in VIEWS)
+            print(f"| mean over clips, {group} | | {keys} | {over_clips} |")
+            over_keys = " | ".join(f"{sum(a * n for a, n in by_view[v]) / keys:.0%}" for v in VIEWS)
+            print(f"| mean over keys, {group} | | {keys} | {over_keys} |")
     print()
     print("Depth error at the keys (% of height), app / flat, keys every 15 frames, no flags:")
     print()

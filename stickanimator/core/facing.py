@@ -97,6 +97,22 @@ def sideways_evidence(parts: np.ndarray) -> np.ndarray:
     return (areas * weights).sum(axis=-1)
 
 
+def in_plane_evidence(parts: np.ndarray) -> np.ndarray:
+    """(K,) `sideways_evidence` with each limb's bend weighted by the square of its drawn
+    share of its full length (`_limb_lengths`). A profile figure's knees and elbows bend in
+    the picture plane, so its bent limbs are drawn at full length; a figure turned only part
+    way shows a deep bend as strongly, but with the thigh or the upper arm pointing at the
+    viewer, short on screen."""
+    limbs = np.asarray(parts, dtype=float)[:, 1:]
+    if len(limbs) == 0:
+        return np.zeros(0)
+    drawn = np.linalg.norm(np.diff(limbs, axis=2), axis=-1).sum(axis=-1)  # (K, 4)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        share = np.nan_to_num(np.clip(drawn / _limb_lengths(limbs), 0.0, 1.0), nan=0.0)
+    weights = np.array([ELBOW_WEIGHT, ELBOW_WEIGHT, -KNEE_WEIGHT, -KNEE_WEIGHT])
+    return (bend_areas(limbs) * weights * share**2).sum(axis=-1)
+
+
 def side_votes(parts: np.ndarray) -> np.ndarray:
     """(K,) in -2..2: +1 for each pair (arms, legs) whose left limb lies on the screen's right
     of its right limb (its points after the root, on average), -1 for each on the left.
@@ -175,8 +191,10 @@ def guess_facing(
 
     parts: (K, 5, 5, 2) canvas units, NaN for undrawn parts. eyes: (K, 2) in [-1, 1] or None.
     explicit: (K,) the user's yaw, NaN where not set (it bounds the runs of `turned_back`).
-    Profile when the bends agree on a side (`sideways_evidence`); otherwise the eyes; otherwise
-    front or back, by the limbs' sides pooled over the run of keys (`turned_back`)."""
+    Turned sideways when the bends agree on a side (`sideways_evidence`): profile when the
+    bent limbs are drawn at full length (`in_plane_evidence`), else three-quarter; otherwise
+    the eyes; otherwise front or back, by the limbs' sides pooled over the run of keys
+    (`turned_back`)."""
     parts = np.asarray(parts, dtype=float)
     k = len(parts)
     ex = np.zeros(k) if eyes is None else np.asarray(eyes, dtype=float).reshape(k, 2)[:, 0]
@@ -194,7 +212,11 @@ def guess_facing(
     eyes_side = np.abs(ex) >= EYES_TURN_BODY
     yaw = np.where(eyes_side, np.sign(ex) * np.where(back, 135.0, 45.0), yaw)
     confidence = np.where(eyes_side, np.abs(ex), confidence)
-    yaw = np.where(profile, np.where(side > 0, RIGHT, LEFT), yaw)
+    # sideways; in profile where the bends lie in the picture plane, else a three-quarter way
+    # (toward the viewer or away, as the limbs' sides say)
+    in_plane = np.abs(in_plane_evidence(parts)) >= PROFILE_EVIDENCE
+    turned = np.sign(side) * np.where(in_plane, RIGHT, np.where(back, 135.0, 45.0))
+    yaw = np.where(profile, turned, yaw)
     confidence = np.where(profile, np.clip(np.abs(side), 0.0, 1.0), confidence)
     return yaw, confidence
 

@@ -305,3 +305,23 @@ def test_mocap_seen_from_behind_lifts_as_well_as_from_the_front(assets):
     front, _ = depth_by_view(clip, FRONT)
     back, _ = depth_by_view(clip, BACK)
     assert back == pytest.approx(front, abs=1e-3)
+
+
+def test_deep_bends_with_the_thighs_short_on_screen_read_three_quarter_not_profile():
+    """Seen from the side a bent knee is drawn at full length; turned only part way, a deep
+    bend (a seat) shows as much bend, but with the thighs pointing at the viewer."""
+    from stickanimator.core.facing import in_plane_evidence, sideways_evidence
+
+    arms = [[SHOULDER, (2, 35), (4, 0)], [SHOULDER, (-2, 35), (-4, 0)]]  # hanging
+    legs = [[HIP, (30, -10), (22, -60)], [HIP, (28, -12), (20, -62)]]  # thighs short
+    seat = _parts(TORSO, arms, legs)
+    keys = np.stack([profile_walk_key(1, 25), seat, profile_walk_key(1, -25)])
+    side, in_plane = sideways_evidence(keys), in_plane_evidence(keys)
+    assert np.all(side > 0.7)  # all three bend toward the screen's right
+    assert in_plane[1] < 0.7 < in_plane[0]
+    yaw, _ = guess_facing(keys)
+    assert yaw.tolist() == [RIGHT, 45.0, RIGHT]
+    # the same seat with its names on the other sides is turned away: three-quarter back
+    swapped = keys.copy()
+    swapped[1] = seat[[0, 2, 1, 4, 3]]
+    assert guess_facing(swapped)[0][1] == 135.0
