@@ -276,14 +276,18 @@ def test_an_edit_that_turns_the_other_keys_of_its_run_updates_like_a_fresh_evalu
     def pose(parts: np.ndarray) -> Pose:
         return Pose(head_center=(0.0, 120.0), head_radius=25.0, parts=parts)
 
+    def key(frame: int, arms_out: float) -> Pose:
+        return pose(traced_front_key(8.0, arms_out, hands_up=30.0 * (frame % 20 == 0)))
+
     frames = range(0, 110, 10)
-    keys = {f: pose(traced_front_key(8.0, 2.0, hands_up=30.0 * (f % 20 == 0))) for f in frames}
+    keys = {f: key(f, 40.0 if f == 0 else 2.0) for f in frames}
     ev = Evaluator(keys, 120)
     ev.stick3d  # noqa: B018  (fill the caches)
     assert np.all(ev.key_facing == FRONT)
-    # the first key's arms crossed far: the run's pooled evidence now says back, for the
-    # keys far beyond the frames that key's edit reaches too
-    keys[0] = pose(traced_front_key(legs_cross=8.0, arms_out=-60.0))
+    # the first key's arms moved across the body (their lengths kept, so the true lengths
+    # stay as they were): the run's pooled evidence now says back, for the keys far beyond
+    # the frames that key's edit reaches too
+    keys[0] = key(0, -40.0)
     ev.set_keys(keys, [0])
     fresh = Evaluator(keys, 120)
     assert np.all(fresh.key_facing == BACK)
