@@ -60,13 +60,14 @@ EYES_TURN_BODY = 0.9
 KNEE_WEIGHT, ELBOW_WEIGHT = 1.0, 0.5
 
 
-def bend_areas(limbs: np.ndarray) -> np.ndarray:
+def bend_areas(limbs: np.ndarray, pair: np.ndarray | None = None) -> np.ndarray:
     """(K, 4) each limb's signed bend at its middle joint, from limbs (K, 4, 5, 2): the cross
     product of root→middle and middle→end over the square of half the limb's full length (the
     90th percentile over the keys of its pair's drawn length). 1 is a right-angle bend of a
     limb drawn at full length; a bend whose outer bone points at the viewer (short on screen)
     counts little, as it should: seen from the front a bend foreshortens. The middle joint is
-    the interior point furthest from the root-to-end chord. 0 where a limb is undrawn."""
+    the interior point furthest from the root-to-end chord. 0 where a limb is undrawn.
+    `pair`: the full lengths (4,) if known (`_limb_lengths`)."""
     limbs = np.asarray(limbs, dtype=float)
     root, end = limbs[:, :, 0], limbs[:, :, -1]
     chord = end - root
@@ -76,23 +77,18 @@ def bend_areas(limbs: np.ndarray) -> np.ndarray:
     mid = np.take_along_axis(limbs[:, :, 1:-1], mid_index[..., None, None], axis=2)[:, :, 0]
     a, b = mid - root, end - mid
     cross = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-    drawn = np.linalg.norm(np.diff(limbs, axis=2), axis=-1).sum(axis=-1)  # (K, 4)
-    full = np.full(drawn.shape[1], np.nan)
-    for i, column in enumerate(drawn.T):  # 4 limbs
-        if np.isfinite(column).any():
-            full[i] = np.nanpercentile(column, 90)
-    pair = np.fmax(full[[0, 0, 2, 2]], full[[1, 1, 3, 3]])
+    pair = _limb_lengths(limbs) if pair is None else pair
     with np.errstate(invalid="ignore", divide="ignore"):
         areas = cross / (pair / 2) ** 2
     return np.where(np.isfinite(areas), areas, 0.0)
 
 
-def sideways_evidence(parts: np.ndarray) -> np.ndarray:
+def sideways_evidence(parts: np.ndarray, pair: np.ndarray | None = None) -> np.ndarray:
     """(K,) how strongly each key's bends say the figure faces the screen's right (> 0) or
     left (< 0), from parts (K, 5, 5, 2) in canvas units (+y up). A knee bent forward turns the
     shank clockwise from the thigh when the figure faces right; an elbow bent the natural way
-    turns the forearm anticlockwise from the upper arm."""
-    areas = bend_areas(np.asarray(parts, dtype=float)[:, 1:])  # (K, 4): arms then legs
+    turns the forearm anticlockwise from the upper arm. `pair` as for `bend_areas`."""
+    areas = bend_areas(np.asarray(parts, dtype=float)[:, 1:], pair)  # (K, 4): arms then legs
     weights = np.array([ELBOW_WEIGHT, ELBOW_WEIGHT, -KNEE_WEIGHT, -KNEE_WEIGHT])
     return (areas * weights).sum(axis=-1)
 
@@ -125,33 +121,44 @@ def _limb_lengths(limbs: np.ndarray) -> np.ndarray:
     """(4,) each limb's full length as drawn over the keys (the 90th percentile of its pair's
     drawn lengths; NaN for a pair never drawn), from limbs (K, 4, 5, 2)."""
     drawn = np.linalg.norm(np.diff(limbs, axis=2), axis=-1).sum(axis=-1)  # (K, 4)
-    full = np.full(drawn.shape[1], np.nan)
-    for i, column in enumerate(drawn.T):  # 4 limbs
-        if np.isfinite(column).any():
-            full[i] = np.nanpercentile(column, 90)
+    if len(drawn) and np.isfinite(drawn).all():
+        # the usual case, asked on every edit: np.percentile's linear rule, without its cost
+        ordered = np.sort(drawn, axis=0)
+        at = 0.9 * (len(drawn) - 1)
+        lo = int(at)
+        hi = min(lo + 1, len(drawn) - 1)
+        full = ordered[lo] + (ordered[hi] - ordered[lo]) * (at - lo)
+    else:
+        full = np.full(drawn.shape[1], np.nan)
+        for i, column in enumerate(drawn.T):  # 4 limbs
+            if np.isfinite(column).any():
+                full[i] = np.nanpercentile(column, 90)
     return np.fmax(full[[0, 0, 2, 2]], full[[1, 1, 3, 3]])
 
 
-def side_spread(parts: np.ndarray) -> np.ndarray:
+def side_spread(parts: np.ndarray, pair: np.ndarray | None = None) -> np.ndarray:
     """How far each key's left limbs lie on the screen's right of its right limbs, from parts
     (K, 5, 5, 2): (K, 2) for the arms and the legs, the difference of the limbs' points after
     the root (on average, from the root) over the pair's full length; 0 where a limb is
-    undrawn. > 0 says the figure faces the viewer, < 0 that it turns its back."""
+    undrawn. > 0 says the figure faces the viewer, < 0 that it turns its back. `pair` as for
+    `bend_areas`."""
     limbs = np.asarray(parts, dtype=float)[:, 1:]
     if len(limbs) == 0:
         return np.zeros((0, 2))
     x = limbs[:, :, 1:, 0].mean(axis=-1) - limbs[:, :, 0, 0]  # (K, 4)
     with np.errstate(invalid="ignore", divide="ignore"):
-        rel = x / _limb_lengths(limbs)
+        rel = x / (_limb_lengths(limbs) if pair is None else pair)
     return np.nan_to_num(rel[:, [0, 2]] - rel[:, [1, 3]], nan=0.0, posinf=0.0, neginf=0.0)
 
 
-def front_evidence(parts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def front_evidence(
+    parts: np.ndarray, pair: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """(K,) how much each key's limbs' sides say it faces the viewer (> 0) or turns its back
     (< 0): the arms' spread plus the legs' beyond the hips' width (`side_spread`,
     LEG_SPREAD); and (K,) bool, the keys decisive on their own (both pairs spread wider than
-    the body, ARM_SPREAD and LEG_SPREAD, the same way round)."""
-    spread = side_spread(parts)
+    the body, ARM_SPREAD and LEG_SPREAD, the same way round). `pair` as for `bend_areas`."""
+    spread = side_spread(parts, pair)
     arms, legs = spread[:, 0], spread[:, 1]
     beyond = np.sign(legs) * np.maximum(np.abs(legs) - LEG_SPREAD, 0.0)
     decisive = (np.abs(arms) > ARM_SPREAD) & (np.abs(legs) > LEG_SPREAD) & (arms * legs > 0)
@@ -170,9 +177,12 @@ def turned_back(
     midline no longer turn it round."""
     parts = np.asarray(parts, dtype=float)
     k = len(parts)
-    evidence, decisive = front_evidence(parts)
+    if k == 0:
+        return np.zeros(0, bool)
+    pair = _limb_lengths(parts[:, 1:])
+    evidence, decisive = front_evidence(parts, pair)
     if profile is None:
-        profile = np.abs(sideways_evidence(parts)) >= PROFILE_EVIDENCE if k else np.zeros(0, bool)
+        profile = np.abs(sideways_evidence(parts, pair)) >= PROFILE_EVIDENCE
     own = np.full(k, np.nan) if explicit is None else np.asarray(explicit, dtype=float)
     set_ = np.isfinite(own)
     breaks = set_ | profile
