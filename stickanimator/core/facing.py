@@ -169,12 +169,12 @@ def turned_back(
     parts: np.ndarray, explicit: np.ndarray | None = None, profile: np.ndarray | None = None
 ) -> np.ndarray:
     """(K,) bool: where each key, in key order, turns its back. A key the user set (`explicit`
-    (K,) yaw, NaN where not) is as set; a profile key (`profile` (K,) bool, by default the
-    bends' say, `sideways_evidence`) or one whose limbs are decisive (`front_evidence`) goes
-    by its own limbs; every other key by the sum of the evidence over its run, the keys
-    between two set or profile keys: a figure cannot turn from front to back without passing
-    through profile, and pooled over a run, a few keys with arms crossed or legs near the
-    midline no longer turn it round."""
+    (K,) yaw, NaN where not) is as set; a key turned sideways (`profile` (K,) bool, by
+    default the bends' say, `sideways_evidence`: profile or three-quarter) or one whose limbs
+    are decisive (`front_evidence`) goes by its own limbs; every other key by the sum of the
+    evidence over its run, the keys between two set or sideways keys: a figure cannot turn
+    from front to back without passing through profile, and pooled over a run, a few keys
+    with arms crossed or legs near the midline no longer turn it round."""
     parts = np.asarray(parts, dtype=float)
     k = len(parts)
     if k == 0:
