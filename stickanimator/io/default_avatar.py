@@ -108,6 +108,17 @@ def build_parts():
         None,
         None,
     )  # nose: +z is the front
+    # a face (eyes, brows, mouth), so that the front of the head is told from its back: by
+    # the user, and by a pose detector tracing the avatar's pictures (a blank sphere is read
+    # as a head seen from behind)
+    for x in (-0.037, 0.037):
+        eye = head_c + [x, 0.018, 0.094]
+        part("eye_white", _sphere(eye, 0.021, (1.0, 0.8, 0.6)), "Head", pos["Head"], head_c)
+        part("features", _sphere(eye + [0, 0, 0.006], 0.011), "Head", pos["Head"], head_c)
+        brow = head_c + [x, 0.05, 0.086]
+        part("features", _sphere(brow, 0.022, (1.0, 0.22, 0.4)), "Head", pos["Head"], head_c)
+    mouth = head_c + [0, -0.055, 0.09]
+    part("lips", _sphere(mouth, 0.026, (1.0, 0.28, 0.45)), "Head", pos["Head"], head_c)
     part(
         skin_mat,
         _segment(pos["Neck"] - [0, 0.03, 0], pos["Head"] + [0, 0.03, 0], 0.05),
@@ -249,6 +260,9 @@ def build_gltf():
         "shirt": (0.22, 0.45, 0.78, 1.0),
         "trousers": (0.20, 0.22, 0.28, 1.0),
         "shoes": (0.35, 0.25, 0.18, 1.0),
+        "eye_white": (0.96, 0.96, 0.94, 1.0),
+        "features": (0.12, 0.09, 0.08, 1.0),
+        "lips": (0.72, 0.36, 0.34, 1.0),
     }
     mat_names = list(materials)
     groups: dict[str, list] = {m: [] for m in mat_names}
