@@ -4,7 +4,14 @@ from the side by the project's own offscreen renderer, traced by `io.pose_detect
 `core.tracing`, and compared with the avatar's joints. Prints Markdown tables for
 docs/video.md. Needs the video extra and a display:
 
-    xvfb-run -a .venv-video/bin/python benchmarks/video_accuracy.py [--frames 24]
+    xvfb-run -a .venv-video/bin/python benchmarks/video_accuracy.py [--frames 24] [--cache DIR]
+
+The split: the tracer's constants were chosen on the TUNING clips (CMU subjects 01, 02, 05,
+the ones docs/lifting.md fits its prior on) drawn on the default avatar and Mannequiny. The
+Mixamo base mesh is a HELD-OUT rig, and the clips of subjects 06, 07, 10 and 13 (held out in
+docs/lifting.md too) are HELD-OUT clips, drawn on all three avatars. The goals are judged on the
+held-out runs. `--cache DIR` keeps each run's truth and detected landmarks (the slow part), so
+that scoring a change to core/tracing.py does not render and detect again.
 """
 
 from __future__ import annotations
@@ -24,24 +31,84 @@ from stickanimator.core.tracing import (  # noqa: E402
     HIPS,
     LIMB_LANDMARKS,
     SHOULDERS,
+    Landmarks,
+    smooth,
     to_project_axes,
     trace_clip,
 )
-from stickanimator.io import pose_detect  # noqa: E402
-from stickanimator.io.avatar import default_avatar, load_humanoid  # noqa: E402
-from stickanimator.io.bvh import read_bvh  # noqa: E402
 from tests.core.mocap import relative_depth, resample3d  # noqa: E402
-from tests.io.rendered_figures import clip_sticks, render_clip  # noqa: E402
 
 ASSETS = ROOT.parent / "shared" / "assets"
-RIGS = ("gltf/gdquest_mannequiny.glb", "gltf/sketchfab_mixamo_male_basemesh.glb")
-CLIPS = ("01_01", "01_03", "cmu_02_05_punch_strike", "cmu_05_02_dance_pirouette")
+AVATARS = {
+    "default": None,
+    "mannequiny": "gltf/gdquest_mannequiny.glb",
+    "mixamo basemesh": "gltf/sketchfab_mixamo_male_basemesh.glb",
+}
+TUNING_CLIPS = ("01_01", "01_03", "cmu_02_05_punch_strike", "cmu_05_02_dance_pirouette")
+HELD_OUT_CLIPS = (
+    "cmu_06_14_basketball_dribble_shoot",
+    "cmu_07_01_walk",
+    "cmu_10_01_soccer_kick_daz",
+    "cmu_13_26_direct_traffic_wave",
+)
+TUNING_AVATARS = ("default", "mannequiny")
 VIEWS = {"front": 0.0, "side": 90.0}
-#: bones whose sign is scored: turned out of the picture by more than this (sine)
+#: bones whose sign is scored the old way: turned out of the picture by more than this (sine)
 SCORED_SINE = float(np.sin(np.radians(12.0)))
+#: stick segments whose sign is scored as docs/lifting.md scores them: deeper than this
+#: fraction of the height
+SIGN_DEPTH = 0.02
 LANDMARKS = sorted({i for ids in LIMB_LANDMARKS.values() for i in ids})
 
 
+def group_of(clip: str, avatar: str) -> str:
+    if clip in TUNING_CLIPS:
+        return "tuning" if avatar in TUNING_AVATARS else "held-out rig"
+    return "held-out clip"
+
+
+# -- truth and landmarks (rendered and detected once; cached) -----------------------------------
+def collect(clip: str, avatar_name: str, view: str, n_frames: int, cache: Path | None, avatars):
+    """(truth dict: pixels, camera, height; Landmarks; detection seconds per frame or nan)."""
+    path = None
+    if cache is not None:
+        path = cache / f"{clip}_{avatar_name.replace(' ', '_')}_{view}_{n_frames}.npz"
+        if path.is_file():
+            d = np.load(path)
+            lm = Landmarks(
+                d["image"], d["world"], d["visibility"], d["found"], tuple(d["size"]), 30.0
+            )
+            return {k: d[k] for k in ("pixels", "camera", "height")}, lm, float("nan")
+    from stickanimator.io import pose_detect
+    from stickanimator.io.bvh import read_bvh
+    from tests.io.rendered_figures import clip_sticks, render_clip
+
+    motion = read_bvh(ASSETS / "bvh" / f"{clip}.bvh")
+    # 30 fps (every 4th frame of the 120 fps clips) from a third of the way in
+    start = motion.frame_count // 3
+    frames = np.arange(start, start + 4 * n_frames, 4)
+    frames = frames[frames < motion.frame_count]
+    avatar, mapping = avatars(avatar_name)
+    rendered = render_clip(avatar, mapping, clip_sticks(motion, frames), VIEWS[view])
+    t0 = time.perf_counter()
+    lm = pose_detect.landmarks_of_frames(list(rendered.rgb), 30.0)
+    per_frame = (time.perf_counter() - t0) / len(rendered.rgb)
+    truth = {"pixels": rendered.pixels, "camera": rendered.camera, "height": rendered.height}
+    if path is not None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        np.savez_compressed(
+            path,
+            **truth,
+            image=lm.image,
+            world=lm.world,
+            visibility=lm.visibility,
+            found=lm.found,
+            size=np.array(lm.size),
+        )
+    return truth, lm, per_frame
+
+
+# -- scoring -----------------------------------------------------------------------------------
 def bones(points: np.ndarray) -> np.ndarray:
     """(F, 9, 2, 3): trunk (hips' midpoint -> shoulders' midpoint) and each limb's two bones."""
     sh = points[:, list(SHOULDERS)].mean(1)
@@ -49,17 +116,6 @@ def bones(points: np.ndarray) -> np.ndarray:
     out = [np.stack([hp, sh], 1)]
     for a, b, c in LIMB_LANDMARKS.values():
         out += [points[:, [a, b]], points[:, [b, c]]]
-    return np.stack(out, 1)
-
-
-def relative_points(points: np.ndarray) -> np.ndarray:
-    """(F, 9, 3): as docs/lifting.md measures: the shoulders' midpoint from the hips'
-    midpoint, each elbow/wrist from its shoulder, each knee/ankle from its hip."""
-    sh = points[:, list(SHOULDERS)].mean(1)
-    hp = points[:, list(HIPS)].mean(1)
-    out = [sh - hp]
-    for a, b, c in LIMB_LANDMARKS.values():
-        out += [points[:, b] - points[:, a], points[:, c] - points[:, a]]
     return np.stack(out, 1)
 
 
@@ -78,145 +134,175 @@ def stick_of(points: np.ndarray) -> np.ndarray:
     return np.stack(parts, 1)
 
 
-def lift_errors(rendered, landmarks, trace) -> dict[str, float]:
-    """Depth errors on the stick's points, as docs/lifting.md measures them (torso from the
-    pelvis, limbs from their root, over the avatar's height): the drawing-based lift of the
-    true figure drawn flat (every frame a key, automatic signs), the same lift given the
-    traced keys' depth flags, and the world landmarks' own depth."""
-    found = landmarks.found
-    truth = stick_of(rendered.camera[found])
-    tz = relative_depth(truth)
-    frames = np.arange(len(truth))
-    flat2d = truth[..., :2]
-    auto = relative_depth(lift(flat2d, frames, frames, np.zeros((len(frames), 5, 4), np.int8)))
+def to_truth_units(points: np.ndarray, truth: np.ndarray) -> np.ndarray:
+    """`points` (F, 33, 3) scaled so that each frame's bones sum to the truth's length (the
+    tracer knows the figure's shape, not its size in the avatar's units)."""
+    t_len = np.linalg.norm(np.diff(bones(points), axis=2), axis=3).sum((1, 2))
+    r_len = np.linalg.norm(np.diff(bones(truth), axis=2), axis=3).sum((1, 2))
+    return points * (r_len / t_len)[:, None, None]
+
+
+#: the stick part each of `bones`' nine bones belongs to
+BONE_PART = np.array([0, 1, 1, 2, 2, 3, 3, 4, 4])
+
+
+def sign_scores(est: np.ndarray, truth: np.ndarray, h: float, drawn: np.ndarray) -> dict:
+    """Signs right: of the bones turned out of the picture by more than 12 degrees, and of the
+    stick's segments deeper than 2 % of the height (as docs/lifting.md counts them); only in
+    the parts the tracer drew (`drawn` (F, 5): a part not seen is not in the key)."""
+    tb, rb = bones(est), bones(truth)
+    t_dz = tb[:, :, 1, 2] - tb[:, :, 0, 2]
+    r_dz = rb[:, :, 1, 2] - rb[:, :, 0, 2]
+    r_len = np.linalg.norm(rb[:, :, 1] - rb[:, :, 0], axis=2)
+    tilted = (np.abs(r_dz) > SCORED_SINE * r_len) & drawn[:, BONE_PART]
+    ts, rs = np.diff(stick_of(est)[..., 2], axis=-1), np.diff(stick_of(truth)[..., 2], axis=-1)
+    deep = (np.abs(rs) > SIGN_DEPTH * h) & drawn[..., None]
+    return {
+        "signs_12deg": float((np.sign(t_dz) == np.sign(r_dz))[tilted].mean()),
+        "signs_deep": float((np.sign(ts) == np.sign(rs))[deep].mean()),
+        "n_12deg": int(tilted.sum()),
+        "n_deep": int(deep.sum()),
+    }
+
+
+def score(truth: dict, landmarks: Landmarks) -> dict[str, float]:
+    found = landmarks.found.astype(bool)
+    h = float(truth["height"])
+    camera = truth["camera"][found]
+    px_err = np.linalg.norm(
+        landmarks.image[found][:, LANDMARKS] - truth["pixels"][found][:, LANDMARKS], axis=2
+    )
+    trace = trace_clip(landmarks)
+    # the 3D the keys' flags come from: the world landmarks, smoothed as trace_clip smooths
+    est = to_truth_units(to_project_axes(smooth(landmarks).world)[found], camera)
+    truth_stick = stick_of(camera)
+    tz = relative_depth(truth_stick)
+    drawn = np.zeros((int(found.sum()), 5), bool)
+    flags = np.zeros((int(found.sum()), 5, 4), np.int8)
     keys = [k for k, f in zip(trace.frames, found, strict=True) if f]
-    flags = np.zeros((len(frames), 5, 4), np.int8)
-    drawn = np.zeros((len(frames), 5), bool)  # parts the tracer drew (others: not seen)
     for i, key in enumerate(keys):
         if key is not None and key.pose is not None:
             flags[i], drawn[i] = key.pose.depth, key.pose.drawn
-    traced_flags = relative_depth(lift(flat2d, frames, frames, flags))
-    world = stick_of(to_project_axes(landmarks.world[found]))
-    t_len = np.linalg.norm(np.diff(world, axis=2), axis=3).sum((1, 2))
-    r_len = np.linalg.norm(np.diff(truth, axis=2), axis=3).sum((1, 2))
-    wz = relative_depth(world) * (r_len / t_len)[:, None, None]
-    wz[~drawn] = np.nan
-    h = rendered.height
-    ok = np.isfinite(tz)
-    return {
-        "lift_flat": float(np.abs(tz[ok]).mean() / h),
-        "lift_auto": float(np.abs(auto - tz)[ok].mean() / h),
-        "lift_traced_flags": float(np.abs(traced_flags - tz)[ok].mean() / h),
-        "world_depth": float(np.nanmean(np.abs(wz - tz)[ok]) / h),
-        "drawn": float(drawn.mean()),
-    }
-
-
-def score(rendered, landmarks) -> dict[str, float]:
-    found = landmarks.found
-    truth_px = rendered.pixels[found][:, LANDMARKS]
-    px_err = np.linalg.norm(landmarks.image[found][:, LANDMARKS] - truth_px, axis=2)
-    traced = to_project_axes(landmarks.world[found])
-    truth = rendered.camera[found]
-    tb, rb = bones(traced), bones(truth)
-    t_len = np.linalg.norm(tb[:, :, 1] - tb[:, :, 0], axis=2)
-    r_len = np.linalg.norm(rb[:, :, 1] - rb[:, :, 0], axis=2)
-    scale = r_len.sum(1, keepdims=True) / t_len.sum(1, keepdims=True)  # lengths only
-    t_dz = (tb[:, :, 1, 2] - tb[:, :, 0, 2]) * scale
-    r_dz = rb[:, :, 1, 2] - rb[:, :, 0, 2]
-    scored = np.abs(r_dz) > SCORED_SINE * r_len
-    signs = float((np.sign(t_dz) == np.sign(r_dz))[scored].mean()) if scored.any() else np.nan
-    rel_t = relative_points(traced)[..., 2] * scale
-    rel_r = relative_points(truth)[..., 2]
-    h = rendered.height
-    trace = trace_clip(landmarks)
-    flags_right = flags_all = 0
-    for i, f in enumerate(np.nonzero(found)[0]):
-        key = trace.frames[f]
-        if key is None or key.pose is None:
-            continue
-        for p, (a, b, c) in enumerate(LIMB_LANDMARKS.values(), start=1):
-            true = np.sign(rendered.camera[f, [b, c], 2] - rendered.camera[f, [a, b], 2])
-            flags = key.pose.depth[p][
-                [0, 3]
-            ]  # first segment lies on the upper bone, last on the lower
-            ok = (flags != 0) & scored[i, [2 * p - 1, 2 * p]]
-            flags_right += int((flags[ok] == true[ok]).sum())
-            flags_all += int(ok.sum())
-    lifted = lift_errors(rendered, landmarks, trace)
-    return {
-        **lifted,
+    true_seg = np.diff(truth_stick[..., 2], axis=-1)
+    deep = (np.abs(true_seg) > SIGN_DEPTH * h) & drawn[..., None]
+    set_flags = deep & (flags != 0)
+    out = {
         "found": float(found.mean()),
         "px": float(px_err.mean()),
         "px_p95": float(np.percentile(px_err, 95)),
-        "signs": signs,
-        "flags": flags_right / flags_all if flags_all else np.nan,
-        "depth": float(np.abs(rel_t - rel_r).mean() / h),
-        "flat": float(np.abs(rel_r).mean() / h),
+        "flags_right": float((flags == np.sign(true_seg))[set_flags].mean()),
+        "flags_set": float(set_flags.sum() / max(deep.sum(), 1)),
         "n": int(found.sum()),
     }
+    z = relative_depth(stick_of(est))
+    z[~drawn] = np.nan
+    out["depth_traced"] = float(np.nanmean(np.abs(z - tz)) / h)
+    out.update({f"{k}_traced": v for k, v in sign_scores(est, camera, h, drawn).items()})
+    # the drawing-based lift of the true figure drawn flat (every frame a key): with automatic
+    # signs, and given the traced keys' flags (what a traced key becomes in the app)
+    flat2d = truth_stick[..., :2]
+    frames = np.arange(len(flat2d))
+    auto = relative_depth(lift(flat2d, frames, frames, np.zeros_like(flags)))
+    with_flags = lift(flat2d, frames, frames, flags)
+    lifted_seg = np.diff(with_flags[..., 2], axis=-1)
+    # every depth figure over the same points: the parts the tracer drew
+    out["flat"] = float(np.abs(tz[drawn]).mean() / h)
+    out["lift_auto"] = float(np.abs(auto - tz)[drawn].mean() / h)
+    out["lift_traced_flags"] = float(np.abs(relative_depth(with_flags) - tz)[drawn].mean() / h)
+    out["drawn"] = float(drawn.mean())
+    out["signs_deep_lifted"] = float((np.sign(lifted_seg) == np.sign(true_seg))[deep].mean())
+    out["n_deep_lifted"] = int(deep.sum())
+    return out
+
+
+COLUMNS = (
+    ("2D px (p95)", lambda r: f"{r['px']:.1f} ({r['px_p95']:.1f})"),
+    ("parts drawn", lambda r: f"{r['drawn']:.0%}"),
+    ("signs, segments >2 %", lambda r: f"{r['signs_deep_traced']:.0%}"),
+    ("signs, bones >12°", lambda r: f"{r['signs_12deg_traced']:.0%}"),
+    ("key flags right (share set)", lambda r: f"{r['flags_right']:.0%} ({r['flags_set']:.0%})"),
+    ("keys lifted: signs >2 %", lambda r: f"{r['signs_deep_lifted']:.0%}"),
+    ("depth: flat", lambda r: f"{r['flat']:.1%}"),
+    ("drawing lift", lambda r: f"{r['lift_auto']:.1%}"),
+    ("keys lifted (traced flags)", lambda r: f"{r['lift_traced_flags']:.1%}"),
+    ("traced 3D", lambda r: f"{r['depth_traced']:.1%}"),
+    ("traced 3D / drawing lift", lambda r: f"{r['depth_traced'] / r['lift_auto']:.2f}"),
+    ("keys lifted / drawing lift", lambda r: f"{r['lift_traced_flags'] / r['lift_auto']:.2f}"),
+)
+
+
+def weighted(rows: list[dict], key: str, weight: str | None) -> float:
+    vals = np.array([r[key] for r in rows])
+    w = np.array([r[weight] for r in rows], float) if weight else np.ones(len(rows))
+    ok = np.isfinite(vals)
+    return float((vals[ok] * w[ok]).sum() / w[ok].sum())
+
+
+def summary(rows: list[dict]) -> dict[str, float]:
+    """Means over runs; signs pooled over the scored bones/segments of all runs."""
+    out = {k: weighted(rows, k, None) for k in rows[0] if not k.startswith(("n_", "signs"))}
+    for key in ("deep_traced", "12deg_traced", "deep_lifted"):
+        out[f"signs_{key}"] = weighted(rows, f"signs_{key}", f"n_{key}")
+    return out
 
 
 def main() -> None:
     p = argparse.ArgumentParser()
     p.add_argument("--assets", default=str(ASSETS))
     p.add_argument("--frames", type=int, default=24, help="frames per clip (30 fps)")
-    p.add_argument("--clips", nargs="*", default=list(CLIPS))
+    p.add_argument("--clips", nargs="*", default=[*TUNING_CLIPS, *HELD_OUT_CLIPS])
+    p.add_argument("--avatars", nargs="*", default=list(AVATARS))
+    p.add_argument("--cache", type=Path, default=None)
     args = p.parse_args()
     assets = Path(args.assets)
-    avatars = [("default", *load_humanoid(default_avatar()))]
-    for rig in RIGS:
-        avatars.append((Path(rig).stem, *load_humanoid(assets / rig)))
-    rows, detect_time, detect_frames = [], 0.0, 0
+    loaded: dict = {}
+
+    def avatars(name: str):
+        if name not in loaded:
+            from stickanimator.io.avatar import default_avatar, load_avatar, load_humanoid
+
+            rig = AVATARS[name]
+            loaded[name] = load_humanoid(
+                default_avatar() if rig is None else load_avatar(assets / rig)
+            )
+        return loaded[name]
+
+    rows, detect = [], []
     for clip in args.clips:
-        motion = read_bvh(assets / "bvh" / f"{clip}.bvh")
-        # 30 fps (every 4th frame of the 120 fps clips) from a third of the way in
-        start = motion.frame_count // 3
-        frames = np.arange(start, start + 4 * args.frames, 4)
-        frames = frames[frames < motion.frame_count]
-        sticks = clip_sticks(motion, frames)
-        for name, avatar, mapping in avatars:
-            for view, yaw in VIEWS.items():
-                rendered = render_clip(avatar, mapping, sticks, yaw)
-                t0 = time.perf_counter()
-                landmarks = pose_detect.landmarks_of_frames(list(rendered.rgb), 30.0)
-                detect_time += time.perf_counter() - t0
-                detect_frames += len(rendered.rgb)
-                rows.append((clip, name, view, score(rendered, landmarks)))
-                r = rows[-1][3]
-                print(f"{clip} {name} {view}: {r}", file=sys.stderr)
-    print(
-        "| clip | avatar | view | 2D error px (p95) | bone signs | key flags | depth: flat | "
-        "drawing lift, automatic signs | drawing lift, traced flags | traced 3D |"
-    )
-    print("|---|---|---|---|---|---|---|---|---|---|")
+        for name in args.avatars:
+            for view in VIEWS:
+                truth, lm, per_frame = collect(clip, name, view, args.frames, args.cache, avatars)
+                detect.append(per_frame)
+                r = score(truth, lm)
+                rows.append((clip, name, view, r))
+                print(
+                    f"{clip} {name} {view}: " + ", ".join(f"{k} {v:.3g}" for k, v in r.items()),
+                    file=sys.stderr,
+                )
+    print("| clip | avatar | view | " + " | ".join(c for c, _ in COLUMNS) + " |")
+    print("|---|---|---|" + "---|" * len(COLUMNS))
     for clip, name, view, r in rows:
-        print(
-            f"| {clip} | {name} | {view} | {r['px']:.1f} ({r['px_p95']:.1f}) | "
-            f"{r['signs']:.0%} | {r['flags']:.0%} | {r['lift_flat']:.1%} | {r['lift_auto']:.1%} | "
-            f"{r['lift_traced_flags']:.1%} | {r['world_depth']:.1%} |"
-        )
+        cells = " | ".join(f(r) for _, f in COLUMNS)
+        print(f"| {clip.replace('cmu_', '')} | {name} | {view} | {cells} |")
     print()
-    for view in VIEWS:
-        sel = [r for _c, _n, v, r in rows if v == view]
-        lifted = [r for r in sel if "lift_auto" in r]
-        print(
-            f"{view} ({len(lifted)} runs): flat {np.mean([r['lift_flat'] for r in lifted]):.1%}, "
-            f"lift auto {np.mean([r['lift_auto'] for r in lifted]):.1%}, lift traced flags "
-            f"{np.mean([r['lift_traced_flags'] for r in lifted]):.1%}, traced 3D "
-            f"{np.mean([r['world_depth'] for r in lifted]):.1%}"
-        )
-        print(
-            f"{view}: 2D {np.mean([r['px'] for r in sel]):.1f} px, signs "
-            f"{np.nanmean([r['signs'] for r in sel]):.0%}, flags {np.nanmean([r['flags'] for r in sel]):.0%}, "
-            f"depth {np.mean([r['depth'] for r in sel]):.1%} (flat {np.mean([r['flat'] for r in sel]):.1%})"
-        )
-    for clip in args.clips:
-        sel = [r for c, _n, v, r in rows if c == clip and v == "front"]
-        print(f"{clip} front: depth {np.mean([r['depth'] for r in sel]):.1%}")
-    print(
-        f"\ndetection: {detect_frames / detect_time:.1f} frames/s at 640x480 ({detect_frames} frames)"
-    )
+    print("| runs | view | " + " | ".join(c for c, _ in COLUMNS) + " |")
+    print("|---|---|" + "---|" * len(COLUMNS))
+    for group in ("tuning", "held-out rig", "held-out clip", "all held out"):
+        for view in VIEWS:
+            sel = [
+                r
+                for c, n, v, r in rows
+                if v == view
+                and (
+                    group_of(c, n) == group
+                    or (group == "all held out" and group_of(c, n) != "tuning")
+                )
+            ]
+            if sel:
+                cells = " | ".join(f(summary(sel)) for _, f in COLUMNS)
+                print(f"| {group} ({len(sel)}) | {view} | {cells} |")
+    if np.isfinite(detect).any():
+        print(f"\ndetection: {1 / np.nanmean(detect):.1f} frames/s at 640x480")
 
 
 if __name__ == "__main__":

@@ -68,8 +68,10 @@ HEAD_RADIUS_PER_EAR_SPAN = 0.62
 #: ... and never smaller than this fraction of the trunk (a head seen from the side).
 MIN_HEAD_RADIUS_PER_TRUNK = 0.22
 #: A segment turned out of the picture by less than this (sine of the angle) keeps the flag 0
-#: ("infer"): its depth is small either way.
-DEPTH_FLAG_MIN_SINE = float(np.sin(np.radians(12.0)))
+#: ("infer"). Every other segment takes the world landmarks' sign: even where BlazePose's z is
+#: small, its sign is right more often than the drawing-based lift's guess (docs/video.md,
+#: "Depth flags": the keys lift closer to the truth with flags from 1 degree than from 12).
+DEPTH_FLAG_MIN_SINE = float(np.sin(np.radians(1.0)))
 #: Head turn and tilt for eyes at the edge of their box (as `core.retarget` reads them).
 EYES_YAW_LIMIT_DEG = 60.0
 EYES_PITCH_LIMIT_DEG = 35.0

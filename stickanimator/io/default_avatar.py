@@ -117,6 +117,14 @@ def build_parts():
         part("features", _sphere(eye + [0, 0, 0.006], 0.011), "Head", pos["Head"], head_c)
         brow = head_c + [x, 0.05, 0.086]
         part("features", _sphere(brow, 0.022, (1.0, 0.22, 0.4)), "Head", pos["Head"], head_c)
+    # hair over the back and top of the head (a back view is then told by it, as a person's)
+    part(
+        "hair",
+        _sphere(head_c + [0, 0.012, -0.03], 0.116, (0.93, 1.07, 1.0)),
+        "Head",
+        pos["Head"],
+        head_c,
+    )
     mouth = head_c + [0, -0.055, 0.09]
     part("lips", _sphere(mouth, 0.026, (1.0, 0.28, 0.45)), "Head", pos["Head"], head_c)
     part(
@@ -263,6 +271,7 @@ def build_gltf():
         "eye_white": (0.96, 0.96, 0.94, 1.0),
         "features": (0.12, 0.09, 0.08, 1.0),
         "lips": (0.72, 0.36, 0.34, 1.0),
+        "hair": (0.30, 0.20, 0.13, 1.0),
     }
     mat_names = list(materials)
     groups: dict[str, list] = {m: [] for m in mat_names}

@@ -13,7 +13,7 @@ import numpy as np
 from stickanimator.core.retarget import Retargeter
 from stickanimator.core.tracing import LIMB_LANDMARKS
 from stickanimator.io.bvh import BVHMotion
-from tests.core.mocap import LIMBS, TORSO, joints_at, resample3d
+from tests.core.mocap import LIMBS, TORSO, _facing_viewer, joints_at, resample3d
 
 SIZE = (640, 480)
 
@@ -31,8 +31,12 @@ class RenderedFrames:
 
 
 def clip_sticks(motion: BVHMotion, frames: np.ndarray) -> np.ndarray:
-    """(F, 5, 5, 3) stick figures of the clip, absolute (mocap units), for the retargeter."""
-    j = joints_at(motion, frames)
+    """(F, 5, 5, 3) stick figures of the clip, absolute (mocap units), for the retargeter,
+    turned about the vertical so that the performer faces the viewer over these frames (as
+    tests/core/mocap.py turns the clips it draws). A stick has no shoulder width, so the
+    retargeter faces the avatar to the viewer: a performer who faced away would get the
+    avatar's limbs reaching behind its back."""
+    j = _facing_viewer(joints_at(motion, frames))
     # the stick's torso runs neck -> pelvis: resample3d gives head -> pelvis with point 1 at
     # the shoulders, which is the same order
     torso = resample3d(np.stack([j[n] for n in TORSO], axis=1), fixed_first=1)
