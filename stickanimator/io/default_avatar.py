@@ -68,10 +68,10 @@ def _segment(a, b, radius, scale_xz=(1.0, 1.0)):
     return cap
 
 
-def _sphere(center, radius, scale=(1.0, 1.0, 1.0)):
+def _sphere(center, radius, scale=(1.0, 1.0, 1.0), subdivisions=3):
     import trimesh
 
-    s = trimesh.creation.icosphere(subdivisions=3, radius=radius)
+    s = trimesh.creation.icosphere(subdivisions=subdivisions, radius=radius)
     s.apply_transform(np.diag([*scale, 1.0]))
     s.apply_translation(center)
     return s
@@ -108,15 +108,21 @@ def build_parts():
         None,
         None,
     )  # nose: +z is the front
-    # a face (eyes, brows, mouth), so that the front of the head is told from its back: by
-    # the user, and by a pose detector tracing the avatar's pictures (a blank sphere is read
-    # as a head seen from behind)
+    # a face (eyes, brows, mouth; small, so coarser spheres), so that the front of the head is
+    # told from its back: by the user, and by a pose detector tracing the avatar's pictures (a
+    # blank sphere is read as a head seen from behind)
     for x in (-0.037, 0.037):
         eye = head_c + [x, 0.018, 0.094]
-        part("eye_white", _sphere(eye, 0.021, (1.0, 0.8, 0.6)), "Head", pos["Head"], head_c)
-        part("features", _sphere(eye + [0, 0, 0.006], 0.011), "Head", pos["Head"], head_c)
+        part("eye_white", _sphere(eye, 0.021, (1.0, 0.8, 0.6), 2), "Head", pos["Head"], head_c)
+        part(
+            "features",
+            _sphere(eye + [0, 0, 0.006], 0.011, subdivisions=2),
+            "Head",
+            pos["Head"],
+            head_c,
+        )
         brow = head_c + [x, 0.05, 0.086]
-        part("features", _sphere(brow, 0.022, (1.0, 0.22, 0.4)), "Head", pos["Head"], head_c)
+        part("features", _sphere(brow, 0.022, (1.0, 0.22, 0.4), 2), "Head", pos["Head"], head_c)
     # hair over the back and top of the head (a back view is then told by it, as a person's)
     part(
         "hair",
@@ -126,7 +132,7 @@ def build_parts():
         head_c,
     )
     mouth = head_c + [0, -0.055, 0.09]
-    part("lips", _sphere(mouth, 0.026, (1.0, 0.28, 0.45)), "Head", pos["Head"], head_c)
+    part("lips", _sphere(mouth, 0.026, (1.0, 0.28, 0.45), 2), "Head", pos["Head"], head_c)
     part(
         skin_mat,
         _segment(pos["Neck"] - [0, 0.03, 0], pos["Head"] + [0, 0.03, 0], 0.05),

@@ -80,6 +80,20 @@ def test_depth_flags_follow_mediapipe_z_with_its_sign_reversed():
     assert not pose.depth[4, :2].any()  # the thigh stays in the picture
 
 
+def test_a_shallow_segment_takes_the_world_landmarks_sign_too():
+    """BlazePose's sign beats the lift's guess even for segments turned a little out of the
+    picture (docs/video.md), so a forearm turned by 5 degrees gets its flag."""
+    lm = standing()
+    world = lm.world.copy()
+    elbow, wrist = world[0, tr.LEFT_ELBOW], world[0, tr.LEFT_WRIST]
+    forearm = float(np.linalg.norm(wrist - elbow))
+    world[0, tr.LEFT_WRIST, 2] = elbow[2] + forearm * np.sin(np.radians(5.0))  # away
+    lm = tr.Landmarks(lm.image, world, lm.visibility, lm.found, lm.size, lm.fps)
+    pose = tr.trace_clip(lm).keys[0].pose
+    assert pose.depth[1, 2:].tolist() == [DEPTH_AWAY, DEPTH_AWAY]  # the forearm's segments
+    assert not pose.depth[1, :2].any()  # the upper arm lies in the picture
+
+
 def test_facing_yaw_from_the_shoulder_and_hip_lines():
     lm = standing()
     # turn the body 90 degrees: the left shoulder/hip come toward the camera (MediaPipe -z)

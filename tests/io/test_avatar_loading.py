@@ -116,6 +116,25 @@ def assert_glb_means_the_same(path: Path, expected: Path) -> None:
             np.testing.assert_array_equal(ours, theirs, err_msg=f"accessor {index}")
 
 
+def test_default_avatar_shows_where_it_faces():
+    """Eyes, brows and mouth on the +z front of the head, hair over its back: a user (and a
+    pose detector, docs/video.md) tells the front view from the back view."""
+    from stickanimator.io.default_avatar import build_parts
+
+    joints, parts = build_parts()
+    head = dict((n, p) for n, _, p in joints)["Head"]
+    by_material: dict[str, list[np.ndarray]] = {}
+    for material, mesh, bone, *_ in parts:
+        by_material.setdefault(material, []).append(np.asarray(mesh.vertices))
+        if material in ("eye_white", "features", "lips", "hair"):
+            assert bone == "Head"
+    face = np.concatenate(by_material["eye_white"] + by_material["features"] + by_material["lips"])
+    hair = np.concatenate(by_material["hair"])
+    assert face[:, 2].min() > head[2] + 0.06  # on the front of the face
+    assert hair[:, 2].mean() < head[2] - 0.01  # over the back of the head
+    assert hair[:, 2].max() > head[2] + 0.05  # and its top, to the brow
+
+
 def test_default_avatar_file_is_what_the_generator_writes(tmp_path):
     """The shipped default.glb is what the generator writes, compared as what it means
     (assert_glb_means_the_same), not byte for byte: see GLB_FLOAT_ATOL."""

@@ -117,6 +117,28 @@ def test_rendered_frames_are_traced_at_the_projected_joints(assets):
     assert checked >= len(frames) - 1
 
 
+@pytest.mark.gui
+def test_the_default_avatar_is_traced_from_the_front_not_the_back(assets):
+    """The default avatar has a face and hair: drawn from the front, BlazePose reads it as
+    facing the camera, its left limbs on the picture's right (its blank head was read as a
+    back view, with left and right swapped)."""
+    from stickanimator.io.avatar import default_avatar, load_humanoid
+    from stickanimator.io.bvh import read_bvh
+    from tests.io.rendered_figures import clip_sticks, render_clip
+
+    avatar, mapping = load_humanoid(default_avatar())
+    motion = read_bvh(assets / "bvh" / "01_01.bvh")
+    start = motion.frame_count // 3
+    rendered = render_clip(avatar, mapping, clip_sticks(motion, np.arange(start, start + 24, 4)))
+    landmarks = pose_detect.landmarks_of_frames(list(rendered.rgb), 30.0)
+    assert landmarks.found.all()
+    ids = [11, 12, 13, 14, 15, 16, 23, 24, 25, 26, 27, 28]
+    err = np.linalg.norm(landmarks.image[:, ids] - rendered.pixels[:, ids], axis=2)
+    assert np.median(err) < 12  # pixels of 640x480; a left-right swap is 40-60
+    yaws = [key.yaw_deg for key in trace_clip(landmarks).frames[1:] if key is not None]
+    assert len(yaws) == 5 and np.all(np.abs(yaws) < 45)
+
+
 def test_import_video_writes_keys_for_a_real_clip(tmp_path):
     out = tmp_path / "squats.stick"
     run = subprocess.run(
