@@ -23,6 +23,8 @@ Yaw is in degrees: 0 faces the viewer (+z), +90 faces the screen's right (+x), -
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 FRONT, RIGHT, BACK, LEFT = 0.0, 90.0, 180.0, -90.0
@@ -56,71 +58,49 @@ ARM_SPREAD = 0.65
 #: too; less is a glance, which turns the head only (the head's turn adds to the body's, so
 #: eyes pushed fully round a three-quarter body look about in profile).
 EYES_TURN_BODY = 0.9
+#: A run of keys between two profile keys facing the same side stays in profile (its keys take
+#: the profile keys' facing) when its limbs' sides say less than this on average (a twentieth
+#: of the limbs' length apart: next to nothing). Chosen on subjects 01 and 02: 0.1 and more
+#: held real turns to the viewer and back in profile.
+HELD_SPREAD = 0.05
 #: Weights of a knee's and an elbow's bend: knees bend one way only, elbows are freer.
 KNEE_WEIGHT, ELBOW_WEIGHT = 1.0, 0.5
 
 
-def bend_areas(limbs: np.ndarray, pair: np.ndarray | None = None) -> np.ndarray:
-    """(K, 4) each limb's signed bend at its middle joint, from limbs (K, 4, 5, 2): the cross
-    product of root→middle and middle→end over the square of half the limb's full length (the
-    90th percentile over the keys of its pair's drawn length). 1 is a right-angle bend of a
-    limb drawn at full length; a bend whose outer bone points at the viewer (short on screen)
-    counts little, as it should: seen from the front a bend foreshortens. The middle joint is
-    the interior point furthest from the root-to-end chord. 0 where a limb is undrawn.
-    `pair`: the full lengths (4,) if known (`_limb_lengths`)."""
+class Features(NamedTuple):
+    """Per-key quantities of the drawing that depend on that key alone (so an edit of one key
+    recomputes only its row, `FacingTrack`), from limbs (K, 4, 5, 2): `drawn` (K, 4) each
+    limb's drawn length; `cross` (K, 4) its signed bend at its middle joint, the cross product
+    of root→middle and middle→end (the middle joint is the interior point furthest from the
+    root-to-end chord); `reach` (K, 4) the mean x of its points after the root, from the
+    root. NaN where a limb is undrawn."""
+
+    drawn: np.ndarray
+    cross: np.ndarray
+    reach: np.ndarray
+
+
+def features(limbs: np.ndarray) -> Features:
+    """`Features` of limbs (K, 4, 5, 2)."""
     limbs = np.asarray(limbs, dtype=float)
-    root, end = limbs[:, :, 0], limbs[:, :, -1]
-    chord = end - root
-    rel = limbs[:, :, 1:-1] - root[:, :, None]
+    root = limbs[:, :, 0]
+    seg = limbs[:, :, 1:] - limbs[:, :, :-1]
+    drawn = np.sqrt(seg[..., 0] ** 2 + seg[..., 1] ** 2).sum(axis=-1)
+    chord = limbs[:, :, -1] - root
+    rel = limbs[:, :, 1:-1] - root[:, :, None]  # (K, 4, 3, 2)
     off = np.abs(rel[..., 0] * chord[..., None, 1] - rel[..., 1] * chord[..., None, 0])
-    mid_index = np.argmax(np.nan_to_num(off, nan=-1.0), axis=-1)
-    mid = np.take_along_axis(limbs[:, :, 1:-1], mid_index[..., None, None], axis=2)[:, :, 0]
-    a, b = mid - root, end - mid
+    off[np.isnan(off)] = -1.0
+    k, n = np.indices(off.shape[:2])
+    a = rel[k, n, off.argmax(axis=-1)]  # root -> middle joint
+    b = chord - a
     cross = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-    pair = _limb_lengths(limbs) if pair is None else pair
-    with np.errstate(invalid="ignore", divide="ignore"):
-        areas = cross / (pair / 2) ** 2
-    return np.where(np.isfinite(areas), areas, 0.0)
+    reach = rel[..., 0].sum(axis=-1) + chord[..., 0]
+    return Features(drawn, cross, reach / (limbs.shape[2] - 1))
 
 
-def sideways_evidence(parts: np.ndarray, pair: np.ndarray | None = None) -> np.ndarray:
-    """(K,) how strongly each key's bends say the figure faces the screen's right (> 0) or
-    left (< 0), from parts (K, 5, 5, 2) in canvas units (+y up). A knee bent forward turns the
-    shank clockwise from the thigh when the figure faces right; an elbow bent the natural way
-    turns the forearm anticlockwise from the upper arm. `pair` as for `bend_areas`."""
-    areas = bend_areas(np.asarray(parts, dtype=float)[:, 1:], pair)  # (K, 4): arms then legs
-    weights = np.array([ELBOW_WEIGHT, ELBOW_WEIGHT, -KNEE_WEIGHT, -KNEE_WEIGHT])
-    return (areas * weights).sum(axis=-1)
-
-
-def in_plane_evidence(parts: np.ndarray) -> np.ndarray:
-    """(K,) `sideways_evidence` with each limb's bend weighted by the square of its drawn
-    share of its full length (`_limb_lengths`). A profile figure's knees and elbows bend in
-    the picture plane, so its bent limbs are drawn at full length; a figure turned only part
-    way shows a deep bend as strongly, but with the thigh or the upper arm pointing at the
-    viewer, short on screen."""
-    limbs = np.asarray(parts, dtype=float)[:, 1:]
-    if len(limbs) == 0:
-        return np.zeros(0)
-    drawn = np.linalg.norm(np.diff(limbs, axis=2), axis=-1).sum(axis=-1)  # (K, 4)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        share = np.nan_to_num(np.clip(drawn / _limb_lengths(limbs), 0.0, 1.0), nan=0.0)
-    weights = np.array([ELBOW_WEIGHT, ELBOW_WEIGHT, -KNEE_WEIGHT, -KNEE_WEIGHT])
-    return (bend_areas(limbs) * weights * share**2).sum(axis=-1)
-
-
-def side_votes(parts: np.ndarray) -> np.ndarray:
-    """(K,) in -2..2: +1 for each pair (arms, legs) whose left limb lies on the screen's right
-    of its right limb (its points after the root, on average), -1 for each on the left.
-    Undrawn limbs do not vote. A figure facing the viewer has its left limbs at larger x."""
-    x = np.asarray(parts, dtype=float)[:, 1:, 1:, 0].mean(axis=-1)  # (K, 4 limbs)
-    return np.nan_to_num(np.sign(x[:, [0, 2]] - x[:, [1, 3]])).sum(axis=-1)
-
-
-def _limb_lengths(limbs: np.ndarray) -> np.ndarray:
-    """(4,) each limb's full length as drawn over the keys (the 90th percentile of its pair's
-    drawn lengths; NaN for a pair never drawn), from limbs (K, 4, 5, 2)."""
-    drawn = np.linalg.norm(np.diff(limbs, axis=2), axis=-1).sum(axis=-1)  # (K, 4)
+def _full_lengths(drawn: np.ndarray) -> np.ndarray:
+    """(4,) each limb's full length from the drawn lengths (K, 4) over the keys: the 90th
+    percentile of its pair's (NaN for a pair never drawn)."""
     if len(drawn) and np.isfinite(drawn).all():
         # the usual case, asked on every edit: np.percentile's linear rule, without its cost
         ordered = np.sort(drawn, axis=0)
@@ -136,19 +116,66 @@ def _limb_lengths(limbs: np.ndarray) -> np.ndarray:
     return np.fmax(full[[0, 0, 2, 2]], full[[1, 1, 3, 3]])
 
 
+def _limb_lengths(limbs: np.ndarray) -> np.ndarray:
+    """(4,) each limb's full length as drawn over the keys (`_full_lengths`), from limbs
+    (K, 4, 5, 2)."""
+    limbs = np.asarray(limbs, dtype=float)
+    drawn = np.linalg.norm(np.diff(limbs, axis=2), axis=-1).sum(axis=-1)  # (K, 4)
+    return _full_lengths(drawn)
+
+
+def _finite(a: np.ndarray) -> np.ndarray:
+    return np.where(np.isfinite(a), a, 0.0)
+
+
+_BEND_WEIGHTS = np.array([ELBOW_WEIGHT, ELBOW_WEIGHT, -KNEE_WEIGHT, -KNEE_WEIGHT])
+
+
+def bend_areas(limbs: np.ndarray, pair: np.ndarray | None = None) -> np.ndarray:
+    """(K, 4) each limb's signed bend at its middle joint, from limbs (K, 4, 5, 2): the cross
+    product of root→middle and middle→end (`Features`) over the square of half the limb's
+    full length (the 90th percentile over the keys of its pair's drawn length). 1 is a
+    right-angle bend of a limb drawn at full length; a bend whose outer bone points at the
+    viewer (short on screen) counts little, as it should: seen from the front a bend
+    foreshortens. 0 where a limb is undrawn. `pair`: the full lengths (4,) if known."""
+    f = features(limbs)
+    pair = _full_lengths(f.drawn) if pair is None else pair
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return _finite(f.cross / (pair / 2) ** 2)
+
+
+def sideways_evidence(parts: np.ndarray, pair: np.ndarray | None = None) -> np.ndarray:
+    """(K,) how strongly each key's bends say the figure faces the screen's right (> 0) or
+    left (< 0), from parts (K, 5, 5, 2) in canvas units (+y up). A knee bent forward turns the
+    shank clockwise from the thigh when the figure faces right; an elbow bent the natural way
+    turns the forearm anticlockwise from the upper arm. `pair` as for `bend_areas`."""
+    return _reading(np.asarray(parts, dtype=float), None, pair=pair).side
+
+
+def in_plane_evidence(parts: np.ndarray) -> np.ndarray:
+    """(K,) `sideways_evidence` with each limb's bend weighted by the square of its drawn
+    share of its full length. A profile figure's knees and elbows bend in the picture plane,
+    so its bent limbs are drawn at full length; a figure turned only part way shows a deep
+    bend as strongly, but with the thigh or the upper arm pointing at the viewer, short on
+    screen."""
+    return _reading(np.asarray(parts, dtype=float), None).in_plane
+
+
+def side_votes(parts: np.ndarray) -> np.ndarray:
+    """(K,) in -2..2: +1 for each pair (arms, legs) whose left limb lies on the screen's right
+    of its right limb (its points after the root, on average), -1 for each on the left.
+    Undrawn limbs do not vote. A figure facing the viewer has its left limbs at larger x."""
+    x = np.asarray(parts, dtype=float)[:, 1:, 1:, 0].mean(axis=-1)  # (K, 4 limbs)
+    return np.nan_to_num(np.sign(x[:, [0, 2]] - x[:, [1, 3]])).sum(axis=-1)
+
+
 def side_spread(parts: np.ndarray, pair: np.ndarray | None = None) -> np.ndarray:
     """How far each key's left limbs lie on the screen's right of its right limbs, from parts
     (K, 5, 5, 2): (K, 2) for the arms and the legs, the difference of the limbs' points after
     the root (on average, from the root) over the pair's full length; 0 where a limb is
     undrawn. > 0 says the figure faces the viewer, < 0 that it turns its back. `pair` as for
     `bend_areas`."""
-    limbs = np.asarray(parts, dtype=float)[:, 1:]
-    if len(limbs) == 0:
-        return np.zeros((0, 2))
-    x = limbs[:, :, 1:, 0].mean(axis=-1) - limbs[:, :, 0, 0]  # (K, 4)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        rel = x / (_limb_lengths(limbs) if pair is None else pair)
-    return np.nan_to_num(rel[:, [0, 2]] - rel[:, [1, 3]], nan=0.0, posinf=0.0, neginf=0.0)
+    return _reading(np.asarray(parts, dtype=float), None, pair=pair).spread
 
 
 def front_evidence(
@@ -158,42 +185,131 @@ def front_evidence(
     (< 0): the arms' spread plus the legs' beyond the hips' width (`side_spread`,
     LEG_SPREAD); and (K,) bool, the keys decisive on their own (both pairs spread wider than
     the body, ARM_SPREAD and LEG_SPREAD, the same way round). `pair` as for `bend_areas`."""
-    spread = side_spread(parts, pair)
+    r = _reading(np.asarray(parts, dtype=float), None, pair=pair)
+    return r.evidence, r.decisive
+
+
+class Reading(NamedTuple):
+    """What the drawings of an animation's keys say about its facing, key by key (K,):
+    `side` the bends' sideways evidence, `in_plane` the same for bends drawn at full length,
+    `spread` (K, 2) the arms' and legs' sides, `evidence` the sides' say (front > 0),
+    `decisive` keys whose sides decide alone, `profile` keys the bends turn sideways,
+    `breaks` keys that bound a run (set by the user, or seen in profile), `back` turned away,
+    `said` whether anything in the key's run says front or back, `held` keys in a run
+    between two profile keys on the same side whose sides say too little to have turned."""
+
+    side: np.ndarray
+    in_plane: np.ndarray
+    spread: np.ndarray
+    evidence: np.ndarray
+    decisive: np.ndarray
+    profile: np.ndarray
+    breaks: np.ndarray
+    back: np.ndarray
+    said: np.ndarray
+    held: np.ndarray
+
+
+def _reading(
+    parts: np.ndarray,
+    explicit: np.ndarray | None,
+    feats: Features | None = None,
+    pair: np.ndarray | None = None,
+    profile: np.ndarray | None = None,
+) -> Reading:
+    """The `Reading` of parts (K, 5, 5, 2) with the user's yaw `explicit` (K,) (NaN where not
+    set); `feats` the keys' `Features` if known; `profile` (K,) bool to override which keys
+    the bends turn sideways."""
+    k = len(parts)
+    f = features(parts[:, 1:]) if feats is None else feats
+    pair = _full_lengths(f.drawn) if pair is None else pair
+    with np.errstate(invalid="ignore", divide="ignore"):
+        areas = _finite(f.cross / (pair / 2) ** 2) * _BEND_WEIGHTS
+        share = _finite(np.clip(f.drawn / pair, 0.0, 1.0))
+        rel = _finite(f.reach / pair)
+    side = areas.sum(axis=-1)
+    in_plane = (areas * share**2).sum(axis=-1)
+    spread = rel[:, [0, 2]] - rel[:, [1, 3]]
     arms, legs = spread[:, 0], spread[:, 1]
-    beyond = np.sign(legs) * np.maximum(np.abs(legs) - LEG_SPREAD, 0.0)
+    evidence = arms + np.sign(legs) * np.maximum(np.abs(legs) - LEG_SPREAD, 0.0)
     decisive = (np.abs(arms) > ARM_SPREAD) & (np.abs(legs) > LEG_SPREAD) & (arms * legs > 0)
-    return arms + beyond, decisive
+    if profile is None:
+        profile = np.abs(side) >= PROFILE_EVIDENCE
+    own = np.full(k, np.nan) if explicit is None else np.asarray(explicit, dtype=float)
+    set_ = np.isfinite(own)
+    flat = profile & (np.abs(in_plane) >= PROFILE_EVIDENCE)
+    breaks = set_ | flat
+    # turned toward a side, the limbs' order on screen is their reach forward and back
+    # (by the sine of the yaw) as much as their spread across the body (by its cosine): the
+    # sides count less the more the bends say the figure is turned, and not at all once the
+    # bends read it as turned sideways (PROFILE_EVIDENCE, about 45 degrees)
+    weighed = evidence * np.maximum(1.0 - (side / PROFILE_EVIDENCE) ** 2, 0.0)
+    run = np.cumsum(breaks)  # keys between two breaks share a run number
+    inner = ~breaks
+    pooled = np.bincount(run[inner], weighed[inner], minlength=k + 1)[run]
+    # a run of turned keys only goes by their sides, weak as they are
+    bare = np.bincount(run[inner], evidence[inner], minlength=k + 1)[run]
+    pooled = np.where(pooled != 0.0, pooled, bare)
+    back = np.where(breaks | decisive, evidence < 0, pooled < 0)
+    back = np.where(set_, np.abs(wrap_degrees(np.nan_to_num(own))) > 90.0, back)
+    said_run = np.bincount(run[inner], (evidence != 0.0)[inner], minlength=k + 1)[run] > 0
+    said = np.where(breaks, evidence != 0.0, said_run)
+    count = np.bincount(run[inner], minlength=k + 1)[run]
+    held = _held(breaks, flat, side, run, pooled / np.maximum(count, 1), inner)
+    return Reading(side, in_plane, spread, evidence, decisive, profile, breaks, back, said, held)
+
+
+def _held(
+    breaks: np.ndarray,
+    flat: np.ndarray,
+    side: np.ndarray,
+    run: np.ndarray,
+    pooled: np.ndarray,
+    inner: np.ndarray,
+) -> np.ndarray:
+    """(K,) bool: keys of a run bounded on both sides by profile keys facing the same way
+    whose sides say next to nothing (`pooled`, the run's mean, under HELD_SPREAD): a figure
+    seen in profile before and after stayed in profile, unless its limbs say it turned."""
+    k = len(breaks)
+    at = np.nonzero(breaks)[0]
+    if at.size < 2:
+        return np.zeros(k, bool)
+    sign = np.where(flat, np.sign(side), 0.0)
+    before_at = np.searchsorted(at, np.arange(k), side="right") - 1  # last break <= key
+    before = at[np.clip(before_at, 0, at.size - 1)]
+    after = at[np.clip(before_at + 1, 0, at.size - 1)]
+    bounded = (before_at >= 0) & (before_at + 1 < at.size) & inner
+    same = (sign[before] != 0) & (sign[before] == sign[after])
+    return bounded & same & (np.abs(pooled) < HELD_SPREAD)
 
 
 def turned_back(
-    parts: np.ndarray, explicit: np.ndarray | None = None, profile: np.ndarray | None = None
+    parts: np.ndarray,
+    explicit: np.ndarray | None = None,
+    profile: np.ndarray | None = None,
+    feats: Features | None = None,
 ) -> np.ndarray:
     """(K,) bool: where each key, in key order, turns its back. A key the user set (`explicit`
-    (K,) yaw, NaN where not) is as set; a key turned sideways (`profile` (K,) bool, by
-    default the bends' say, `sideways_evidence`: profile or three-quarter) or one whose limbs
-    are decisive (`front_evidence`) goes by its own limbs; every other key by the sum of the
-    evidence over its run, the keys between two set or sideways keys: a figure cannot turn
-    from front to back without passing through profile, and pooled over a run, a few keys
-    with arms crossed or legs near the midline no longer turn it round."""
+    (K,) yaw, NaN where not) is as set; a key seen in profile (the bends lying in the picture
+    plane, `sideways_evidence` and `in_plane_evidence`; `profile` (K,) bool overrides which
+    keys the bends turn sideways) or one whose limbs are decisive (`front_evidence`) goes by
+    its own limbs; every other key by the sum of the evidence over its run, the keys between
+    two set or profile keys: a figure cannot turn from front to back without passing through
+    profile, and pooled over a run, a few keys with arms crossed or legs near the midline no
+    longer turn it round. In the pool, a key turned sideways (three-quarter) counts less, the
+    more its bends say it is turned: its limbs' order on screen is then mostly their reach
+    forward and back. `feats`: the keys' `Features` if known."""
     parts = np.asarray(parts, dtype=float)
-    k = len(parts)
-    if k == 0:
+    if len(parts) == 0:
         return np.zeros(0, bool)
-    pair = _limb_lengths(parts[:, 1:])
-    evidence, decisive = front_evidence(parts, pair)
-    if profile is None:
-        profile = np.abs(sideways_evidence(parts, pair)) >= PROFILE_EVIDENCE
-    own = np.full(k, np.nan) if explicit is None else np.asarray(explicit, dtype=float)
-    set_ = np.isfinite(own)
-    breaks = set_ | profile
-    run = np.cumsum(breaks)  # keys between two breaks share a run number
-    pooled = np.bincount(run[~breaks], evidence[~breaks], minlength=k + 1)[run]
-    back = np.where(breaks | decisive, evidence < 0, pooled < 0)
-    return np.where(set_, np.abs(wrap_degrees(np.nan_to_num(own))) > 90.0, back)
+    return _reading(parts, explicit, feats, profile=profile).back
 
 
 def guess_facing(
-    parts: np.ndarray, eyes: np.ndarray | None = None, explicit: np.ndarray | None = None
+    parts: np.ndarray,
+    eyes: np.ndarray | None = None,
+    explicit: np.ndarray | None = None,
+    feats: Features | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The facing of each key, in key order, from the drawings: yaw (K,) in degrees and
     confidence (K,) in [0, 1] (0: nothing in the drawing says anything, the answer is front
@@ -204,27 +320,24 @@ def guess_facing(
     Turned sideways when the bends agree on a side (`sideways_evidence`): profile when the
     bent limbs are drawn at full length (`in_plane_evidence`), else three-quarter; otherwise
     the eyes; otherwise front or back, by the limbs' sides pooled over the run of keys
-    (`turned_back`)."""
+    (`turned_back`). A run between two profile keys facing the same side whose sides say
+    little is unsure (it takes the profile keys' facing, `facing_over_keys`).
+    `feats`: the keys' `Features` if known."""
     parts = np.asarray(parts, dtype=float)
     k = len(parts)
+    if k == 0:
+        return np.zeros(0), np.zeros(0)
     ex = np.zeros(k) if eyes is None else np.asarray(eyes, dtype=float).reshape(k, 2)[:, 0]
-    side = sideways_evidence(parts)
-    profile = np.abs(side) >= PROFILE_EVIDENCE
-    evidence, _ = front_evidence(parts)
-    back = turned_back(parts, explicit, profile)
+    r = _reading(parts, explicit, feats)
+    back, side, profile = r.back, r.side, r.profile
     yaw = np.where(back, BACK, FRONT)
-    said = evidence != 0.0
-    if k:  # a run's keys share its evidence: one key that says something speaks for all
-        breaks = profile | (np.zeros(k, bool) if explicit is None else np.isfinite(explicit))
-        run = np.cumsum(breaks)
-        said = np.where(breaks, said, np.bincount(run, said, minlength=k + 1)[run] > 0)
-    confidence = np.where(said, SIDES_CONFIDENCE, 0.0)
+    confidence = np.where(r.said & ~r.held, SIDES_CONFIDENCE, 0.0)
     eyes_side = np.abs(ex) >= EYES_TURN_BODY
     yaw = np.where(eyes_side, np.sign(ex) * np.where(back, 135.0, 45.0), yaw)
     confidence = np.where(eyes_side, np.abs(ex), confidence)
     # sideways; in profile where the bends lie in the picture plane, else a three-quarter way
     # (toward the viewer or away, as the limbs' sides say)
-    in_plane = np.abs(in_plane_evidence(parts)) >= PROFILE_EVIDENCE
+    in_plane = np.abs(r.in_plane) >= PROFILE_EVIDENCE
     turned = np.sign(side) * np.where(in_plane, RIGHT, np.where(back, 135.0, 45.0))
     yaw = np.where(profile, turned, yaw)
     confidence = np.where(profile, np.clip(np.abs(side), 0.0, 1.0), confidence)
