@@ -206,7 +206,7 @@ class Evaluator:
         self._keys = dict(keys)
         self._key_arrays = None
         old_turns = self._facings.known_turns()
-        self._facings.clear()
+        self._facings.clear(changed_frames)  # keeps the untouched keys' features
         if changed_frames is None:
             self._incomplete = {f for f, p in self._keys.items() if not p.is_complete}
         else:  # only the named keys can have changed: keep the rest of the bookkeeping

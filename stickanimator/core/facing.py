@@ -23,6 +23,7 @@ Yaw is in degrees: 0 faces the viewer (+z), +90 faces the screen's right (+x), -
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from typing import NamedTuple
 
 import numpy as np
@@ -90,8 +91,7 @@ def features(limbs: np.ndarray) -> Features:
     rel = limbs[:, :, 1:-1] - root[:, :, None]  # (K, 4, 3, 2)
     off = np.abs(rel[..., 0] * chord[..., None, 1] - rel[..., 1] * chord[..., None, 0])
     off[np.isnan(off)] = -1.0
-    k, n = np.indices(off.shape[:2])
-    a = rel[k, n, off.argmax(axis=-1)]  # root -> middle joint
+    a = np.take_along_axis(rel, off.argmax(axis=-1)[..., None, None], axis=2)[:, :, 0]
     b = chord - a
     cross = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
     reach = rel[..., 0].sum(axis=-1) + chord[..., 0]
@@ -216,10 +216,12 @@ def _reading(
     feats: Features | None = None,
     pair: np.ndarray | None = None,
     profile: np.ndarray | None = None,
+    turns_only: bool = False,
 ) -> Reading:
     """The `Reading` of parts (K, 5, 5, 2) with the user's yaw `explicit` (K,) (NaN where not
     set); `feats` the keys' `Features` if known; `profile` (K,) bool to override which keys
-    the bends turn sideways."""
+    the bends turn sideways; `turns_only`: leave out `said` and `held` (empty), asked on
+    every edit."""
     k = len(parts)
     f = features(parts[:, 1:]) if feats is None else feats
     pair = _full_lengths(f.drawn) if pair is None else pair
@@ -251,7 +253,13 @@ def _reading(
     bare = np.bincount(run[inner], evidence[inner], minlength=k + 1)[run]
     pooled = np.where(pooled != 0.0, pooled, bare)
     back = np.where(breaks | decisive, evidence < 0, pooled < 0)
-    back = np.where(set_, np.abs(wrap_degrees(np.nan_to_num(own))) > 90.0, back)
+    if set_.any():
+        back = np.where(set_, np.abs(wrap_degrees(np.where(set_, own, 0.0))) > 90.0, back)
+    if turns_only:
+        empty = np.zeros(0, bool)
+        return Reading(
+            side, in_plane, spread, evidence, decisive, profile, breaks, back, empty, empty
+        )
     said_run = np.bincount(run[inner], (evidence != 0.0)[inner], minlength=k + 1)[run] > 0
     said = np.where(breaks, evidence != 0.0, said_run)
     count = np.bincount(run[inner], minlength=k + 1)[run]
@@ -302,7 +310,7 @@ def turned_back(
     parts = np.asarray(parts, dtype=float)
     if len(parts) == 0:
         return np.zeros(0, bool)
-    return _reading(parts, explicit, feats, profile=profile).back
+    return _reading(parts, explicit, feats, profile=profile, turns_only=True).back
 
 
 def guess_facing(
@@ -375,14 +383,17 @@ def yaw_between(a: np.ndarray, b: np.ndarray, t: np.ndarray) -> np.ndarray:
 
 
 def key_facings(
-    parts: np.ndarray, eyes: np.ndarray | None, explicit: np.ndarray | None
+    parts: np.ndarray,
+    eyes: np.ndarray | None,
+    explicit: np.ndarray | None,
+    feats: Features | None = None,
 ) -> np.ndarray:
     """(K,) each key's yaw in degrees: the user's where set (`explicit` (K,), NaN where not),
     else the guess from the drawing (`guess_facing`), with keys the guess is unsure of taking
     the nearest key's that is sure, a key the user set counting as sure."""
     parts = np.asarray(parts, dtype=float)
     k = len(parts)
-    yaw, confidence = guess_facing(parts, eyes, explicit)
+    yaw, confidence = guess_facing(parts, eyes, explicit, feats)
     if explicit is not None:
         set_ = np.isfinite(np.asarray(explicit, dtype=float))
         yaw = np.where(set_, explicit, yaw)
@@ -414,27 +425,66 @@ def facing_at_frames(key_frames: np.ndarray, key_yaw: np.ndarray, frames: np.nda
 class FacingTrack:
     """An animation's facing, per key and per frame, cached until the keys change (the
     evaluator keeps one and clears it on every key change: a guess reads the keys either side,
-    and for a hundred keys it costs less than a millisecond to redo whole). `ka` is the
-    evaluator's `interpolate.KeyArrays` of every key."""
+    so it is redone over every key, but each key's `Features`, the costly part, are kept for
+    the keys an edit did not touch). `ka` is the evaluator's `interpolate.KeyArrays` of every
+    key."""
 
     def __init__(self) -> None:
         self._frames: np.ndarray | None = None
         self._turns: dict[int, int] | None = None
+        self._feats: Features | None = None
+        self._feat_frames: np.ndarray | None = None
+        self._stale: set[int] = set()
 
-    def clear(self) -> None:
+    def clear(self, changed: Iterable[int] | None = None) -> None:
+        """Forget everything derived from the keys; with `changed` (the frames of the keys
+        edited, added or removed), keep the other keys' `Features`."""
         self._frames = None
         self._turns = None
+        if changed is None:
+            self._feats = None
+        else:
+            self._stale.update(int(f) for f in changed)
 
     def copy(self) -> FacingTrack:
         other = FacingTrack()
         other._frames = None if self._frames is None else self._frames.copy()
         other._turns = None if self._turns is None else dict(self._turns)
+        if self._feats is not None:
+            other._feats = Features(*(a.copy() for a in self._feats))
+            other._feat_frames = self._feat_frames
+        other._stale = set(self._stale)
         return other
 
-    @staticmethod
-    def key_yaw(ka) -> np.ndarray:
+    def features(self, ka) -> Features:
+        """The keys' `Features`, in key order: only the stale keys' recomputed when the same
+        keys are there as when they were last computed."""
+        frames = np.asarray(ka.frames)
+        old, stale = self._feats, self._stale
+        self._stale = set()
+        if (
+            old is None
+            or self._feat_frames is None
+            or len(self._feat_frames) != len(frames)
+            or not np.array_equal(self._feat_frames, frames)
+        ):
+            self._feats = features(np.asarray(ka.parts, dtype=float)[:, 1:])
+        elif stale:
+            wanted = np.array(sorted(stale))
+            at = np.minimum(np.searchsorted(frames, wanted), len(frames) - 1)
+            at = at[frames[at] == wanted]  # frames removed since are gone
+            fresh = features(np.asarray(ka.parts, dtype=float)[at, 1:])
+            feats = Features(*(a.copy() for a in old))
+            for whole, part in zip(feats, fresh, strict=True):
+                whole[at] = part
+            self._feats = feats
+        self._feat_frames = frames
+        assert self._feats is not None
+        return self._feats
+
+    def key_yaw(self, ka) -> np.ndarray:
         """(K,) each key's yaw, in key order: set by the user or guessed (`key_facings`)."""
-        return key_facings(ka.parts, ka.eyes, ka.facing)
+        return key_facings(ka.parts, ka.eyes, ka.facing, self.features(ka))
 
     def frames(self, ka, frame_count: int) -> np.ndarray:
         """(F,) the yaw at every frame (`facing_at_frames`)."""
@@ -455,8 +505,12 @@ class FacingTrack:
         limbs' sides pooled over its run of keys (`turned_back`), so a key's turn can change
         with an edit of another key of its run (`moved`)."""
         if self._turns is None:
-            turn = np.where(turned_back(ka.parts, ka.facing), -1, 1) if len(ka.frames) else ()
-            self._turns = {int(f): int(t) for f, t in zip(ka.frames, turn, strict=True)}
+            if len(ka.frames):
+                back = turned_back(ka.parts, ka.facing, feats=self.features(ka))
+                turn = np.where(back, -1, 1).tolist()
+            else:
+                turn = []
+            self._turns = dict(zip(np.asarray(ka.frames).tolist(), turn, strict=True))
         return self._turns
 
     def moved(self, old: dict[int, int] | None, ka, changed: list[int]) -> bool:
