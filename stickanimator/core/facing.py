@@ -329,7 +329,8 @@ def guess_facing(
     bent limbs are drawn at full length (`in_plane_evidence`), else three-quarter; otherwise
     the eyes; otherwise front or back, by the limbs' sides pooled over the run of keys
     (`turned_back`). A run between two profile keys facing the same side whose sides say
-    little is unsure (it takes the profile keys' facing, `facing_over_keys`).
+    little is unsure (it takes the profile keys' facing, `facing_over_keys`); a profile key
+    between two keys facing the viewer (or both away) is three-quarter.
     `feats`: the keys' `Features` if known."""
     parts = np.asarray(parts, dtype=float)
     k = len(parts)
@@ -349,6 +350,19 @@ def guess_facing(
     turned = np.sign(side) * np.where(in_plane, RIGHT, np.where(back, 135.0, 45.0))
     yaw = np.where(profile, turned, yaw)
     confidence = np.where(profile, np.clip(np.abs(side), 0.0, 1.0), confidence)
+    # a key seen in profile between two keys facing the viewer (or both turned away) turned
+    # part way and back: in a second, from the front, a person more likely turns a
+    # three-quarter way than all the way to profile and back (a punch's twist, a step)
+    if k >= 3:
+        frontal = ~profile & ~eyes_side & (confidence >= 0.3)
+        if explicit is not None:
+            frontal &= ~np.isfinite(np.asarray(explicit, dtype=float))
+        flat = profile & in_plane
+        between = np.zeros(k, bool)
+        between[1:-1] = flat[1:-1] & frontal[:-2] & frontal[2:] & (back[:-2] == back[2:])
+        back_n = np.zeros(k, bool)
+        back_n[1:-1] = back[:-2]
+        yaw = np.where(between, np.sign(side) * np.where(back_n, 135.0, 45.0), yaw)
     return yaw, confidence
 
 
