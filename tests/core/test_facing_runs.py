@@ -1,0 +1,119 @@
+"""The facing guess over a sequence of keys: what a turned key's limbs say, how far a figure can
+turn between keys, and the per-key cache an edit keeps."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from stickanimator.core import facing
+from stickanimator.core.facing import BACK, FRONT, RIGHT, FacingTrack, key_facings, turned_back
+
+from . import test_facing as base
+
+#: Knees bent deep with the thighs pointing at the viewer (short on screen): turned part way
+#: toward the screen's right (`test_facing`'s seat).
+SEAT_LEGS = [[base.HIP, (30, -10), (22, -60)], [base.HIP, (28, -12), (20, -62)]]
+
+
+def punch_key() -> np.ndarray:
+    """A fighter turned a three-quarter way toward the screen's right, the right fist thrown
+    forward at shoulder height, the left held by the chest: turned part way, the fist's reach
+    forward puts the right arm on the screen's right of the left one, as if crossed."""
+    arms = [[base.SHOULDER, (-4, 40), (-2, 12)], [base.SHOULDER, (30, 72), (62, 72)]]
+    return base._parts(base.TORSO, arms, SEAT_LEGS)
+
+
+def test_arms_crossed_by_their_reach_in_a_three_quarter_key_do_not_turn_the_back():
+    """Keys facing the viewer, a punch seen three-quarter, two keys guarding with the arms a
+    little across the body, a second punch: no key in profile, so the figure cannot have
+    turned round, and a turned key's arms say little about front or back."""
+    hang = base.traced_front_key(legs_cross=8.0, arms_out=10.0)
+    guard = base.traced_front_key(legs_cross=8.0, arms_out=-3.0)
+    keys = np.stack([hang, hang, punch_key(), guard, guard, punch_key(), hang, hang])
+    assert key_facings(keys, None, None).tolist() == [0, 0, 45, 0, 0, 45, 0, 0]
+    assert not turned_back(keys).any()
+    behind = keys.copy()
+    behind[..., 0] *= -1  # the same seen from behind (names kept)
+    assert key_facings(behind, None, None).tolist() == [180, 180, -135, 180, 180, -135, 180, 180]
+    assert turned_back(behind).all()
+
+
+def test_keys_saying_nothing_between_two_profile_keys_on_the_same_side_stay_in_profile():
+    """A profile walk's straight-legged key, its arms a hair apart: a figure seen from the
+    side before and after did not turn to face the viewer in between."""
+    straight = base.traced_front_key(legs_cross=0.0, arms_out=1.0)
+    keys = np.stack([base.profile_walk_key(1, 25), straight, base.profile_walk_key(1, -25)])
+    assert key_facings(keys, None, None).tolist() == [RIGHT, RIGHT, RIGHT]
+    # arms clearly apart say it turned to the viewer (a run of keys facing the viewer)
+    apart = base.traced_front_key(legs_cross=0.0, arms_out=12.0)
+    keys[1] = apart
+    assert key_facings(keys, None, None).tolist() == [RIGHT, FRONT, RIGHT]
+
+
+def test_a_profile_key_between_two_keys_facing_the_viewer_turns_only_three_quarter():
+    front = base.front_key()
+    keys = np.stack([front, front, base.profile_walk_key(1, 25), front, front])
+    assert key_facings(keys, None, None).tolist() == [FRONT, FRONT, 45.0, FRONT, FRONT]
+    swapped = front[[0, 2, 1, 4, 3]]  # both pairs swapped: turned away
+    keys = np.stack([swapped, swapped, base.profile_walk_key(1, 25), swapped, swapped])
+    assert key_facings(keys, None, None).tolist() == [BACK, BACK, 135.0, BACK, BACK]
+    # between the viewer and the back it passes through profile
+    keys = np.stack([front, front, base.profile_walk_key(1, 25), swapped, swapped])
+    assert key_facings(keys, None, None).tolist() == [FRONT, FRONT, RIGHT, BACK, BACK]
+    # and a profile walk stays in profile
+    walk = np.stack([base.profile_walk_key(1, s) for s in (25, -25, 25, -25)])
+    assert key_facings(walk, None, None).tolist() == [RIGHT] * 4
+
+
+class _Keys:
+    """The parts of `interpolate.KeyArrays` a FacingTrack reads."""
+
+    def __init__(self, frames, parts, facing=None):
+        self.frames = np.asarray(frames)
+        self.parts = np.asarray(parts, dtype=float)
+        self.eyes = np.zeros((len(self.frames), 2))
+        self.facing = np.full(len(self.frames), np.nan) if facing is None else facing
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_a_track_after_an_edit_recomputes_only_the_edited_keys_and_matches_a_fresh_one(
+    seed, monkeypatch
+):
+    from .figures import random_figure
+
+    rng = np.random.default_rng(seed)
+    frames = np.arange(0, 300, 15)
+    parts = np.stack([random_figure(rng).parts for _ in frames])
+    track = FacingTrack()
+    track.turns(_Keys(frames, parts))
+    track.key_yaw(_Keys(frames, parts))
+    sizes: list[int] = []
+    real = facing.features
+    monkeypatch.setattr(facing, "features", lambda limbs: sizes.append(len(limbs)) or real(limbs))
+    for _ in range(6):
+        edited = int(rng.integers(len(frames)))
+        parts = parts.copy()
+        parts[edited] = random_figure(rng).parts  # a whole new drawing at one key
+        if rng.random() < 0.3:
+            parts[edited] = parts[edited][[0, 2, 1, 4, 3]]  # and turned round
+        ka = _Keys(frames, parts)
+        track.clear([int(frames[edited])])
+        sizes.clear()
+        turns, yaw = track.turns(ka), track.key_yaw(ka)
+        assert sizes == [1]  # one key's features, once
+        fresh = FacingTrack()
+        assert turns == fresh.turns(ka)
+        assert np.array_equal(yaw, fresh.key_yaw(ka))
+        assert np.array_equal(yaw, key_facings(parts, ka.eyes, ka.facing))
+    # keys added or removed: everything recomputed
+    ka = _Keys(frames[:-1], parts[:-1])
+    track.clear([int(frames[-1])])
+    sizes.clear()
+    turns = track.turns(ka)
+    assert sizes == [len(frames) - 1]
+    assert turns == FacingTrack().turns(ka)
+    # a copy keeps its own cache
+    other = track.copy()
+    other.clear([int(frames[0])])
+    assert track.turns(ka) == other.turns(ka)
