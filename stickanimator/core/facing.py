@@ -14,11 +14,15 @@ Yaw is in degrees: 0 faces the viewer (+z), +90 faces the screen's right (+x), -
   as often as not (a walker's feet fall near the midline), and arms reaching forward cross.
   So the legs count only when spread wider than the hips, and a figure cannot turn from front
   to back without passing through profile: every run of keys between profile keys takes one
-  side, the one its keys' evidence adds up to (`turned_back`).
+  side, the one its keys' evidence adds up to (`turned_back`). Turned part way, the limbs'
+  order on screen is their reach forward and back as much as their spread across the body,
+  so a three-quarter key counts in its run by how little it is turned.
 - **The eyes**: pushed to one side, the head turns that way; pushed all the way, the body
   turns a three-quarter way too.
 - **The keys either side**: a key with no evidence of its own takes the nearest confident key's
-  facing.
+  facing; keys between two profile keys facing the same side that say next to nothing stay
+  in profile; and a key seen in profile between two keys facing the viewer (or both away)
+  turned only a three-quarter way and back.
 """
 
 from __future__ import annotations
