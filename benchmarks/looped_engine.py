@@ -3,8 +3,9 @@ points, with plain floats and `math`. It computes what `core.animation.Evaluator
 (spline in-betweens in rig space, elbow/knee detection, lifting by foreshortening, signs
 made consistent between keys) for complete keys without depth flags, so the benchmark
 compares the same work, and a test checks that both give the same numbers (a cross-check of
-two methods). The keys' guessed signs come from core.lift.automatic_signs: a table lookup
-per key, not per frame.
+two methods). The keys' guessed signs, and the share of a straight limb's shortfall its
+upper bone takes, come from core.lift (automatic_signs, key_shares): table lookups per key,
+not per frame.
 """
 
 from __future__ import annotations
@@ -19,7 +20,9 @@ from stickanimator.core.lift import (
     FLAT_FRACTION,
     STRAIGHT_TOLERANCE,
     automatic_signs,
+    key_shares,
     lengths_from_longest,
+    sign_probabilities,
 )
 from stickanimator.core.proportions import upper_fraction
 
@@ -135,14 +138,23 @@ def looped_frames(keys: dict, frame_count: int, proportions: str = "adult") -> n
     key_rows = [measured[f][1] for f in key_at]
     true = lengths_from_longest(np.array(longest), proportions, np.array(key_rows)).tolist()
     # the keys' signs (a per-key guess from the pose prior; its table lookup is not per frame)
-    key_signs = automatic_signs(poses2d[key_at], np.array(key_rows), np.array(true)).tolist()
+    signs = automatic_signs(poses2d[key_at], np.array(key_rows), np.array(true))
+    costs = sign_probabilities(poses2d[key_at], np.array(key_rows), np.array(true))[-1]
+    key_share = key_shares(signs, np.array(key_rows), np.array(true), costs).tolist()
+    key_signs = signs.tolist()
     abs_dz = []
-    for _, lens, _ in measured:
+    for frame, (_, lens, _) in enumerate(measured):
         row = [math.sqrt(max(true[b] ** 2 - lens[b] ** 2, 0.0)) for b in range(10)]
         for b in (2, 4, 6, 8):
-            if lens[b + 1] < 0:  # a limb drawn straight: straight in 3D, both bones alike
-                f = math.sqrt(max(1.0 - (lens[b] / (true[b] + true[b + 1])) ** 2, 0.0))
-                row[b], row[b + 1] = true[b] * f, true[b + 1] * f
+            if lens[b + 1] < 0:  # a limb drawn straight: its shortfall shared by its bones
+                share = _between_keys(key_at, [s[b // 2] for s in key_share], frame)
+                deficit = max(true[b] + true[b + 1] - lens[b], 0.0)
+                du = min(
+                    max(share * deficit, max(deficit - true[b + 1], 0.0)), min(true[b], deficit)
+                )
+                a, c = true[b] - du, true[b + 1] - (deficit - du)
+                row[b] = math.sqrt(max(true[b] ** 2 - a * a, 0.0))
+                row[b + 1] = math.sqrt(max(true[b + 1] ** 2 - c * c, 0.0))
         abs_dz.append(row)
     signs_at = _signs_over_time(key_at, key_signs, abs_dz, true)
     out = np.empty((frame_count, 5, 5, 3))
@@ -160,9 +172,10 @@ def looped_frames(keys: dict, frame_count: int, proportions: str = "adult") -> n
             arc, split = limbs[p - 1]
             attach_z = zt[ATTACH[p]]
             up, lo = dz[2 * p], dz[2 * p + 1]
-            if split < 0:  # straight: the joint where the bones' depths put it
-                both = abs(up) + abs(lo)
-                split = arc[4] * abs(up) / both if both > 0 else -split
+            if split < 0:  # straight: the joint where the bones' depths and lengths put it
+                a = math.sqrt(max(true[2 * p] ** 2 - up * up, 0.0))
+                c = math.sqrt(max(true[2 * p + 1] ** 2 - lo * lo, 0.0))
+                split = arc[4] * a / (a + c) if a + c > 0 else -split
             rest = arc[4] - split
             points = []
             for i in range(5):
@@ -172,6 +185,18 @@ def looped_frames(keys: dict, frame_count: int, proportions: str = "adult") -> n
             pose3d.append(points)
         out[frame] = pose3d
     return out
+
+
+def _between_keys(key_at: list[int], values: list[float], frame: int) -> float:
+    """A value per key, linear in time between keys and held before the first and after the
+    last."""
+    if frame <= key_at[0]:
+        return values[0]
+    if frame >= key_at[-1]:
+        return values[-1]
+    j = bisect.bisect_right(key_at, frame) - 1
+    t = (frame - key_at[j]) / (key_at[j + 1] - key_at[j])
+    return values[j] + (values[j + 1] - values[j]) * t
 
 
 def _signs_over_time(

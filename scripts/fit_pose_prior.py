@@ -21,9 +21,16 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from stickanimator.core.lift import facing_at_keys, measure, true_lengths  # noqa: E402
-from stickanimator.core.pose_prior import DATA_FILE, PosePrior, cells  # noqa: E402
+from stickanimator.core.pose_prior import (  # noqa: E402
+    DATA_FILE,
+    SHARES,
+    SIGN_PAIRS,
+    PosePrior,
+    cells,
+    straight_depths,
+)
 from stickanimator.io.bvh import read_bvh  # noqa: E402
-from tests.core.mocap import bone_depths_truth, mocap_sticks, subject  # noqa: E402
+from tests.core.mocap import bone_depths_truth_turned, mocap_sticks, subject  # noqa: E402
 
 #: The performers the shipped prior is fitted on; 06, 07, 10 and 13 are held out.
 FIT_SUBJECTS = ("01", "02", "05")
@@ -31,10 +38,20 @@ FIT_SUBJECTS = ("01", "02", "05")
 KEY_STEP = 15
 
 
+#: Each clip is also seen turned by these yaws (degrees) from facing the viewer: nobody
+#: faces the viewer exactly, and the turned views give the prior more drawings of each pose.
+VIEW_YAWS = (0.0, -15.0, 15.0, -30.0, 30.0)
+
+
 def accumulate(prior: PosePrior, path: Path) -> None:
     motion = read_bvh(path)
-    sticks, _ = mocap_sticks(motion, step=4)
-    dz = bone_depths_truth(motion, step=4)
+    for yaw in VIEW_YAWS:
+        _accumulate_view(prior, motion, yaw)
+
+
+def _accumulate_view(prior: PosePrior, motion, yaw: float) -> None:
+    sticks, _ = mocap_sticks(motion, step=4, view_yaw=yaw)
+    dz = bone_depths_truth_turned(motion, step=4, view_yaw=yaw)
     parts = sticks[..., :2]
     m = measure(parts)
     lengths = true_lengths(m.lengths, "adult", m.lengths[::KEY_STEP])
@@ -53,6 +70,35 @@ def accumulate(prior: PosePrior, path: Path) -> None:
         (kind, c.lo_sector, c.lo_band, side[:, 2::2], side[:, 3::2]),
         weight[:, 3::2],
     )
+    # limbs drawn straight: the depth error each reading makes (lift.straight_readings)
+    for limb in range(4):
+        cols = 2 + 2 * limb
+        rows = np.nonzero(m.lengths[:, cols + 1] < 0)[0]
+        if rows.size == 0:
+            continue
+        up, lo = lengths[cols], lengths[cols + 1]
+        drawn = m.lengths[rows, cols]
+        arc = m.arc[rows, limb + 1]  # (n, 5)
+        truth = sticks[rows, limb + 1, :, 2] * c.zflip[rows, None]  # canonical frame
+        errors = np.empty((rows.size, len(SHARES), len(SIGN_PAIRS)))
+        for i, share in enumerate(SHARES):
+            dz_up, dz_lo, a = straight_depths(drawn, up, lo, share)
+            t_up = np.clip(arc / np.maximum(a, 1e-12)[:, None], 0, 1)
+            t_lo = np.clip((arc - a[:, None]) / np.maximum(drawn - a, 1e-12)[:, None], 0, 1)
+            for j, (s_up, s_lo) in enumerate(SIGN_PAIRS):
+                z = s_up * t_up * dz_up[:, None] + s_lo * t_lo * dz_lo[:, None]
+                errors[:, i, j] = np.abs(z - truth).mean(-1) / (up + lo)
+        kind = limb // 2
+        where = (kind, c.up_sector[rows, limb], c.up_band[rows, limb])
+        np.add.at(prior.straight, where, errors)
+        np.add.at(prior.straight_count, where, 1.0)
+        # the frames whose bones point as each pair says: SIGN_PAIRS' index of the true signs
+        true_pair = 2 * (canon[rows, cols] < 0) + (canon[rows, cols + 1] < 0)
+        for i in range(len(SHARES)):
+            np.add.at(
+                prior.given, where + (i, true_pair), errors[np.arange(rows.size), i, true_pair]
+            )
+        np.add.at(prior.given_count, where + (true_pair,), 1.0)
 
 
 def main() -> None:

@@ -403,7 +403,11 @@ class Evaluator:
         assert self._lengths is not None
         frames = np.arange(lo, hi)
         dz = signed_depths(
-            m.lengths[lo:hi, :2], self._lengths[:2], frames, ka.frames, self._key_signs(ka)[:, :2]
+            m.lengths[lo:hi, :2],
+            self._lengths[:2],
+            frames,
+            ka.frames,
+            self._key_signs(ka)[0][:, :2],
         )
         z = torso_depths(np.ascontiguousarray(m.arc[lo:hi, 0].T), dz[:, 0], dz[:, 1]).T
         s3 = self._stick3d
@@ -422,12 +426,14 @@ class Evaluator:
         m = self._measure
         cols = bone_columns(p)
         frames = np.arange(lo, hi)
+        signs, shares = self._key_signs(ka)
         dz = signed_depths(
             m.lengths[lo:hi, cols],
             self._lengths[cols],
             frames,
             ka.frames,
-            self._key_signs(ka)[:, cols],
+            signs[:, cols],
+            shares[:, [p]],
         )
         attach_z = self._stick3d[lo:hi, 0, ATTACH_POINT[PART_NAMES[p]], 2]
         z = limb_depths(
@@ -435,13 +441,14 @@ class Evaluator:
             m.split[lo:hi, p - 1][:, None],
             dz[:, None],
             attach_z[:, None],
+            self._lengths[cols][None],
         )
         self._stick3d[lo:hi, p, :, :2] = self.frames2d.parts[lo:hi, p]
         self._stick3d[lo:hi, p, :, 2] = z[:, 0]
 
-    def _key_signs(self, ka: KeyArrays) -> np.ndarray:
+    def _key_signs(self, ka: KeyArrays) -> tuple[np.ndarray, np.ndarray]:
         """(K, 10) the bones' signs at the keys in `ka`, from their flags, their drawing, the
-        cached measure and the true lengths."""
+        cached measure and the true lengths, and (K, 5) straight limbs' shares (lift.key_shares)."""
         assert self._measure is not None and self._lengths is not None
         m = self._measure
         at = np.clip(ka.frames, 0, self._frame_count - 1)
@@ -454,8 +461,8 @@ class Evaluator:
     def _lift(self, parts: np.ndarray, frames: np.ndarray, m: Measure, ka: KeyArrays) -> np.ndarray:
         """Parts (n, 5, 5, 2) at `frames` with their measure `m` in 3D (n, 5, 5, 3)."""
         assert self._lengths is not None
-        dz = signed_depths(m.lengths, self._lengths, frames, ka.frames, self._key_signs(ka))
-        return lift_parts(parts, m, dz)
+        dz = signed_depths(m.lengths, self._lengths, frames, ka.frames, *self._key_signs(ka))
+        return lift_parts(parts, m, dz, self._lengths)
 
     @property
     def key_facing(self) -> np.ndarray:

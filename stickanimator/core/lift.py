@@ -25,7 +25,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from .pose import N_SEGMENTS
-from .pose_prior import cells, choose, load_prior, probabilities
+from .pose_prior import (
+    SHARES,
+    SIGN_PAIRS,
+    cells,
+    choose,
+    load_prior,
+    probabilities,
+    straight_costs,
+    straight_depths,
+)
 from .proportions import BONE_NAMES, bone_ratios, upper_fraction
 
 #: Default sign of each bone's depth along its part (+1 far end toward the viewer), for an
@@ -305,23 +314,38 @@ def sign_probabilities(
     key_lengths: np.ndarray,
     lengths: np.ndarray,
     facing: np.ndarray | None = None,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The pose prior's view of keys' parts (K, 5, 5, 2), drawn bone lengths (K, 10) and true
     lengths (10,), in the keys' own frame: P(toward) of the torso's bones (K, 2), of each
     limb's upper bone (K, 4) and of its lower bone given the upper away or toward (K, 4, 2)
-    (NaN where the prior has no data), and the rule's signs (K, 10) to fall back on.
+    (NaN where the prior has no data), the rule's signs (K, 10) to fall back on, and the mean
+    depth error (K, 4, len(SHARES), len(SIGN_PAIRS)) of each reading of each limb were it
+    drawn straight (`pose_prior.straight_costs`).
     `facing` (K,) +1/-1: whether each key faces the viewer or turns its back (by default
     `facing_at_keys`; the evaluator passes the keys' facing, set or guessed over the keys)."""
     facing = facing_at_keys(key_parts) if facing is None else np.asarray(facing)
     c = cells(key_parts, key_lengths, lengths, facing)
-    torso, upper, lower = probabilities(load_prior(), c)
+    prior = load_prior()
+    torso, upper, lower = probabilities(prior, c)
     rule = rule_signs(key_parts, key_lengths, lengths, facing)
     back = (c.zflip < 0)[:, None]
     # back to the keys' frame: a figure turned round has its depths reversed
     torso = np.where(back, 1.0 - torso, torso)
     upper = np.where(back, 1.0 - upper, upper)
     lower = np.where(back[..., None], 1.0 - lower[..., ::-1], lower)
-    return torso, upper, lower, rule
+    return torso, upper, lower, rule, _own_frame(straight_costs(prior, c), c.zflip[None])
+
+
+#: SIGN_PAIRS reversed (both signs flipped): a figure turned round reads them so.
+_FLIPPED_PAIRS = [SIGN_PAIRS.index((-a, -b)) for a, b in SIGN_PAIRS]
+_PAIR_SIGNS = np.array(SIGN_PAIRS, dtype=np.int8)
+
+
+def _own_frame(costs: np.ndarray, zflip: np.ndarray) -> np.ndarray:
+    """Straight readings' costs (..., K, 4, shares, sign pairs) from the canonical frame to
+    the keys' own (`zflip` (..., K)): a figure turned round has both signs of every pair
+    reversed."""
+    return np.where((zflip < 0)[..., None, None, None], costs[..., _FLIPPED_PAIRS], costs)
 
 
 def automatic_signs(
@@ -336,14 +360,52 @@ def automatic_signs(
     drawn like it, a lower bone given its upper bone's sign; where the prior has no data,
     the fixed rule (`rule_signs`). A limb's guess depends on its own drawing, its lengths and
     the figure's facing only, the torso's on the torso only."""
-    torso, upper, lower, rule = sign_probabilities(key_parts, key_lengths, lengths, facing)
+    return _automatic(key_parts, key_lengths, lengths, facing)[0]
+
+
+def _automatic(
+    key_parts: np.ndarray,
+    key_lengths: np.ndarray,
+    lengths: np.ndarray,
+    facing: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """`automatic_signs`, and the straight readings' costs it looked at (`sign_probabilities`)."""
+    torso, upper, lower, rule, costs = sign_probabilities(key_parts, key_lengths, lengths, facing)
     signs = rule.copy()
     signs[:, :2] = choose(torso, rule[:, :2])
     up = choose(upper, rule[:, 2::2])
     lo_p = np.where(up > 0, lower[..., 1], lower[..., 0])
     signs[:, 2::2] = up
     signs[:, 3::2] = choose(lo_p, rule[:, 3::2])
-    return signs
+    # a limb drawn straight: the reading that errs least on motion drawn like it
+    best = _PAIR_SIGNS[np.argmin(costs[0].min(axis=2), axis=-1)]  # (K, 4, 2)
+    straight = (np.asarray(key_lengths, dtype=float)[:, 3::2] < 0)[..., None]
+    limbs = signs[:, 2:].reshape(-1, 4, 2)
+    signs[:, 2:] = np.where(straight, best, limbs).reshape(-1, 8)
+    return signs, costs
+
+
+def key_shares(
+    key_signs: np.ndarray,
+    key_lengths: np.ndarray,
+    lengths: np.ndarray,
+    costs: np.ndarray,
+) -> np.ndarray:
+    """(K, 5) for each bone pair (neck and trunk, then each limb's), the share of a limb drawn
+    straight's shortfall its upper bone takes at each key, for its bones' signs (K, 10),
+    guessed or flagged alike (so a reading's flags lift as the guess did): the share that errs
+    least on the motion drawn like it whose bones point that way (`costs[1]`,
+    `sign_probabilities`). Where the limb is drawn bent, and for the torso, the share that
+    foreshortens both bones alike."""
+    lengths = np.asarray(lengths, dtype=float)
+    alike = np.concatenate([[np.nan], lengths[2::2] / (lengths[2::2] + lengths[3::2])])
+    pair = ((key_signs[:, 2::2] < 0) * 2 + (key_signs[:, 3::2] < 0)).astype(int)  # SIGN_PAIRS
+    k = np.arange(len(key_signs))[:, None]
+    best = np.asarray(SHARES)[np.argmin(costs[1][k, np.arange(4)[None, :], :, pair], axis=-1)]
+    straight = np.asarray(key_lengths, dtype=float)[:, 3::2] < 0
+    out = np.broadcast_to(alike, (len(key_signs), 5)).copy()
+    out[:, 1:] = np.where(straight, best, out[:, 1:])
+    return out
 
 
 #: How likely the fixed rule's sign is taken to be where the pose prior has no data (for
@@ -360,15 +422,18 @@ def readings(
     (10,) the animation's true lengths (`Evaluator.true_lengths`). The first is the automatic
     guess; readings that differ only in the sign of a bone lying flat look the same in 3D and
     are given once. Likelihoods are the pose prior's (a lower bone given its upper bone's sign),
-    the fixed rule's at RULE_CONFIDENCE where it has no data."""
+    the fixed rule's at RULE_CONFIDENCE where it has no data; a limb drawn straight has its
+    readings ordered by the depth error each makes on motion drawn like it (its bones' share
+    of the shortfall as `key_shares` gives it)."""
     parts = np.asarray(parts, dtype=float)[None]
     m = measure(parts, proportions)
-    torso, upper, lower, rule = sign_probabilities(parts, m.lengths, lengths)
+    torso, upper, lower, rule, costs = sign_probabilities(parts, m.lengths, lengths)
     rule_p = np.where(rule[0] > 0, RULE_CONFIDENCE, 1.0 - RULE_CONFIDENCE)
     first, second = (0, 1) if part == 0 else (2 * part, 2 * part + 1)
     abs_dz = bone_depths(m.lengths, lengths)[0]
     flat = ~(abs_dz > 1e-6 * np.asarray(lengths, dtype=float))
     choices: list[tuple[float, int, int]] = []
+    straight = part > 0 and m.lengths[0, second] < 0
     for s_a in (1, -1):
         for s_b in (1, -1):
             if part == 0:
@@ -379,6 +444,8 @@ def readings(
             p_a = rule_p[first] if np.isnan(p_a) else p_a
             p_b = rule_p[second] if np.isnan(p_b) else p_b
             like = (p_a if s_a > 0 else 1 - p_a) * (p_b if s_b > 0 else 1 - p_b)
+            if straight:
+                like = -float(costs[0][0, part - 1, :, SIGN_PAIRS.index((s_a, s_b))].min())
             choices.append((float(like), s_a, s_b))
     auto = automatic_signs(parts, m.lengths, lengths)[0]
     # the automatic guess first (it may differ from the likeliest product where probabilities
@@ -415,15 +482,16 @@ def bone_signs_at_keys(
     key_lengths: np.ndarray,
     lengths: np.ndarray,
     facing: np.ndarray | None = None,
-) -> np.ndarray:
+) -> tuple[np.ndarray, np.ndarray]:
     """(K, 10) sign of each bone at the keys from their per-segment flags (K, 5, 4): a bone
     takes the sign of the flags of the segments whose middle lies in it, else the guess from
     the key's drawing (`automatic_signs` of its parts (K, 5, 5, 2), drawn bone lengths (K, 10)
-    and the true lengths (10,)). `key_split` (K, 4) and `key_arc` (K, 5, 5) are the keys'
-    Measure."""
+    and the true lengths (10,)); and (K, 5) each bone pair's share of a straight limb's
+    shortfall for those signs (`key_shares`). `key_split` (K, 4) and `key_arc` (K, 5, 5) are
+    the keys' Measure."""
     key_depth = np.asarray(key_depth, dtype=np.int8)
     k = len(key_depth)
-    signs = automatic_signs(key_parts, key_lengths, lengths, facing)
+    signs, costs = _automatic(key_parts, key_lengths, lengths, facing)
     # torso: segment 0 is the neck, segments 1..3 the trunk
     neck = key_depth[:, 0, 0]
     trunk = key_depth[:, 0, 1:].sum(-1)
@@ -438,7 +506,7 @@ def bone_signs_at_keys(
     limb[..., 0] = np.where(upper != 0, np.sign(upper), limb[..., 0])
     limb[..., 1] = np.where(lower != 0, np.sign(lower), limb[..., 1])
     signs[:, 2:] = limb.reshape(k, 8)
-    return signs
+    return signs, key_shares(signs, key_lengths, lengths, costs)
 
 
 #: Between two keys whose signs differ, a bone that comes within this fraction of its length
@@ -483,11 +551,14 @@ def signs_over_time(
     return signs_f
 
 
-def bone_depths(drawn: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+def bone_depths(
+    drawn: np.ndarray, lengths: np.ndarray, shares: np.ndarray | None = None
+) -> np.ndarray:
     """|dz| (n, B) of B bones from their drawn lengths (n, B) (`Measure.lengths` columns) and
-    true lengths (B,): sqrt(L² − l²), and for a limb drawn straight (its lower column holds
-    minus its chord, its upper the chord) the limb's reach taken as straight in 3D too, both
-    bones foreshortened alike. Columns come in pairs (neck/trunk, upper/lower) from column 0."""
+    true lengths (B,): sqrt(L² − l²); for a limb drawn straight (its lower column holds minus
+    its chord, its upper the chord) its shortfall from its reach is shared between its bones,
+    the upper taking `shares` (n, B / 2) of it (`pose_prior.straight_depths`; by default both
+    bones foreshortened alike). Columns come in pairs (neck/trunk, upper/lower) from column 0."""
     drawn = np.asarray(drawn, dtype=float)
     lengths = np.asarray(lengths, dtype=float)
     with np.errstate(invalid="ignore"):
@@ -497,10 +568,12 @@ def bone_depths(drawn: np.ndarray, lengths: np.ndarray) -> np.ndarray:
             lo = drawn[:, 1::2]
             straight = lo < 0
             if straight.any():
-                reach = lengths[0::2] + lengths[1::2]
-                f = np.sqrt(np.maximum(1.0 - (drawn[:, 0::2] / reach) ** 2, 0.0))
-                abs_dz[:, 0::2] = np.where(straight, lengths[0::2] * f, abs_dz[:, 0::2])
-                abs_dz[:, 1::2] = np.where(straight, lengths[1::2] * f, abs_dz[:, 1::2])
+                up_len, lo_len = lengths[0::2], lengths[1::2]
+                if shares is None:
+                    shares = up_len / (up_len + lo_len)
+                dz_up, dz_lo, _ = straight_depths(drawn[:, 0::2], up_len, lo_len, shares)
+                abs_dz[:, 0::2] = np.where(straight, dz_up, abs_dz[:, 0::2])
+                abs_dz[:, 1::2] = np.where(straight, dz_lo, abs_dz[:, 1::2])
     return abs_dz
 
 
@@ -510,30 +583,45 @@ def signed_depths(
     frames: np.ndarray,
     key_frames: np.ndarray,
     key_signs: np.ndarray,
+    key_shares: np.ndarray | None = None,
 ) -> np.ndarray:
     """Signed depths dz (n, B) of B bones (`bone_depths` of their drawn lengths (n, B) and true
     lengths (B,)), at `frames` (n,), with signs made consistent over time from the keys' signs
-    (K, B) by `signs_over_time`."""
-    abs_dz = bone_depths(drawn, lengths)
+    (K, B) by `signs_over_time`, and a straight limb's shares (K, B / 2) (`key_shares`) linear
+    in time between the keys."""
+    shares = None
+    if key_shares is not None and len(key_frames):
+        frames_f = np.asarray(frames, dtype=float)
+        shares = np.stack(
+            [np.interp(frames_f, key_frames, col) for col in np.asarray(key_shares).T], axis=1
+        )
+    abs_dz = bone_depths(drawn, lengths, shares)
     return abs_dz * signs_over_time(frames, key_frames, key_signs, abs_dz, lengths)
 
 
 def _effective_split(
-    split: np.ndarray, total: np.ndarray, dz_up: np.ndarray, dz_lo: np.ndarray
+    split: np.ndarray,
+    total: np.ndarray,
+    dz_up: np.ndarray,
+    dz_lo: np.ndarray,
+    up_len: np.ndarray,
+    lo_len: np.ndarray,
 ) -> np.ndarray:
     """The elbow/knee's arc position: `split` where the limb is drawn bent; where it is drawn
-    straight (negative split) in proportion to its bones' depths (as long as their lengths),
-    or at the proportions' position when it lies flat."""
-    au, al = np.abs(dz_up), np.abs(dz_lo)
-    both = au + al
+    straight (negative split) where its bones' depths and lengths put it (each bone drawn
+    sqrt(L² − dz²) long)."""
     with np.errstate(invalid="ignore", divide="ignore"):
-        straight = np.where(both > 0, total * au / np.where(both > 0, both, 1.0), -split)
+        a = np.sqrt(np.maximum(up_len**2 - dz_up**2, 0.0))
+        b = np.sqrt(np.maximum(lo_len**2 - dz_lo**2, 0.0))
+        both = a + b
+        straight = np.where(both > 0, total * a / np.where(both > 0, both, 1.0), -split)
         return np.where(split < 0, straight, split)
 
 
-def lift_parts(parts: np.ndarray, m: Measure, dz: np.ndarray) -> np.ndarray:
-    """3D parts (F, 5, 5, 3) from 2D parts (F, 5, 5, 2), their measure and the bones' signed
-    depths dz (F, 10) (`signed_depths`). The pelvis is at z = 0; x and y are the drawing's.
+def lift_parts(parts: np.ndarray, m: Measure, dz: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+    """3D parts (F, 5, 5, 3) from 2D parts (F, 5, 5, 2), their measure, the bones' signed
+    depths dz (F, 10) (`signed_depths`) and true lengths (10,). The pelvis is at z = 0; x and
+    y are the drawing's.
     Computed points-major; z is NaN wherever the drawing is (the arcs carry undrawn parts'
     NaN)."""
     dz = np.ascontiguousarray(dz.T)  # (10, F)
@@ -544,7 +632,15 @@ def lift_parts(parts: np.ndarray, m: Measure, dz: np.ndarray) -> np.ndarray:
     z[0] = torso_depths(arc[0], dz[0], dz[1])
     # limbs: piecewise linear in arc length through the elbow or knee, from the torso joint
     limb_arc = arc[1:]
-    sp = _effective_split(m.split.T[:, None], limb_arc[:, 4:5], dz[2::2, None], dz[3::2, None])
+    lengths = np.asarray(lengths, dtype=float)
+    sp = _effective_split(
+        m.split.T[:, None],
+        limb_arc[:, 4:5],
+        dz[2::2, None],
+        dz[3::2, None],
+        lengths[2::2, None, None],
+        lengths[3::2, None, None],
+    )
     rest = limb_arc[:, 4:5] - sp
     with np.errstate(invalid="ignore", divide="ignore"):
         t_up = limb_arc / np.where(sp > 0, sp, 1.0)
@@ -574,12 +670,16 @@ def torso_depths(arc: np.ndarray, dz_neck: np.ndarray, dz_trunk: np.ndarray) -> 
 
 
 def limb_depths(
-    arc: np.ndarray, split: np.ndarray, dz: np.ndarray, attach_z: np.ndarray
+    arc: np.ndarray, split: np.ndarray, dz: np.ndarray, attach_z: np.ndarray, lengths: np.ndarray
 ) -> np.ndarray:
     """z of limb points (F, L, 5): piecewise linear in arc length (F, L, 5) through the elbow or
-    knee at `split` (F, L), with signed bone depths dz (F, L, 2), from the torso joint's z (F, L)."""
+    knee at `split` (F, L), with signed bone depths dz (F, L, 2) and true lengths (L, 2), from
+    the torso joint's z (F, L)."""
     total = arc[..., -1:]
-    sp = _effective_split(split[..., None], total, dz[..., :1], dz[..., 1:])
+    lengths = np.asarray(lengths, dtype=float)
+    sp = _effective_split(
+        split[..., None], total, dz[..., :1], dz[..., 1:], lengths[:, :1], lengths[:, 1:]
+    )
     with np.errstate(invalid="ignore", divide="ignore"):
         t_up = np.clip(arc / np.where(sp > 0, sp, 1.0), 0, 1)
         t_lo = np.clip((arc - sp) / np.where(total - sp > 0, total - sp, 1.0), 0, 1)
@@ -607,10 +707,11 @@ def lift(
     key_frames = np.asarray(key_frames)
     at = np.clip(np.searchsorted(frames, key_frames), 0, len(frames) - 1)
     lengths = true_lengths(m.lengths, proportions, m.lengths[at])
-    key_signs = bone_signs_at_keys(
+    key_signs, shares = bone_signs_at_keys(
         key_depth, m.split[at], m.arc[at], np.asarray(parts)[at], m.lengths[at], lengths
     )
-    return lift_parts(parts, m, signed_depths(m.lengths, lengths, frames, key_frames, key_signs))
+    dz = signed_depths(m.lengths, lengths, frames, key_frames, key_signs, shares)
+    return lift_parts(parts, m, dz, lengths)
 
 
 assert N_SEGMENTS == 4

@@ -39,6 +39,16 @@ N_BANDS = len(RATIO_EDGES) + 1
 #: A cell needs this much depth mass to be trusted (mass is |dz| in units of the bone's
 #: true length, so 2 is two frames of a bone pointing straight at or away from the viewer).
 MIN_MASS = 2.0
+#: A limb drawn straight (its bones in line on the screen) is foreshortened by its drawn
+#: length falling short of its reach; a reading of it gives the upper bone this share of the
+#: shortfall (the lower bone the rest: `straight_depths`) and its bones these signs (upper,
+#: lower; +1 toward the viewer).
+SHARES = (0.0, 0.25, 0.5, 0.75, 1.0)
+SIGN_PAIRS = ((1, 1), (1, -1), (-1, 1), (-1, -1))
+#: A straight cell needs this many frames to be trusted, else it falls back to coarser cells.
+MIN_FRAMES = 10
+#: How much a coarser cell's answer weighs in a finer one's, in bone-lengths of depth mass.
+SMOOTHING = 0.0
 #: The file shipped next to this module.
 DATA_FILE = "pose_prior.json"
 
@@ -47,11 +57,21 @@ DATA_FILE = "pose_prior.json"
 class PosePrior:
     """Depth mass per cell, last axis (away, toward): torso (2 bones, sectors, bands, 2),
     upper (2 kinds arm/leg, sectors, bands, bend sectors, 2), lower (2 kinds, sectors, bands, 2 upper
-    signs away/toward, 2). `subjects` are the CMU performers it was fitted on."""
+    signs away/toward, 2). For limbs drawn straight, `straight` (2 kinds, sectors, bands,
+    len(SHARES), 4 sign pairs (`SIGN_PAIRS`)) the depth error each reading of such a drawing
+    makes, summed over the mocap frames of the cell (in units of the limb's reach), and
+    `straight_count` (2, sectors, bands) how many frames that is; `given` and `given_count`
+    the same over the frames whose bones truly point as each sign pair says (which share
+    errs least once the signs are chosen). `subjects` are the CMU performers it was fitted
+    on."""
 
     torso: np.ndarray
     upper: np.ndarray
     lower: np.ndarray
+    straight: np.ndarray
+    straight_count: np.ndarray
+    given: np.ndarray
+    given_count: np.ndarray
     subjects: tuple[str, ...]
 
     def coarse(self) -> tuple[np.ndarray, ...]:
@@ -72,13 +92,18 @@ class PosePrior:
         return json.dumps(
             {
                 "format": "stickanimator-pose-prior",
-                "version": 1,
+                "version": 2,
                 "subjects": list(self.subjects),
                 "sectors": N_SECTORS,
                 "ratio_edges": list(RATIO_EDGES),
                 "torso": np.round(self.torso, 4).tolist(),
                 "upper": np.round(self.upper, 4).tolist(),
                 "lower": np.round(self.lower, 4).tolist(),
+                "shares": list(SHARES),
+                "straight": np.round(self.straight, 3).tolist(),
+                "straight_count": self.straight_count.astype(int).tolist(),
+                "given": np.round(self.given, 3).tolist(),
+                "given_count": self.given_count.astype(int).tolist(),
             },
             separators=(",", ":"),
         )
@@ -86,18 +111,26 @@ class PosePrior:
     @staticmethod
     def from_json(text: str) -> PosePrior:
         d = json.loads(text)
-        if d.get("format") != "stickanimator-pose-prior" or d.get("version") != 1:
-            raise ValueError("not a version 1 StickAnimator pose prior")
+        if d.get("format") != "stickanimator-pose-prior" or d.get("version") != 2:
+            raise ValueError("not a version 2 StickAnimator pose prior")
         prior = PosePrior(
             np.array(d["torso"], dtype=float),
             np.array(d["upper"], dtype=float),
             np.array(d["lower"], dtype=float),
+            np.array(d["straight"], dtype=float),
+            np.array(d["straight_count"], dtype=float),
+            np.array(d["given"], dtype=float),
+            np.array(d["given_count"], dtype=float),
             tuple(d["subjects"]),
         )
         shapes = {
             "torso": (2, N_SECTORS, N_BANDS, 2),
             "upper": (2, N_SECTORS, N_BANDS, N_SECTORS, 2),
             "lower": (2, N_SECTORS, N_BANDS, 2, 2),
+            "straight": (2, N_SECTORS, N_BANDS, len(SHARES), len(SIGN_PAIRS)),
+            "straight_count": (2, N_SECTORS, N_BANDS),
+            "given": (2, N_SECTORS, N_BANDS, len(SHARES), len(SIGN_PAIRS)),
+            "given_count": (2, N_SECTORS, N_BANDS, len(SIGN_PAIRS)),
         }
         for name, shape in shapes.items():
             if getattr(prior, name).shape != shape:
@@ -110,6 +143,10 @@ class PosePrior:
             np.zeros((2, N_SECTORS, N_BANDS, 2)),
             np.zeros((2, N_SECTORS, N_BANDS, N_SECTORS, 2)),
             np.zeros((2, N_SECTORS, N_BANDS, 2, 2)),
+            np.zeros((2, N_SECTORS, N_BANDS, len(SHARES), len(SIGN_PAIRS))),
+            np.zeros((2, N_SECTORS, N_BANDS)),
+            np.zeros((2, N_SECTORS, N_BANDS, len(SHARES), len(SIGN_PAIRS))),
+            np.zeros((2, N_SECTORS, N_BANDS, len(SIGN_PAIRS))),
             subjects,
         )
 
@@ -196,13 +233,20 @@ def cells(
 
 
 def _probability(*masses: np.ndarray) -> np.ndarray:
-    """P(toward) from the first of a cell's masses (..., 2), finest first, that has data;
-    NaN where none has."""
+    """P(toward) from a cell's masses (..., 2), finest first: the coarsest cell with data
+    gives it, and each finer cell refines it as SMOOTHING bone-lengths of mass of its
+    coarser cell's kind would (so a cell seen a few times moves the answer a little, one seen
+    often decides it); NaN where no cell has MIN_MASS."""
     out = np.full(masses[0].shape[:-1], np.nan)
     for mass in masses[::-1]:
         total = mass.sum(-1)
         with np.errstate(invalid="ignore", divide="ignore"):
-            out = np.where(total >= MIN_MASS, mass[..., 1] / total, out)
+            plain = np.where(total >= MIN_MASS, mass[..., 1] / total, np.nan)
+            blended = (mass[..., 1] + SMOOTHING * out) / (total + SMOOTHING)
+        if SMOOTHING > 0:
+            out = np.where(np.isnan(out), plain, blended)
+        else:
+            out = np.where(np.isnan(plain), out, plain)
     return out
 
 
@@ -225,3 +269,56 @@ def probabilities(prior: PosePrior, c: Cells) -> tuple[np.ndarray, np.ndarray, n
 def choose(p: np.ndarray, default: np.ndarray) -> np.ndarray:
     """Signs (+1/-1) from P(toward) (...), `default` where it is NaN or one half."""
     return np.where(np.isnan(p) | (p == 0.5), default, np.where(p > 0.5, 1, -1)).astype(np.int8)
+
+
+def straight_depths(
+    drawn: np.ndarray, upper: np.ndarray, lower: np.ndarray, share: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A limb drawn straight, `drawn` long, with bones `upper` and `lower` long (broadcast
+    together): the upper bone takes `share` of the shortfall drawn < upper + lower (as far as
+    each bone can), the lower the rest. Returns each bone's |dz| and its drawn length."""
+    deficit = np.maximum(upper + lower - drawn, 0.0)
+    du = np.clip(share * deficit, np.maximum(deficit - lower, 0.0), np.minimum(upper, deficit))
+    a, b = upper - du, lower - (deficit - du)
+    with np.errstate(invalid="ignore"):
+        return (
+            np.sqrt(np.maximum(upper**2 - a**2, 0.0)),
+            np.sqrt(np.maximum(lower**2 - b**2, 0.0)),
+            np.maximum(a, 0.0),
+        )
+
+
+def _cell_means(table: np.ndarray, count: np.ndarray, c: Cells) -> np.ndarray:
+    """The mean per frame of `table` (2, sectors, bands, shares, pairs) over `count`
+    (broadcast to it) at each key's limbs' cells (K, 4, shares, pairs), with each sector and
+    its mirror image taken together: the cell's, or the same kind and band's, or the kind's
+    alone, where the finer one has fewer than MIN_FRAMES frames."""
+    kind = np.array([0, 0, 1, 1])[None, :]
+    count = np.broadcast_to(count, table.shape)
+    # folded left-right: a stroke leaning out or across reads alike, so a figure and the same
+    # drawing turned round (its left limbs on the other side) get turned-round depths
+    mirror = (N_SECTORS - np.arange(N_SECTORS)) % N_SECTORS
+    table, count = table + table[:, mirror], count + count[:, mirror]
+    levels = (
+        (table.sum((1, 2))[kind], count.sum((1, 2))[kind]),
+        (table.sum(1)[kind, c.up_band], count.sum(1)[kind, c.up_band]),
+        (table[kind, c.up_sector, c.up_band], count[kind, c.up_sector, c.up_band]),
+    )
+    out = np.zeros(c.up_band.shape + table.shape[3:])
+    for t, n in levels:
+        out = np.where(n >= MIN_FRAMES, t / np.maximum(n, 1.0), out)
+    return out
+
+
+def straight_costs(prior: PosePrior, c: Cells) -> np.ndarray:
+    """(2, K, 4, len(SHARES), 4) for each limb of each key were it drawn straight, the mean
+    depth error of each reading (share, sign pair in the canonical frame) over the motion
+    drawn like it (its cell: kind, direction, band; or the same kind and band, or the kind
+    alone, where the cell has too few frames); then the same over the motion in the cell
+    whose bones point as each pair says."""
+    return np.stack(
+        [
+            _cell_means(prior.straight, prior.straight_count[..., None, None], c),
+            _cell_means(prior.given, prior.given_count[..., None, :], c),
+        ]
+    )

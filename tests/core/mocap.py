@@ -166,3 +166,17 @@ def _facing_viewer(j: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     c, s = np.cos(yaw), np.sin(yaw)
     rot = np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
     return {k: v @ rot.T for k, v in j.items()}
+
+
+def bone_depths_truth_turned(motion: BVHMotion, step: int = 4, view_yaw: float = 0.0) -> np.ndarray:
+    """`bone_depths_truth` with the performer turned `view_yaw` degrees about the vertical
+    from facing the viewer, as `mocap_sticks(..., view_yaw=)` turns it."""
+    j, _ = _joints(motion, step)
+    j = _facing_viewer(j)
+    a = np.radians(view_yaw)
+    turn = np.array([[np.cos(a), 0.0, np.sin(a)], [0.0, 1.0, 0.0], [-np.sin(a), 0.0, np.cos(a)]])
+    j = {k: v @ turn.T for k, v in j.items()}
+    pairs = [("head", "shoulders"), ("shoulders", "hips")]
+    for limb in LIMBS.values():
+        pairs += [(limb[0], limb[1]), (limb[1], limb[2])]
+    return np.stack([j[b][:, 2] - j[a][:, 2] for a, b in pairs], axis=1)

@@ -12,6 +12,7 @@ from stickanimator.core.lift import (
     true_lengths,
 )
 from stickanimator.core.pose import PART_INDEX
+from stickanimator.core.pose_prior import SHARES, straight_depths
 
 from ..conftest import asset
 from .figures import figure
@@ -32,20 +33,33 @@ def test_the_3d_pose_projects_back_onto_the_drawing():
     assert np.array_equal(ev.stick3d[..., :2], ev.frames2d.parts)
 
 
+def _straight_readings(drawn: float, upper: float, lower: float) -> list[float]:
+    """The hand's depth for each share of a straight stroke's shortfall (pose_prior.SHARES)."""
+    out = []
+    for share in SHARES:
+        dz_up, dz_lo, _ = straight_depths(np.array(drawn), upper, lower, share)
+        out.append(float(dz_up + dz_lo))
+    return out
+
+
 def test_a_foreshortened_arm_gets_the_depth_its_length_implies():
-    # the same 80-unit arm drawn at full length in one key and at 48 units, pointing at the
-    # viewer (the user said so), in another
+    # the same 80-unit arm drawn at full length in one key and straight at 48 units, pointing
+    # at the viewer (the user said so), in another: its bones take the 32 units it falls
+    # short of its reach between them as the prior's reading for a stroke drawn so does
     full, short = (
         figure(left_arm_deg=-30, arm_length=80.0),
         figure(left_arm_deg=-30, arm_length=48.0),
     )
     for seg in range(4):
         short = short.with_depth("left_arm", seg, 1)
-    s3 = lifted({0: full, 10: short})
+    ev = Evaluator({0: full, 10: short}, 11)
+    s3 = ev.stick3d
     arm = s3[10, PART_INDEX["left_arm"]]
-    reach = np.linalg.norm(arm[4] - arm[0])
-    assert reach == pytest.approx(80.0, rel=1e-6)  # 3D length restored: sqrt(48² + 64²) = 80
-    assert abs(arm[4, 2] - arm[0, 2]) == pytest.approx(64.0, rel=1e-6)
+    upper, lower = ev.true_lengths[2:4]
+    assert upper + lower == pytest.approx(80.0)
+    depth = arm[4, 2] - arm[0, 2]
+    assert min(abs(depth - d) for d in _straight_readings(48.0, upper, lower)) < 1e-6
+    assert np.all(segment_directions(arm) >= 0) and depth > 32
     # drawn at full length it stays in the picture plane
     assert np.allclose(s3[0, PART_INDEX["left_arm"], :, 2], s3[0, PART_INDEX["left_arm"], 0, 2])
 
@@ -57,7 +71,9 @@ def test_flipping_a_segment_flips_the_depth_of_its_bone():
     toward = lifted({0: full, 10: short.with_depth("left_arm", 0, 1).with_depth("left_arm", 3, 1)})
     dz_away = away[10, i, 4, 2] - away[10, i, 0, 2]
     dz_toward = toward[10, i, 4, 2] - toward[10, i, 0, 2]
-    assert dz_away == pytest.approx(-dz_toward) and dz_toward > 60
+    # an arm pointing away and one pointing toward are read each as such arms are on motion
+    # capture (a straight stroke's shortfall shared between its bones), so not as mirror images
+    assert dz_away < -30 and dz_toward > 30
     assert np.all(segment_directions(toward[10, i]) >= 0) and np.all(
         segment_directions(away[10, i]) <= 0
     )
