@@ -19,8 +19,17 @@ the screen's right. A figure and its mirror image get mirrored depths. A cell wi
 the same cell without the foreshortening (then, for an upper bone, without the bend), then
 to the caller's default.
 
-The table is fitted offline by `scripts/fit_pose_prior.py` from CMU clips of some performers
-(`subjects`; the benchmark reports on the others) and shipped as `pose_prior.json`.
+A limb drawn straight (its bones in line on the screen, as a bent knee or elbow looks from
+the front) says neither which bone is foreshortened nor which way each points. For those the
+prior holds, per cell (kind, the stroke's direction folded left-right, its drawn length over
+its reach), the mean depth error of each reading: the share of the shortfall from its reach
+the upper bone takes (SHARES) and the two bones' signs (SIGN_PAIRS). The app takes the
+signs whose best reading errs least (`straight_costs`), then for those signs (guessed or
+set by the user) the share that errs least on the motion whose bones point that way.
+
+The tables are fitted offline by `scripts/fit_pose_prior.py` from CMU clips of some
+performers (`subjects`; the benchmark reports on the others), each clip seen from the front
+and turned by a few yaws, and shipped as `pose_prior.json`.
 """
 
 from __future__ import annotations

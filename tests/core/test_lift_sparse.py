@@ -119,6 +119,8 @@ def test_the_pose_prior_ships_with_the_package_and_names_its_performers():
     prior = load_prior()
     assert prior.subjects and set(prior.subjects) <= {"01", "02", "05", "06", "07", "10", "13"}
     assert prior.upper.sum() > 0 and prior.lower.sum() > 0 and prior.torso.sum() > 0
+    assert prior.straight_count.sum() > 0 and prior.given_count.sum() > 0
+    assert np.all(prior.straight >= 0) and prior.straight.sum() > 0
     text = prior.to_json()
     assert PosePrior.from_json(text).subjects == prior.subjects
     with pytest.raises(ValueError, match="pose prior"):
@@ -146,6 +148,26 @@ def test_a_mirror_image_gets_the_mirror_image_of_its_depths():
     b = Evaluator({f: mirrored(p) for f, p in keys.items()}, 61).stick3d
     # sqrt(L² - l²) turns rounding of 1e-14 in a bone lying flat into ~1e-6
     assert np.allclose(b[..., 2], a[:, [0, 2, 1, 4, 3]][..., 2], atol=1e-4)
+
+
+def test_a_leg_drawn_straight_and_short_is_read_as_a_raised_knee():
+    """From the front a raised knee looks like a short straight leg: the thigh points at the
+    viewer, the shin hangs down. The prior reads such a stroke with the thigh taking most of
+    the shortfall from the leg's reach, not both bones foreshortened alike (which would tilt
+    the whole leg by the same angle)."""
+    full = figure()
+    short = figure(left_leg=(25.0 * 0.35, -100.0 * 0.55))
+    ev = Evaluator({0: full, 15: short, 30: full}, 31)
+    leg = ev.stick3d[15, PART_INDEX["left_leg"]]
+    depth = leg[:, 2] - leg[0, 2]
+    assert abs(depth[4]) > 0.5 * ev.true_lengths[6]  # deep: the leg is far from flat
+    # alike, every quarter of the stroke would add a quarter of the depth; the thigh, seen
+    # end on, puts most of it before the first quarter (measured: 60 % there)
+    assert abs(depth[1]) > 0.45 * abs(depth[4])
+    drawn = np.linalg.norm(np.diff(short.part("left_leg"), axis=0), axis=1).sum()
+    bones = ev.true_lengths[6] + ev.true_lengths[7]
+    assert np.linalg.norm(np.diff(leg, axis=0), axis=1).sum() <= bones + 1e-6
+    assert drawn < 0.8 * bones
 
 
 def test_readings_start_with_the_automatic_guess_and_each_lifts_differently():
@@ -182,9 +204,9 @@ def test_a_part_lying_flat_has_a_single_reading():
 @pytest.mark.parametrize(
     ("clip", "ratio", "signs"),
     [
-        ("01_01.bvh", 1.0, 0.85),  # fitted performer; measured 0.93 of flat, 93 % of signs
-        ("cmu_06_14_basketball_dribble_shoot.bvh", 0.75, 0.8),  # held out: 0.58, 85 %
-        ("cmu_10_01_soccer_kick_daz.bvh", 0.9, 0.8),  # held out: 0.75, 86 %
+        ("01_01.bvh", 0.9, 0.85),  # fitted performer; measured 0.76 of flat, 93 % of signs
+        ("cmu_06_14_basketball_dribble_shoot.bvh", 0.75, 0.8),  # held out: 0.61, 83 %
+        ("cmu_10_01_soccer_kick_daz.bvh", 0.8, 0.8),  # held out: 0.61, 85 %
     ],
 )
 def test_sparse_keys_on_real_motion_beat_a_flat_answer(clip, ratio, signs):
@@ -195,7 +217,7 @@ def test_sparse_keys_on_real_motion_beat_a_flat_answer(clip, ratio, signs):
     print(row)
     assert row.app < ratio * row.flat
     assert row.signs >= signs
-    assert row.true_signs < 0.75 * row.flat  # magnitudes: measured 0.70, 0.40, 0.35 of flat
+    assert row.true_signs < 0.6 * row.flat  # magnitudes: measured 0.47, 0.38, 0.20 of flat
 
 
 @pytest.mark.assets
@@ -213,5 +235,5 @@ def test_the_shipped_prior_is_what_the_fitting_script_makes(assets, tmp_path):
     fitted = PosePrior.from_json(out.read_text(encoding="utf-8"))
     shipped = load_prior()
     assert fitted.subjects == shipped.subjects
-    for name in ("torso", "upper", "lower"):
-        assert np.allclose(getattr(fitted, name), getattr(shipped, name), atol=1e-3)
+    for name in ("torso", "upper", "lower", "straight", "straight_count", "given", "given_count"):
+        assert np.allclose(getattr(fitted, name), getattr(shipped, name), atol=1e-3), name
