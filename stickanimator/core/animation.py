@@ -401,14 +401,8 @@ class Evaluator:
             if changed[:2].any():
                 return  # everything was re-lifted
         assert self._lengths is not None
-        frames = np.arange(lo, hi)
-        dz = signed_depths(
-            m.lengths[lo:hi, :2],
-            self._lengths[:2],
-            frames,
-            ka.frames,
-            self._key_signs(ka)[0][:, :2],
-        )
+        frames, torso_signs = np.arange(lo, hi), self._key_signs(ka)[0][:, :2]
+        dz = signed_depths(m.lengths[lo:hi, :2], self._lengths[:2], frames, ka.frames, torso_signs)
         z = torso_depths(np.ascontiguousarray(m.arc[lo:hi, 0].T), dz[:, 0], dz[:, 1]).T
         s3 = self._stick3d
         joints = list(LIMB_ATTACH)
@@ -425,23 +419,16 @@ class Evaluator:
         assert self._stick3d is not None and self._measure is not None and self._lengths is not None
         m = self._measure
         cols = bone_columns(p)
-        frames = np.arange(lo, hi)
-        signs, shares = self._key_signs(ka)
-        dz = signed_depths(
-            m.lengths[lo:hi, cols],
-            self._lengths[cols],
-            frames,
-            ka.frames,
-            signs[:, cols],
-            shares[:, [p]],
-        )
+        frames, (signs, shares) = np.arange(lo, hi), self._key_signs(ka)
+        drawn, lengths = m.lengths[lo:hi, cols], self._lengths[cols]
+        dz = signed_depths(drawn, lengths, frames, ka.frames, signs[:, cols], shares[:, [p]])
         attach_z = self._stick3d[lo:hi, 0, ATTACH_POINT[PART_NAMES[p]], 2]
         z = limb_depths(
             m.arc[lo:hi, p][:, None],
             m.split[lo:hi, p - 1][:, None],
             dz[:, None],
             attach_z[:, None],
-            self._lengths[cols][None],
+            lengths[None],
         )
         self._stick3d[lo:hi, p, :, :2] = self.frames2d.parts[lo:hi, p]
         self._stick3d[lo:hi, p, :, 2] = z[:, 0]

@@ -4,8 +4,9 @@ objects from point correspondences in a single uncalibrated image", CVIU 80, 200
 A bone of true length L drawn with length l has |dz| = sqrt(L² − l²) (0 where the drawing is
 longer than L). Limbs have two bones, split at the elbow or knee: on a bent stroke where the
 lines through its first and last segments meet (exact for a traced limb, wherever between the
-five points the joint lies); a limb drawn straight is lifted as a whole, both bones
-foreshortened alike. True lengths are solved over the keys (`lengths_from_longest`): each
+five points the joint lies); a limb drawn straight is lifted as a whole, its shortfall from
+its reach shared between its bones as the pose prior reads such strokes (`key_shares`; from
+the front a bent knee draws straight). True lengths are solved over the keys (`lengths_from_longest`): each
 drawn length at most its true length, the same person in every key, left equal to right, a
 length drawn the same in several keys taken as it is, and the proportions as a prior.
 
@@ -333,12 +334,17 @@ def sign_probabilities(
     torso = np.where(back, 1.0 - torso, torso)
     upper = np.where(back, 1.0 - upper, upper)
     lower = np.where(back[..., None], 1.0 - lower[..., ::-1], lower)
-    return torso, upper, lower, rule, _own_frame(straight_costs(prior, c), c.zflip[None])
+    return torso, upper, lower, rule, _own_frame(straight_costs(prior, c) + _TIES, c.zflip[None])
 
 
 #: SIGN_PAIRS reversed (both signs flipped): a figure turned round reads them so.
 _FLIPPED_PAIRS = [SIGN_PAIRS.index((-a, -b)) for a, b in SIGN_PAIRS]
 _PAIR_SIGNS = np.array(SIGN_PAIRS, dtype=np.int8)
+#: Readings that tie (a bone lying flat has either sign) are told apart in the canonical frame,
+#: so that a figure turned round gets the turned-round reading.
+_TIES = 1e-9 * (
+    np.arange(len(SIGN_PAIRS))[None] + len(SIGN_PAIRS) * np.arange(len(SHARES))[:, None]
+)
 
 
 def _own_frame(costs: np.ndarray, zflip: np.ndarray) -> np.ndarray:
