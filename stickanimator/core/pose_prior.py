@@ -297,23 +297,22 @@ def straight_depths(
         )
 
 
-def _cell_means(table: np.ndarray, count: np.ndarray, c: Cells) -> np.ndarray:
+def _cell_means(table: np.ndarray, count: np.ndarray) -> np.ndarray:
     """The mean per frame of `table` (2, sectors, bands, shares, pairs) over `count`
-    (broadcast to it) at each key's limbs' cells (K, 4, shares, pairs), with each sector and
-    its mirror image taken together: the cell's, or the same kind and band's, or the kind's
-    alone, where the finer one has fewer than MIN_FRAMES frames."""
-    kind = np.array([0, 0, 1, 1])[None, :]
+    (broadcast to it) in every cell, with each sector and its mirror image taken together:
+    the cell's, or the same kind and band's, or the kind's alone, where the finer one has
+    fewer than MIN_FRAMES frames."""
     count = np.broadcast_to(count, table.shape)
     # folded left-right: a stroke leaning out or across reads alike, so a figure and the same
     # drawing turned round (its left limbs on the other side) get turned-round depths
     mirror = (N_SECTORS - np.arange(N_SECTORS)) % N_SECTORS
     table, count = table + table[:, mirror], count + count[:, mirror]
     levels = (
-        (table.sum((1, 2))[kind], count.sum((1, 2))[kind]),
-        (table.sum(1)[kind, c.up_band], count.sum(1)[kind, c.up_band]),
-        (table[kind, c.up_sector, c.up_band], count[kind, c.up_sector, c.up_band]),
+        (table.sum((1, 2), keepdims=True), count.sum((1, 2), keepdims=True)),
+        (table.sum(1, keepdims=True), count.sum(1, keepdims=True)),
+        (table, count),
     )
-    out = np.zeros(c.up_band.shape + table.shape[3:])
+    out = np.zeros(table.shape)
     for t, n in levels:
         out = np.where(n >= MIN_FRAMES, t / np.maximum(n, 1.0), out)
     return out
@@ -324,10 +323,15 @@ def straight_costs(prior: PosePrior, c: Cells) -> np.ndarray:
     depth error of each reading (share, sign pair in the canonical frame) over the motion
     drawn like it (its cell: kind, direction, band; or the same kind and band, or the kind
     alone, where the cell has too few frames); then the same over the motion in the cell
-    whose bones point as each pair says."""
-    return np.stack(
-        [
-            _cell_means(prior.straight, prior.straight_count[..., None, None], c),
-            _cell_means(prior.given, prior.given_count[..., None, :], c),
-        ]
-    )
+    whose bones point as each pair says. The means are worked out once per prior."""
+    means = prior.__dict__.get("_straight_means")
+    if means is None:
+        means = np.stack(
+            [
+                _cell_means(prior.straight, prior.straight_count[..., None, None]),
+                _cell_means(prior.given, prior.given_count[..., None, :]),
+            ]
+        )
+        object.__setattr__(prior, "_straight_means", means)
+    kind = np.array([0, 0, 1, 1])[None, :]
+    return means[:, kind, c.up_sector, c.up_band]
