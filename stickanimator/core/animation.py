@@ -405,10 +405,8 @@ class Evaluator:
             if changed[:2].any():
                 return  # everything was re-lifted
         assert self._lengths is not None
-        frames = np.arange(lo, hi)
-        dz = signed_depths(
-            m.lengths[lo:hi, :2], self._lengths[:2], frames, ka.frames, self._key_signs(ka)[:, :2]
-        )
+        frames, torso_signs = np.arange(lo, hi), self._key_signs(ka)[0][:, :2]
+        dz = signed_depths(m.lengths[lo:hi, :2], self._lengths[:2], frames, ka.frames, torso_signs)
         z = torso_depths(np.ascontiguousarray(m.arc[lo:hi, 0].T), dz[:, 0], dz[:, 1]).T
         s3 = self._stick3d
         joints = list(LIMB_ATTACH)
@@ -425,27 +423,23 @@ class Evaluator:
         assert self._stick3d is not None and self._measure is not None and self._lengths is not None
         m = self._measure
         cols = bone_columns(p)
-        frames = np.arange(lo, hi)
-        dz = signed_depths(
-            m.lengths[lo:hi, cols],
-            self._lengths[cols],
-            frames,
-            ka.frames,
-            self._key_signs(ka)[:, cols],
-        )
+        frames, (signs, shares) = np.arange(lo, hi), self._key_signs(ka)
+        drawn, lengths = m.lengths[lo:hi, cols], self._lengths[cols]
+        dz = signed_depths(drawn, lengths, frames, ka.frames, signs[:, cols], shares[:, [p]])
         attach_z = self._stick3d[lo:hi, 0, ATTACH_POINT[PART_NAMES[p]], 2]
         z = limb_depths(
             m.arc[lo:hi, p][:, None],
             m.split[lo:hi, p - 1][:, None],
             dz[:, None],
             attach_z[:, None],
+            lengths[None],
         )
         self._stick3d[lo:hi, p, :, :2] = self.frames2d.parts[lo:hi, p]
         self._stick3d[lo:hi, p, :, 2] = z[:, 0]
 
-    def _key_signs(self, ka: KeyArrays) -> np.ndarray:
+    def _key_signs(self, ka: KeyArrays) -> tuple[np.ndarray, np.ndarray]:
         """(K, 10) the bones' signs at the keys in `ka`, from their flags, their drawing, the
-        cached measure and the true lengths."""
+        cached measure and the true lengths, and (K, 5) straight limbs' shares (lift.key_shares)."""
         assert self._measure is not None and self._lengths is not None
         m = self._measure
         at = np.clip(ka.frames, 0, self._frame_count - 1)
@@ -458,8 +452,8 @@ class Evaluator:
     def _lift(self, parts: np.ndarray, frames: np.ndarray, m: Measure, ka: KeyArrays) -> np.ndarray:
         """Parts (n, 5, 5, 2) at `frames` with their measure `m` in 3D (n, 5, 5, 3)."""
         assert self._lengths is not None
-        dz = signed_depths(m.lengths, self._lengths, frames, ka.frames, self._key_signs(ka))
-        return lift_parts(parts, m, dz)
+        dz = signed_depths(m.lengths, self._lengths, frames, ka.frames, *self._key_signs(ka))
+        return lift_parts(parts, m, dz, self._lengths)
 
     @property
     def key_facing(self) -> np.ndarray:

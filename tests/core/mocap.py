@@ -177,3 +177,17 @@ def facing_truth(motion: BVHMotion, step: int = 4, view_yaw: float = 0.0) -> np.
     across = j["l_hip"] - j["r_hip"]
     yaw = np.degrees(np.arctan2(-across[:, 2], across[:, 0])) + view_yaw  # facing = across x up
     return np.mod(yaw + 180.0, 360.0) - 180.0
+
+
+def bone_depths_truth_turned(motion: BVHMotion, step: int = 4, view_yaw: float = 0.0) -> np.ndarray:
+    """`bone_depths_truth` with the performer turned `view_yaw` degrees about the vertical
+    from facing the viewer, as `mocap_sticks(..., view_yaw=)` turns it."""
+    j, _ = _joints(motion, step)
+    j = _facing_viewer(j)
+    a = np.radians(view_yaw)
+    turn = np.array([[np.cos(a), 0.0, np.sin(a)], [0.0, 1.0, 0.0], [-np.sin(a), 0.0, np.cos(a)]])
+    j = {k: v @ turn.T for k, v in j.items()}
+    pairs = [("head", "shoulders"), ("shoulders", "hips")]
+    for limb in LIMBS.values():
+        pairs += [(limb[0], limb[1]), (limb[1], limb[2])]
+    return np.stack([j[b][:, 2] - j[a][:, 2] for a, b in pairs], axis=1)
