@@ -32,6 +32,7 @@ from stickanimator.core.tracing import (  # noqa: E402
     LIMB_LANDMARKS,
     SHOULDERS,
     Landmarks,
+    combine_mirrored,
     smooth,
     to_project_axes,
     trace_clip,
@@ -68,17 +69,28 @@ def group_of(clip: str, avatar: str) -> str:
 
 
 # -- truth and landmarks (rendered and detected once; cached) -----------------------------------
+def _landmarks(d, suffix: str = "") -> Landmarks:
+    return Landmarks(
+        d["image" + suffix],
+        d["world" + suffix],
+        d["visibility" + suffix],
+        d["found" + suffix],
+        tuple(d["size"]),
+        30.0,
+    )
+
+
 def collect(clip: str, avatar_name: str, view: str, n_frames: int, cache: Path | None, avatars):
-    """(truth dict: pixels, camera, height; Landmarks; detection seconds per frame or nan)."""
+    """(truth dict: pixels, camera, height; [the frames' Landmarks, their mirror images'
+    (un-mirrored)]; detection seconds per frame, both readings, or nan)."""
     path = None
     if cache is not None:
         path = cache / f"{clip}_{avatar_name.replace(' ', '_')}_{view}_{n_frames}.npz"
         if path.is_file():
             d = np.load(path)
-            lm = Landmarks(
-                d["image"], d["world"], d["visibility"], d["found"], tuple(d["size"]), 30.0
-            )
-            return {k: d[k] for k in ("pixels", "camera", "height")}, lm, float("nan")
+            if "image_m" in d:  # a cache of the mirror readings too
+                truth = {k: d[k] for k in ("pixels", "camera", "height")}
+                return truth, [_landmarks(d), _landmarks(d, "_m")], float("nan")
     from stickanimator.io import pose_detect
     from stickanimator.io.bvh import read_bvh
     from tests.io.rendered_figures import clip_sticks, render_clip
@@ -91,21 +103,31 @@ def collect(clip: str, avatar_name: str, view: str, n_frames: int, cache: Path |
     avatar, mapping = avatars(avatar_name)
     rendered = render_clip(avatar, mapping, clip_sticks(motion, frames), VIEWS[view])
     t0 = time.perf_counter()
-    lm = pose_detect.landmarks_of_frames(list(rendered.rgb), 30.0)
+    readings = pose_detect.readings_of_frames(list(rendered.rgb), 30.0, mirror=True)
     per_frame = (time.perf_counter() - t0) / len(rendered.rgb)
     truth = {"pixels": rendered.pixels, "camera": rendered.camera, "height": rendered.height}
     if path is not None:
         path.parent.mkdir(parents=True, exist_ok=True)
-        np.savez_compressed(
-            path,
-            **truth,
-            image=lm.image,
-            world=lm.world,
-            visibility=lm.visibility,
-            found=lm.found,
-            size=np.array(lm.size),
-        )
-    return truth, lm, per_frame
+        arrays = {}
+        for suffix, lm in zip(("", "_m"), readings, strict=True):
+            arrays.update(
+                {
+                    "image" + suffix: lm.image,
+                    "world" + suffix: lm.world,
+                    "visibility" + suffix: lm.visibility,
+                    "found" + suffix: lm.found,
+                }
+            )
+        np.savez_compressed(path, **truth, **arrays, size=np.array(readings[0].size))
+    return truth, readings, per_frame
+
+
+#: how the two readings make the landmarks that are traced (`--reading`)
+READINGS = {
+    "combined": lambda r: combine_mirrored(*r),  # what the app does (io.pose_detect.MIRROR)
+    "direct": lambda r: r[0],  # the frames alone (until this session)
+    "mirrored": lambda r: r[1],  # the mirror images alone
+}
 
 
 # -- scoring -----------------------------------------------------------------------------------
@@ -253,6 +275,7 @@ def main() -> None:
     p.add_argument("--clips", nargs="*", default=[*TUNING_CLIPS, *HELD_OUT_CLIPS])
     p.add_argument("--avatars", nargs="*", default=list(AVATARS))
     p.add_argument("--cache", type=Path, default=None)
+    p.add_argument("--reading", choices=list(READINGS), default="combined")
     args = p.parse_args()
     assets = Path(args.assets)
     loaded: dict = {}
@@ -271,9 +294,11 @@ def main() -> None:
     for clip in args.clips:
         for name in args.avatars:
             for view in VIEWS:
-                truth, lm, per_frame = collect(clip, name, view, args.frames, args.cache, avatars)
+                truth, readings, per_frame = collect(
+                    clip, name, view, args.frames, args.cache, avatars
+                )
                 detect.append(per_frame)
-                r = score(truth, lm)
+                r = score(truth, READINGS[args.reading](readings))
                 rows.append((clip, name, view, r))
                 print(
                     f"{clip} {name} {view}: " + ", ".join(f"{k} {v:.3g}" for k, v in r.items()),
@@ -302,7 +327,7 @@ def main() -> None:
                 cells = " | ".join(f(summary(sel)) for _, f in COLUMNS)
                 print(f"| {group} ({len(sel)}) | {view} | {cells} |")
     if np.isfinite(detect).any():
-        print(f"\ndetection: {1 / np.nanmean(detect):.1f} frames/s at 640x480")
+        print(f"\ndetection, both readings: {1 / np.nanmean(detect):.1f} frames/s at 640x480")
 
 
 if __name__ == "__main__":

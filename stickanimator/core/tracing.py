@@ -72,6 +72,9 @@ MIN_HEAD_RADIUS_PER_TRUNK = 0.22
 #: small, its sign is right more often than the drawing-based lift's guess (docs/video.md,
 #: "Depth flags": the keys lift closer to the truth with flags from 1 degree than from 12).
 DEPTH_FLAG_MIN_SINE = float(np.sin(np.radians(1.0)))
+#: A reading's body faces the camera or away from it when its yaw is within this of 0 or 180
+#: degrees (the cosine): nearer profile, front and back are not told apart.
+FRONT_BACK_MIN_COSINE = float(np.cos(np.radians(60.0)))
 #: Head turn and tilt for eyes at the edge of their box (as `core.retarget` reads them).
 EYES_YAW_LIMIT_DEG = 60.0
 EYES_PITCH_LIMIT_DEG = 35.0
@@ -321,6 +324,70 @@ def trace_frame(
         depth=depth,
     )
     return TracedKey(pose, yaw, tuple(messages))
+
+
+# -- a frame and its mirror image ----------------------------------------------------------------
+def _mirror_index() -> np.ndarray:
+    """BlazePose's landmark numbers with left and right exchanged (the nose keeps its own)."""
+    index = np.arange(N_LANDMARKS)
+    pairs = [(1, 4), (2, 5), (3, 6)] + [(k, k + 1) for k in range(7, N_LANDMARKS, 2)]
+    for a, b in pairs:
+        index[a], index[b] = b, a
+    return index
+
+
+#: landmark i of a mirror image is landmark MIRROR_INDEX[i] of the picture itself
+MIRROR_INDEX = _mirror_index()
+
+
+def unmirror(mirrored: Landmarks) -> Landmarks:
+    """The landmarks a detector found in the mirror image of the frames (`rgb[:, ::-1]`), put
+    back in the frames' own pixels, axes and names: x reflected (pixels about the width, world
+    metres about the hips) and every left landmark named right and the reverse."""
+    image = mirrored.image[:, MIRROR_INDEX].copy()
+    image[..., 0] = mirrored.size[0] - image[..., 0]
+    world = mirrored.world[:, MIRROR_INDEX].copy()
+    world[..., 0] *= -1.0
+    vis = mirrored.visibility[:, MIRROR_INDEX]
+    return Landmarks(image, world, vis, mirrored.found, mirrored.size, mirrored.fps)
+
+
+def _faces_viewer(world: np.ndarray, visibility: np.ndarray) -> float:
+    """+1 when a reading (MediaPipe's axes) has the body facing the camera, -1 facing away,
+    0 when it cannot tell (the shoulders and hips unseen, or in profile)."""
+    yaw = facing_yaw(to_project_axes(world), visibility)
+    if not np.isfinite(yaw):
+        return 0.0
+    c = np.cos(np.radians(yaw))
+    return float(np.sign(c)) if abs(c) > FRONT_BACK_MIN_COSINE else 0.0
+
+
+def combine_mirrored(direct: Landmarks, mirrored: Landmarks) -> Landmarks:
+    """One reading from a frame's and its mirror image's (`mirrored` already `unmirror`ed).
+    Where both have the body facing the same way (both towards the camera or both away),
+    their world landmarks are averaged: two looks at the picture, each with errors of its
+    own in depth (docs/video.md: the depth signs and the 3D come closer to the truth), while
+    the image landmarks stay the frame's own (the mirror image's are no better in the picture).
+    Where one reads the body as facing the camera and the other as facing away, the frame's
+    own reading is kept (choosing the one whose face is seen and points where its body faces
+    was tried: BlazePose sees a face even on a faceless mannequin, and it chose worse). A frame
+    found in only one of the two keeps that one."""
+    image, world = direct.image.copy(), direct.world.copy()
+    vis = direct.visibility.copy()
+    found = direct.found.astype(bool) | mirrored.found.astype(bool)
+    for i in range(direct.frame_count):
+        if not mirrored.found[i]:
+            continue
+        if not direct.found[i]:
+            image[i], world[i] = mirrored.image[i], mirrored.world[i]
+            vis[i] = mirrored.visibility[i]
+            continue
+        fa = _faces_viewer(direct.world[i], direct.visibility[i])
+        fb = _faces_viewer(mirrored.world[i], mirrored.visibility[i])
+        if fa * fb >= 0:
+            world[i] = 0.5 * (direct.world[i] + mirrored.world[i])
+            vis[i] = 0.5 * (direct.visibility[i] + mirrored.visibility[i])
+    return Landmarks(image, world, vis, found, direct.size, direct.fps)
 
 
 # -- a clip ------------------------------------------------------------------------------------

@@ -13,14 +13,14 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..core.tracing import N_LANDMARKS, Landmarks
+from ..core.tracing import N_LANDMARKS, Landmarks, combine_mirrored, unmirror
 
 INSTALL_SENTENCE = (
     "tracing photos and videos needs the video extra: "
@@ -31,6 +31,9 @@ IMAGE_SUFFIXES = frozenset({".jpg", ".jpeg", ".png", ".bmp", ".webp", ".tif", ".
 MODEL_COMPLEXITY = 1
 MIN_DETECTION_CONFIDENCE = 0.5
 MIN_TRACKING_CONFIDENCE = 0.5
+#: Read every frame twice, as it is and mirrored, and combine the two readings
+#: (`core.tracing.combine_mirrored`; docs/video.md, "Mirror images").
+MIRROR = True
 
 
 class VideoExtraMissing(RuntimeError):
@@ -202,41 +205,70 @@ def read_video(path: str | os.PathLike) -> tuple[VideoInfo, Iterator[np.ndarray]
     return info, frames()
 
 
+def readings_of_frames(
+    frames: Iterator[np.ndarray] | list[np.ndarray],
+    fps: float,
+    video: bool = True,
+    progress: Callable[[int], None] | None = None,
+    keep: Callable[[int], bool] | None = None,
+    mirror: bool = True,
+) -> list[Landmarks]:
+    """The detector's readings of the frames: [the frames'] or, with `mirror`, [the frames',
+    their mirror images' (`rgb[:, ::-1]`, by a second detector that tracks them; put back in
+    the frames' own pixels and names by `core.tracing.unmirror`)]. `keep(i)` picks which
+    frames to detect (others are skipped, not stored), `progress(i)` is called after each.
+    The frames' size is the first one's."""
+    n = 2 if mirror else 1
+    rows: list[list[tuple[np.ndarray, np.ndarray, np.ndarray, bool]]] = [[] for _ in range(n)]
+    size = (0, 0)
+    with ExitStack() as stack:
+        detectors = [stack.enter_context(detector(video)) for _ in range(n)]
+        for i, rgb in enumerate(frames):
+            if keep is not None and not keep(i):
+                continue
+            if not size[0]:
+                size = (int(rgb.shape[1]), int(rgb.shape[0]))
+            for k, det in enumerate(detectors):
+                answer = det.detect(rgb if k == 0 else rgb[:, ::-1])
+                if answer is None:
+                    rows[k].append(
+                        (
+                            np.full((N_LANDMARKS, 2), np.nan),
+                            np.full((N_LANDMARKS, 3), np.nan),
+                            np.zeros(N_LANDMARKS),
+                            False,
+                        )
+                    )
+                else:
+                    rows[k].append((*answer, True))
+            if progress is not None:
+                progress(i)
+    if not rows[0]:
+        raise MediaError("the file has no frames")
+    out = []
+    for row in rows:
+        image, world, vis, found = (np.array(a) for a in zip(*row, strict=True))
+        out.append(Landmarks(image, world, vis, found, size, fps))
+    if mirror:
+        out[1] = unmirror(out[1])
+    return out
+
+
 def landmarks_of_frames(
     frames: Iterator[np.ndarray] | list[np.ndarray],
     fps: float,
     video: bool = True,
     progress: Callable[[int], None] | None = None,
     keep: Callable[[int], bool] | None = None,
+    mirror: bool = MIRROR,
 ) -> Landmarks:
-    """Run the detector over frames; `keep(i)` picks which to detect (others are skipped, not
-    stored), `progress(i)` is called after each. The frames' size is the first one's."""
-    images, worlds, vis, found = [], [], [], []
-    size = (0, 0)
-    with detector(video) as det:
-        for i, rgb in enumerate(frames):
-            if keep is not None and not keep(i):
-                continue
-            if not size[0]:
-                size = (int(rgb.shape[1]), int(rgb.shape[0]))
-            answer = det.detect(rgb)
-            if answer is None:
-                images.append(np.full((N_LANDMARKS, 2), np.nan))
-                worlds.append(np.full((N_LANDMARKS, 3), np.nan))
-                vis.append(np.zeros(N_LANDMARKS))
-                found.append(False)
-            else:
-                images.append(answer[0])
-                worlds.append(answer[1])
-                vis.append(answer[2])
-                found.append(True)
-            if progress is not None:
-                progress(i)
-    if not found:
-        raise MediaError("the file has no frames")
-    return Landmarks(np.array(images), np.array(worlds), np.array(vis), np.array(found), size, fps)
+    """Run the detector over frames (and, with `mirror`, over their mirror images, the two
+    readings combined by `core.tracing.combine_mirrored`); `keep` and `progress` as in
+    `readings_of_frames`."""
+    readings = readings_of_frames(frames, fps, video, progress, keep, mirror)
+    return combine_mirrored(*readings) if mirror else readings[0]
 
 
-def landmarks_of_image(rgb: np.ndarray) -> Landmarks:
+def landmarks_of_image(rgb: np.ndarray, mirror: bool = MIRROR) -> Landmarks:
     """One photo's landmarks (F = 1)."""
-    return landmarks_of_frames([rgb], 0.0, video=False)
+    return landmarks_of_frames([rgb], 0.0, video=False, mirror=mirror)
