@@ -1,7 +1,7 @@
 """Tracing speed at 640x480: the frames of ../shared/media/v02 (a rendered dancer) scaled to
 640x480 and written to a temporary 640x480 H.264 file, then
 - the detector alone, frame after frame as `import-video` runs it (BlazePose Full, tracking
-  mode), with each frame's time;
+  mode, on the frame and on its mirror image: `pose_detect.MIRROR`), with each frame's time;
 - smoothing and keys;
 - `import-video` end to end on the 640x480 file (decoding, detection, keys; what a user waits
   for).
@@ -51,10 +51,13 @@ def main() -> None:
         for _ in range(args.repeat):
             load = os.getloadavg()[0]
             times: list[float] = []
-            with pose_detect.detector(video=True) as det:
+            # as import-video reads each frame: as it is and, with pose_detect.MIRROR, mirrored
+            with pose_detect.detector(video=True) as det, pose_detect.detector(video=True) as m:
                 for f in rgb:
                     t = time.perf_counter()
                     det.detect(f)
+                    if pose_detect.MIRROR:
+                        m.detect(f[:, ::-1])
                     times.append(time.perf_counter() - t)
             t0 = time.perf_counter()
             landmarks = pose_detect.landmarks_of_frames(rgb, info.fps)

@@ -176,3 +176,62 @@ def test_a_traced_key_keeps_the_facing_the_landmarks_gave():
     assert faced(pose, -179.9).facing == 180.0
     assert faced(pose, float("nan")).facing is None
     assert faced(pose, None).facing is None
+
+
+def mirror_reading(lm: tr.Landmarks) -> tr.Landmarks:
+    """What a detector reports for the mirror image of `lm`'s picture: x reflected (pixels
+    about the width, world about the hips) and left named right."""
+    swap = tr.MIRROR_INDEX
+    image = lm.image[:, swap].copy()
+    image[..., 0] = lm.size[0] - image[..., 0]
+    world = lm.world[:, swap].copy()
+    world[..., 0] *= -1
+    return tr.Landmarks(image, world, lm.visibility[:, swap], lm.found, lm.size, lm.fps)
+
+
+def test_a_mirror_images_reading_is_put_back_in_the_pictures_pixels_and_names():
+    lm = standing()
+    assert tr.MIRROR_INDEX[tr.LEFT_WRIST] == tr.RIGHT_WRIST
+    assert tr.MIRROR_INDEX[tr.RIGHT_ANKLE] == tr.LEFT_ANKLE and tr.MIRROR_INDEX[tr.NOSE] == 0
+    assert sorted(tr.MIRROR_INDEX) == list(range(tr.N_LANDMARKS))
+    back = tr.unmirror(mirror_reading(lm))
+    assert np.allclose(back.image, lm.image) and np.allclose(back.world, lm.world)
+    assert np.allclose(back.visibility, lm.visibility)
+    # as it came, the mirror image's left wrist is the picture's right wrist reflected (a
+    # figure facing the camera still does so in a mirror, with its hands exchanged)
+    wrist = mirror_reading(lm).image[0, tr.LEFT_WRIST, 0]
+    assert wrist == 640 - lm.image[0, tr.RIGHT_WRIST, 0]
+
+
+def test_the_mirror_reading_averages_depth_where_both_face_the_same_way():
+    lm = standing(frames=2)
+    world_a, world_b = lm.world.copy(), lm.world.copy()
+    world_a[:, tr.LEFT_WRIST, 2] = -0.30  # one reading has the wrist too near the camera,
+    world_b[:, tr.LEFT_WRIST, 2] = -0.10  # the other too far: the truth is between
+    image_b = lm.image + 4.0
+    direct = tr.Landmarks(lm.image, world_a, lm.visibility, lm.found, lm.size, lm.fps)
+    mirrored = tr.Landmarks(image_b, world_b, lm.visibility, lm.found, lm.size, lm.fps)
+    both = tr.combine_mirrored(direct, mirrored)
+    assert np.allclose(both.world[:, tr.LEFT_WRIST, 2], -0.20)
+    assert np.allclose(both.image, lm.image)  # the picture's own image landmarks
+    # a frame only one of the two found keeps that one's reading
+    found = np.array([True, False])
+    missed = tr.Landmarks(lm.image, world_a, lm.visibility * found[:, None], found, lm.size)
+    one = tr.combine_mirrored(missed, mirrored)
+    assert one.found.all() and np.allclose(one.world[1], world_b[1])
+    assert np.allclose(one.image[1], image_b[1])
+
+
+def test_a_mirror_reading_that_faces_the_other_way_is_not_averaged():
+    lm = standing()
+    # the same picture read as a back view: left and right named the other way round and
+    # the depths reflected (the body turned round behind the same silhouette)
+    world = lm.world[:, tr.MIRROR_INDEX].copy()
+    world[..., 2] *= -1
+    back = tr.Landmarks(
+        lm.image[:, tr.MIRROR_INDEX], world, lm.visibility, lm.found, lm.size, lm.fps
+    )
+    assert abs(tr.trace_clip(back).frames[0].yaw_deg) > 150
+    both = tr.combine_mirrored(lm, back)
+    assert np.allclose(both.world, lm.world) and np.allclose(both.image, lm.image)
+    assert abs(tr.trace_clip(both).frames[0].yaw_deg) < 1

@@ -13,7 +13,7 @@ import pytest
 
 pytest.importorskip("mediapipe", reason="needs the video extra: pip install 'stickanimator[video]'")
 
-from stickanimator.core.tracing import placement_for, trace_clip  # noqa: E402
+from stickanimator.core.tracing import combine_mirrored, placement_for, trace_clip  # noqa: E402
 from stickanimator.io import pose_detect  # noqa: E402
 from stickanimator.io.stickfile import read_project  # noqa: E402
 
@@ -92,12 +92,19 @@ def test_rendered_frames_are_traced_at_the_projected_joints(assets):
     motion = read_bvh(assets / "bvh" / "cmu_02_05_punch_strike.bvh")
     frames = np.arange(200, 200 + 4 * 6, 4)
     rendered = render_clip(avatar, mapping, clip_sticks(motion, frames))
-    landmarks = pose_detect.landmarks_of_frames(list(rendered.rgb), 30.0)
+    readings = pose_detect.readings_of_frames(list(rendered.rgb), 30.0, mirror=True)
+    landmarks = combine_mirrored(*readings)  # as landmarks_of_frames makes them
     assert landmarks.found.all()
     ids = [11, 12, 13, 14, 15, 16, 23, 24, 25, 26, 27, 28]
-    err = np.linalg.norm(landmarks.image[:, ids] - rendered.pixels[:, ids], axis=2)
-    # pixels of 640x480 (the first frame of a track is the least sure: see docs/video.md)
-    assert np.median(err) < 12 and np.percentile(err, 90) < 60
+    # the frame's reading and the mirror image's, put back in the frame's pixels and names
+    for reading in (*readings, landmarks):
+        err = np.linalg.norm(reading.image[:, ids] - rendered.pixels[:, ids], axis=2)
+        # pixels of 640x480 (the first frame of a track is the least sure: docs/video.md)
+        assert np.median(err) < 12 and np.percentile(err, 90) < 60
+    # both readings have the same body in 3D (metres about the hips): the mirror image's
+    # is reflected back, so its left wrist is where the frame's reading has it
+    gap = np.linalg.norm(readings[0].world[1:, ids] - readings[1].world[1:, ids], axis=2)
+    assert np.median(gap) < 0.1
     trace = trace_clip(landmarks)
     place = placement_for(landmarks)
     checked = 0
