@@ -31,6 +31,8 @@ IMAGE_SUFFIXES = frozenset({".jpg", ".jpeg", ".png", ".bmp", ".webp", ".tif", ".
 MODEL_COMPLEXITY = 1
 MIN_DETECTION_CONFIDENCE = 0.5
 MIN_TRACKING_CONFIDENCE = 0.5
+#: MediaPipe's start-up notes to stderr are silenced over each detector's first frames.
+QUIET_FRAMES = 5
 #: Read every frame twice, as it is and mirrored, and combine the two readings
 #: (`core.tracing.combine_mirrored`; docs/video.md, "Mirror images").
 MIRROR = True
@@ -86,7 +88,7 @@ class PoseDetector:
 
     def __init__(self, video: bool = True) -> None:
         mp = _mediapipe()
-        self._started = False
+        self._started = 0  # frames processed, up to QUIET_FRAMES
         with _native_stderr_quiet():
             self._pose = mp.solutions.pose.Pose(
                 static_image_mode=not video,
@@ -101,12 +103,12 @@ class PoseDetector:
         """(image (33, 2) pixels, world (33, 3) metres in MediaPipe's axes, visibility (33,)),
         or None when no person is in the frame."""
         rgb = np.ascontiguousarray(rgb[..., :3], dtype=np.uint8)
-        if self._started:
+        if self._started >= QUIET_FRAMES:
             result = self._pose.process(rgb)
-        else:  # the graph starts on the first frame
+        else:  # the graph starts on the first frames (two graphs: one may note it late)
             with _native_stderr_quiet():
                 result = self._pose.process(rgb)
-            self._started = True
+            self._started += 1
         if result.pose_landmarks is None:
             return None
         h, w = rgb.shape[:2]
