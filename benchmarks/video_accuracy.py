@@ -10,8 +10,10 @@ The split: the tracer's constants were chosen on the TUNING clips (CMU subjects 
 the ones docs/lifting.md fits its prior on) drawn on the default avatar and Mannequiny. The
 Mixamo base mesh is a HELD-OUT rig, and the clips of subjects 06, 07, 10 and 13 (held out in
 docs/lifting.md too) are HELD-OUT clips, drawn on all three avatars. The goals are judged on the
-held-out runs. `--cache DIR` keeps each run's truth and detected landmarks (the slow part), so
-that scoring a change to core/tracing.py does not render and detect again.
+held-out runs. `--cache DIR` keeps each run's truth and detected landmarks, of the frames and
+of their mirror images (the slow part), so that scoring a change to core/tracing.py does not
+render and detect again; `--reading` scores the two combined as the app does (the default),
+or either alone.
 """
 
 from __future__ import annotations
