@@ -262,15 +262,16 @@ def landmarks_of_frames(
     video: bool = True,
     progress: Callable[[int], None] | None = None,
     keep: Callable[[int], bool] | None = None,
-    mirror: bool = MIRROR,
+    mirror: bool | None = None,
 ) -> Landmarks:
-    """Run the detector over frames (and, with `mirror`, over their mirror images, the two
-    readings combined by `core.tracing.combine_mirrored`); `keep` and `progress` as in
-    `readings_of_frames`."""
+    """Run the detector over frames (and, with `mirror` (default: `MIRROR`), over their mirror
+    images, the two readings combined by `core.tracing.combine_mirrored`); `keep` and
+    `progress` as in `readings_of_frames`."""
+    mirror = MIRROR if mirror is None else mirror
     readings = readings_of_frames(frames, fps, video, progress, keep, mirror)
     return combine_mirrored(*readings) if mirror else readings[0]
 
 
-def landmarks_of_image(rgb: np.ndarray, mirror: bool = MIRROR) -> Landmarks:
+def landmarks_of_image(rgb: np.ndarray, mirror: bool | None = None) -> Landmarks:
     """One photo's landmarks (F = 1)."""
     return landmarks_of_frames([rgb], 0.0, video=False, mirror=mirror)
