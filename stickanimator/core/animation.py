@@ -204,7 +204,11 @@ class Evaluator:
         only the frames they influence are re-evaluated."""
         old = self._keys
         self._keys = dict(keys)
+        arrays = self._key_arrays
         self._key_arrays = None
+        if arrays is not None and changed_frames is not None:
+            changed_frames = list(changed_frames)
+            self._key_arrays = arrays.replaced(self._keys, changed_frames)
         old_turns = self._facings.known_turns()
         self._facings.clear(changed_frames)  # keeps the untouched keys' features
         if changed_frames is None:

@@ -11,7 +11,7 @@ StickAnimator's approximating curve, kept for comparison.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -96,6 +96,28 @@ class KeyArrays:
             ),
             np.array([np.nan if p.facing is None else p.facing for p in poses]),
         )
+
+    def replaced(self, keys: Mapping[int, Pose], changed: Iterable[int]) -> KeyArrays | None:
+        """These arrays with the keys at `changed` frames re-read from `keys` (an edit of
+        existing keys: a copy of each array with those rows replaced, instead of stacking
+        every key again); None when `keys` has other frames than these arrays."""
+        if len(keys) != len(self.frames) or any(int(f) not in keys for f in self.frames):
+            return None
+        rows = np.searchsorted(self.frames, sorted({int(f) for f in changed}))
+        if np.any(rows >= len(self.frames)):
+            return None
+        fresh = KeyArrays.from_keys({int(self.frames[r]): keys[int(self.frames[r])] for r in rows})
+        if not np.array_equal(fresh.frames, self.frames[rows]):
+            return None
+        out = {}
+        for name in KeyArrays.__dataclass_fields__:
+            old, new = getattr(self, name), getattr(fresh, name)
+            if old is None or new is None:  # arrays made without easing or facing
+                return None
+            merged = old.copy()
+            merged[rows] = new
+            out[name] = merged
+        return KeyArrays(**out)
 
 
 def cyclic_keys(ka: KeyArrays, start: int, end: int) -> KeyArrays | None:

@@ -247,3 +247,22 @@ def test_a_copied_evaluator_is_independent_and_stays_exact():
     assert np.array_equal(ev.stick3d, before)  # the original is untouched
     assert np.allclose(twin.stick3d, Evaluator(edited, count).stick3d, atol=1e-6)
     assert not np.allclose(twin.stick3d, before, equal_nan=True)
+
+
+def test_key_arrays_of_an_edit_are_the_stacked_keys_with_the_edited_rows_replaced():
+    from stickanimator.core.interpolate import KeyArrays
+
+    rng = np.random.default_rng(7)
+    keys = {f: random_figure(rng).with_eyes(rng.uniform(-1, 1, 2)) for f in (0, 15, 30, 45)}
+    before = KeyArrays.from_keys(keys)
+    edited = dict(keys)
+    pose = edited[30]
+    edited[30] = pose.with_point("left_leg", 2, pose.part("left_leg")[2] + 9.0).with_facing(90.0)
+    got = before.replaced(edited, [30])
+    want = KeyArrays.from_keys(edited)
+    for name in KeyArrays.__dataclass_fields__:
+        assert np.array_equal(getattr(got, name), getattr(want, name), equal_nan=True), name
+    assert np.array_equal(before.parts, KeyArrays.from_keys(keys).parts)  # old ones left alone
+    # a key added or removed is not an edit of the same keys
+    assert before.replaced({**keys, 60: keys[0]}, [60]) is None
+    assert before.replaced({f: p for f, p in keys.items() if f != 15}, [15]) is None
