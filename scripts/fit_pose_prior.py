@@ -70,6 +70,11 @@ def _accumulate_view(prior: PosePrior, motion, yaw: float) -> None:
         (kind, c.lo_sector, c.lo_band, side[:, 2::2], side[:, 3::2]),
         weight[:, 3::2],
     )
+    # the neck's and the trunk's true depth against the foreshortening's (PosePrior.torso_scale)
+    with np.errstate(invalid="ignore"):
+        taylor = np.sqrt(np.maximum(lengths[:2] ** 2 - m.lengths[:, :2] ** 2, 0.0))
+    prior.torso_depth[:, 0] += np.nansum(weight[:, :2], axis=0)
+    prior.torso_depth[:, 1] += np.nansum(taylor / lengths[:2], axis=0)
     # limbs drawn straight: the depth error each reading makes (lift.straight_readings)
     for limb in range(4):
         cols = 2 + 2 * limb

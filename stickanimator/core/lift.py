@@ -13,7 +13,8 @@ length drawn the same in several keys taken as it is, and the proportions as a p
 Depth signs come from the keys' flags (+1: the segment's far end comes toward the viewer) or
 are guessed from the key's drawing by a pose prior fitted on motion capture
 (`automatic_signs`, `core/pose_prior.py`), with the previous fixed rule (`rule_signs`) where
-the prior has no data; `readings` lists a part's alternatives, most likely first, for the
+the prior has no data and for the torso; the torso's depths are the foreshortening's times
+the share the mocap gives them (`PosePrior.torso_scale`); `readings` lists a part's alternatives, most likely first, for the
 user to cycle through. Between two keys whose signs differ, the sign changes where |dz| is
 smallest, i.e. where the bone is flattest, so depth never jumps. Method and figures:
 docs/lifting.md.
@@ -361,11 +362,12 @@ def automatic_signs(
     facing: np.ndarray | None = None,
 ) -> np.ndarray:
     """(K, 10) the guessed sign of each bone at the keys, from their drawing: parts
-    (K, 5, 5, 2), drawn bone lengths (K, 10) and true lengths (10,). Each bone takes the side
-    on which the pose prior (`pose_prior`, fitted on CMU mocap) puts more depth for a bone
-    drawn like it, a lower bone given its upper bone's sign; where the prior has no data,
-    the fixed rule (`rule_signs`). A limb's guess depends on its own drawing, its lengths and
-    the figure's facing only, the torso's on the torso only."""
+    (K, 5, 5, 2), drawn bone lengths (K, 10) and true lengths (10,). Each limb bone takes the
+    side on which the pose prior (`pose_prior`, fitted on CMU mocap) puts more depth for a
+    bone drawn like it, a lower bone given its upper bone's sign; where the prior has no data,
+    the fixed rule (`rule_signs`). The torso's two bones take the fixed rule's signs. A limb's
+    guess depends on its own drawing, its lengths and the figure's facing only, the torso's on
+    the torso only."""
     return _automatic(key_parts, key_lengths, lengths, facing)[0]
 
 
@@ -376,9 +378,14 @@ def _automatic(
     facing: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """`automatic_signs`, and the straight readings' costs it looked at (`sign_probabilities`)."""
-    torso, upper, lower, rule, costs = sign_probabilities(key_parts, key_lengths, lengths, facing)
+    _, upper, lower, rule, costs = sign_probabilities(key_parts, key_lengths, lengths, facing)
+    # the torso keeps the rule's signs (head forward of the shoulders, the trunk upright with
+    # the hips a little forward, leaning forward past TRUNK_EXTENSION_DEG), not the prior's
+    # torso cells: with each fitted performer left out in turn and the prior fitted on the
+    # other two, the cells put the neck's and the trunk's depth on the wrong side more often
+    # than the rule (the lift erred 0.770 of flat with them, 0.753 with the rule;
+    # docs/lifting.md). `readings` still orders a torso's other readings by the prior.
     signs = rule.copy()
-    signs[:, :2] = choose(torso, rule[:, :2])
     up = choose(upper, rule[:, 2::2])
     lo_p = np.where(up > 0, lower[..., 1], lower[..., 0])
     signs[:, 2::2] = up
@@ -664,12 +671,16 @@ def lift_parts(parts: np.ndarray, m: Measure, dz: np.ndarray, lengths: np.ndarra
 
 def torso_depths(arc: np.ndarray, dz_neck: np.ndarray, dz_trunk: np.ndarray) -> np.ndarray:
     """z of the torso's points (5, F) from their arc lengths (5, F) and the signed depths of
-    the neck (points 0..1) and trunk (1..4, by arc length) bones (F,): the pelvis at z = 0."""
+    the neck (points 0..1) and trunk (1..4, by arc length) bones (F,): the pelvis at z = 0.
+    Each bone takes the share of its depth the pose prior's mocap gives it
+    (`PosePrior.torso_scale`: a back that rounds shortens the trunk as a lean does)."""
     trunk = arc - arc[1]
     span = trunk[4]
+    neck_scale, trunk_scale = load_prior().torso_scale
     with np.errstate(invalid="ignore", divide="ignore"):
         trunk_t = np.clip(trunk / np.where(span > 0, span, 1.0), 0, 1)
-    z = dz_neck + trunk_t * dz_trunk
+    trunk_t *= trunk_scale * dz_trunk
+    z = neck_scale * dz_neck + trunk_t
     z[0] = 0.0
     z -= z[4].copy()
     return z

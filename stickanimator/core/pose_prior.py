@@ -27,6 +27,10 @@ the upper bone takes (SHARES) and the two bones' signs (SIGN_PAIRS). The app tak
 signs whose best reading errs least (`straight_costs`), then for those signs (guessed or
 set by the user) the share that errs least on the motion whose bones point that way.
 
+The neck and the trunk are not rigid (a back that rounds shortens the shoulders-to-hips line
+as a lean does), so their depth is the foreshortening's times the share of it real people
+show (`PosePrior.torso_scale`, the true over the foreshortening's |dz| summed over the mocap).
+
 The tables are fitted offline by `scripts/fit_pose_prior.py` from CMU clips of some
 performers (`subjects`; the benchmark reports on the others), each clip seen from the front
 and turned by a few yaws, and shipped as `pose_prior.json`.
@@ -71,8 +75,10 @@ class PosePrior:
     makes, summed over the mocap frames of the cell (in units of the limb's reach), and
     `straight_count` (2, sectors, bands) how many frames that is; `given` and `given_count`
     the same over the frames whose bones truly point as each sign pair says (which share
-    errs least once the signs are chosen). `subjects` are the CMU performers it was fitted
-    on."""
+    errs least once the signs are chosen). `torso_depth` (2 bones neck/trunk, 2) the true
+    |dz| and the foreshortening's |dz| = sqrt(L² − l²), each summed over the mocap frames (in
+    units of the bone's length), for `torso_scale`. `subjects` are the CMU performers it was
+    fitted on."""
 
     torso: np.ndarray
     upper: np.ndarray
@@ -81,6 +87,7 @@ class PosePrior:
     straight_count: np.ndarray
     given: np.ndarray
     given_count: np.ndarray
+    torso_depth: np.ndarray
     subjects: tuple[str, ...]
 
     def coarse(self) -> tuple[np.ndarray, ...]:
@@ -97,11 +104,21 @@ class PosePrior:
             object.__setattr__(self, "_coarse", cached)
         return cached
 
+    @property
+    def torso_scale(self) -> np.ndarray:
+        """(2,) how much of the foreshortening's |dz| the neck and the trunk take: the true
+        depth over the foreshortening's, summed over the fitted frames (1 without data). The
+        trunk is not rigid: a back that rounds shortens the shoulders-to-hips line as a lean
+        does, so sqrt(L² − l²) overstates the trunk's depth."""
+        true, taylor = self.torso_depth[:, 0], self.torso_depth[:, 1]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(taylor > 0, true / taylor, 1.0)
+
     def to_json(self) -> str:
         return json.dumps(
             {
                 "format": "stickanimator-pose-prior",
-                "version": 2,
+                "version": 3,
                 "subjects": list(self.subjects),
                 "sectors": N_SECTORS,
                 "ratio_edges": list(RATIO_EDGES),
@@ -113,6 +130,7 @@ class PosePrior:
                 "straight_count": self.straight_count.astype(int).tolist(),
                 "given": np.round(self.given, 3).tolist(),
                 "given_count": self.given_count.astype(int).tolist(),
+                "torso_depth": np.round(self.torso_depth, 3).tolist(),
             },
             separators=(",", ":"),
         )
@@ -120,8 +138,8 @@ class PosePrior:
     @staticmethod
     def from_json(text: str) -> PosePrior:
         d = json.loads(text)
-        if d.get("format") != "stickanimator-pose-prior" or d.get("version") != 2:
-            raise ValueError("not a version 2 StickAnimator pose prior")
+        if d.get("format") != "stickanimator-pose-prior" or d.get("version") != 3:
+            raise ValueError("not a version 3 StickAnimator pose prior")
         prior = PosePrior(
             np.array(d["torso"], dtype=float),
             np.array(d["upper"], dtype=float),
@@ -130,6 +148,7 @@ class PosePrior:
             np.array(d["straight_count"], dtype=float),
             np.array(d["given"], dtype=float),
             np.array(d["given_count"], dtype=float),
+            np.array(d["torso_depth"], dtype=float),
             tuple(d["subjects"]),
         )
         shapes = {
@@ -140,6 +159,7 @@ class PosePrior:
             "straight_count": (2, N_SECTORS, N_BANDS),
             "given": (2, N_SECTORS, N_BANDS, len(SHARES), len(SIGN_PAIRS)),
             "given_count": (2, N_SECTORS, N_BANDS, len(SIGN_PAIRS)),
+            "torso_depth": (2, 2),
         }
         for name, shape in shapes.items():
             if getattr(prior, name).shape != shape:
@@ -156,6 +176,7 @@ class PosePrior:
             np.zeros((2, N_SECTORS, N_BANDS)),
             np.zeros((2, N_SECTORS, N_BANDS, len(SHARES), len(SIGN_PAIRS))),
             np.zeros((2, N_SECTORS, N_BANDS, len(SIGN_PAIRS))),
+            np.zeros((2, 2)),
             subjects,
         )
 

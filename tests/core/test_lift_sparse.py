@@ -235,5 +235,55 @@ def test_the_shipped_prior_is_what_the_fitting_script_makes(assets, tmp_path):
     fitted = PosePrior.from_json(out.read_text(encoding="utf-8"))
     shipped = load_prior()
     assert fitted.subjects == shipped.subjects
-    for name in ("torso", "upper", "lower", "straight", "straight_count", "given", "given_count"):
+    names = ("torso", "upper", "lower", "straight", "straight_count", "given", "given_count")
+    for name in names + ("torso_depth",):
         assert np.allclose(getattr(fitted, name), getattr(shipped, name), atol=1e-3), name
+
+
+def _torso_drawings(count: int = 80):
+    """Keys (count, 5, 5, 2) of figure()'s limbs on torsos leaning every way, each bone drawn
+    between 0.3 and 1 of its length, and the true lengths (10,)."""
+    from stickanimator.core.lift import true_lengths
+
+    rng = np.random.default_rng(7)
+    base = figure().parts
+    lengths = true_lengths(measure(base[None]).lengths)
+    keys = np.repeat(base[None], count, axis=0)
+    for k in range(count):
+        up = lambda deg: np.array([np.sin(np.radians(deg)), np.cos(np.radians(deg))])  # noqa: E731
+        shoulders = up(rng.uniform(-70, 70)) * lengths[1] * rng.uniform(0.3, 1.0)
+        head = shoulders + up(rng.uniform(-70, 70)) * lengths[0] * rng.uniform(0.3, 1.0)
+        keys[k, 0] = [head, shoulders, 2 / 3 * shoulders, 1 / 3 * shoulders, (0.0, 0.0)]
+        keys[k, 1:3] += shoulders - base[1, 0]
+    return keys, lengths
+
+
+def test_the_torso_takes_the_fixed_rules_signs_where_the_prior_would_not():
+    """Out of subject the prior's torso cells err more than the rule (docs/lifting.md): the
+    neck and trunk take the rule's signs even where the prior's cell says otherwise."""
+    from stickanimator.core.lift import rule_signs, sign_probabilities
+    from stickanimator.core.pose_prior import choose
+
+    keys, lengths = _torso_drawings()
+    m = measure(keys)
+    rule = rule_signs(keys, m.lengths, lengths)
+    torso_p = sign_probabilities(keys, m.lengths, lengths)[0]
+    assert (choose(torso_p, rule[:, :2]) != rule[:, :2]).any()  # the prior differs somewhere
+    assert np.array_equal(automatic_signs(keys, m.lengths, lengths)[:, :2], rule[:, :2])
+
+
+def test_a_trunk_drawn_short_takes_the_mocaps_share_of_its_foreshortening():
+    """A back that rounds shortens the shoulders-to-hips line as a lean does: the trunk's
+    depth is the foreshortening's times the share the fitted mocap gives it."""
+    scale = load_prior().torso_scale
+    assert 0.4 < scale[1] < 0.9 and 0.4 < scale[0] < 0.9
+    upright = figure()
+    torso = upright.part("torso")
+    short = upright
+    for i in range(4):
+        short = short.with_point("torso", i, torso[4] + (torso[i] - torso[4]) * [1.0, 0.8])
+    ev = Evaluator({0: upright, 10: short, 20: upright}, 21)
+    m = measure(ev.key_arrays.parts)
+    trunk, drawn = ev.true_lengths[1], m.lengths[1, 1]
+    z = ev.stick3d[10, 0, :, 2]
+    assert abs(z[1] - z[4]) == pytest.approx(scale[1] * np.sqrt(trunk**2 - drawn**2), rel=1e-6)
