@@ -204,9 +204,9 @@ def test_a_part_lying_flat_has_a_single_reading():
 @pytest.mark.parametrize(
     ("clip", "ratio", "signs"),
     [
-        ("01_01.bvh", 0.9, 0.85),  # fitted performer; measured 0.76 of flat, 93 % of signs
-        ("cmu_06_14_basketball_dribble_shoot.bvh", 0.75, 0.8),  # held out: 0.61, 83 %
-        ("cmu_10_01_soccer_kick_daz.bvh", 0.8, 0.8),  # held out: 0.61, 85 %
+        ("01_01.bvh", 0.9, 0.85),  # fitted performer; measured 0.72 of flat, 94 % of signs
+        ("cmu_06_14_basketball_dribble_shoot.bvh", 0.75, 0.8),  # held out: 0.57, 89 %
+        ("cmu_10_01_soccer_kick_daz.bvh", 0.8, 0.8),  # held out: 0.52, 88 %
     ],
 )
 def test_sparse_keys_on_real_motion_beat_a_flat_answer(clip, ratio, signs):
@@ -217,7 +217,7 @@ def test_sparse_keys_on_real_motion_beat_a_flat_answer(clip, ratio, signs):
     print(row)
     assert row.app < ratio * row.flat
     assert row.signs >= signs
-    assert row.true_signs < 0.6 * row.flat  # magnitudes: measured 0.47, 0.38, 0.20 of flat
+    assert row.true_signs < 0.6 * row.flat  # magnitudes: measured 0.44, 0.34, 0.20 of flat
 
 
 @pytest.mark.assets
