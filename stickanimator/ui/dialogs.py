@@ -244,6 +244,24 @@ class GuideDialog(QDialog):
         layout.addWidget(buttons)
 
 
+def finish_form_dialog(
+    dialog: QDialog, form: QFormLayout, ok_text: str | None = None
+) -> QDialogButtonBox:
+    """Lay out `dialog` as its `form` above OK and Cancel (OK renamed `ok_text`), which accept
+    and reject it; the button box, for tests and extra buttons."""
+    buttons = QDialogButtonBox(
+        QDialogButtonBox.StandardButton.Ok | QDialogButtonBox.StandardButton.Cancel
+    )
+    if ok_text is not None:
+        buttons.button(QDialogButtonBox.StandardButton.Ok).setText(ok_text)
+    buttons.accepted.connect(dialog.accept)
+    buttons.rejected.connect(dialog.reject)
+    layout = QVBoxLayout(dialog)
+    layout.addLayout(form)
+    layout.addWidget(buttons)
+    return buttons
+
+
 class SettingsDialog(QDialog):
     """Frame rate, duration, interpolation, proportions, root motion."""
 
@@ -269,14 +287,7 @@ class SettingsDialog(QDialog):
         form.addRow("In-betweens", self.interpolation)
         form.addRow("Proportions", self.proportions)
         form.addRow("Root motion", self.root_motion)
-        buttons = QDialogButtonBox(
-            QDialogButtonBox.StandardButton.Ok | QDialogButtonBox.StandardButton.Cancel
-        )
-        buttons.accepted.connect(self.accept)
-        buttons.rejected.connect(self.reject)
-        layout = QVBoxLayout(self)
-        layout.addLayout(form)
-        layout.addWidget(buttons)
+        finish_form_dialog(self, form)
 
     def changes(self, settings) -> dict:
         """The settings that differ from `settings`."""
@@ -332,15 +343,7 @@ class ExportOptionsDialog(QDialog):
                     box.editingFinished.connect(lambda b=box: b.setValue(b.value() // 2 * 2))
             form.addRow("Width", self.width_box)
             form.addRow("Height", self.height_box)
-        buttons = QDialogButtonBox(
-            QDialogButtonBox.StandardButton.Ok | QDialogButtonBox.StandardButton.Cancel
-        )
-        buttons.button(QDialogButtonBox.StandardButton.Ok).setText("Export")
-        buttons.accepted.connect(self.accept)
-        buttons.rejected.connect(self.reject)
-        layout = QVBoxLayout(self)
-        layout.addLayout(form)
-        layout.addWidget(buttons)
+        finish_form_dialog(self, form, "Export")
 
     def options(self) -> ExportOptions:
         frames = None

@@ -27,6 +27,7 @@ from PySide6.QtWidgets import (
 
 from ..core.project import REFERENCE_OFFSET_MAX, REFERENCE_SCALE_RANGE
 from .controller import Controller
+from .dialogs import finish_form_dialog
 from .messages import plural
 from .reference import ReferenceLayer
 
@@ -136,14 +137,7 @@ class TraceRangeDialog(QDialog):
         form.addRow("To frame", self.stop)
         form.addRow("A key every", self.every)
         form.addRow(QLabel("Keys also go where the motion changes most."))
-        buttons = QDialogButtonBox(
-            QDialogButtonBox.StandardButton.Ok | QDialogButtonBox.StandardButton.Cancel
-        )
-        buttons.accepted.connect(self.accept)
-        buttons.rejected.connect(self.reject)
-        layout = QVBoxLayout(self)
-        layout.addLayout(form)
-        layout.addWidget(buttons)
+        finish_form_dialog(self, form)
 
     def answer(self) -> tuple[int, int, int]:
         a, b = sorted((self.start.value(), self.stop.value()))
