@@ -13,6 +13,7 @@ from PySide6.QtCore import Qt, QTimer, Signal
 from PySide6.QtWidgets import QLabel, QVBoxLayout, QWidget
 
 from ..core.anatomy import PART_NAMES, label
+from .document_view import DocumentView
 from .messages import edit_message
 
 if TYPE_CHECKING:
@@ -57,7 +58,7 @@ class KeyHandles(pg.ScatterPlotItem):
             self._panel.preview_drag(self._frame, self.channel, value)
 
 
-class CurvesPanel(QWidget):
+class CurvesPanel(QWidget, DocumentView):
     message = Signal(str)
 
     def __init__(self, state: EditorState, parent: QWidget | None = None) -> None:
@@ -106,13 +107,6 @@ class CurvesPanel(QWidget):
     def _on_changed(self, change: Change) -> None:
         if change.poses_changed:
             self._schedule()
-
-    @property
-    def doc(self) -> ProjectDocument:
-        """The document shown (set_document); views are not used before they have one."""
-        if self._doc is None:
-            raise RuntimeError("the view has no document yet")
-        return self._doc
 
     def set_document(self, doc: ProjectDocument) -> None:
         self._doc = doc

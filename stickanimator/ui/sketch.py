@@ -34,6 +34,7 @@ from ..core.anatomy import (
     label_capitalised,
 )
 from ..core.pose import Pose
+from .document_view import DocumentView
 from .geometry import (
     canvas_from_scene,
     distance_to_polyline,
@@ -307,7 +308,7 @@ def starts_stroke_at(pose: Pose | None, target: tuple[str, int]) -> bool:
     return any(attach == index and not pose.has(limb) for limb, attach in ATTACH_POINT.items())
 
 
-class SketchView(QGraphicsView):
+class SketchView(QGraphicsView, DocumentView):
     """The drawing area. `message` carries a sentence for the status bar."""
 
     message = Signal(str)
@@ -380,13 +381,6 @@ class SketchView(QGraphicsView):
         state.selectionChanged.connect(self._figure.set_selected_point)
 
     # -- document --------------------------------------------------------------------------
-    @property
-    def doc(self) -> ProjectDocument:
-        """The document shown (set_document); views are not used before they have one."""
-        if self._doc is None:
-            raise RuntimeError("the view has no document yet")
-        return self._doc
-
     def set_document(self, doc: ProjectDocument) -> None:
         if self._doc is not None:
             self.doc.changed.disconnect(self._on_changed)

@@ -26,6 +26,7 @@ from PySide6.QtWidgets import (
 from ..core.anatomy import PLAYBACK_SPEEDS
 from ..core.pose import EASINGS
 from ..document.timing import EASING_LABELS, easing_label, speed_label
+from .document_view import DocumentView
 from .messages import edit_message, plural
 
 if TYPE_CHECKING:
@@ -131,7 +132,7 @@ class ZoomedFrames(QWidget):
         event.accept()
 
 
-class TimelineWidget(ZoomedFrames):
+class TimelineWidget(ZoomedFrames, DocumentView):
     """Frames 0 .. frame_count - 1 along the width, zoomed and panned (Ctrl+wheel zooms about
     the mouse, the wheel or a middle-button drag pans). Keys are marked by their easing,
     the playback range is a bar with draggable in and out markers. Emits `message` for the
@@ -167,13 +168,6 @@ class TimelineWidget(ZoomedFrames):
 
     def sizeHint(self) -> QSize:  # noqa: N802
         return QSize(600, RANGE_BOTTOM + 6)
-
-    @property
-    def doc(self) -> ProjectDocument:
-        """The document shown (set_document); views are not used before they have one."""
-        if self._doc is None:
-            raise RuntimeError("the view has no document yet")
-        return self._doc
 
     def set_document(self, doc: ProjectDocument) -> None:
         if self._doc is not None:
@@ -559,7 +553,7 @@ class FrameSpinBox(QSpinBox):
         super().keyPressEvent(event)
 
 
-class TimelinePanel(QWidget):
+class TimelinePanel(QWidget, DocumentView):
     """The transport bar above the timeline. Actions come from the main window, so the menu,
     the shortcut and the button are one thing."""
 
@@ -605,13 +599,6 @@ class TimelinePanel(QWidget):
         layout.addWidget(self.timeline)
         layout.addStretch(1)
         state.frameChanged.connect(self._show_frame)
-
-    @property
-    def doc(self) -> ProjectDocument:
-        """The document shown (set_document); views are not used before they have one."""
-        if self._doc is None:
-            raise RuntimeError("the view has no document yet")
-        return self._doc
 
     def set_document(self, doc: ProjectDocument) -> None:
         self._doc = doc
