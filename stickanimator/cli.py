@@ -222,9 +222,10 @@ def cmd_render(args: argparse.Namespace) -> int:
     except ValueError:
         raise BadInput(f"--frame must be a whole number, got {args.frame!r}") from None
     # Qt, the document and OpenGL load only for this command
+    from .io.video_export import MAX_SIDE, MIN_SIDE
     from .ui import render
 
-    size = parse_size(args.size, render.DEFAULT_SIZE, render.MIN_SIDE, render.MAX_SIDE)
+    size = parse_size(args.size, render.DEFAULT_SIZE, MIN_SIDE, MAX_SIDE)
     _progress("rendering…")
     from .io.stickfile import StickFileError
 
@@ -237,7 +238,7 @@ def cmd_render(args: argparse.Namespace) -> int:
 
 
 def _render_range(args: argparse.Namespace, out: Path) -> int:
-    from .io.video_export import sequence_pattern
+    from .io.video_export import MAX_SIDE, MIN_SIDE, sequence_pattern
     from .ui import render
 
     text = args.frames
@@ -251,7 +252,7 @@ def _render_range(args: argparse.Namespace, out: Path) -> int:
         pattern % 0
     except (TypeError, ValueError):
         raise BadInput(f"-o {out.name}: use one number field such as out_%04d.png") from None
-    size = parse_size(args.size, render.DEFAULT_SIZE, render.MIN_SIDE, render.MAX_SIDE)
+    size = parse_size(args.size, render.DEFAULT_SIZE, MIN_SIDE, MAX_SIDE)
     count = frames.stop - frames.start
 
     def progress(fraction: float) -> bool:

@@ -122,7 +122,9 @@ def _export_pictures(
     from .io import video_export
 
     ext = out.suffix.lower()
-    size = parse_size(args.size, video_export.SIZE_FOR[ext], 16, 8192)
+    size = parse_size(
+        args.size, video_export.SIZE_FOR[ext], video_export.MIN_SIDE, video_export.MAX_SIDE
+    )
     if ext == ".mp4" and (size[0] % 2 or size[1] % 2):
         raise ExportError(f"--size {size[0]}x{size[1]}: an MP4 needs even sides")
     f2 = anim.frames2d()

@@ -22,6 +22,9 @@ Progress = Callable[[float], bool]
 
 #: picture size when none is asked for
 DEFAULT_SIZE = (480, 360)
+#: picture side limits in pixels (every picture export and `render`): below this a figure is
+#: unreadable; above it llvmpipe runs out of texture size for the avatar view
+MIN_SIDE, MAX_SIDE = 16, 8192
 #: default size of each view per format (side by side doubles the width)
 SIZE_FOR = {".gif": (480, 360), ".mp4": (1280, 720), ".png": (960, 720)}
 BACKGROUND = (255, 255, 255)

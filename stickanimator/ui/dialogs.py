@@ -37,8 +37,9 @@ from ..core.anatomy import (
     INTERPOLATIONS,
     PROPORTION_PRESETS,
 )
+from ..io.video_export import MAX_SIDE, MIN_SIDE
 from ..resources import resource_path
-from .exports import MAX_SIDE, MIN_SIDE, ExportOptions
+from .exports import ExportOptions
 
 if TYPE_CHECKING:
     pass

@@ -20,9 +20,6 @@ if TYPE_CHECKING:
 
 Progress = Callable[[float], bool]
 
-#: picture sides File ▸ Export offers (the CLI's --size limits)
-MIN_SIDE, MAX_SIDE = 16, 8192
-
 
 @dataclass(frozen=True)
 class ExportOptions:

@@ -34,8 +34,6 @@ log = logging.getLogger(__name__)
 
 #: width, height in pixels when --size is not given
 DEFAULT_SIZE = (960, 720)
-#: --size limits: below this a figure is unreadable; above it llvmpipe runs out of texture size
-MIN_SIDE, MAX_SIDE = 16, 8192
 #: multisampling for the still picture (the interactive view goes without, for speed)
 SAMPLES = 4
 
