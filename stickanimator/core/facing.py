@@ -354,20 +354,52 @@ def guess_facing(
     turned = np.sign(side) * np.where(in_plane, RIGHT, np.where(back, 135.0, 45.0))
     yaw = np.where(profile, turned, yaw)
     confidence = np.where(profile, np.clip(np.abs(side), 0.0, 1.0), confidence)
-    # a key seen in profile between two keys facing the viewer (or both turned away) turned
-    # part way and back: in a second, from the front, a person more likely turns a
-    # three-quarter way than all the way to profile and back (a punch's twist, a step)
-    if k >= 3:
-        frontal = ~profile & ~eyes_side & (confidence >= 0.3)
-        if explicit is not None:
-            frontal &= ~np.isfinite(np.asarray(explicit, dtype=float))
+    # a key seen in profile next to a key facing the viewer (or away) is turning, part way
+    # round (`_turning`)
+    if k >= 2:
+        frontal = ~eyes_side & (confidence >= 0.3) & ~(profile & in_plane)
         flat = profile & in_plane
-        between = np.zeros(k, bool)
-        between[1:-1] = flat[1:-1] & frontal[:-2] & frontal[2:] & (back[:-2] == back[2:])
-        back_n = np.zeros(k, bool)
-        back_n[1:-1] = back[:-2]
-        yaw = np.where(between, np.sign(side) * np.where(back_n, 135.0, 45.0), yaw)
+        if explicit is not None:
+            set_ = np.isfinite(np.asarray(explicit, dtype=float))
+            frontal &= ~set_
+            flat &= ~set_
+        turning, back_n = _turning(flat, frontal, back, r.evidence)
+        yaw = np.where(turning, np.sign(side) * np.where(back_n, 135.0, 45.0), yaw)
     return yaw, confidence
+
+
+def _turning(
+    flat: np.ndarray, frontal: np.ndarray, back: np.ndarray, evidence: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """(K,) bool: the keys seen in profile (`flat`) that are turning a three-quarter way, and
+    (K,) bool whether toward the back. Keys 15 frames apart, a person seen in profile next to
+    a key facing the viewer (or away; `frontal`, its front or back from `back`) is likelier
+    part way round than all the way (chosen on subjects 01 and 02: the profile keys of a turn
+    that misread were the ones at the end of their run). So a profile key turns part way:
+    - between two frontal keys both facing the viewer or both away (a punch's twist, a step:
+      from the front to the front in a second);
+    - at the end of a run of profile keys (the animation's end or a profile key on its other
+      side) next to a frontal key, toward that key's front or back, unless its own limbs'
+      sides (`evidence`) say the other way round (more than next to nothing, HELD_SPREAD).
+    Between a frontal key facing the viewer and one facing away it stays in profile: that turn
+    passes through it."""
+    k = len(flat)
+    left_f = np.zeros(k, bool)
+    right_f = np.zeros(k, bool)
+    left_f[1:], right_f[:-1] = frontal[:-1], frontal[1:]
+    left_b = np.zeros(k, bool)
+    right_b = np.zeros(k, bool)
+    left_b[1:], right_b[:-1] = back[:-1], back[1:]
+    # the other side is open: the animation's end or another profile key
+    left_open = np.ones(k, bool)
+    right_open = np.ones(k, bool)
+    left_open[1:], right_open[:-1] = flat[:-1], flat[1:]
+    both = left_f & right_f & (left_b == right_b)
+    toward = np.where(left_f, left_b, right_b)
+    agrees = (back == toward) | (np.abs(evidence) < HELD_SPREAD)
+    edge = ((left_f & right_open) | (right_f & left_open)) & agrees
+    turning = flat & (both | edge)
+    return turning, toward
 
 
 def facing_over_keys(yaw: np.ndarray, confidence: np.ndarray, threshold: float = 0.3) -> np.ndarray:
