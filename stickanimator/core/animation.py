@@ -209,7 +209,7 @@ class Evaluator:
         if arrays is not None and changed_frames is not None:
             changed_frames = list(changed_frames)
             self._key_arrays = arrays.replaced(self._keys, changed_frames)
-        old_turns = self._facings.known_turns()
+        old_facing = self._facings.known()  # what the keys were lifted with
         self._facings.clear(changed_frames)  # keeps the untouched keys' features
         if changed_frames is None:
             self._incomplete = {f for f, p in self._keys.items() if not p.is_complete}
@@ -234,8 +234,9 @@ class Evaluator:
         changed = sorted({int(f) for f in changed_frames})
         if not changed:
             return
-        if self._facings.moved(old_turns, self.key_arrays, changed):
-            self._invalidate()  # another key of the edited one's run turned round with it
+        others, own = self._facings.moved(old_facing, self.key_arrays, changed)
+        if others:
+            self._invalidate()  # another key (of the edited one's run) turned with it
             return
         all_frames = sorted(set(old) | set(self._keys))
         lo, hi = self._influence(all_frames, changed)
@@ -244,7 +245,8 @@ class Evaluator:
         window = self._window(lo, hi)
         # a key's turn (its own facing, or its limbs' sides) changes only with that key:
         # edit_kind leaves the fast paths when it does
-        kind = edit_kind(old, self._keys, changed, self._mode)
+        # (or its yaw, which turns every bone's guess: facing.turned_signs)
+        kind = None if own else edit_kind(old, self._keys, changed, self._mode)
         if kind == 0:
             self._update_torso(lo, hi, window)
         elif kind is not None:
@@ -447,10 +449,12 @@ class Evaluator:
         assert self._measure is not None and self._lengths is not None
         m = self._measure
         at = np.clip(ka.frames, 0, self._frame_count - 1)
-        turn = self._facings.turns(self.key_arrays)
+        every = self.key_arrays
+        turn = self._facings.turns(every)
         facing = np.array([turn[int(f)] for f in ka.frames], np.int8)
+        yaw = self._facings.key_yaw(every)[np.searchsorted(every.frames, ka.frames)]
         return bone_signs_at_keys(
-            ka.depth, m.split[at], m.arc[at], ka.parts, m.lengths[at], self._lengths, facing
+            ka.depth, m.split[at], m.arc[at], ka.parts, m.lengths[at], self._lengths, facing, yaw
         )
 
     def _lift(self, parts: np.ndarray, frames: np.ndarray, m: Measure, ka: KeyArrays) -> np.ndarray:

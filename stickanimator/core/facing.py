@@ -70,6 +70,16 @@ EYES_TURN_BODY = 0.9
 HELD_SPREAD = 0.05
 #: Weights of a knee's and an elbow's bend: knees bend one way only, elbows are freer.
 KNEE_WEIGHT, ELBOW_WEIGHT = 1.0, 0.5
+#: Turned sideways, a limb's depth is its reach across the body, not forward: each upper bone
+#: (upper arm, thigh) points out from the body's midline more often than in, its lower bone
+#: back in (CMU subjects 01 and 02 seen in profile: 72-83 % of the upper arms' depth outward,
+#: 61-78 % of the forearms' inward; 63-69 % of the thighs' outward). The share of a bone's
+#: drawn shortening given that way, by the sine of the yaw (`turned_signs`); chosen on
+#: subjects 01 and 02 seen in profile (0.5 erred least of 0.3-1).
+ACROSS_DEPTH = 0.5
+#: +1 where a bone points to the figure's left (+x facing the viewer) when it points out
+#: from the midline, in BONE_NAMES order (neck and trunk: 0): upper bones out, lower bones in.
+_ACROSS = np.array([0, 0, 1, -1, -1, 1, 1, -1, -1, 1], dtype=float) * ACROSS_DEPTH
 
 
 class Features(NamedTuple):
@@ -336,10 +346,21 @@ def guess_facing(
     little is unsure (it takes the profile keys' facing, `facing_over_keys`); a profile key
     between two keys facing the viewer (or both away) is three-quarter.
     `feats`: the keys' `Features` if known."""
+    yaw, confidence, _ = _guess(parts, eyes, explicit, feats)
+    return yaw, confidence
+
+
+def _guess(
+    parts: np.ndarray,
+    eyes: np.ndarray | None = None,
+    explicit: np.ndarray | None = None,
+    feats: Features | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """`guess_facing`'s yaw and confidence, and (K,) bool `turned_back` (the same reading)."""
     parts = np.asarray(parts, dtype=float)
     k = len(parts)
     if k == 0:
-        return np.zeros(0), np.zeros(0)
+        return np.zeros(0), np.zeros(0), np.zeros(0, bool)
     ex = np.zeros(k) if eyes is None else np.asarray(eyes, dtype=float).reshape(k, 2)[:, 0]
     r = _reading(parts, explicit, feats)
     back, side, profile = r.back, r.side, r.profile
@@ -365,7 +386,7 @@ def guess_facing(
             flat &= ~set_
         turning, back_n = _turning(flat, frontal, back, r.evidence)
         yaw = np.where(turning, np.sign(side) * np.where(back_n, 135.0, 45.0), yaw)
-    return yaw, confidence
+    return yaw, confidence, back
 
 
 def _turning(
@@ -441,14 +462,41 @@ def key_facings(
     """(K,) each key's yaw in degrees: the user's where set (`explicit` (K,), NaN where not),
     else the guess from the drawing (`guess_facing`), with keys the guess is unsure of taking
     the nearest key's that is sure, a key the user set counting as sure."""
+    return _key_facings(parts, eyes, explicit, feats)[0]
+
+
+def _key_facings(
+    parts: np.ndarray,
+    eyes: np.ndarray | None,
+    explicit: np.ndarray | None,
+    feats: Features | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """`key_facings`, and (K,) bool `turned_back` of the same keys (one reading for both)."""
     parts = np.asarray(parts, dtype=float)
     k = len(parts)
-    yaw, confidence = guess_facing(parts, eyes, explicit, feats)
+    yaw, confidence, back = _guess(parts, eyes, explicit, feats)
     if explicit is not None:
         set_ = np.isfinite(np.asarray(explicit, dtype=float))
         yaw = np.where(set_, explicit, yaw)
         confidence = np.where(set_, 1.0, confidence)
-    return facing_over_keys(yaw, confidence) if k else yaw
+    return (facing_over_keys(yaw, confidence) if k else yaw), back
+
+
+def turned_signs(signs: np.ndarray, yaw: np.ndarray) -> np.ndarray:
+    """(K, 10) sign factors in [-1, 1] of the bones' automatic depth (their drawn shortening,
+    in BONE_NAMES order) at keys turned `yaw` (K,) degrees, from the signs (K, 10) the lift
+    guesses for a figure facing the viewer or turned away (its reading of forward and back,
+    `lift.automatic_signs`). Turned by θ, a bone's forward reach shows in depth by cos θ and
+    its reach across the body by sin θ: in profile the torso's shortening is a sideways lean
+    (rare: read as none) and a limb's its spread across the body (`ACROSS_DEPTH`). So a
+    profile walk's 3D is no worse than no depth (docs/lifting.md, "Facing")."""
+    a = np.radians(np.asarray(yaw, dtype=float))[:, None]
+    cos, sin = np.cos(a), np.sin(a)
+    # exact at the common facings (sin 180 degrees is 1e-16 in floating point)
+    cos[np.abs(cos) < 1e-12], sin[np.abs(sin) < 1e-12] = 0.0, 0.0
+    out = np.asarray(signs, dtype=float) * np.abs(cos)
+    # the figure's left points away from the viewer when it faces the screen's right
+    return np.clip(out - sin * _ACROSS[None], -1.0, 1.0)
 
 
 def facing_at_frames(key_frames: np.ndarray, key_yaw: np.ndarray, frames: np.ndarray) -> np.ndarray:
@@ -482,6 +530,7 @@ class FacingTrack:
     def __init__(self) -> None:
         self._frames: np.ndarray | None = None
         self._turns: dict[int, int] | None = None
+        self._yaw: np.ndarray | None = None
         self._feats: Features | None = None
         self._feat_frames: np.ndarray | None = None
         self._stale: set[int] = set()
@@ -491,6 +540,7 @@ class FacingTrack:
         edited, added or removed), keep the other keys' `Features`."""
         self._frames = None
         self._turns = None
+        self._yaw = None
         if changed is None:
             self._feats = None
         else:
@@ -500,6 +550,7 @@ class FacingTrack:
         other = FacingTrack()
         other._frames = None if self._frames is None else self._frames.copy()
         other._turns = None if self._turns is None else dict(self._turns)
+        other._yaw = None if self._yaw is None else self._yaw.copy()
         if self._feats is not None:
             other._feats = Features(*(a.copy() for a in self._feats))
             other._feat_frames = self._feat_frames
@@ -532,9 +583,22 @@ class FacingTrack:
         assert self._feats is not None
         return self._feats
 
+    def _read(self, ka) -> None:
+        """Each key's yaw and turn, from one reading of the keys."""
+        if len(ka.frames):
+            yaw, back = _key_facings(ka.parts, ka.eyes, ka.facing, self.features(ka))
+            turn = np.where(back, -1, 1).tolist()
+        else:
+            yaw, turn = np.zeros(0), []
+        self._yaw = yaw
+        self._turns = dict(zip(np.asarray(ka.frames).tolist(), turn, strict=True))
+
     def key_yaw(self, ka) -> np.ndarray:
         """(K,) each key's yaw, in key order: set by the user or guessed (`key_facings`)."""
-        return key_facings(ka.parts, ka.eyes, ka.facing, self.features(ka))
+        if self._yaw is None:
+            self._read(ka)
+        assert self._yaw is not None
+        return self._yaw
 
     def frames(self, ka, frame_count: int) -> np.ndarray:
         """(F,) the yaw at every frame (`facing_at_frames`)."""
@@ -555,24 +619,34 @@ class FacingTrack:
         limbs' sides pooled over its run of keys (`turned_back`), so a key's turn can change
         with an edit of another key of its run (`moved`)."""
         if self._turns is None:
-            if len(ka.frames):
-                back = turned_back(ka.parts, ka.facing, feats=self.features(ka))
-                turn = np.where(back, -1, 1).tolist()
-            else:
-                turn = []
-            self._turns = dict(zip(np.asarray(ka.frames).tolist(), turn, strict=True))
+            self._read(ka)
+        assert self._turns is not None
         return self._turns
 
-    def moved(self, old: dict[int, int] | None, ka, changed: list[int]) -> bool:
-        """Whether a key other than the `changed` ones turned round with an edit of those:
-        `old` is the turns before (None when they were never asked for, and nothing was
-        lifted with them)."""
+    def known(self) -> tuple[dict[int, int], dict[int, float]] | None:
+        """Each key frame's turn and yaw if they were asked for since the keys last changed
+        (what the keys were lifted with), else None."""
+        if self._turns is None or self._yaw is None:
+            return None
+        return self._turns, dict(zip(self._turns, self._yaw.tolist(), strict=True))
+
+    def moved(
+        self, old: tuple[dict[int, int], dict[int, float]] | None, ka, changed: list[int]
+    ) -> tuple[bool, bool]:
+        """Whether the facing the depth guesses use (a key's turn, `turns`, or its yaw,
+        `turned_signs`) changed with an edit of the keys at `changed`: at a key other than
+        those, and at one of those. `old` is `known` before the edit (None when nothing was
+        lifted with it)."""
         if old is None:
-            return False
-        new = self.turns(ka)
+            return False, False
+        turns, yaw = self.turns(ka), self.key_yaw(ka)
+        new = dict(zip(turns, yaw.tolist(), strict=True))
         edited = set(changed)
-        return any(new.get(f, t) != t for f, t in old.items() if f not in edited)
-
-    def known_turns(self) -> dict[int, int] | None:
-        """The turns if they were asked for since the keys last changed, else None."""
-        return self._turns
+        others = own = False
+        for f, t in old[0].items():
+            if f in turns and (turns[f] != t or new[f] != old[1][f]):
+                if f in edited:
+                    own = True
+                else:
+                    others = True
+        return others, own

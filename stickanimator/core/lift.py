@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .facing import turned_signs
 from .pose import N_SEGMENTS
 from .pose_prior import (
     SHARES,
@@ -495,16 +496,20 @@ def bone_signs_at_keys(
     key_lengths: np.ndarray,
     lengths: np.ndarray,
     facing: np.ndarray | None = None,
+    yaw: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """(K, 10) sign of each bone at the keys from their per-segment flags (K, 5, 4): a bone
     takes the sign of the flags of the segments whose middle lies in it, else the guess from
     the key's drawing (`automatic_signs` of its parts (K, 5, 5, 2), drawn bone lengths (K, 10)
-    and the true lengths (10,)); and (K, 5) each bone pair's share of a straight limb's
+    and the true lengths (10,)), a factor in [-1, 1] for keys turned sideways (`yaw` (K,)
+    degrees, `facing.turned_signs`); and (K, 5) each bone pair's share of a straight limb's
     shortfall for those signs (`key_shares`). `key_split` (K, 4) and `key_arc` (K, 5, 5) are
     the keys' Measure."""
     key_depth = np.asarray(key_depth, dtype=np.int8)
     k = len(key_depth)
     signs, costs = _automatic(key_parts, key_lengths, lengths, facing)
+    if yaw is not None:
+        signs = turned_signs(signs, yaw)
     # torso: segment 0 is the neck, segments 1..3 the trunk
     neck = key_depth[:, 0, 0]
     trunk = key_depth[:, 0, 1:].sum(-1)

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from stickanimator.core.facing import (
+    ACROSS_DEPTH,
     BACK,
     FRONT,
     LEFT,
@@ -13,9 +14,11 @@ from stickanimator.core.facing import (
     facing_over_keys,
     guess_facing,
     side_votes,
+    turned_signs,
     wrap_degrees,
     yaw_between,
 )
+from stickanimator.core.pose import PART_NAMES
 
 from .figures import polyline
 
@@ -179,7 +182,54 @@ def test_a_facing_set_by_the_user_decides_front_or_back_for_the_depth_guess():
     marked = relative_depth(Evaluator({0: pose.with_facing(180.0)}, 1).stick3d)
     assert np.abs(plain).max() > 1.0  # the guess gives the figure some depth
     assert np.allclose(marked, -plain, atol=1e-6)
-    assert np.allclose(relative_depth(Evaluator({0: pose.with_facing(90.0)}, 1).stick3d), plain)
+
+
+def test_in_profile_the_depth_guess_goes_across_the_body_not_forward():
+    """Seen from the side, a forward lean lies in the picture plane: a torso drawn short
+    leans sideways, which is rare, so it is read as upright in depth; a limb drawn short
+    reaches across the body, its upper bone out from the midline (the left limbs' away from
+    the viewer when the figure faces the screen's right) and its lower bone back in. A flag
+    the user set still decides."""
+    from stickanimator.core.animation import Evaluator
+
+    from .figures import random_figure
+    from .mocap import relative_depth
+
+    pose = random_figure(np.random.default_rng(5))
+    short = pose.with_point("torso", 4, pose.parts[0, 4] + (0.0, 20.0))  # the torso drawn short
+
+    def lifted(yaw: float | None) -> np.ndarray:
+        keys = {0: pose.with_facing(yaw), 10: short.with_facing(yaw)}
+        return relative_depth(Evaluator(keys, 11).stick3d)[10]
+
+    plain, z = lifted(None), lifted(90.0)
+    assert np.abs(plain[0]).max() > 1.0 and np.allclose(z[0], 0.0)  # the torso: upright
+    assert np.abs(plain[1:]).max() > 1.0 and not np.allclose(z[1:], plain[1:])
+    assert np.allclose(lifted(-90.0)[0], 0.0)
+    # a flag the user set decides, as seen from the front
+    limb = int(np.argmax(np.abs(plain[1:]).max(axis=1))) + 1
+    name = PART_NAMES[limb]
+    flagged = {0: pose, 10: short}
+    for seg in range(4):
+        flagged[10] = flagged[10].with_depth(name, seg, 1)
+
+    def lifted_flagged(yaw: float | None) -> np.ndarray:
+        keys = {f: p.with_facing(yaw) for f, p in flagged.items()}
+        return relative_depth(Evaluator(keys, 11).stick3d)[10, limb]
+
+    assert np.abs(lifted_flagged(None)).max() > 1.0 and not np.allclose(z[limb], plain[limb])
+    assert np.allclose(lifted_flagged(90.0), lifted_flagged(None))
+
+
+def test_turned_signs_go_forward_by_the_cosine_and_across_by_the_sine():
+    signs = np.array([[1, -1, 1, 1, -1, 1, 1, -1, -1, -1]], dtype=np.int8)
+    for yaw in (0.0, 180.0):  # front and back: the signs as guessed (already turned round)
+        assert np.array_equal(turned_signs(signs, np.array([yaw])), signs.astype(float))
+    across = ACROSS_DEPTH * np.array([0, 0, 1, -1, -1, 1, 1, -1, -1, 1])
+    assert np.allclose(turned_signs(signs, np.array([90.0])), -across)
+    assert np.allclose(turned_signs(signs, np.array([-90.0])), across)
+    half = turned_signs(signs, np.array([45.0]))
+    assert np.allclose(half, np.clip(np.sqrt(0.5) * (signs - across), -1, 1))
 
 
 def test_setting_a_keys_facing_updates_like_evaluating_everything():

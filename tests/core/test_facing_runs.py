@@ -117,3 +117,46 @@ def test_a_track_after_an_edit_recomputes_only_the_edited_keys_and_matches_a_fre
     other = track.copy()
     other.clear([int(frames[0])])
     assert track.turns(ka) == other.turns(ka)
+
+
+def test_limb_edits_that_turn_keys_sideways_update_like_evaluating_everything():
+    """A limb edit that turns its key (or, through the keys either side, another key) to or
+    from profile changes how far forward or across every bone's depth goes
+    (`facing.turned_signs`): the edit cannot be the limb's alone. Checked against a fresh
+    evaluation after each edit, with edits of both kinds among them."""
+    from stickanimator.core.animation import Evaluator
+    from stickanimator.core.pose import PART_INDEX, Pose
+
+    rng = np.random.default_rng(3)
+    front, walk = base.front_key(), base.profile_walk_key(1, 25)
+
+    def pose(parts: np.ndarray) -> Pose:
+        parts = parts.copy()
+        drop = rng.uniform(0.0, 25.0)  # the torso drawn short by a lean
+        parts[0, :, 1] = parts[0, :, 1] * (95.0 - drop) / 95.0 + drop
+        parts[1:3] += parts[0, 1] - parts[1:3, :1]
+        parts[3:] += parts[0, 4] - parts[3:, :1]
+        return Pose(head_center=(0.0, 120.0), head_radius=25.0, eyes=(0.0, 0.0), parts=parts)
+
+    keys = {15 * i: pose(walk if rng.random() < 0.5 else front) for i in range(8)}
+    count = 15 * 7 + 10
+    ev = Evaluator(keys, count)
+    ev.stick3d  # noqa: B018  (fill the caches)
+    own = others = 0
+    for _ in range(30):
+        before = dict(zip(sorted(ev.keys), ev.key_facing.tolist(), strict=True))
+        k = 15 * int(rng.integers(8))
+        leg = ("left_leg", "right_leg")[int(rng.integers(2))]
+        source = walk if rng.random() < 0.5 else front
+        current = ev.keys
+        p = current[k]
+        root = p.parts[PART_INDEX[leg], 0]
+        new = source[PART_INDEX[leg]] - source[PART_INDEX[leg], 0] + root
+        current[k] = p.with_part(leg, new)
+        ev.set_keys(current, [k])
+        fresh = Evaluator(current, count)
+        assert np.allclose(ev.stick3d, fresh.stick3d, atol=1e-6)
+        after = dict(zip(sorted(current), fresh.key_facing.tolist(), strict=True))
+        own += before[k] != after[k]
+        others += any(before[f] != after[f] for f in before if f != k)
+    assert own and others

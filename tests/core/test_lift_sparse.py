@@ -205,7 +205,9 @@ def test_a_part_lying_flat_has_a_single_reading():
     ("clip", "ratio", "signs"),
     [
         ("01_01.bvh", 0.9, 0.85),  # fitted performer; measured 0.72 of flat, 94 % of signs
-        ("cmu_06_14_basketball_dribble_shoot.bvh", 0.75, 0.8),  # held out: 0.57, 89 %
+        # held out: 0.54, 79 % (89 % before keys read as profile left their torso's depth
+        # out, core.facing.turned_signs: a bone left flat counts as a wrong sign here)
+        ("cmu_06_14_basketball_dribble_shoot.bvh", 0.75, 0.75),
         ("cmu_10_01_soccer_kick_daz.bvh", 0.8, 0.8),  # held out: 0.52, 88 %
     ],
 )
