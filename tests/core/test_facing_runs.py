@@ -66,6 +66,31 @@ def test_a_profile_key_between_two_keys_facing_the_viewer_turns_only_three_quart
     assert key_facings(walk, None, None).tolist() == [RIGHT] * 4
 
 
+def test_the_profile_keys_at_the_ends_of_a_turn_are_part_way_round():
+    """Keys half a second apart: a figure seen in profile next to a key facing the viewer (or
+    away) is turning, part way round, unless its own limbs' sides say the other way round."""
+    front = base.front_key()
+    back = front[[0, 2, 1, 4, 3]]  # both pairs swapped: turned away
+
+    def walk(swing: float) -> np.ndarray:
+        return base.profile_walk_key(1, swing)
+
+    keys = np.stack([front, front, walk(25), walk(-25), walk(25), front, front])
+    assert key_facings(keys, None, None).tolist() == [0, 0, 45, RIGHT, 45, 0, 0]
+    keys = np.stack([front, front, walk(25)])  # the animation's end
+    assert key_facings(keys, None, None).tolist() == [0, 0, 45]
+    keys = np.stack([front, walk(25), walk(-25), walk(25), back, back])
+    assert key_facings(keys, None, None).tolist() == [0, 45, RIGHT, 135, BACK, BACK]
+    # a key the user set is as set, and bounds the turn
+    explicit = np.array([np.nan, RIGHT, np.nan, np.nan, np.nan, np.nan])
+    assert key_facings(keys, None, explicit).tolist()[:3] == [0, RIGHT, RIGHT]
+    # a profile key whose own sides say it is turned away does not turn toward the viewer
+    away = walk(25)[[0, 2, 1, 4, 3]]
+    away[1:3, 1:, 0] += np.array([-8.0, 8.0])[:, None]  # the arms clearly turned round
+    keys = np.stack([front, front, away, walk(-25), walk(25)])
+    assert key_facings(keys, None, None).tolist()[2] == RIGHT
+
+
 class _Keys:
     """The parts of `interpolate.KeyArrays` a FacingTrack reads."""
 
