@@ -21,8 +21,12 @@ Yaw is in degrees: 0 faces the viewer (+z), +90 faces the screen's right (+x), -
   turns a three-quarter way too.
 - **The keys either side**: a key with no evidence of its own takes the nearest confident key's
   facing; keys between two profile keys facing the same side that say next to nothing stay
-  in profile; and a key seen in profile between two keys facing the viewer (or both away)
-  turned only a three-quarter way and back.
+  in profile; a key seen in profile between two keys facing the viewer (or both away)
+  turned only a three-quarter way and back; and the profile key at either end of a turn,
+  next to a key facing the viewer (or away), is part way round.
+
+The depth guesses use the facing too (`turned_signs`): turned sideways, a bone's drawn
+shortening is less its reach forward and more its reach across the body.
 """
 
 from __future__ import annotations
@@ -344,7 +348,8 @@ def guess_facing(
     the eyes; otherwise front or back, by the limbs' sides pooled over the run of keys
     (`turned_back`). A run between two profile keys facing the same side whose sides say
     little is unsure (it takes the profile keys' facing, `facing_over_keys`); a profile key
-    between two keys facing the viewer (or both away) is three-quarter.
+    between two keys facing the viewer (or both away), or at the end of a run of profile
+    keys next to one, is three-quarter (`_turning`).
     `feats`: the keys' `Features` if known."""
     yaw, confidence, _ = _guess(parts, eyes, explicit, feats)
     return yaw, confidence
