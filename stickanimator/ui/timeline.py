@@ -608,6 +608,8 @@ class TimelinePanel(QWidget, DocumentView):
 
     def _on_changed(self, change: Change | None) -> None:
         if change is not None and not change.settings:
+            if change.keys is None or change.keys:
+                self._show_frame(self._state.frame)  # the frame may have become a key
             return  # only the duration sets the frame box's range
         self.frame_box.blockSignals(True)
         self.frame_box.setRange(0, self.doc.frame_count - 1)
@@ -635,5 +637,5 @@ class TimelinePanel(QWidget, DocumentView):
             if self.doc.is_key(frame):
                 kind = "key"
             else:
-                kind = "in-between" if self.timeline.key_frames else "no keys yet"
+                kind = "in-between" if self.doc.key_frames() else "no keys yet"
             self.time_label.setText(f"{frame / fps:5.2f} s of {total / fps:.2f} s · {kind}")

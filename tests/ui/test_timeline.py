@@ -119,3 +119,19 @@ def test_space_in_the_frame_box_plays_and_pauses(qtbot, window):
     qtbot.keyClicks(box, "40")
     qtbot.keyClick(box, Qt.Key.Key_Return)
     assert window.state.frame == 40
+
+
+def test_the_frame_label_says_key_as_soon_as_the_frame_becomes_one(qtbot, window):
+    """Making a key at the playhead (drawing, dragging, pasting) or deleting it updates the
+    transport bar's "key / in-between / no keys yet" at once, not at the next frame change."""
+    label = window.timeline_panel.time_label
+    doc = window.doc
+    doc.delete_keys(doc.key_frames())
+    window.state.set_frame(15)
+    assert label.text().endswith("no keys yet")
+    doc.paste_keys({0: standing()})
+    assert label.text().endswith("in-between")
+    doc.paste_keys({15: standing()})
+    assert label.text().endswith("· key")
+    doc.undo_stack.undo()
+    assert label.text().endswith("in-between")
