@@ -1,0 +1,81 @@
+"""How often the facing guess is right on stick figures drawn as a user draws them
+(`benchmarks/drawn_poses.py`): each pose's strokes go through the sketch's own stroke builder
+(`core.strokes.build_pose`: limbs named by screen side at a first key, by the limb they
+continue at the keys after), alone as a single key and in sequences of keys 15 frames apart,
+and the evaluator's facing (`Evaluator.key_facing`) is compared with the facing the drawer
+meant. Right: profile within 45° on the right side; front within 45° of facing the viewer.
+
+Unlike benchmarks/facing_accuracy.py (mocap traced with the limbs' true names), the limbs here
+are named as the app names drawn strokes. No threshold is chosen on these drawings; they are a
+check. Prints Markdown for docs/lifting.md.
+
+    python benchmarks/facing_drawn.py
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from benchmarks.drawn_poses import dense, poses, sequences  # noqa: E402
+from stickanimator.core.animation import Evaluator  # noqa: E402
+from stickanimator.core.facing import wrap_degrees  # noqa: E402
+from stickanimator.core.pose import Pose  # noqa: E402
+from stickanimator.core.strokes import build_pose, expected_pose  # noqa: E402
+
+GAP = 15
+
+
+def drawn(strokes, keys: dict[int, Pose] | None = None, frame: int = 0) -> Pose:
+    """The key the sketch makes of `strokes` drawn at `frame` next to `keys`."""
+    pose, results = build_pose(
+        [dense(s) for s in strokes], expected=expected_pose(keys or {}, frame)
+    )
+    refused = [r.message for r in results if not r.accepted]
+    if refused or not pose.is_complete:
+        raise ValueError(f"the drawing was refused: {refused}")
+    return pose
+
+
+def right(yaw: float, meant: float) -> bool:
+    return bool(abs(wrap_degrees(yaw - meant)) <= 45.0)
+
+
+def main() -> None:
+    print("| pose (one key) | meant | guessed | right |")
+    print("|---|---|---|---|")
+    single = {"profile": [], "front": []}
+    for name, strokes, meant in poses():
+        yaw = float(Evaluator({0: drawn(strokes)}, 30).key_facing[0])
+        ok = right(yaw, meant)
+        single["front" if meant == 0 else "profile"].append(ok)
+        print(f"| {name} | {meant:+.0f}° | {yaw:+.0f}° | {'yes' if ok else '**no**'} |")
+    print()
+    print("| sequence (keys 15 frames apart) | meant | guessed per key | keys right |")
+    print("|---|---|---|---|")
+    seq = {"profile": [0, 0], "front": [0, 0]}
+    for name, key_strokes, meant in sequences():
+        keys: dict[int, Pose] = {}
+        for i, strokes in enumerate(key_strokes):
+            keys[i * GAP] = drawn(strokes, keys, i * GAP)
+        yaw = Evaluator(keys, GAP * len(keys)).key_facing
+        oks = [right(float(y), meant) for y in yaw]
+        group = seq["front" if meant == 0 else "profile"]
+        group[0] += sum(oks)
+        group[1] += len(oks)
+        shown = ", ".join(f"{y:+.0f}°" for y in yaw)
+        print(f"| {name} | {meant:+.0f}° | {shown} | {sum(oks)}/{len(oks)} |")
+    print()
+    for view in ("profile", "front"):
+        ones = single[view]
+        print(
+            f"- {view}: single keys {sum(ones)}/{len(ones)} right; "
+            f"keys of sequences {seq[view][0]}/{seq[view][1]} right"
+        )
+
+
+if __name__ == "__main__":
+    main()
