@@ -54,26 +54,34 @@ def main() -> None:
         single["front" if meant == 0 else "profile"].append(ok)
         print(f"| {name} | {meant:+.0f}° | {yaw:+.0f}° | {'yes' if ok else '**no**'} |")
     print()
-    print("| sequence (keys 15 frames apart) | meant | guessed per key | keys right |")
-    print("|---|---|---|---|")
-    seq = {"profile": [0, 0], "front": [0, 0]}
-    for name, key_strokes, meant in sequences():
-        keys: dict[int, Pose] = {}
-        for i, strokes in enumerate(key_strokes):
-            keys[i * GAP] = drawn(strokes, keys, i * GAP)
-        yaw = Evaluator(keys, GAP * len(keys)).key_facing
-        oks = [right(float(y), meant) for y in yaw]
-        group = seq["front" if meant == 0 else "profile"]
-        group[0] += sum(oks)
-        group[1] += len(oks)
-        shown = ", ".join(f"{y:+.0f}°" for y in yaw)
-        print(f"| {name} | {meant:+.0f}° | {shown} | {sum(oks)}/{len(oks)} |")
-    print()
+    seq = {}
+    for first_set in (False, True):
+        print(
+            "| sequence (keys 15 frames apart"
+            + (", the first key's facing set by the user" if first_set else "")
+            + ") | meant | guessed per key | keys right |"
+        )
+        print("|---|---|---|---|")
+        for name, key_strokes, meant in sequences():
+            keys: dict[int, Pose] = {}
+            for i, strokes in enumerate(key_strokes):
+                keys[i * GAP] = drawn(strokes, keys, i * GAP)
+            if first_set:
+                keys[0] = keys[0].replace(facing=meant)
+            yaw = Evaluator(keys, GAP * len(keys)).key_facing
+            oks = [right(float(y), meant) for y in yaw[int(first_set) :]]
+            group = seq.setdefault((first_set, "front" if meant == 0 else "profile"), [0, 0])
+            group[0] += sum(oks)
+            group[1] += len(oks)
+            shown = ", ".join(f"{y:+.0f}°" for y in yaw)
+            print(f"| {name} | {meant:+.0f}° | {shown} | {sum(oks)}/{len(oks)} |")
+        print()
     for view in ("profile", "front"):
         ones = single[view]
+        alone, after = seq[(False, view)], seq[(True, view)]
         print(
-            f"- {view}: single keys {sum(ones)}/{len(ones)} right; "
-            f"keys of sequences {seq[view][0]}/{seq[view][1]} right"
+            f"- {view}: single keys {sum(ones)}/{len(ones)} right; keys of sequences "
+            f"{alone[0]}/{alone[1]}; with the first key set, the keys after it {after[0]}/{after[1]}"
         )
 
 
