@@ -200,7 +200,9 @@ class Reading(NamedTuple):
     `decisive` keys whose sides decide alone, `profile` keys the bends turn sideways,
     `breaks` keys that bound a run (set by the user, or seen in profile), `back` turned away,
     `said` whether anything in the key's run says front or back, `held` keys in a run
-    between two profile keys on the same side whose sides say too little to have turned."""
+    between two profile keys on the same side whose sides say too little to have turned,
+    `carried` the yaw a key takes from the user's sideways key bounding its run (NaN where
+    none does, `_carried`)."""
 
     side: np.ndarray
     in_plane: np.ndarray
@@ -212,6 +214,7 @@ class Reading(NamedTuple):
     back: np.ndarray
     said: np.ndarray
     held: np.ndarray
+    carried: np.ndarray
 
 
 def _reading(
@@ -257,18 +260,57 @@ def _reading(
     bare = np.bincount(run[inner], evidence[inner], minlength=k + 1)[run]
     pooled = np.where(pooled != 0.0, pooled, bare)
     back = np.where(breaks | decisive, evidence < 0, pooled < 0)
+    carried = np.full(k, np.nan)
     if set_.any():
         back = np.where(set_, np.abs(wrap_degrees(np.where(set_, own, 0.0))) > 90.0, back)
+        carried = _carried(own, breaks, decisive | profile, run)
+        back = np.where(np.isfinite(carried), np.abs(carried) > 90.0, back)
     if turns_only:
         empty = np.zeros(0, bool)
         return Reading(
-            side, in_plane, spread, evidence, decisive, profile, breaks, back, empty, empty
+            side, in_plane, spread, evidence, decisive, profile, breaks, back, empty, empty, carried
         )
     said_run = np.bincount(run[inner], (evidence != 0.0)[inner], minlength=k + 1)[run] > 0
     said = np.where(breaks, evidence != 0.0, said_run)
     count = np.bincount(run[inner], minlength=k + 1)[run]
     held = _held(breaks, flat, side, run, pooled / np.maximum(count, 1), inner)
-    return Reading(side, in_plane, spread, evidence, decisive, profile, breaks, back, said, held)
+    return Reading(
+        side, in_plane, spread, evidence, decisive, profile, breaks, back, said, held, carried
+    )
+
+
+#: A yaw the user set this close to profile (degrees either side of ±90) turns the figure
+#: sideways for `_carried`: three-quarter and profile keys, not front or back.
+SIDEWAYS_SET = 45.0
+
+
+def _carried(
+    own: np.ndarray, breaks: np.ndarray, own_say: np.ndarray, run: np.ndarray
+) -> np.ndarray:
+    """(K,) the yaw each key takes from a key the user turned sideways (`own` (K,), the user's
+    yaw, NaN where not set) that bounds its run of keys (`run` (K,), numbered from each break,
+    `breaks` (K,)), the one before it first; NaN where none does or the key says something of
+    its own (`own_say` (K,): it is seen in profile, or both its pairs are spread across the
+    body the same way). Turned sideways, a figure's limbs lie on screen by their reach forward
+    and back, which changes with every stride, so their order says nothing of front or back:
+    the user's profile key holds until the drawing says the figure turned."""
+    k = len(own)
+    sideways = np.isfinite(own) & (
+        np.abs(np.abs(wrap_degrees(np.nan_to_num(own))) - 90.0) < SIDEWAYS_SET
+    )
+    at = np.nonzero(breaks)[0]
+    if not sideways.any() or at.size == 0:
+        return np.full(k, np.nan)
+    keys = np.arange(k)
+    before_at = np.searchsorted(at, keys, side="left") - 1  # the last break before the key
+    after_at = np.searchsorted(at, keys, side="right")  # the first break after it
+    before = at[np.clip(before_at, 0, at.size - 1)]
+    after = at[np.clip(after_at, 0, at.size - 1)]
+    from_before = (before_at >= 0) & sideways[before]
+    from_after = (after_at < at.size) & sideways[after]
+    source = np.where(from_before, before, after)
+    yaw = np.where(from_before | from_after, own[source], np.nan)
+    return np.where(breaks | own_say, np.nan, yaw)
 
 
 def _held(
@@ -367,6 +409,9 @@ def guess_facing(
         back_n = np.zeros(k, bool)
         back_n[1:-1] = back[:-2]
         yaw = np.where(between, np.sign(side) * np.where(back_n, 135.0, 45.0), yaw)
+    carried = np.isfinite(r.carried)
+    yaw = np.where(carried, r.carried, yaw)
+    confidence = np.where(carried, SIDES_CONFIDENCE, confidence)
     return yaw, confidence
 
 

@@ -117,3 +117,30 @@ def test_a_track_after_an_edit_recomputes_only_the_edited_keys_and_matches_a_fre
     other = track.copy()
     other.clear([int(frames[0])])
     assert track.turns(ka) == other.turns(ka)
+
+
+@pytest.mark.parametrize("side", [RIGHT, -RIGHT])
+def test_a_drawn_profile_walk_follows_its_first_key_set_to_profile(side):
+    """A walk drawn in profile stroke by stroke, as the sketch names the strokes (contact,
+    passing, contact, passing; knees bent little, so the bends alone do not read profile):
+    once the user sets the first key to profile, every key faces that way. Before, its
+    limbs' order on screen, their reach forward and back, turned the later keys' back."""
+    from benchmarks.drawn_poses import FRONT as FRONT_POSES
+    from benchmarks.drawn_poses import PROFILE_RIGHT, SEQUENCES, mirrored
+    from benchmarks.facing_drawn import GAP, drawn
+    from stickanimator.core.animation import Evaluator
+
+    keys = {}
+    for i, name in enumerate(SEQUENCES["walk cycle"]):
+        strokes = PROFILE_RIGHT[name] if side > 0 else mirrored(PROFILE_RIGHT[name])
+        keys[i * GAP] = drawn(strokes, keys, i * GAP)
+    keys[0] = keys[0].replace(facing=side)
+    ev = Evaluator(keys, GAP * len(keys))
+    assert ev.key_facing.tolist() == [side] * 4
+    assert np.abs(ev.facing).min() > 45.0  # no frame turns to face the viewer or away
+    # a key whose arms and legs are both spread across the body the same way still says
+    # the figure turned to the viewer
+    jump = drawn(FRONT_POSES["star jump"])
+    parts = np.stack([keys[0].parts, jump.parts, keys[30].parts])
+    own = np.array([side, np.nan, np.nan])
+    assert key_facings(parts, None, own)[1] == FRONT
