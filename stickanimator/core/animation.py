@@ -269,10 +269,10 @@ class Evaluator:
     def _window(self, lo: int, hi: int) -> KeyArrays:
         """The keys that decide frames [lo, hi): those inside plus two either side (every key
         is complete here)."""
-        frames = sorted(self._keys)
-        a = max(int(np.searchsorted(frames, lo, side="right")) - 2, 0)
-        b = int(np.searchsorted(frames, hi - 1, side="left")) + 2
-        return KeyArrays.from_keys({f: self._keys[f] for f in frames[a : b + 1]})
+        ka = self.key_arrays
+        a = max(int(np.searchsorted(ka.frames, lo, side="right")) - 2, 0)
+        b = int(np.searchsorted(ka.frames, hi - 1, side="left")) + 2
+        return ka.rows(a, b + 1)
 
     # -- evaluation --------------------------------------------------------------------------
     @property

@@ -97,6 +97,15 @@ class KeyArrays:
             np.array([np.nan if p.facing is None else p.facing for p in poses]),
         )
 
+    def rows(self, start: int, stop: int) -> KeyArrays:
+        """The keys start..stop-1 (in frame order) as arrays: views, not copies."""
+        return KeyArrays(
+            **{
+                name: None if (a := getattr(self, name)) is None else a[start:stop]
+                for name in KeyArrays.__dataclass_fields__
+            }
+        )
+
     def replaced(self, keys: Mapping[int, Pose], changed: Iterable[int]) -> KeyArrays | None:
         """These arrays with the keys at `changed` frames re-read from `keys` (an edit of
         existing keys: a copy of each array with those rows replaced, instead of stacking
