@@ -99,11 +99,17 @@ class KeyArrays:
 
     def rows(self, start: int, stop: int) -> KeyArrays:
         """The keys start..stop-1 (in frame order) as arrays: views, not copies."""
+        span = slice(start, stop)
         return KeyArrays(
-            **{
-                name: None if (a := getattr(self, name)) is None else a[start:stop]
-                for name in KeyArrays.__dataclass_fields__
-            }
+            self.frames[span],
+            self.parts[span],
+            self.drawn[span],
+            self.head_center[span],
+            self.head_radius[span],
+            self.eyes[span],
+            self.depth[span],
+            None if self.easing is None else self.easing[span],
+            None if self.facing is None else self.facing[span],
         )
 
     def replaced(self, keys: Mapping[int, Pose], changed: Iterable[int]) -> KeyArrays | None:
