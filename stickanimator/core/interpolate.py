@@ -97,6 +97,21 @@ class KeyArrays:
             np.array([np.nan if p.facing is None else p.facing for p in poses]),
         )
 
+    def rows(self, start: int, stop: int) -> KeyArrays:
+        """The keys start..stop-1 (in frame order) as arrays: views, not copies."""
+        span = slice(start, stop)
+        return KeyArrays(
+            self.frames[span],
+            self.parts[span],
+            self.drawn[span],
+            self.head_center[span],
+            self.head_radius[span],
+            self.eyes[span],
+            self.depth[span],
+            None if self.easing is None else self.easing[span],
+            None if self.facing is None else self.facing[span],
+        )
+
     def replaced(self, keys: Mapping[int, Pose], changed: Iterable[int]) -> KeyArrays | None:
         """These arrays with the keys at `changed` frames re-read from `keys` (an edit of
         existing keys: a copy of each array with those rows replaced, instead of stacking
