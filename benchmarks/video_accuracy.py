@@ -38,6 +38,7 @@ from stickanimator.core.tracing import (  # noqa: E402
     smooth,
     to_project_axes,
     trace_clip,
+    unbias_limbs,
 )
 from tests.core.mocap import relative_depth, resample3d  # noqa: E402
 
@@ -62,6 +63,8 @@ SCORED_SINE = float(np.sin(np.radians(12.0)))
 #: fraction of the height
 SIGN_DEPTH = 0.02
 LANDMARKS = sorted({i for ids in LIMB_LANDMARKS.values() for i in ids})
+#: take the detector's forward bias out of the limbs, as the app does (`--no-unbias`: not)
+UNBIAS = True
 
 
 def group_of(clip: str, avatar: str) -> str:
@@ -79,6 +82,7 @@ def _landmarks(d, suffix: str = "") -> Landmarks:
         d["found" + suffix],
         tuple(d["size"]),
         30.0,
+        d["image_depth" + suffix],
     )
 
 
@@ -90,7 +94,7 @@ def collect(clip: str, avatar_name: str, view: str, n_frames: int, cache: Path |
         path = cache / f"{clip}_{avatar_name.replace(' ', '_')}_{view}_{n_frames}.npz"
         if path.is_file():
             d = np.load(path)
-            if "image_m" in d:  # a cache of the mirror readings too
+            if "image_depth_m" in d:  # a cache of both readings, with the image depths
                 truth = {k: d[k] for k in ("pixels", "camera", "height")}
                 return truth, [_landmarks(d), _landmarks(d, "_m")], float("nan")
     from stickanimator.io import pose_detect
@@ -118,6 +122,7 @@ def collect(clip: str, avatar_name: str, view: str, n_frames: int, cache: Path |
                     "world" + suffix: lm.world,
                     "visibility" + suffix: lm.visibility,
                     "found" + suffix: lm.found,
+                    "image_depth" + suffix: lm.image_depth,
                 }
             )
         np.savez_compressed(path, **truth, **arrays, size=np.array(readings[0].size))
@@ -196,9 +201,12 @@ def score(truth: dict, landmarks: Landmarks) -> dict[str, float]:
     px_err = np.linalg.norm(
         landmarks.image[found][:, LANDMARKS] - truth["pixels"][found][:, LANDMARKS], axis=2
     )
-    trace = trace_clip(landmarks)
-    # the 3D the keys' flags come from: the world landmarks, smoothed as trace_clip smooths
-    est = to_truth_units(to_project_axes(smooth(landmarks).world)[found], camera)
+    trace = trace_clip(landmarks, unbias=UNBIAS)
+    # the 3D the keys' flags come from: the world landmarks, smoothed and unbiased as
+    # trace_clip does
+    world = smooth(landmarks)
+    world = unbias_limbs(world) if UNBIAS else world
+    est = to_truth_units(to_project_axes(world.world)[found], camera)
     truth_stick = stick_of(camera)
     tz = relative_depth(truth_stick)
     drawn = np.zeros((int(found.sum()), 5), bool)
@@ -278,7 +286,12 @@ def main() -> None:
     p.add_argument("--avatars", nargs="*", default=list(AVATARS))
     p.add_argument("--cache", type=Path, default=None)
     p.add_argument("--reading", choices=list(READINGS), default="combined")
+    p.add_argument(
+        "--no-unbias", action="store_true", help="keep the limbs' forward bias (until session 4)"
+    )
     args = p.parse_args()
+    global UNBIAS
+    UNBIAS = not args.no_unbias
     assets = Path(args.assets)
     loaded: dict = {}
 

@@ -88,6 +88,12 @@ SMOOTHING_ORDER = 2
 KEY_TOLERANCE = 0.04
 #: Gaps of undetected frames up to this long are bridged by interpolation before smoothing.
 MAX_BRIDGED_GAP_SECONDS = 0.25
+#: BlazePose's world landmarks put each limb bone ahead of where it is, in the body's own
+#: frame: the mean error of the forward part of the bone's direction (a unit vector), upper
+#: bone and lower bone, on the tuning runs of `benchmarks/video_accuracy.py` (docs/video.md,
+#: "Limbs put ahead of the body"). The same with the camera level as looking down 8 degrees,
+#: so it is the detector's, not the camera's. `unbias_limbs` takes it out.
+LIMB_FORWARD_BIAS = {"arm": (0.19, 0.18), "leg": (0.08, 0.17)}
 
 _PROJECT_AXES = np.array([1.0, -1.0, -1.0])  # MediaPipe world axes -> the project's
 
@@ -100,6 +106,9 @@ class Landmarks:
     (origin between the hips, y down, z away from the camera). visibility: (F, 33) in [0, 1].
     found: (F,) whether a person was found at all (a frame without one is all NaN / 0).
     size: (width, height) of the frames in pixels. fps: frames per second (0 for a photo).
+    image_depth: (F, 33) the image landmarks' own depth in pixels (BlazePose's normalized z
+    times the width: from the hips' midpoint, growing away from the camera), or None when
+    the detector gives none.
     """
 
     image: np.ndarray
@@ -108,6 +117,7 @@ class Landmarks:
     found: np.ndarray
     size: tuple[int, int]
     fps: float = 0.0
+    image_depth: np.ndarray | None = None
 
     @property
     def frame_count(self) -> int:
@@ -326,6 +336,58 @@ def trace_frame(
     return TracedKey(pose, yaw, tuple(messages))
 
 
+def _body_axes(w3: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """The body's right-to-left and forward unit axes from its shoulders and hips (33, 3,
+    project axes), or None where they are not all there or lie on one line."""
+    ids = [*SHOULDERS, *HIPS]
+    if not np.isfinite(w3[ids]).all():
+        return None
+    across = (w3[LEFT_SHOULDER] - w3[RIGHT_SHOULDER]) + (w3[LEFT_HIP] - w3[RIGHT_HIP])
+    up = w3[list(SHOULDERS)].mean(0) - w3[list(HIPS)].mean(0)
+    n = np.linalg.norm(across)
+    if n < 1e-9:
+        return None
+    across = across / n
+    up = up - up.dot(across) * across
+    n = np.linalg.norm(up)
+    if n < 1e-9:
+        return None
+    return across, np.cross(across, up / n)
+
+
+def unbias_limbs(landmarks: Landmarks) -> Landmarks:
+    """The world landmarks with BlazePose's forward bias of the limbs taken out
+    (`LIMB_FORWARD_BIAS`): in each frame, each arm and leg bone, root to tip, turned back
+    along the body's forward axis by its bias (its length kept), so the elbow or knee and
+    the wrist or ankle move and the rest stays. Seen from the front the forward axis is the
+    depth; from the side it lies in the picture and the depth hardly changes."""
+    w3 = to_project_axes(landmarks.world)
+    out = w3.copy()
+    for i in range(landmarks.frame_count):
+        axes = _body_axes(w3[i])
+        if axes is None:
+            continue
+        forward = axes[1]
+        for name, ids in LIMB_LANDMARKS.items():
+            bias = LIMB_FORWARD_BIAS["arm" if "arm" in name else "leg"]
+            for (a, b), shift in zip(((ids[0], ids[1]), (ids[1], ids[2])), bias, strict=True):
+                bone = w3[i, b] - w3[i, a]
+                length = float(np.linalg.norm(bone))
+                if not np.isfinite(length) or length < 1e-9:
+                    break
+                turned = bone / length - shift * forward
+                out[i, b] = out[i, a] + turned * (length / np.linalg.norm(turned))
+    return Landmarks(
+        landmarks.image,
+        out * _PROJECT_AXES,
+        landmarks.visibility,
+        landmarks.found,
+        landmarks.size,
+        landmarks.fps,
+        landmarks.image_depth,
+    )
+
+
 # -- a frame and its mirror image ----------------------------------------------------------------
 def _mirror_index() -> np.ndarray:
     """BlazePose's landmark numbers with left and right exchanged (the nose keeps its own)."""
@@ -349,7 +411,8 @@ def unmirror(mirrored: Landmarks) -> Landmarks:
     world = mirrored.world[:, MIRROR_INDEX].copy()
     world[..., 0] *= -1.0
     vis = mirrored.visibility[:, MIRROR_INDEX]
-    return Landmarks(image, world, vis, mirrored.found, mirrored.size, mirrored.fps)
+    depth = None if mirrored.image_depth is None else mirrored.image_depth[:, MIRROR_INDEX]
+    return Landmarks(image, world, vis, mirrored.found, mirrored.size, mirrored.fps, depth)
 
 
 def _faces_viewer(world: np.ndarray, visibility: np.ndarray) -> float:
@@ -374,6 +437,8 @@ def combine_mirrored(direct: Landmarks, mirrored: Landmarks) -> Landmarks:
     found in only one of the two keeps that one."""
     image, world = direct.image.copy(), direct.world.copy()
     vis = direct.visibility.copy()
+    da, db = direct.image_depth, mirrored.image_depth
+    depth = da.copy() if da is not None and db is not None else None
     found = direct.found.astype(bool) | mirrored.found.astype(bool)
     for i in range(direct.frame_count):
         if not mirrored.found[i]:
@@ -381,13 +446,17 @@ def combine_mirrored(direct: Landmarks, mirrored: Landmarks) -> Landmarks:
         if not direct.found[i]:
             image[i], world[i] = mirrored.image[i], mirrored.world[i]
             vis[i] = mirrored.visibility[i]
+            if depth is not None and db is not None:
+                depth[i] = db[i]
             continue
         fa = _faces_viewer(direct.world[i], direct.visibility[i])
         fb = _faces_viewer(mirrored.world[i], mirrored.visibility[i])
         if fa * fb >= 0:
             world[i] = 0.5 * (direct.world[i] + mirrored.world[i])
             vis[i] = 0.5 * (direct.visibility[i] + mirrored.visibility[i])
-    return Landmarks(image, world, vis, found, direct.size, direct.fps)
+            if depth is not None and da is not None and db is not None:
+                depth[i] = 0.5 * (da[i] + db[i])
+    return Landmarks(image, world, vis, found, direct.size, direct.fps, depth)
 
 
 # -- a clip ------------------------------------------------------------------------------------
@@ -405,20 +474,29 @@ def smooth(landmarks: Landmarks, seconds: float = SMOOTHING_SECONDS) -> Landmark
     found = landmarks.found.astype(bool)
     seen = (landmarks.visibility >= MIN_VISIBILITY) & found[:, None]
     image, world = landmarks.image.copy(), landmarks.world.copy()
+    depth = None if landmarks.image_depth is None else landmarks.image_depth[..., None].copy()
     t = np.arange(f)
     for j in USED_LANDMARKS:  # the others are never read
         ok = seen[:, j]
         if ok.sum() < window:
             continue
         runs = [(a, b) for a, b in _runs(_bridgeable(ok, max_gap)) if b - a >= window]
-        for arr in (image, world):
+        for arr in (image, world) if depth is None else (image, world, depth):
             for k in range(arr.shape[2]):
                 series = np.interp(t, t[ok], arr[ok, j, k])
                 for a, b in runs:
                     done = savgol_filter(series[a:b], window, SMOOTHING_ORDER)
                     keep = ok[a:b]  # a landmark not seen stays as detected (and unused)
                     arr[a:b, j, k][keep] = done[keep]
-    return Landmarks(image, world, landmarks.visibility, found, landmarks.size, landmarks.fps)
+    return Landmarks(
+        image,
+        world,
+        landmarks.visibility,
+        found,
+        landmarks.size,
+        landmarks.fps,
+        None if depth is None else depth[..., 0],
+    )
 
 
 def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
@@ -493,13 +571,18 @@ def trace_clip(
     tolerance: float = KEY_TOLERANCE,
     smoothing: bool = True,
     placement: Placement | None = None,
+    unbias: bool = True,
 ) -> ClipTrace:
-    """Keys for a clip (or a photo, F = 1): smooth, trace every frame, choose the key frames.
-    Frame numbers are the landmarks' own; the caller maps them to project frames.
-    `placement` maps pixels to the canvas (e.g. where the sketch shows its reference image);
-    by default the figure is fitted to the canvas (`placement_for`)."""
+    """Keys for a clip (or a photo, F = 1): smooth, take the detector's forward bias out of
+    the limbs (`unbias_limbs`; `unbias=False` keeps the world landmarks as detected), trace
+    every frame, choose the key frames. Frame numbers are the landmarks' own; the caller maps
+    them to project frames. `placement` maps pixels to the canvas (e.g. where the sketch
+    shows its reference image); by default the figure is fitted to the canvas
+    (`placement_for`)."""
     if smoothing:
         landmarks = smooth(landmarks)
+    if unbias:
+        landmarks = unbias_limbs(landmarks)
     if placement is None:
         placement = placement_for(landmarks)
     frames: list[TracedKey | None] = []

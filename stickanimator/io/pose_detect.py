@@ -99,9 +99,13 @@ class PoseDetector:
                 min_tracking_confidence=MIN_TRACKING_CONFIDENCE,
             )
 
-    def detect(self, rgb: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
-        """(image (33, 2) pixels, world (33, 3) metres in MediaPipe's axes, visibility (33,)),
-        or None when no person is in the frame."""
+    def detect(
+        self, rgb: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
+        """(image (33, 2) pixels, world (33, 3) metres in MediaPipe's axes, visibility (33,),
+        the image landmarks' depth (33,) in pixels: BlazePose's normalized z, from the hips'
+        midpoint and away from the camera, times the width), or None when no person is in
+        the frame."""
         rgb = np.ascontiguousarray(rgb[..., :3], dtype=np.uint8)
         if self._started >= QUIET_FRAMES:
             result = self._pose.process(rgb)
@@ -115,11 +119,12 @@ class PoseDetector:
         marks = result.pose_landmarks.landmark
         image = np.array([[m.x * w, m.y * h] for m in marks], dtype=float)
         visibility = np.array([m.visibility for m in marks], dtype=float)
+        depth = np.array([m.z * w for m in marks], dtype=float)
         if result.pose_world_landmarks is not None:
             world = np.array([[m.x, m.y, m.z] for m in result.pose_world_landmarks.landmark])
         else:
             world = np.full((N_LANDMARKS, 3), np.nan)
-        return image, world, visibility
+        return image, world, visibility, depth
 
     def close(self) -> None:
         self._pose.close()
@@ -221,7 +226,9 @@ def readings_of_frames(
     frames to detect (others are skipped, not stored), `progress(i)` is called after each.
     The frames' size is the first one's."""
     n = 2 if mirror else 1
-    rows: list[list[tuple[np.ndarray, np.ndarray, np.ndarray, bool]]] = [[] for _ in range(n)]
+    rows: list[list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, bool]]] = [
+        [] for _ in range(n)
+    ]
     size = (0, 0)
     with ExitStack() as stack:
         detectors = [stack.enter_context(detector(video)) for _ in range(n)]
@@ -238,6 +245,7 @@ def readings_of_frames(
                             np.full((N_LANDMARKS, 2), np.nan),
                             np.full((N_LANDMARKS, 3), np.nan),
                             np.zeros(N_LANDMARKS),
+                            np.full(N_LANDMARKS, np.nan),
                             False,
                         )
                     )
@@ -249,8 +257,8 @@ def readings_of_frames(
         raise MediaError("the file has no frames")
     out = []
     for row in rows:
-        image, world, vis, found = (np.array(a) for a in zip(*row, strict=True))
-        out.append(Landmarks(image, world, vis, found, size, fps))
+        image, world, vis, depth, found = (np.array(a) for a in zip(*row, strict=True))
+        out.append(Landmarks(image, world, vis, found, size, fps, depth))
     if mirror:
         out[1] = unmirror(out[1])
     return out

@@ -41,7 +41,7 @@ def standing(frames: int = 1, fps: float = 30.0) -> tr.Landmarks:
 
 def test_the_key_is_drawn_as_a_user_would():
     lm = standing()
-    pose = tr.trace_clip(lm).keys[0].pose
+    pose = tr.trace_clip(lm, unbias=False).keys[0].pose
     assert pose is not None and pose.is_complete
     torso = pose.part("torso")
     # head above the shoulders, torso down from the neck on the head circle to the hips
@@ -61,7 +61,7 @@ def test_the_key_is_drawn_as_a_user_would():
     )
     feet, top = pose.part("left_leg")[-1, 1], pose.head_center[1] + pose.head_radius
     assert 0.8 * tr.CANVAS_FIGURE_HEIGHT < top - feet < 1.1 * tr.CANVAS_FIGURE_HEIGHT
-    # flat in the picture: no depth flags; facing the camera, eyes straight ahead
+    # flat in the picture as detected: no depth flags; facing the camera, eyes straight ahead
     assert not pose.depth[1:].any()
     assert abs(tr.trace_clip(lm).keys[0].yaw_deg) < 1
     assert np.allclose(pose.eyes, 0, atol=0.3)
@@ -74,7 +74,7 @@ def test_depth_flags_follow_mediapipe_z_with_its_sign_reversed():
     world[0, tr.LEFT_ELBOW, 2] = -0.15
     world[0, tr.RIGHT_ANKLE, 2] = 0.3  # the right foot goes back, away from the camera
     lm = tr.Landmarks(lm.image, world, lm.visibility, lm.found, lm.size, lm.fps)
-    pose = tr.trace_clip(lm).keys[0].pose
+    pose = tr.trace_clip(lm, unbias=False).keys[0].pose
     assert (pose.depth[1] == DEPTH_TOWARD).all()
     assert pose.depth[4, 2:].tolist() == [DEPTH_AWAY, DEPTH_AWAY]  # the shank
     assert not pose.depth[4, :2].any()  # the thigh stays in the picture
@@ -89,9 +89,54 @@ def test_a_shallow_segment_takes_the_world_landmarks_sign_too():
     forearm = float(np.linalg.norm(wrist - elbow))
     world[0, tr.LEFT_WRIST, 2] = elbow[2] + forearm * np.sin(np.radians(5.0))  # away
     lm = tr.Landmarks(lm.image, world, lm.visibility, lm.found, lm.size, lm.fps)
-    pose = tr.trace_clip(lm).keys[0].pose
+    pose = tr.trace_clip(lm, unbias=False).keys[0].pose
     assert pose.depth[1, 2:].tolist() == [DEPTH_AWAY, DEPTH_AWAY]  # the forearm's segments
     assert not pose.depth[1, :2].any()  # the upper arm lies in the picture
+
+
+def _turned(lm: tr.Landmarks, yaw_deg: float) -> tr.Landmarks:
+    """`lm`'s world landmarks turned about the vertical by `yaw_deg` (the project's facing:
+    +90 faces the screen's right)."""
+    c, s = np.cos(np.radians(yaw_deg)), np.sin(np.radians(yaw_deg))
+    turn = np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+    w3 = tr.to_project_axes(lm.world) @ turn.T
+    return tr.Landmarks(lm.image, tr.to_project_axes(w3), lm.visibility, lm.found, lm.size)
+
+
+def test_the_detectors_forward_bias_is_taken_out_of_the_limbs():
+    """BlazePose puts the limbs ahead of the body (docs/video.md): `unbias_limbs` turns each
+    limb bone back along the body's forward axis by its bias, keeping its length."""
+    lm = standing()
+    w3 = tr.to_project_axes(tr.unbias_limbs(lm).world[0])
+    before = tr.to_project_axes(lm.world[0])
+    for name, ids in tr.LIMB_LANDMARKS.items():
+        bias = tr.LIMB_FORWARD_BIAS["arm" if "arm" in name else "leg"]
+        assert np.allclose(w3[ids[0]], before[ids[0]])  # the shoulder or hip stays
+        for (a, b), shift in zip(((ids[0], ids[1]), (ids[1], ids[2])), bias, strict=True):
+            bone, was = w3[b] - w3[a], before[b] - before[a]
+            assert np.isclose(np.linalg.norm(bone), np.linalg.norm(was))
+            # facing the camera, forward is toward it: a limb in the picture goes back
+            assert np.isclose(bone[2] / np.linalg.norm(bone), -shift / np.hypot(1.0, shift))
+    untouched = [i for i in range(tr.N_LANDMARKS) if i not in (13, 14, 15, 16, 25, 26, 27, 28)]
+    assert np.allclose(w3[untouched], before[untouched])
+    # the flags follow: the limbs that lay in the picture now lean away from the viewer
+    pose = tr.trace_clip(lm).keys[0].pose
+    assert (pose.depth[1:] == DEPTH_AWAY).all()
+    # seen from the side, forward lies in the picture: the depths change by under 2 %
+    # (each bone is only turned across the picture), and no sign changes
+    side = _turned(lm, 90.0)
+    z_side = tr.to_project_axes(tr.unbias_limbs(side).world[0])[:, 2]
+    z_was = tr.to_project_axes(side.world[0])[:, 2]
+    assert np.allclose(z_side, z_was, rtol=0.02, atol=1e-9)
+    assert np.abs(z_side - z_was).max() > 0  # the limbs did move (across the picture)
+    # from behind, forward is away from the viewer: the limbs come toward it
+    back = tr.to_project_axes(tr.unbias_limbs(_turned(lm, 180.0)).world[0])
+    assert back[tr.LEFT_WRIST, 2] > back[tr.LEFT_ELBOW, 2] > back[tr.LEFT_SHOULDER, 2]
+    # a frame without its shoulders and hips is left as it is
+    world = lm.world.copy()
+    world[0, tr.LEFT_HIP] = np.nan
+    missing = tr.Landmarks(lm.image, world, lm.visibility, lm.found, lm.size)
+    assert np.allclose(tr.unbias_limbs(missing).world, world, equal_nan=True)
 
 
 def test_facing_yaw_from_the_shoulder_and_hip_lines():
