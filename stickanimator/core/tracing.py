@@ -336,23 +336,20 @@ def trace_frame(
     return TracedKey(pose, yaw, tuple(messages))
 
 
-def _body_axes(w3: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
-    """The body's right-to-left and forward unit axes from its shoulders and hips (33, 3,
-    project axes), or None where they are not all there or lie on one line."""
-    ids = [*SHOULDERS, *HIPS]
-    if not np.isfinite(w3[ids]).all():
-        return None
-    across = (w3[LEFT_SHOULDER] - w3[RIGHT_SHOULDER]) + (w3[LEFT_HIP] - w3[RIGHT_HIP])
-    up = w3[list(SHOULDERS)].mean(0) - w3[list(HIPS)].mean(0)
-    n = np.linalg.norm(across)
-    if n < 1e-9:
-        return None
-    across = across / n
-    up = up - up.dot(across) * across
-    n = np.linalg.norm(up)
-    if n < 1e-9:
-        return None
-    return across, np.cross(across, up / n)
+def _body_forward(w3: np.ndarray) -> np.ndarray:
+    """(F, 3) the body's forward unit axis in each frame, from its shoulder and hip lines and
+    its trunk (landmarks (F, 33, 3), project axes); NaN where they are missing or degenerate."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        across = (w3[:, LEFT_SHOULDER] - w3[:, RIGHT_SHOULDER]) + (
+            w3[:, LEFT_HIP] - w3[:, RIGHT_HIP]
+        )
+        up = w3[:, list(SHOULDERS)].mean(1) - w3[:, list(HIPS)].mean(1)
+        n = np.linalg.norm(across, axis=1, keepdims=True)
+        across = np.where(n > 1e-9, across / n, np.nan)
+        up = up - np.einsum("ij,ij->i", up, across)[:, None] * across
+        n = np.linalg.norm(up, axis=1, keepdims=True)
+        up = np.where(n > 1e-9, up / n, np.nan)
+    return np.cross(across, up)
 
 
 def unbias_limbs(landmarks: Landmarks) -> Landmarks:
@@ -360,23 +357,23 @@ def unbias_limbs(landmarks: Landmarks) -> Landmarks:
     (`LIMB_FORWARD_BIAS`): in each frame, each arm and leg bone, root to tip, turned back
     along the body's forward axis by its bias (its length kept), so the elbow or knee and
     the wrist or ankle move and the rest stays. Seen from the front the forward axis is the
-    depth; from the side it lies in the picture and the depth hardly changes."""
+    depth; from the side it lies in the picture and the depth hardly changes. A frame
+    without its shoulders and hips is left as detected."""
     w3 = to_project_axes(landmarks.world)
     out = w3.copy()
-    for i in range(landmarks.frame_count):
-        axes = _body_axes(w3[i])
-        if axes is None:
-            continue
-        forward = axes[1]
-        for name, ids in LIMB_LANDMARKS.items():
-            bias = LIMB_FORWARD_BIAS["arm" if "arm" in name else "leg"]
-            for (a, b), shift in zip(((ids[0], ids[1]), (ids[1], ids[2])), bias, strict=True):
-                bone = w3[i, b] - w3[i, a]
-                length = float(np.linalg.norm(bone))
-                if not np.isfinite(length) or length < 1e-9:
-                    break
+    forward = _body_forward(w3)
+    for name, ids in LIMB_LANDMARKS.items():
+        bias = LIMB_FORWARD_BIAS["arm" if "arm" in name else "leg"]
+        for (a, b), shift in zip(((ids[0], ids[1]), (ids[1], ids[2])), bias, strict=True):
+            bone = w3[:, b] - w3[:, a]
+            length = np.linalg.norm(bone, axis=1, keepdims=True)
+            with np.errstate(invalid="ignore", divide="ignore"):
                 turned = bone / length - shift * forward
-                out[i, b] = out[i, a] + turned * (length / np.linalg.norm(turned))
+                moved = out[:, a] + turned * (
+                    length / np.linalg.norm(turned, axis=1, keepdims=True)
+                )
+            ok = np.isfinite(moved).all(axis=1) & (length[:, 0] > 1e-9)
+            out[ok, b] = moved[ok]
     return Landmarks(
         landmarks.image,
         out * _PROJECT_AXES,
