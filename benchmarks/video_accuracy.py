@@ -57,6 +57,9 @@ HELD_OUT_CLIPS = (
 )
 TUNING_AVATARS = ("default", "mannequiny")
 VIEWS = {"front": 0.0, "side": 90.0}
+#: the avatar view's default camera looks down by 8 degrees; `--pitch` changes it (a check of
+#: robustness: the benchmark's figures are at the default)
+DEFAULT_PITCH = 8.0
 #: bones whose sign is scored the old way: turned out of the picture by more than this (sine)
 SCORED_SINE = float(np.sin(np.radians(12.0)))
 #: stick segments whose sign is scored as docs/lifting.md scores them: deeper than this
@@ -86,12 +89,21 @@ def _landmarks(d, suffix: str = "") -> Landmarks:
     )
 
 
-def collect(clip: str, avatar_name: str, view: str, n_frames: int, cache: Path | None, avatars):
+def collect(
+    clip: str,
+    avatar_name: str,
+    view: str,
+    n_frames: int,
+    cache: Path | None,
+    avatars,
+    pitch: float = DEFAULT_PITCH,
+):
     """(truth dict: pixels, camera, height; [the frames' Landmarks, their mirror images'
     (un-mirrored)]; detection seconds per frame, both readings, or nan)."""
     path = None
     if cache is not None:
-        path = cache / f"{clip}_{avatar_name.replace(' ', '_')}_{view}_{n_frames}.npz"
+        tag = "" if pitch == DEFAULT_PITCH else f"_pitch{pitch:g}"
+        path = cache / f"{clip}_{avatar_name.replace(' ', '_')}_{view}_{n_frames}{tag}.npz"
         if path.is_file():
             d = np.load(path)
             if "image_depth_m" in d:  # a cache of both readings, with the image depths
@@ -107,7 +119,9 @@ def collect(clip: str, avatar_name: str, view: str, n_frames: int, cache: Path |
     frames = np.arange(start, start + 4 * n_frames, 4)
     frames = frames[frames < motion.frame_count]
     avatar, mapping = avatars(avatar_name)
-    rendered = render_clip(avatar, mapping, clip_sticks(motion, frames), VIEWS[view])
+    rendered = render_clip(
+        avatar, mapping, clip_sticks(motion, frames), VIEWS[view], pitch_deg=pitch
+    )
     t0 = time.perf_counter()
     readings = pose_detect.readings_of_frames(list(rendered.rgb), 30.0, mirror=True)
     per_frame = (time.perf_counter() - t0) / len(rendered.rgb)
@@ -289,9 +303,21 @@ def main() -> None:
     p.add_argument(
         "--no-unbias", action="store_true", help="keep the limbs' forward bias (until session 4)"
     )
+    p.add_argument(
+        "--yaws",
+        nargs="*",
+        type=float,
+        default=None,
+        help="camera turns to draw from (default 0 and 90: front and side; others are named yawN)",
+    )
+    p.add_argument("--pitch", type=float, default=DEFAULT_PITCH, help="camera pitch, degrees down")
     args = p.parse_args()
     global UNBIAS
     UNBIAS = not args.no_unbias
+    if args.yaws is not None:
+        names = {0.0: "front", 90.0: "side"}
+        VIEWS.clear()
+        VIEWS.update({names.get(y, f"yaw{y:g}"): y for y in args.yaws})
     assets = Path(args.assets)
     loaded: dict = {}
 
@@ -310,7 +336,7 @@ def main() -> None:
         for name in args.avatars:
             for view in VIEWS:
                 truth, readings, per_frame = collect(
-                    clip, name, view, args.frames, args.cache, avatars
+                    clip, name, view, args.frames, args.cache, avatars, args.pitch
                 )
                 detect.append(per_frame)
                 r = score(truth, READINGS[args.reading](readings))

@@ -54,9 +54,12 @@ def landmark_joints(mapping) -> dict[int, int]:
     return out
 
 
-def render_clip(avatar, mapping, sticks: np.ndarray, yaw_deg: float = 0.0, size=SIZE):
+def render_clip(
+    avatar, mapping, sticks: np.ndarray, yaw_deg: float = 0.0, size=SIZE, pitch_deg=None
+):
     """Pose `avatar` by `sticks` (F, 5, 5, 3) and draw each frame from the default camera
-    turned by `yaw_deg` about the avatar (90: from the avatar's left side)."""
+    turned by `yaw_deg` about the avatar (90: from the avatar's left side), looking down by
+    the avatar view's default pitch (8 degrees) or by `pitch_deg` (0: a level camera)."""
     from PySide6.QtGui import QImage, QOffscreenSurface, QOpenGLContext
     from PySide6.QtWidgets import QApplication
 
@@ -86,6 +89,8 @@ def render_clip(avatar, mapping, sticks: np.ndarray, yaw_deg: float = 0.0, size=
             renderer.initialize_gl()
             renderer.set_avatar(avatar, mapping)
             renderer.yaw = yaw_deg
+            if pitch_deg is not None:
+                renderer.pitch = float(pitch_deg)
             view, projection = renderer.matrices(width / height)
             for f in range(len(sticks)):
                 world = motion.world_matrices[f]
