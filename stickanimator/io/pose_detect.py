@@ -12,6 +12,7 @@ saying how to install it.
 from __future__ import annotations
 
 import os
+import sys
 from collections.abc import Callable, Iterator
 from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass
@@ -78,6 +79,40 @@ def _native_stderr_quiet() -> Iterator[None]:
             os.dup2(null.fileno(), 2)
         yield
     finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+
+
+@contextmanager
+def _detecting_quietly() -> Iterator[None]:
+    """MediaPipe's C++ notes come from its own threads at any time while a detector lives
+    (a photo's detector may note its start after its one frame): point file descriptor 2 at
+    /dev/null for the whole detection, and Python's `sys.stderr`, where it writes to that
+    descriptor, at the real stderr meanwhile, so progress and messages still show."""
+    try:
+        python_on_fd2 = sys.stderr is not None and sys.stderr.fileno() == 2
+        saved = os.dup(2)
+    except (OSError, AttributeError, ValueError):  # no descriptor 2, or a captured stream
+        yield
+        return
+    old = sys.stderr
+    real = (
+        os.fdopen(os.dup(saved), "w", buffering=1, errors="backslashreplace")
+        if python_on_fd2
+        else None
+    )
+    try:
+        old.flush()
+        with open(os.devnull, "wb") as null:
+            os.dup2(null.fileno(), 2)
+        if real is not None:
+            sys.stderr = real
+        yield
+    finally:
+        if real is not None:
+            real.flush()
+            sys.stderr = old
+            real.close()
         os.dup2(saved, 2)
         os.close(saved)
 
@@ -230,7 +265,7 @@ def readings_of_frames(
         [] for _ in range(n)
     ]
     size = (0, 0)
-    with ExitStack() as stack:
+    with _detecting_quietly(), ExitStack() as stack:
         detectors = [stack.enter_context(detector(video)) for _ in range(n)]
         for i, rgb in enumerate(frames):
             if keep is not None and not keep(i):
