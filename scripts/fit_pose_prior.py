@@ -4,7 +4,10 @@ Each clip of the fitted performers is traced as a user draws (tests/core/mocap.p
 viewer, projected, 5 points a part, 30 fps), measured as the app measures it (true lengths
 solved from a key every 15 frames), and every frame adds each bone's true |dz| / length to
 the cell its drawing falls in (stickanimator/core/pose_prior.py), on the side its true depth
-lies. The performers not listed are held out: benchmarks/lifting_accuracy.py reports on them.
+lies. The hedge on guessed signs (PosePrior.hedge) is fitted from the app's own guesses: each
+fitted performer's drawings are lifted with the tables of the others, and each bone's factor is
+the one that minimises the depth error of those guesses. The performers not listed are held
+out: benchmarks/lifting_accuracy.py reports on them.
 
     python scripts/fit_pose_prior.py [--assets ../shared/assets] [--subjects 01,02,05]
 """
@@ -13,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from dataclasses import dataclass, fields
 from pathlib import Path
 
 import numpy as np
@@ -20,9 +24,17 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from stickanimator.core.lift import facing_at_keys, measure, true_lengths  # noqa: E402
+from stickanimator.core.lift import (  # noqa: E402
+    _automatic,
+    bone_depths,
+    facing_at_keys,
+    key_shares,
+    measure,
+    true_lengths,
+)
 from stickanimator.core.pose_prior import (  # noqa: E402
     DATA_FILE,
+    HEDGE_SHAPE,
     SHARES,
     SIGN_PAIRS,
     PosePrior,
@@ -43,19 +55,38 @@ KEY_STEP = 15
 VIEW_YAWS = (0.0, -15.0, 15.0, -30.0, 30.0)
 
 
-def accumulate(prior: PosePrior, path: Path) -> None:
+#: A hedge needs this many guessed bones to be fitted (else the depth is taken whole).
+MIN_HEDGE_SAMPLES = 50
+
+
+@dataclass(frozen=True)
+class View:
+    """One clip seen from one yaw, as the hedge's fit lifts it: the drawing (F, 5, 5, 2), its
+    drawn bone lengths (F, 10), the solved lengths (10,), the facing (F,) and the true signed
+    depth of each bone (F, 10)."""
+
+    parts: np.ndarray
+    drawn: np.ndarray
+    lengths: np.ndarray
+    facing: np.ndarray
+    dz: np.ndarray
+
+
+def accumulate(prior: PosePrior, path: Path) -> list[View]:
+    """Add a clip's frames, seen from every yaw of VIEW_YAWS, to the prior's tables; returns
+    the views, for the hedge."""
     motion = read_bvh(path)
-    for yaw in VIEW_YAWS:
-        _accumulate_view(prior, motion, yaw)
+    return [_accumulate_view(prior, motion, yaw) for yaw in VIEW_YAWS]
 
 
-def _accumulate_view(prior: PosePrior, motion, yaw: float) -> None:
+def _accumulate_view(prior: PosePrior, motion, yaw: float) -> View:
     sticks, _ = mocap_sticks(motion, step=4, view_yaw=yaw)
     dz = bone_depths_truth_turned(motion, step=4, view_yaw=yaw)
     parts = sticks[..., :2]
     m = measure(parts)
     lengths = true_lengths(m.lengths, "adult", m.lengths[::KEY_STEP])
-    c = cells(parts, m.lengths, lengths, facing_at_keys(parts))
+    facing = facing_at_keys(parts)
+    c = cells(parts, m.lengths, lengths, facing)
     canon = np.sign(dz) * c.zflip[:, None]  # the sign in the canonical frame
     side = (canon > 0).astype(int)
     weight = np.abs(dz) / lengths
@@ -104,6 +135,70 @@ def _accumulate_view(prior: PosePrior, motion, yaw: float) -> None:
                 prior.given, where + (i, true_pair), errors[np.arange(rows.size), i, true_pair]
             )
         np.add.at(prior.given_count, where + (true_pair,), 1.0)
+    return View(parts, m.lengths, lengths, facing, dz)
+
+
+def _summed(priors: list[PosePrior], subjects: tuple[str, ...]) -> PosePrior:
+    out = PosePrior.empty(subjects)
+    for f in fields(PosePrior):
+        if f.name not in ("subjects", "hedge"):
+            for p in priors:
+                getattr(out, f.name)[...] += getattr(p, f.name)
+    return out
+
+
+def fit(paths: list[Path]) -> PosePrior:
+    """The prior fitted on the clips `paths`: their tables, and the hedge from each
+    performer's clips lifted with the other performers' tables (`fit_hedge`)."""
+    tables: dict[str, PosePrior] = {}
+    views: dict[str, list[View]] = {}
+    for path in paths:
+        s = subject(path)
+        tables.setdefault(s, PosePrior.empty((s,)))
+        views.setdefault(s, []).extend(accumulate(tables[s], path))
+    subjects = tuple(sorted(tables))
+    prior = _summed(list(tables.values()), subjects)
+    prior.hedge[...] = fit_hedge(tables, views)
+    return prior
+
+
+def fit_hedge(tables: dict[str, PosePrior], views: dict[str, list[View]]) -> np.ndarray:
+    """PosePrior.hedge: each limb bone's guessed depth (guessed sign times |dz|, as the app
+    lifts it) over its true depth on performers the tables were not fitted on, each performer's
+    views lifted with the other performers' tables; per kind, bone and drawing the factor s
+    that minimises sum |s·guess − truth| (the median of truth / guess weighted by |guess|),
+    within [0, 1]. Ones with fewer than two performers or too few bones."""
+    hedge = np.ones(HEDGE_SHAPE)
+    if len(tables) < 2:
+        return hedge
+    ratio: list[np.ndarray] = []
+    weight: list[np.ndarray] = []
+    cell: list[np.ndarray] = []
+    kind = np.array([0, 0, 1, 1])
+    for s in tables:
+        others = _summed([p for o, p in tables.items() if o != s], ())
+        for v in views[s]:
+            signs, costs = _automatic(v.parts, v.drawn, v.lengths, v.facing, others)
+            guess = signs * bone_depths(v.drawn, v.lengths, key_shares(signs, v.drawn, v.lengths, costs))
+            straight = (v.drawn[:, 3::2] < 0).astype(int)  # (F, 4)
+            for bone in range(2):
+                g, t = guess[:, 2 + bone :: 2], v.dz[:, 2 + bone :: 2]
+                ok = np.isfinite(g) & np.isfinite(t) & (np.abs(g) > 1e-9)
+                idx = np.ravel_multi_index(
+                    (np.broadcast_to(kind, g.shape), np.full(g.shape, bone), straight), HEDGE_SHAPE
+                )
+                ratio.append(t[ok] / g[ok])
+                weight.append(np.abs(g[ok]) / v.lengths[2 + bone :: 2][np.nonzero(ok)[1]])
+                cell.append(idx[ok])
+    r, w, c = np.concatenate(ratio), np.concatenate(weight), np.concatenate(cell)
+    for i in range(hedge.size):
+        sel = c == i
+        if sel.sum() >= MIN_HEDGE_SAMPLES:
+            order = np.argsort(r[sel])
+            cum = np.cumsum(w[sel][order])
+            median = r[sel][order][np.searchsorted(cum, 0.5 * cum[-1])]
+            hedge.flat[i] = np.clip(median, 0.0, 1.0)
+    return hedge
 
 
 def main() -> None:
@@ -113,14 +208,11 @@ def main() -> None:
     p.add_argument("-o", "--output", default=str(ROOT / "stickanimator" / "core" / DATA_FILE))
     args = p.parse_args()
     subjects = tuple(s.strip() for s in args.subjects.split(",") if s.strip())
-    prior = PosePrior.empty(subjects)
-    used = []
-    for path in sorted((Path(args.assets) / "bvh").glob("*.bvh")):
-        if subject(path) in subjects:
-            accumulate(prior, path)
-            used.append(path.name)
-    if not used:
+    paths = [p for p in sorted((Path(args.assets) / "bvh").glob("*.bvh")) if subject(p) in subjects]
+    if not paths:
         sys.exit(f"no clips of subjects {', '.join(subjects)} in {args.assets}/bvh")
+    used = [p.name for p in paths]
+    prior = fit(paths)
     Path(args.output).write_text(prior.to_json() + "\n", encoding="utf-8")
     print(f"fitted on {len(used)} clips ({', '.join(used)}) -> {args.output}")
 
