@@ -165,31 +165,29 @@ def fit(paths: list[Path]) -> PosePrior:
 def fit_hedge(tables: dict[str, PosePrior], views: dict[str, list[View]]) -> np.ndarray:
     """PosePrior.hedge: each limb bone's guessed depth (guessed sign times |dz|, as the app
     lifts it) over its true depth on performers the tables were not fitted on, each performer's
-    views lifted with the other performers' tables; per kind, bone and drawing the factor s
-    that minimises sum |s·guess − truth| (the median of truth / guess weighted by |guess|),
-    within [0, 1]. Ones with fewer than two performers or too few bones."""
+    views lifted with the other performers' tables; over the frames where the limb is drawn
+    bent, per kind and bone the factor s that minimises sum |s·guess − truth| (the median of
+    truth / guess weighted by |guess|, in bone lengths), within [0, 1]: a hedge on the sign,
+    never a reversal nor more depth than the foreshortening gives. Ones with fewer than two
+    performers or too few bones."""
     hedge = np.ones(HEDGE_SHAPE)
     if len(tables) < 2:
         return hedge
     ratio: list[np.ndarray] = []
     weight: list[np.ndarray] = []
     cell: list[np.ndarray] = []
-    kind = np.array([0, 0, 1, 1])
+    cells_of = np.arange(hedge.size).reshape(2, 2)[[0, 0, 1, 1]].reshape(-1)  # limb bones
     for s in tables:
         others = _summed([p for o, p in tables.items() if o != s], ())
         for v in views[s]:
             signs, costs = _automatic(v.parts, v.drawn, v.lengths, v.facing, others)
-            guess = signs * bone_depths(v.drawn, v.lengths, key_shares(signs, v.drawn, v.lengths, costs))
-            straight = (v.drawn[:, 3::2] < 0).astype(int)  # (F, 4)
-            for bone in range(2):
-                g, t = guess[:, 2 + bone :: 2], v.dz[:, 2 + bone :: 2]
-                ok = np.isfinite(g) & np.isfinite(t) & (np.abs(g) > 1e-9)
-                idx = np.ravel_multi_index(
-                    (np.broadcast_to(kind, g.shape), np.full(g.shape, bone), straight), HEDGE_SHAPE
-                )
-                ratio.append(t[ok] / g[ok])
-                weight.append(np.abs(g[ok]) / v.lengths[2 + bone :: 2][np.nonzero(ok)[1]])
-                cell.append(idx[ok])
+            shares = key_shares(signs, v.drawn, v.lengths, costs)
+            guess, truth = (signs * bone_depths(v.drawn, v.lengths, shares))[:, 2:], v.dz[:, 2:]
+            bent = np.repeat(v.drawn[:, 3::2] >= 0, 2, axis=1)  # (F, 8)
+            ok = bent & np.isfinite(truth) & (np.abs(guess) > 1e-9)
+            ratio.append(truth[ok] / guess[ok])
+            weight.append((np.abs(guess) / v.lengths[2:])[ok])
+            cell.append(np.broadcast_to(cells_of, ok.shape)[ok])
     r, w, c = np.concatenate(ratio), np.concatenate(weight), np.concatenate(cell)
     for i in range(hedge.size):
         sel = c == i

@@ -532,15 +532,17 @@ def bone_signs_at_keys(
 
 
 def hedges(key_lengths: np.ndarray, prior: PosePrior | None = None) -> np.ndarray:
-    """(K, 10) the factor each limb bone's depth is taken at where its sign is guessed
-    (`PosePrior.hedge`, by the limb's kind, the bone and whether the limb is drawn straight at
-    each key, from its bone lengths (K, 10)); 1 for the torso."""
+    """(K, 10) the factor each bone's depth is taken at where its sign is guessed, from the
+    keys' bone lengths (K, 10): `PosePrior.hedge` by the limb's kind and the bone where the
+    limb is drawn bent; 1 for the torso, whose depth has its own share (`torso_depths`), and
+    for limbs drawn straight, whose readings are chosen by their depth error on the mocap
+    (hedging them too measured worse, docs/lifting.md)."""
     hedge = (load_prior() if prior is None else prior).hedge
-    straight = (np.asarray(key_lengths, dtype=float)[:, 3::2] < 0).astype(int)  # (K, 4)
-    kind = np.array([0, 0, 1, 1])[None, :]
+    straight = np.asarray(key_lengths, dtype=float)[:, 3::2] < 0  # (K, 4)
+    kind = [0, 0, 1, 1]
     out = np.ones((len(straight), N_BONES))
-    out[:, 2::2] = hedge[kind, 0, straight]
-    out[:, 3::2] = hedge[kind, 1, straight]
+    out[:, 2::2] = np.where(straight, 1.0, hedge[kind, 0])
+    out[:, 3::2] = np.where(straight, 1.0, hedge[kind, 1])
     return out
 
 

@@ -62,8 +62,8 @@ SIGN_PAIRS = ((1, 1), (1, -1), (-1, 1), (-1, -1))
 MIN_FRAMES = 10
 #: How much a coarser cell's answer weighs in a finer one's, in bone-lengths of depth mass.
 SMOOTHING = 0.0
-#: `PosePrior.hedge`: per limb kind (arm, leg), bone (upper, lower) and drawing (bent, straight).
-HEDGE_SHAPE = (2, 2, 2)
+#: `PosePrior.hedge`: per limb kind (arm, leg) and bone (upper, lower).
+HEDGE_SHAPE = (2, 2)
 #: The file shipped next to this module.
 DATA_FILE = "pose_prior.json"
 
@@ -80,10 +80,11 @@ class PosePrior:
     errs least once the signs are chosen). `torso_depth` (2 bones neck/trunk, 2) the true
     |dz| and the foreshortening's |dz| = sqrt(L² − l²), each summed over the mocap frames (in
     units of the bone's length), for `torso_scale`. `subjects` are the CMU performers it was
-    fitted on. `hedge` (`HEDGE_SHAPE`: arm/leg, upper/lower bone, drawn bent/straight) the
-    factor a guessed sign's depth is taken at: the one that minimises the depth error of the
-    app's own guesses on performers the tables were not fitted on (`fit_pose_prior.py` leaves
-    each fitted performer out in turn), where a wrong sign costs twice the depth."""
+    fitted on. `hedge` (`HEDGE_SHAPE`: arm/leg, upper/lower bone) the factor the depth of a
+    bone of a limb drawn bent is taken at where its sign is guessed: the one that minimises
+    the depth error of the app's own guesses on performers the tables were not fitted on
+    (`fit_pose_prior.py` leaves each fitted performer out in turn). A wrong sign errs by
+    twice the depth, so where the guesses are often wrong, less depth errs less."""
 
     torso: np.ndarray
     upper: np.ndarray
