@@ -245,19 +245,20 @@ def lengths_from_longest(
     with np.errstate(all="ignore"):
         up, lo, chord = limb_rows(rows)
         total = np.where(np.isnan(chord), up + lo, chord)  # (K, 4) each limb's drawn reach
-        # left and right are the same person
-        both = lambda v: np.fmax(v[:, [0, 0, 2, 2]], v[:, [1, 1, 3, 3]])  # noqa: E731
-        bound_up = np.fmax.reduce(both(up), axis=0)
-        bound_lo = np.fmax.reduce(both(lo), axis=0)
-        reach = np.fmax(np.fmax.reduce(both(chord), axis=0), bound_up + bound_lo)
-        reach = np.where(np.isnan(reach), np.fmax.reduce(both(total), axis=0), reach)
-        bent_sum = bound_up + bound_lo
-        grow = np.where(bent_sum > 0, reach / bent_sum, np.nan)
-        limb_up = np.where(np.isfinite(grow), bound_up * grow, reach * share)
-        limb_lo = np.where(np.isfinite(grow), bound_lo * grow, reach * (1.0 - share))
+        # each limb's own bounds, and the pair's (left and right are the same person)
+        side = _limb_bounds(up, lo, chord, total, share)
+        pair = _limb_bounds(*(np.fmax(v[:, [0, 0, 2, 2]], v[:, [1, 1, 3, 3]]) for v in (up, lo, chord, total)), share)
         own = np.empty(N_BONES)
         own[:2] = np.fmax.reduce(rows[:, :2], axis=0)
-        own[2::2], own[3::2] = limb_up, limb_lo
+        both = own.copy()
+        own[2::2], own[3::2] = side
+        both[2::2], both[3::2] = pair
+        # a limb's own length where two of its keys draw it at its longest (within
+        # STEADY_SPREAD), the pair's otherwise
+        seen_up, seen_lo = _seen_twice(up), _seen_twice(lo)
+        sure = np.zeros(N_BONES, dtype=bool)
+        sure[2::2], sure[3::2] = seen_up, seen_lo
+        own = np.where(sure & np.isfinite(own), own, both)
 
         # drawn the same in two or more keys: taken at that length
         def steady_of(v: np.ndarray) -> np.ndarray:
@@ -271,12 +272,38 @@ def lengths_from_longest(
         limb_steady = steady_of(total)
         steady[2::2] = limb_steady | steady_of(up)
         steady[3::2] = limb_steady | steady_of(lo)
-        scale_votes = own / ratios
+        scale_votes = both / ratios
         scale_votes = scale_votes[np.isfinite(scale_votes) & (scale_votes > 0)]
         scale = float(np.median(scale_votes)) if scale_votes.size else 1.0
-        candidate = np.fmax(scale * ratios, own)
+        candidate = np.fmax(scale * ratios, both)
         cap = np.where(steady, own, own * (1.0 + 1.0 / views**2))
         return np.fmax(np.fmin(candidate, cap), own)
+
+
+def _seen_twice(v: np.ndarray) -> np.ndarray:
+    """(4,) whether the second-longest of each column's drawings (K, 4) (NaN: not drawn so)
+    is within STEADY_SPREAD of the longest."""
+    if len(v) < 2:
+        return np.zeros(v.shape[1], dtype=bool)
+    top = np.sort(np.where(np.isnan(v), -np.inf, v), axis=0)[-2:]
+    return np.isfinite(top[0]) & (top[0] >= (1.0 - STEADY_SPREAD) * top[1])
+
+
+def _limb_bounds(
+    up: np.ndarray, lo: np.ndarray, chord: np.ndarray, total: np.ndarray, share: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """(4,) each limb's upper and lower bone lengths as its drawings at the keys (K, 4) bound
+    them (`limb_rows`; `total` the drawn reach): each bone at least its longest bent drawing,
+    both grown alike to the longest reach; a limb never drawn bent split by `share`."""
+    bound_up = np.fmax.reduce(up, axis=0)
+    bound_lo = np.fmax.reduce(lo, axis=0)
+    reach = np.fmax(np.fmax.reduce(chord, axis=0), bound_up + bound_lo)
+    reach = np.where(np.isnan(reach), np.fmax.reduce(total, axis=0), reach)
+    bent_sum = bound_up + bound_lo
+    grow = np.where(bent_sum > 0, reach / bent_sum, np.nan)
+    limb_up = np.where(np.isfinite(grow), bound_up * grow, reach * share)
+    limb_lo = np.where(np.isfinite(grow), bound_lo * grow, reach * (1.0 - share))
+    return limb_up, limb_lo
 
 
 def facing_at_keys(key_parts: np.ndarray) -> np.ndarray:
