@@ -17,10 +17,15 @@ app's |dz|, and the app's signs with the true |dz|); the share of segments whose
 (`stickanimator/core/pose_prior.json`, `benchmarks/fit_pose_prior.py`) are marked; the others
 are held out.
 
-    python benchmarks/lifting_accuracy.py [--assets ../shared/assets] [--only sparse|every|cross]
+    python benchmarks/lifting_accuracy.py [--assets ../shared/assets]
+        [--only sparse|every|cross|inner] [--noise 0.003]
 
 `cross` (also part of the default run) refits the prior with each performer left out in turn
-and lifts that performer's clips with it, so every clip is measured held out.
+and lifts that performer's clips with it, so every clip is measured held out. `inner` does
+the same over the shipped prior's performers only (each left out in turn, the prior fitted
+on the others): the figure new choices are judged on, without looking at the held-out
+performers. `--noise` jitters the keys' limb points (not the torso's) by that fraction of the
+figure's height (Gaussian, a fixed seed per clip), as a hand draws; the truth stays exact.
 """
 
 from __future__ import annotations
@@ -48,6 +53,8 @@ STEP, SPARSE = 4, 15
 SIGN_DEPTH = 0.02
 #: The original StickAnimator's rule per part: torso and arms away, legs toward.
 FIXED_RULE = np.array([-1, -1, -1, 1, 1], dtype=np.int8)
+#: `--noise`: the keys' limb points jittered by this fraction of the figure's height.
+NOISE = {"sigma": 0.0}
 
 
 def clip_truth(path: Path) -> tuple[np.ndarray, float]:
@@ -59,8 +66,11 @@ def poses(truth: np.ndarray, frames: np.ndarray, height: float, flags: np.ndarra
     """Keys at `frames` drawn from the truth's x, y, with depth flags (K, 5, 4)."""
     radius = 0.06 * height
     keys = {}
+    rng = np.random.default_rng(len(truth))
     for k, f in enumerate(frames):
-        parts = truth[f, :, :, :2]
+        parts = truth[f, :, :, :2].copy()
+        if NOISE["sigma"]:
+            parts[1:, 1:] += rng.normal(0.0, NOISE["sigma"] * height, parts[1:, 1:].shape)
         neck = parts[0, 0]
         keys[int(f)] = Pose(
             head_center=neck + (0.0, radius), head_radius=radius, parts=parts, depth=flags[k]
@@ -198,23 +208,19 @@ def run(assets: Path, key_step: int) -> list[Row]:
     return [evaluate_clip(p, key_step) for p in clips(assets)]
 
 
-def cross_validated(assets: Path, key_step: int) -> list[Row]:
+def cross_validated(assets: Path, key_step: int, performers: tuple[str, ...] = ()) -> list[Row]:
     """Every clip lifted with a prior fitted on the other performers only (leave one
-    performer out): how the method generalises, on every clip."""
-    from scripts.fit_pose_prior import accumulate
+    performer out): how the method generalises, on every clip. With `performers`, only their
+    clips, each lifted with a prior fitted on the others of them (the inner figure)."""
+    from scripts.fit_pose_prior import fit
     from stickanimator.core import lift
-    from stickanimator.core.pose_prior import PosePrior
 
-    paths = clips(assets)
+    paths = [p for p in clips(assets) if not performers or subject(p) in performers]
     shipped = lift.load_prior
     rows = []
     try:
         for performer in sorted({subject(p) for p in paths}):
-            others = tuple(sorted({subject(p) for p in paths} - {performer}))
-            prior = PosePrior.empty(others)
-            for path in paths:
-                if subject(path) != performer:
-                    accumulate(prior, path)
+            prior = fit([p for p in paths if subject(p) != performer])
             lift.load_prior = lambda prior=prior: prior  # type: ignore[assignment]
             rows += [evaluate_clip(p, key_step) for p in paths if subject(p) == performer]
     finally:
@@ -225,8 +231,10 @@ def cross_validated(assets: Path, key_step: int) -> list[Row]:
 def main() -> None:
     p = argparse.ArgumentParser()
     p.add_argument("--assets", default=str(ROOT.parent / "shared" / "assets"))
-    p.add_argument("--only", default="both", choices=("both", "sparse", "every", "cross"))
+    p.add_argument("--only", default="both", choices=("both", "sparse", "every", "cross", "inner"))
+    p.add_argument("--noise", type=float, default=0.0)
     args = p.parse_args()
+    NOISE["sigma"] = args.noise
     fitted = set(load_prior().subjects)
     if not clips(Path(args.assets)):
         sys.exit(f"no BVH clips in {Path(args.assets) / 'bvh'} (pass --assets)")
@@ -239,6 +247,11 @@ def main() -> None:
                 "Sparse keys, every performer held out in turn (prior fitted on the other six)",
             )
         )
+        print()
+    if args.only == "inner":
+        rows = cross_validated(Path(args.assets), SPARSE, tuple(sorted(fitted)))
+        title = "Sparse keys, each fitted performer held out in turn (prior fitted on the others)"
+        print(table(rows, set(), title))
         print()
     if args.only in ("both", "sparse"):
         rows = run(Path(args.assets), SPARSE)

@@ -29,8 +29,8 @@ import numpy as np
 from .pose import N_SEGMENTS
 from .pose_prior import (
     SHARES,
-    PosePrior,
     SIGN_PAIRS,
+    PosePrior,
     cells,
     choose,
     load_prior,
@@ -247,7 +247,10 @@ def lengths_from_longest(
         total = np.where(np.isnan(chord), up + lo, chord)  # (K, 4) each limb's drawn reach
         # each limb's own bounds, and the pair's (left and right are the same person)
         side = _limb_bounds(up, lo, chord, total, share)
-        pair = _limb_bounds(*(np.fmax(v[:, [0, 0, 2, 2]], v[:, [1, 1, 3, 3]]) for v in (up, lo, chord, total)), share)
+        pair = _limb_bounds(
+            *(np.fmax(v[:, [0, 0, 2, 2]], v[:, [1, 1, 3, 3]]) for v in (up, lo, chord, total)),
+            share,
+        )
         own = np.empty(N_BONES)
         own[:2] = np.fmax.reduce(rows[:, :2], axis=0)
         both = own.copy()
