@@ -247,9 +247,12 @@ def lengths_from_longest(
         total = np.where(np.isnan(chord), up + lo, chord)  # (K, 4) each limb's drawn reach
         # each limb's own bounds, and the pair's (left and right are the same person)
         side = _limb_bounds(up, lo, chord, total, share)
+
+        def both_sides(v: np.ndarray) -> np.ndarray:
+            return np.fmax(v[:, [0, 0, 2, 2]], v[:, [1, 1, 3, 3]])
+
         pair = _limb_bounds(
-            *(np.fmax(v[:, [0, 0, 2, 2]], v[:, [1, 1, 3, 3]]) for v in (up, lo, chord, total)),
-            share,
+            both_sides(up), both_sides(lo), both_sides(chord), both_sides(total), share
         )
         own = np.empty(N_BONES)
         own[:2] = np.fmax.reduce(rows[:, :2], axis=0)
