@@ -4,10 +4,7 @@ Each clip of the fitted performers is traced as a user draws (tests/core/mocap.p
 viewer, projected, 5 points a part, 30 fps), measured as the app measures it (true lengths
 solved from a key every 15 frames), and every frame adds each bone's true |dz| / length to
 the cell its drawing falls in (stickanimator/core/pose_prior.py), on the side its true depth
-lies. The hedge on guessed signs (PosePrior.hedge) is fitted from the app's own guesses: each
-fitted performer's drawings are lifted with the tables of the others, and each bone's factor is
-the one that minimises the depth error of those guesses. The performers not listed are held
-out: benchmarks/lifting_accuracy.py reports on them.
+lies. The performers not listed are held out: benchmarks/lifting_accuracy.py reports on them.
 
     python scripts/fit_pose_prior.py [--assets ../shared/assets] [--subjects 01,02,05]
 """
@@ -16,7 +13,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-from dataclasses import dataclass, fields
 from pathlib import Path
 
 import numpy as np
@@ -24,17 +20,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from stickanimator.core.lift import (  # noqa: E402
-    _automatic,
-    bone_depths,
-    facing_at_keys,
-    key_shares,
-    measure,
-    true_lengths,
-)
+from stickanimator.core.lift import facing_at_keys, measure, true_lengths  # noqa: E402
 from stickanimator.core.pose_prior import (  # noqa: E402
     DATA_FILE,
-    HEDGE_SHAPE,
     SHARES,
     SIGN_PAIRS,
     PosePrior,
@@ -55,38 +43,19 @@ KEY_STEP = 15
 VIEW_YAWS = (0.0, -15.0, 15.0, -30.0, 30.0)
 
 
-#: A hedge needs this many guessed bones to be fitted (else the depth is taken whole).
-MIN_HEDGE_SAMPLES = 50
-
-
-@dataclass(frozen=True)
-class View:
-    """One clip seen from one yaw, as the hedge's fit lifts it: the drawing (F, 5, 5, 2), its
-    drawn bone lengths (F, 10), the solved lengths (10,), the facing (F,) and the true signed
-    depth of each bone (F, 10)."""
-
-    parts: np.ndarray
-    drawn: np.ndarray
-    lengths: np.ndarray
-    facing: np.ndarray
-    dz: np.ndarray
-
-
-def accumulate(prior: PosePrior, path: Path) -> list[View]:
-    """Add a clip's frames, seen from every yaw of VIEW_YAWS, to the prior's tables; returns
-    the views, for the hedge."""
+def accumulate(prior: PosePrior, path: Path) -> None:
     motion = read_bvh(path)
-    return [_accumulate_view(prior, motion, yaw) for yaw in VIEW_YAWS]
+    for yaw in VIEW_YAWS:
+        _accumulate_view(prior, motion, yaw)
 
 
-def _accumulate_view(prior: PosePrior, motion, yaw: float) -> View:
+def _accumulate_view(prior: PosePrior, motion, yaw: float) -> None:
     sticks, _ = mocap_sticks(motion, step=4, view_yaw=yaw)
     dz = bone_depths_truth_turned(motion, step=4, view_yaw=yaw)
     parts = sticks[..., :2]
     m = measure(parts)
     lengths = true_lengths(m.lengths, "adult", m.lengths[::KEY_STEP])
-    facing = facing_at_keys(parts)
-    c = cells(parts, m.lengths, lengths, facing)
+    c = cells(parts, m.lengths, lengths, facing_at_keys(parts))
     canon = np.sign(dz) * c.zflip[:, None]  # the sign in the canonical frame
     side = (canon > 0).astype(int)
     weight = np.abs(dz) / lengths
@@ -135,68 +104,14 @@ def _accumulate_view(prior: PosePrior, motion, yaw: float) -> View:
                 prior.given, where + (i, true_pair), errors[np.arange(rows.size), i, true_pair]
             )
         np.add.at(prior.given_count, where + (true_pair,), 1.0)
-    return View(parts, m.lengths, lengths, facing, dz)
-
-
-def _summed(priors: list[PosePrior], subjects: tuple[str, ...]) -> PosePrior:
-    out = PosePrior.empty(subjects)
-    for f in fields(PosePrior):
-        if f.name not in ("subjects", "hedge"):
-            for p in priors:
-                getattr(out, f.name)[...] += getattr(p, f.name)
-    return out
 
 
 def fit(paths: list[Path]) -> PosePrior:
-    """The prior fitted on the clips `paths`: their tables, and the hedge from each
-    performer's clips lifted with the other performers' tables (`fit_hedge`)."""
-    tables: dict[str, PosePrior] = {}
-    views: dict[str, list[View]] = {}
+    """The prior fitted on the clips `paths` (its subjects: theirs)."""
+    prior = PosePrior.empty(tuple(sorted({subject(p) for p in paths})))
     for path in paths:
-        s = subject(path)
-        tables.setdefault(s, PosePrior.empty((s,)))
-        views.setdefault(s, []).extend(accumulate(tables[s], path))
-    subjects = tuple(sorted(tables))
-    prior = _summed(list(tables.values()), subjects)
-    prior.hedge[...] = fit_hedge(tables, views)
+        accumulate(prior, path)
     return prior
-
-
-def fit_hedge(tables: dict[str, PosePrior], views: dict[str, list[View]]) -> np.ndarray:
-    """PosePrior.hedge: each limb bone's guessed depth (guessed sign times |dz|, as the app
-    lifts it) over its true depth on performers the tables were not fitted on, each performer's
-    views lifted with the other performers' tables; over the frames where the limb is drawn
-    bent, per kind and bone the factor s that minimises sum |s·guess − truth| (the median of
-    truth / guess weighted by |guess|, in bone lengths), within [0, 1]: a hedge on the sign,
-    never a reversal nor more depth than the foreshortening gives. Ones with fewer than two
-    performers or too few bones."""
-    hedge = np.ones(HEDGE_SHAPE)
-    if len(tables) < 2:
-        return hedge
-    ratio: list[np.ndarray] = []
-    weight: list[np.ndarray] = []
-    cell: list[np.ndarray] = []
-    cells_of = np.arange(hedge.size).reshape(2, 2)[[0, 0, 1, 1]].reshape(-1)  # limb bones
-    for s in tables:
-        others = _summed([p for o, p in tables.items() if o != s], ())
-        for v in views[s]:
-            signs, costs = _automatic(v.parts, v.drawn, v.lengths, v.facing, others)
-            shares = key_shares(signs, v.drawn, v.lengths, costs)
-            guess, truth = (signs * bone_depths(v.drawn, v.lengths, shares))[:, 2:], v.dz[:, 2:]
-            bent = np.repeat(v.drawn[:, 3::2] >= 0, 2, axis=1)  # (F, 8)
-            ok = bent & np.isfinite(truth) & (np.abs(guess) > 1e-9)
-            ratio.append(truth[ok] / guess[ok])
-            weight.append((np.abs(guess) / v.lengths[2:])[ok])
-            cell.append(np.broadcast_to(cells_of, ok.shape)[ok])
-    r, w, c = np.concatenate(ratio), np.concatenate(weight), np.concatenate(cell)
-    for i in range(hedge.size):
-        sel = c == i
-        if sel.sum() >= MIN_HEDGE_SAMPLES:
-            order = np.argsort(r[sel])
-            cum = np.cumsum(w[sel][order])
-            median = r[sel][order][np.searchsorted(cum, 0.5 * cum[-1])]
-            hedge.flat[i] = np.clip(median, 0.0, 1.0)
-    return hedge
 
 
 def main() -> None:

@@ -30,7 +30,6 @@ from .pose import N_SEGMENTS
 from .pose_prior import (
     SHARES,
     SIGN_PAIRS,
-    PosePrior,
     cells,
     choose,
     load_prior,
@@ -350,7 +349,6 @@ def sign_probabilities(
     key_lengths: np.ndarray,
     lengths: np.ndarray,
     facing: np.ndarray | None = None,
-    prior: PosePrior | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The pose prior's view of keys' parts (K, 5, 5, 2), drawn bone lengths (K, 10) and true
     lengths (10,), in the keys' own frame: P(toward) of the torso's bones (K, 2), of each
@@ -359,11 +357,10 @@ def sign_probabilities(
     depth error (K, 4, len(SHARES), len(SIGN_PAIRS)) of each reading of each limb were it
     drawn straight (`pose_prior.straight_costs`).
     `facing` (K,) +1/-1: whether each key faces the viewer or turns its back (by default
-    `facing_at_keys`; the evaluator passes the keys' facing, set or guessed over the keys).
-    `prior` defaults to the shipped one (`scripts/fit_pose_prior.py` passes others)."""
+    `facing_at_keys`; the evaluator passes the keys' facing, set or guessed over the keys)."""
     facing = facing_at_keys(key_parts) if facing is None else np.asarray(facing)
     c = cells(key_parts, key_lengths, lengths, facing)
-    prior = load_prior() if prior is None else prior
+    prior = load_prior()
     torso, upper, lower = probabilities(prior, c)
     rule = rule_signs(key_parts, key_lengths, lengths, facing)
     back = (c.zflip < 0)[:, None]
@@ -412,12 +409,9 @@ def _automatic(
     key_lengths: np.ndarray,
     lengths: np.ndarray,
     facing: np.ndarray | None = None,
-    prior: PosePrior | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """`automatic_signs`, and the straight readings' costs it looked at (`sign_probabilities`)."""
-    _, upper, lower, rule, costs = sign_probabilities(
-        key_parts, key_lengths, lengths, facing, prior
-    )
+    _, upper, lower, rule, costs = sign_probabilities(key_parts, key_lengths, lengths, facing)
     # the torso keeps the rule's signs (head forward of the shoulders, the trunk upright with
     # the hips a little forward, leaning forward past TRUNK_EXTENSION_DEG), not the prior's
     # torso cells: with each fitted performer left out in turn and the prior fitted on the
@@ -558,25 +552,7 @@ def bone_signs_at_keys(
     limb[..., 0] = np.where(upper != 0, np.sign(upper), limb[..., 0])
     limb[..., 1] = np.where(lower != 0, np.sign(lower), limb[..., 1])
     signs[:, 2:] = limb.reshape(k, 8)
-    guessed = np.zeros(signs.shape, dtype=bool)
-    guessed[:, 2::2], guessed[:, 3::2] = upper == 0, lower == 0
-    shares = key_shares(signs, key_lengths, lengths, costs)
-    return signs * np.where(guessed, hedges(key_lengths), 1.0), shares
-
-
-def hedges(key_lengths: np.ndarray, prior: PosePrior | None = None) -> np.ndarray:
-    """(K, 10) the factor each bone's depth is taken at where its sign is guessed, from the
-    keys' bone lengths (K, 10): `PosePrior.hedge` by the limb's kind and the bone where the
-    limb is drawn bent; 1 for the torso, whose depth has its own share (`torso_depths`), and
-    for limbs drawn straight, whose readings are chosen by their depth error on the mocap
-    (hedging them too measured worse, docs/lifting.md)."""
-    hedge = (load_prior() if prior is None else prior).hedge
-    straight = np.asarray(key_lengths, dtype=float)[:, 3::2] < 0  # (K, 4)
-    kind = [0, 0, 1, 1]
-    out = np.ones((len(straight), N_BONES))
-    out[:, 2::2] = np.where(straight, 1.0, hedge[kind, 0])
-    out[:, 3::2] = np.where(straight, 1.0, hedge[kind, 1])
-    return out
+    return signs, key_shares(signs, key_lengths, lengths, costs)
 
 
 #: Between two keys whose signs differ, a bone that comes within this fraction of its length
@@ -617,8 +593,7 @@ def signs_over_time(
         t = ((frames[inside] - key_frames[j]) / (key_frames[j + 1] - key_frames[j]))[:, None]
         switched = np.where(after, sb, sa)
         blended = sa + (sb - sa) * t
-        same_side = np.sign(sa) == np.sign(sb)  # a guessed sign's hedge may differ
-        signs_f[inside] = np.where(same_side, blended, np.where(near_flat, switched, blended))
+        signs_f[inside] = np.where(sa == sb, sa, np.where(near_flat, switched, blended))
     return signs_f
 
 

@@ -62,8 +62,6 @@ SIGN_PAIRS = ((1, 1), (1, -1), (-1, 1), (-1, -1))
 MIN_FRAMES = 10
 #: How much a coarser cell's answer weighs in a finer one's, in bone-lengths of depth mass.
 SMOOTHING = 0.0
-#: `PosePrior.hedge`: per limb kind (arm, leg) and bone (upper, lower).
-HEDGE_SHAPE = (2, 2)
 #: The file shipped next to this module.
 DATA_FILE = "pose_prior.json"
 
@@ -80,11 +78,7 @@ class PosePrior:
     errs least once the signs are chosen). `torso_depth` (2 bones neck/trunk, 2) the true
     |dz| and the foreshortening's |dz| = sqrt(L² − l²), each summed over the mocap frames (in
     units of the bone's length), for `torso_scale`. `subjects` are the CMU performers it was
-    fitted on. `hedge` (`HEDGE_SHAPE`: arm/leg, upper/lower bone) the factor the depth of a
-    bone of a limb drawn bent is taken at where its sign is guessed: the one that minimises
-    the depth error of the app's own guesses on performers the tables were not fitted on
-    (`fit_pose_prior.py` leaves each fitted performer out in turn). A wrong sign errs by
-    twice the depth, so where the guesses are often wrong, less depth errs less."""
+    fitted on."""
 
     torso: np.ndarray
     upper: np.ndarray
@@ -95,7 +89,6 @@ class PosePrior:
     given_count: np.ndarray
     torso_depth: np.ndarray
     subjects: tuple[str, ...]
-    hedge: np.ndarray
 
     def coarse(self) -> tuple[np.ndarray, ...]:
         """The tables summed over what a cell may fall back from: the torso and the lower
@@ -125,7 +118,7 @@ class PosePrior:
         return json.dumps(
             {
                 "format": "stickanimator-pose-prior",
-                "version": 4,
+                "version": 3,
                 "subjects": list(self.subjects),
                 "sectors": N_SECTORS,
                 "ratio_edges": list(RATIO_EDGES),
@@ -138,7 +131,6 @@ class PosePrior:
                 "given": np.round(self.given, 3).tolist(),
                 "given_count": self.given_count.astype(int).tolist(),
                 "torso_depth": np.round(self.torso_depth, 3).tolist(),
-                "hedge": np.round(self.hedge, 3).tolist(),
             },
             separators=(",", ":"),
         )
@@ -146,8 +138,8 @@ class PosePrior:
     @staticmethod
     def from_json(text: str) -> PosePrior:
         d = json.loads(text)
-        if d.get("format") != "stickanimator-pose-prior" or d.get("version") != 4:
-            raise ValueError("not a version 4 StickAnimator pose prior")
+        if d.get("format") != "stickanimator-pose-prior" or d.get("version") != 3:
+            raise ValueError("not a version 3 StickAnimator pose prior")
         prior = PosePrior(
             np.array(d["torso"], dtype=float),
             np.array(d["upper"], dtype=float),
@@ -158,7 +150,6 @@ class PosePrior:
             np.array(d["given_count"], dtype=float),
             np.array(d["torso_depth"], dtype=float),
             tuple(d["subjects"]),
-            np.array(d["hedge"], dtype=float),
         )
         shapes = {
             "torso": (2, N_SECTORS, N_BANDS, 2),
@@ -169,7 +160,6 @@ class PosePrior:
             "given": (2, N_SECTORS, N_BANDS, len(SHARES), len(SIGN_PAIRS)),
             "given_count": (2, N_SECTORS, N_BANDS, len(SIGN_PAIRS)),
             "torso_depth": (2, 2),
-            "hedge": HEDGE_SHAPE,
         }
         for name, shape in shapes.items():
             if getattr(prior, name).shape != shape:
@@ -188,7 +178,6 @@ class PosePrior:
             np.zeros((2, N_SECTORS, N_BANDS, len(SIGN_PAIRS))),
             np.zeros((2, 2)),
             subjects,
-            np.ones(HEDGE_SHAPE),
         )
 
 
