@@ -6,9 +6,10 @@ longer than L). Limbs have two bones, split at the elbow or knee: on a bent stro
 lines through its first and last segments meet (exact for a traced limb, wherever between the
 five points the joint lies); a limb drawn straight is lifted as a whole, its shortfall from
 its reach shared between its bones as the pose prior reads such strokes (`key_shares`; from
-the front a bent knee draws straight). True lengths are solved over the keys (`lengths_from_longest`): each
-drawn length at most its true length, the same person in every key, left equal to right, a
-length drawn the same in several keys taken as it is, and the proportions as a prior.
+the front a bent knee draws straight). True lengths are solved over the keys
+(`lengths_from_longest`): each drawn length at most its true length, the same person in every
+key, left equal to right unless each side is drawn at its own longest in two keys, a length
+drawn the same in several keys taken as it is, and the proportions as a prior.
 
 Depth signs come from the keys' flags (+1: the segment's far end comes toward the viewer) or
 are guessed from the key's drawing by a pose prior fitted on motion capture
@@ -227,7 +228,10 @@ def lengths_from_longest(
 
     The same person is in every key. Each drawn length is at most its true length: a limb
     drawn bent bounds its upper and lower bones, one drawn straight bounds their sum (where its
-    elbow or knee lies it does not tell); left and right share their lengths. A bone, or a
+    elbow or knee lies it does not tell). Left and right share their lengths (each takes the
+    longer side's bound), except a bone drawn bent at its longest (within STEADY_SPREAD) in two
+    keys: it keeps its own, since a bone drawn at the same length twice is seen at its length,
+    and the other side's longer bound would give it depth wherever it is drawn so. A bone, or a
     limb, drawn at the same length in two or more keys is taken at that length: a bone turning
     in depth would change its drawn length, and |dz| = sqrt(L² − l²) is so steep near l = L
     that a 1 % overestimate gives a bone drawn flat a depth of 14 % of its length. Otherwise

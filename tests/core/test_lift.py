@@ -5,6 +5,7 @@ from stickanimator.core.animation import Evaluator
 from stickanimator.core.lift import (
     DEFAULT_SIGNS,
     facing_at_keys,
+    lengths_from_longest,
     lift,
     measure,
     rule_signs,
@@ -62,6 +63,24 @@ def test_a_foreshortened_arm_gets_the_depth_its_length_implies():
     assert np.all(segment_directions(arm) >= 0) and depth > 32
     # drawn at full length it stays in the picture plane
     assert np.allclose(s3[0, PART_INDEX["left_arm"], :, 2], s3[0, PART_INDEX["left_arm"], 0, 2])
+
+
+def test_a_limb_drawn_at_its_longest_in_two_keys_keeps_its_own_length():
+    # ten keys (BONE_NAMES columns: neck, trunk, then each limb's upper and lower bone, all
+    # drawn bent): the left arm twice at 50/40, the right twice at 53/42, so each keeps its
+    # own (a performer's sides differ; taking the longer for both gives the shorter side
+    # depth wherever it is drawn at its length); the right leg reaches its longest once,
+    # short of the left's, so it may be foreshortened there and takes the pair's
+    rows = np.tile([20.0, 80.0, 30, 25, 35, 28, 40, 38, 41, 39], (10, 1))
+    rows[[0, 1], 2:4] = 50.0, 40.0
+    rows[[3, 4], 4:6] = 53.0, 42.0
+    rows[[0, 5], 6:8] = 60.0, 58.0
+    rows[7, 8:10] = 55.0, 52.0
+    lengths = lengths_from_longest(np.fmax.reduce(rows, axis=0), "adult", rows)
+    cap = 1.0 + 1.0 / len(rows) ** 2  # how far the proportions may lengthen a bone
+    assert 50.0 <= lengths[2] <= 50.0 * cap and 40.0 <= lengths[3] <= 40.0 * cap
+    assert 53.0 <= lengths[4] <= 53.0 * cap and 42.0 <= lengths[5] <= 42.0 * cap
+    assert np.allclose(lengths[8:10], lengths[6:8]) and lengths[6] >= 60.0
 
 
 def test_flipping_a_segment_flips_the_depth_of_its_bone():
