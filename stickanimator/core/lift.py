@@ -230,8 +230,9 @@ def lengths_from_longest(
     drawn bent bounds its upper and lower bones, one drawn straight bounds their sum (where its
     elbow or knee lies it does not tell). Left and right share their lengths (each takes the
     longer side's bound), except a bone drawn bent at its longest (within STEADY_SPREAD) in two
-    keys: it keeps its own, since a bone drawn at the same length twice is seen at its length,
-    and the other side's longer bound would give it depth wherever it is drawn so. A bone, or a
+    keys, or whose limb reaches its longest in two: it keeps its own, since a bone drawn at the
+    same length twice is seen at its length, and the other side's longer bound would give it
+    depth wherever it is drawn so. A bone, or a
     limb, drawn at the same length in two or more keys is taken at that length: a bone turning
     in depth would change its drawn length, and |dz| = sqrt(L² − l²) is so steep near l = L
     that a 1 % overestimate gives a bone drawn flat a depth of 14 % of its length. Otherwise
@@ -262,11 +263,12 @@ def lengths_from_longest(
         both = own.copy()
         own[2::2], own[3::2] = side
         both[2::2], both[3::2] = pair
-        # a limb's own length where two of its keys draw it at its longest (within
-        # STEADY_SPREAD), the pair's otherwise
+        # a bone's own length where two of its keys draw it (or its limb, straight or bent)
+        # at its longest (within STEADY_SPREAD), the pair's otherwise
         seen_up, seen_lo = _seen_twice(up), _seen_twice(lo)
         sure = np.zeros(N_BONES, dtype=bool)
-        sure[2::2], sure[3::2] = seen_up, seen_lo
+        reach_seen = _seen_twice(total)
+        sure[2::2], sure[3::2] = seen_up | reach_seen, seen_lo | reach_seen
         own = np.where(sure & np.isfinite(own), own, both)
 
         # drawn the same in two or more keys: taken at that length
