@@ -58,6 +58,8 @@ MIN_MASS = 2.0
 #: lower; +1 toward the viewer).
 SHARES = (0.0, 0.25, 0.5, 0.75, 1.0)
 SIGN_PAIRS = ((1, 1), (1, -1), (-1, 1), (-1, -1))
+#: A straight limb drawn within this fraction of its reach of it is drawn at full reach.
+REACH_ROUNDING = 1e-9
 #: A straight cell needs this many frames to be trusted, else it falls back to coarser cells.
 MIN_FRAMES = 10
 #: How much a coarser cell's answer weighs in a finer one's, in bone-lengths of depth mass.
@@ -306,8 +308,12 @@ def straight_depths(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """A limb drawn straight, `drawn` long, with bones `upper` and `lower` long (broadcast
     together): the upper bone takes `share` of the shortfall drawn < upper + lower (as far as
-    each bone can), the lower the rest. Returns each bone's |dz| and its drawn length."""
-    deficit = np.maximum(upper + lower - drawn, 0.0)
+    each bone can), the lower the rest. Returns each bone's |dz| and its drawn length. A limb
+    drawn at its full reach to within rounding (`REACH_ROUNDING`) lies flat: |dz| is so steep
+    there that a shortfall of 1e-14 would give it a depth of 1e-6."""
+    reach = upper + lower
+    deficit = reach - drawn
+    deficit = np.where(deficit <= REACH_ROUNDING * reach, 0.0, deficit)  # NaN stays NaN
     du = np.clip(share * deficit, np.maximum(deficit - lower, 0.0), np.minimum(upper, deficit))
     a, b = upper - du, lower - (deficit - du)
     with np.errstate(invalid="ignore"):
