@@ -250,25 +250,19 @@ def lengths_from_longest(
         up, lo, chord = limb_rows(rows)
         total = np.where(np.isnan(chord), up + lo, chord)  # (K, 4) each limb's drawn reach
         # each limb's own bounds, and the pair's (left and right are the same person)
-        side = _limb_bounds(up, lo, chord, total, share)
-
-        def both_sides(v: np.ndarray) -> np.ndarray:
-            return np.fmax(v[:, [0, 0, 2, 2]], v[:, [1, 1, 3, 3]])
-
-        pair = _limb_bounds(
-            both_sides(up), both_sides(lo), both_sides(chord), both_sides(total), share
-        )
+        longest = np.fmax.reduce(np.concatenate([up, lo, chord, total], axis=1), axis=0)
+        paired = np.fmax(longest[_LEFT], longest[_RIGHT])
         own = np.empty(N_BONES)
         own[:2] = np.fmax.reduce(rows[:, :2], axis=0)
         both = own.copy()
-        own[2::2], own[3::2] = side
-        both[2::2], both[3::2] = pair
+        own[2::2], own[3::2] = _limb_bounds(longest.reshape(4, 4), share)
+        both[2::2], both[3::2] = _limb_bounds(paired.reshape(4, 4), share)
         # a bone's own length where two of its keys draw it (or its limb, straight or bent)
         # at its longest (within STEADY_SPREAD), the pair's otherwise
-        seen_up, seen_lo = _seen_twice(up), _seen_twice(lo)
+        near = (1.0 - STEADY_SPREAD) * longest.reshape(4, 4)
+        twice = [(v >= near[i]).sum(axis=0) >= 2 for i, v in ((0, up), (1, lo), (3, total))]
         sure = np.zeros(N_BONES, dtype=bool)
-        reach_seen = _seen_twice(total)
-        sure[2::2], sure[3::2] = seen_up | reach_seen, seen_lo | reach_seen
+        sure[2::2], sure[3::2] = twice[0] | twice[2], twice[1] | twice[2]
         own = np.where(sure & np.isfinite(own), own, both)
 
         # drawn the same in two or more keys: taken at that length
@@ -291,25 +285,20 @@ def lengths_from_longest(
         return np.fmax(np.fmin(candidate, cap), own)
 
 
-def _seen_twice(v: np.ndarray) -> np.ndarray:
-    """(4,) whether the second-longest of each column's drawings (K, 4) (NaN: not drawn so)
-    is within STEADY_SPREAD of the longest."""
-    if len(v) < 2:
-        return np.zeros(v.shape[1], dtype=bool)
-    top = np.sort(np.where(np.isnan(v), -np.inf, v), axis=0)[-2:]
-    return np.isfinite(top[0]) & (top[0] >= (1.0 - STEADY_SPREAD) * top[1])
+#: Columns of the four limbs' longest drawings (upper, lower, chord, reach; 4 limbs each) and
+#: of the same for the other limb of each pair.
+_LEFT = np.arange(16)
+_RIGHT = (_LEFT // 4) * 4 + [1, 0, 3, 2] * 4
 
 
-def _limb_bounds(
-    up: np.ndarray, lo: np.ndarray, chord: np.ndarray, total: np.ndarray, share: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """(4,) each limb's upper and lower bone lengths as its drawings at the keys (K, 4) bound
-    them (`limb_rows`; `total` the drawn reach): each bone at least its longest bent drawing,
-    both grown alike to the longest reach; a limb never drawn bent split by `share`."""
-    bound_up = np.fmax.reduce(up, axis=0)
-    bound_lo = np.fmax.reduce(lo, axis=0)
-    reach = np.fmax(np.fmax.reduce(chord, axis=0), bound_up + bound_lo)
-    reach = np.where(np.isnan(reach), np.fmax.reduce(total, axis=0), reach)
+def _limb_bounds(longest: np.ndarray, share: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(4,) each limb's upper and lower bone lengths from its longest drawings at the keys
+    (4, 4): bent upper and lower bones, straight chord and reach per limb (`limb_rows`; NaN
+    where never drawn so): each bone at least its longest bent drawing, both grown alike to
+    the longest reach; a limb never drawn bent split by `share` (4,)."""
+    bound_up, bound_lo, chord, total = longest
+    reach = np.fmax(chord, bound_up + bound_lo)
+    reach = np.where(np.isnan(reach), total, reach)
     bent_sum = bound_up + bound_lo
     grow = np.where(bent_sum > 0, reach / bent_sum, np.nan)
     limb_up = np.where(np.isfinite(grow), bound_up * grow, reach * share)
