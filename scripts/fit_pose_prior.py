@@ -106,6 +106,14 @@ def _accumulate_view(prior: PosePrior, motion, yaw: float) -> None:
         np.add.at(prior.given_count, where + (true_pair,), 1.0)
 
 
+def fit(paths: list[Path]) -> PosePrior:
+    """The prior fitted on the clips `paths` (its subjects: theirs)."""
+    prior = PosePrior.empty(tuple(sorted({subject(p) for p in paths})))
+    for path in paths:
+        accumulate(prior, path)
+    return prior
+
+
 def main() -> None:
     p = argparse.ArgumentParser()
     p.add_argument("--assets", default=str(ROOT.parent / "shared" / "assets"))
@@ -113,14 +121,11 @@ def main() -> None:
     p.add_argument("-o", "--output", default=str(ROOT / "stickanimator" / "core" / DATA_FILE))
     args = p.parse_args()
     subjects = tuple(s.strip() for s in args.subjects.split(",") if s.strip())
-    prior = PosePrior.empty(subjects)
-    used = []
-    for path in sorted((Path(args.assets) / "bvh").glob("*.bvh")):
-        if subject(path) in subjects:
-            accumulate(prior, path)
-            used.append(path.name)
-    if not used:
+    paths = [p for p in sorted((Path(args.assets) / "bvh").glob("*.bvh")) if subject(p) in subjects]
+    if not paths:
         sys.exit(f"no clips of subjects {', '.join(subjects)} in {args.assets}/bvh")
+    used = [p.name for p in paths]
+    prior = fit(paths)
     Path(args.output).write_text(prior.to_json() + "\n", encoding="utf-8")
     print(f"fitted on {len(used)} clips ({', '.join(used)}) -> {args.output}")
 

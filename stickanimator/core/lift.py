@@ -6,9 +6,10 @@ longer than L). Limbs have two bones, split at the elbow or knee: on a bent stro
 lines through its first and last segments meet (exact for a traced limb, wherever between the
 five points the joint lies); a limb drawn straight is lifted as a whole, its shortfall from
 its reach shared between its bones as the pose prior reads such strokes (`key_shares`; from
-the front a bent knee draws straight). True lengths are solved over the keys (`lengths_from_longest`): each
-drawn length at most its true length, the same person in every key, left equal to right, a
-length drawn the same in several keys taken as it is, and the proportions as a prior.
+the front a bent knee draws straight). True lengths are solved over the keys
+(`lengths_from_longest`): each drawn length at most its true length, the same person in every
+key, left equal to right unless each side is drawn at its own longest in two keys, a length
+drawn the same in several keys taken as it is, and the proportions as a prior.
 
 Depth signs come from the keys' flags (+1: the segment's far end comes toward the viewer) or
 are guessed from the key's drawing by a pose prior fitted on motion capture
@@ -228,7 +229,11 @@ def lengths_from_longest(
 
     The same person is in every key. Each drawn length is at most its true length: a limb
     drawn bent bounds its upper and lower bones, one drawn straight bounds their sum (where its
-    elbow or knee lies it does not tell); left and right share their lengths. A bone, or a
+    elbow or knee lies it does not tell). Left and right share their lengths (each takes the
+    longer side's bound), except a bone drawn bent at its longest (within STEADY_SPREAD) in two
+    keys, or whose limb reaches its longest in two: it keeps its own, since a bone drawn at the
+    same length twice is seen at its length, and the other side's longer bound would give it
+    depth wherever it is drawn so. A bone, or a
     limb, drawn at the same length in two or more keys is taken at that length: a bone turning
     in depth would change its drawn length, and |dz| = sqrt(L² − l²) is so steep near l = L
     that a 1 % overestimate gives a bone drawn flat a depth of 14 % of its length. Otherwise
@@ -245,19 +250,21 @@ def lengths_from_longest(
     with np.errstate(all="ignore"):
         up, lo, chord = limb_rows(rows)
         total = np.where(np.isnan(chord), up + lo, chord)  # (K, 4) each limb's drawn reach
-        # left and right are the same person
-        both = lambda v: np.fmax(v[:, [0, 0, 2, 2]], v[:, [1, 1, 3, 3]])  # noqa: E731
-        bound_up = np.fmax.reduce(both(up), axis=0)
-        bound_lo = np.fmax.reduce(both(lo), axis=0)
-        reach = np.fmax(np.fmax.reduce(both(chord), axis=0), bound_up + bound_lo)
-        reach = np.where(np.isnan(reach), np.fmax.reduce(both(total), axis=0), reach)
-        bent_sum = bound_up + bound_lo
-        grow = np.where(bent_sum > 0, reach / bent_sum, np.nan)
-        limb_up = np.where(np.isfinite(grow), bound_up * grow, reach * share)
-        limb_lo = np.where(np.isfinite(grow), bound_lo * grow, reach * (1.0 - share))
+        # each limb's own bounds, and the pair's (left and right are the same person)
+        longest = np.fmax.reduce(np.concatenate([up, lo, chord, total], axis=1), axis=0)
+        paired = np.fmax(longest[_LEFT], longest[_RIGHT])
         own = np.empty(N_BONES)
         own[:2] = np.fmax.reduce(rows[:, :2], axis=0)
-        own[2::2], own[3::2] = limb_up, limb_lo
+        both = own.copy()
+        own[2::2], own[3::2] = _limb_bounds(longest.reshape(4, 4), share)
+        both[2::2], both[3::2] = _limb_bounds(paired.reshape(4, 4), share)
+        # a bone's own length where two of its keys draw it (or its limb, straight or bent)
+        # at its longest (within STEADY_SPREAD), the pair's otherwise
+        near = (1.0 - STEADY_SPREAD) * longest.reshape(4, 4)
+        twice = [(v >= near[i]).sum(axis=0) >= 2 for i, v in ((0, up), (1, lo), (3, total))]
+        sure = np.zeros(N_BONES, dtype=bool)
+        sure[2::2], sure[3::2] = twice[0] | twice[2], twice[1] | twice[2]
+        own = np.where(sure & np.isfinite(own), own, both)
 
         # drawn the same in two or more keys: taken at that length
         def steady_of(v: np.ndarray) -> np.ndarray:
@@ -271,12 +278,33 @@ def lengths_from_longest(
         limb_steady = steady_of(total)
         steady[2::2] = limb_steady | steady_of(up)
         steady[3::2] = limb_steady | steady_of(lo)
-        scale_votes = own / ratios
+        scale_votes = both / ratios
         scale_votes = scale_votes[np.isfinite(scale_votes) & (scale_votes > 0)]
         scale = float(np.median(scale_votes)) if scale_votes.size else 1.0
-        candidate = np.fmax(scale * ratios, own)
+        candidate = np.fmax(scale * ratios, both)
         cap = np.where(steady, own, own * (1.0 + 1.0 / views**2))
         return np.fmax(np.fmin(candidate, cap), own)
+
+
+#: Columns of the four limbs' longest drawings (upper, lower, chord, reach; 4 limbs each) and
+#: of the same for the other limb of each pair.
+_LEFT = np.arange(16)
+_RIGHT = (_LEFT // 4) * 4 + [1, 0, 3, 2] * 4
+
+
+def _limb_bounds(longest: np.ndarray, share: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(4,) each limb's upper and lower bone lengths from its longest drawings at the keys
+    (4, 4): bent upper and lower bones, straight chord and reach per limb (`limb_rows`; NaN
+    where never drawn so): each bone at least its longest bent drawing, both grown alike to
+    the longest reach; a limb never drawn bent split by `share` (4,)."""
+    bound_up, bound_lo, chord, total = longest
+    reach = np.fmax(chord, bound_up + bound_lo)
+    reach = np.where(np.isnan(reach), total, reach)
+    bent_sum = bound_up + bound_lo
+    grow = np.where(bent_sum > 0, reach / bent_sum, np.nan)
+    limb_up = np.where(np.isfinite(grow), bound_up * grow, reach * share)
+    limb_lo = np.where(np.isfinite(grow), bound_lo * grow, reach * (1.0 - share))
+    return limb_up, limb_lo
 
 
 def facing_at_keys(key_parts: np.ndarray) -> np.ndarray:
