@@ -81,6 +81,12 @@ KNEE_WEIGHT, ELBOW_WEIGHT = 1.0, 0.5
 #: drawn shortening given that way, by the sine of the yaw (`turned_signs`); chosen on
 #: subjects 01 and 02 seen in profile (0.5 erred least of 0.3-1).
 ACROSS_DEPTH = 0.5
+#: `turned_signs` turns the guesses only for keys turned further than this from facing the
+#: viewer (or away), fully at profile: a three-quarter key's guesses for a figure facing the
+#: viewer suit it better than turned ones (each fitted performer left out in turn,
+#: docs/lifting.md: 0.72 of flat turned from 0 degrees, 0.71 from 45, as with no turning;
+#: the profile views' depth the same either way).
+TURNED_FROM = 45.0
 #: +1 where a bone points to the figure's left (+x facing the viewer) when it points out
 #: from the midline, in BONE_NAMES order (neck and trunk: 0): upper bones out, lower bones in.
 _ACROSS = np.array([0, 0, 1, -1, -1, 1, 1, -1, -1, 1], dtype=float) * ACROSS_DEPTH
@@ -541,10 +547,14 @@ def turned_signs(signs: np.ndarray, yaw: np.ndarray) -> np.ndarray:
     (rare: read as none) and a limb's its spread across the body (`ACROSS_DEPTH`). So a
     profile walk's 3D is no worse than no depth (docs/lifting.md, "Facing")."""
     a = np.radians(np.asarray(yaw, dtype=float))[:, None]
-    cos, sin = np.cos(a), np.sin(a)
+    # how far the key is turned from facing the viewer or away (0..90 degrees), counted
+    # from TURNED_FROM: a three-quarter key keeps its guesses as they are
+    off_axis = np.degrees(np.arccos(np.clip(np.abs(np.cos(a)), 0.0, 1.0)))
+    turned = np.radians(np.clip((off_axis - TURNED_FROM) / (90.0 - TURNED_FROM), 0.0, 1.0) * 90.0)
+    cos, sin = np.cos(turned), np.sin(turned) * np.sign(np.sin(a))
     # exact at the common facings (sin 180 degrees is 1e-16 in floating point)
     cos[np.abs(cos) < 1e-12], sin[np.abs(sin) < 1e-12] = 0.0, 0.0
-    out = np.asarray(signs, dtype=float) * np.abs(cos)
+    out = np.asarray(signs, dtype=float) * cos
     # the figure's left points away from the viewer when it faces the screen's right
     return np.clip(out - sin * _ACROSS[None], -1.0, 1.0)
 

@@ -197,6 +197,9 @@ def test_in_profile_the_depth_guess_goes_across_the_body_not_forward():
 
     pose = random_figure(np.random.default_rng(5))
     short = pose.with_point("torso", 4, pose.parts[0, 4] + (0.0, 20.0))  # the torso drawn short
+    for limb in ("left_arm", "right_leg"):  # and two limbs: drawn shorter than in key 0
+        points = short.part(limb)
+        short = short.with_part(limb, points[0] + 0.7 * (points - points[0]))
 
     def lifted(yaw: float | None) -> np.ndarray:
         keys = {0: pose.with_facing(yaw), 10: short.with_facing(yaw)}
@@ -228,8 +231,15 @@ def test_turned_signs_go_forward_by_the_cosine_and_across_by_the_sine():
     across = ACROSS_DEPTH * np.array([0, 0, 1, -1, -1, 1, 1, -1, -1, 1])
     assert np.allclose(turned_signs(signs, np.array([90.0])), -across)
     assert np.allclose(turned_signs(signs, np.array([-90.0])), across)
-    half = turned_signs(signs, np.array([45.0]))
+    # a three-quarter key keeps the guesses as they are; turned further, they turn by the
+    # share of the way from three-quarter to profile
+    for yaw in (30.0, 45.0, -45.0, 135.0, -150.0):
+        assert np.array_equal(turned_signs(signs, np.array([yaw])), signs.astype(float))
+    half = turned_signs(signs, np.array([67.5]))
     assert np.allclose(half, np.clip(np.sqrt(0.5) * (signs - across), -1, 1))
+    assert np.allclose(
+        turned_signs(signs, np.array([-112.5])), np.clip(np.sqrt(0.5) * (signs + across), -1, 1)
+    )
 
 
 def test_setting_a_keys_facing_updates_like_evaluating_everything():
