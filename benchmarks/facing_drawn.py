@@ -9,18 +9,21 @@ Unlike benchmarks/facing_accuracy.py (mocap traced with the limbs' true names), 
 are named as the app names drawn strokes. No threshold is chosen on these drawings; they are a
 check. Prints Markdown for docs/lifting.md.
 
-    python benchmarks/facing_drawn.py
+    python benchmarks/facing_drawn.py            # the held-out drawings
+    python benchmarks/facing_drawn.py --tuning   # benchmarks/drawn_poses_tuning.py
 """
 
 from __future__ import annotations
 
+import argparse
 import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from benchmarks.drawn_poses import dense, poses, sequences  # noqa: E402
+from benchmarks import drawn_poses, drawn_poses_tuning  # noqa: E402
+from benchmarks.drawn_poses import dense  # noqa: E402
 from stickanimator.core.animation import Evaluator  # noqa: E402
 from stickanimator.core.facing import wrap_degrees  # noqa: E402
 from stickanimator.core.pose import Pose  # noqa: E402
@@ -45,6 +48,10 @@ def right(yaw: float, meant: float) -> bool:
 
 
 def main() -> None:
+    p = argparse.ArgumentParser()
+    p.add_argument("--tuning", action="store_true", help="the tuning drawings instead")
+    source = drawn_poses_tuning if p.parse_args().tuning else drawn_poses
+    poses, sequences = source.poses, source.sequences
     print("| pose (one key) | meant | guessed | right |")
     print("|---|---|---|---|")
     single = {"profile": [], "front": []}

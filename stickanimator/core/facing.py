@@ -229,6 +229,7 @@ class Reading(NamedTuple):
     said: np.ndarray
     held: np.ndarray
     carried: np.ndarray
+    swing: np.ndarray
 
 
 def _reading(
@@ -256,11 +257,12 @@ def _reading(
     arms, legs = spread[:, 0], spread[:, 1]
     evidence = arms + np.sign(legs) * np.maximum(np.abs(legs) - LEG_SPREAD, 0.0)
     decisive = (np.abs(arms) > ARM_SPREAD) & (np.abs(legs) > LEG_SPREAD) & (arms * legs > 0)
+    swing = _swinging(side, spread)
     if profile is None:
-        profile = np.abs(side) >= PROFILE_EVIDENCE
+        profile = (np.abs(side) >= PROFILE_EVIDENCE) | swing
     own = np.full(k, np.nan) if explicit is None else np.asarray(explicit, dtype=float)
     set_ = np.isfinite(own)
-    flat = profile & (np.abs(in_plane) >= PROFILE_EVIDENCE)
+    flat = profile & ((np.abs(in_plane) >= PROFILE_EVIDENCE) | swing)
     breaks = set_ | flat
     # turned toward a side, the limbs' order on screen is their reach forward and back
     # (by the sine of the yaw) as much as their spread across the body (by its cosine): the
@@ -282,15 +284,66 @@ def _reading(
     if turns_only:
         empty = np.zeros(0, bool)
         return Reading(
-            side, in_plane, spread, evidence, decisive, profile, breaks, back, empty, empty, carried
+            side,
+            in_plane,
+            spread,
+            evidence,
+            decisive,
+            profile,
+            breaks,
+            back,
+            empty,
+            empty,
+            carried,
+            swing,
         )
     said_run = np.bincount(run[inner], (evidence != 0.0)[inner], minlength=k + 1)[run] > 0
     said = np.where(breaks, evidence != 0.0, said_run)
     count = np.bincount(run[inner], minlength=k + 1)[run]
     held = _held(breaks, flat, side, run, pooled / np.maximum(count, 1), inner)
     return Reading(
-        side, in_plane, spread, evidence, decisive, profile, breaks, back, said, held, carried
+        side,
+        in_plane,
+        spread,
+        evidence,
+        decisive,
+        profile,
+        breaks,
+        back,
+        said,
+        held,
+        carried,
+        swing,
     )
+
+
+#: A stride seen from the side (`_swinging`): keys in a row whose bends all point the same way
+#: (each at least SWING_FLOOR, on average SWING_EVIDENCE), whose arms and legs pass each other
+#: (both pairs spread beyond SWING_SPREAD one way round at one key, the other way at another).
+SWING_FLOOR, SWING_EVIDENCE, SWING_SPREAD = 0.1, 0.2, 0.2
+
+
+def _swinging(side: np.ndarray, spread: np.ndarray) -> np.ndarray:
+    """(K,) bool: the keys of a stride seen from the side. In profile a figure's limbs lie on
+    screen by their reach forward and back, so a walk's or a run's arms and legs pass each
+    other from stride to stride (the sketch names a drawn stroke by the limb it continues, so
+    its names swap sides with them), while seen from the front or behind they keep their
+    sides: both pairs swapping sides together, in keys whose bends (`side`, K) all point the
+    same way, is a figure in profile facing that way, even with bends too gentle to say so
+    key by key (PROFILE_EVIDENCE). `spread` (K, 2) the arms' and the legs' sides."""
+    k = len(side)
+    sign = np.where(np.abs(side) >= SWING_FLOOR, np.sign(side), 0.0)
+    start = np.ones(k, bool)
+    start[1:] = (sign[1:] != sign[:-1]) | (sign[1:] == 0.0)
+    seg = np.cumsum(start)
+    ahead = (spread > SWING_SPREAD).all(axis=-1)
+    behind = (spread < -SWING_SPREAD).all(axis=-1)
+    n = k + 1
+    both = (np.bincount(seg, ahead, minlength=n) > 0) & (np.bincount(seg, behind, minlength=n) > 0)
+    mean = np.bincount(seg, np.abs(side), minlength=n) / np.maximum(
+        np.bincount(seg, minlength=n), 1
+    )
+    return (sign != 0.0) & both[seg] & (mean[seg] >= SWING_EVIDENCE)
 
 
 #: A yaw the user set this close to profile (degrees either side of ±90) turns the figure
@@ -418,7 +471,7 @@ def _guess(
     confidence = np.where(eyes_side, np.abs(ex), confidence)
     # sideways; in profile where the bends lie in the picture plane, else a three-quarter way
     # (toward the viewer or away, as the limbs' sides say)
-    in_plane = np.abs(r.in_plane) >= PROFILE_EVIDENCE
+    in_plane = (np.abs(r.in_plane) >= PROFILE_EVIDENCE) | r.swing
     turned = np.sign(side) * np.where(in_plane, RIGHT, np.where(back, 135.0, 45.0))
     yaw = np.where(profile, turned, yaw)
     confidence = np.where(profile, np.clip(np.abs(side), 0.0, 1.0), confidence)

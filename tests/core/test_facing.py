@@ -197,6 +197,11 @@ def test_in_profile_the_depth_guess_goes_across_the_body_not_forward():
 
     pose = random_figure(np.random.default_rng(5))
     short = pose.with_point("torso", 4, pose.parts[0, 4] + (0.0, 20.0))  # the torso drawn short
+    # and every limb drawn short (a limb drawn at its longest at both keys keeps that length,
+    # with no depth to guess)
+    parts = short.parts.copy()
+    parts[1:] = parts[1:, :1] + 0.7 * (parts[1:] - parts[1:, :1])
+    short = short.replace(parts=parts)
 
     def lifted(yaw: float | None) -> np.ndarray:
         keys = {0: pose.with_facing(yaw), 10: short.with_facing(yaw)}
