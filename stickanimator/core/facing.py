@@ -17,6 +17,10 @@ Yaw is in degrees: 0 faces the viewer (+z), +90 faces the screen's right (+x), -
   side, the one its keys' evidence adds up to (`turned_back`). Turned part way, the limbs'
   order on screen is their reach forward and back as much as their spread across the body,
   so a three-quarter key counts in its run by how little it is turned.
+- **A stride seen from the side.** In profile the limbs lie on screen by their reach forward
+  and back, so a walk's arms and legs pass each other between strides (a drawing's names,
+  given by the limb each stroke continues, swap sides with them): both pairs passing in keys
+  that all bend the same way read as profile, however gently they bend (`_swinging`).
 - **The eyes**: pushed to one side, the head turns that way; pushed all the way, the body
   turns a three-quarter way too.
 - **The keys either side**: a key with no evidence of its own takes the nearest confident key's
@@ -216,7 +220,8 @@ class Reading(NamedTuple):
     `said` whether anything in the key's run says front or back, `held` keys in a run
     between two profile keys on the same side whose sides say too little to have turned,
     `carried` the yaw a key takes from the user's sideways key bounding its run (NaN where
-    none does, `_carried`)."""
+    none does, `_carried`), `swing` keys of a stride seen from the side (`_swinging`: seen in
+    profile, with `profile` and `breaks`)."""
 
     side: np.ndarray
     in_plane: np.ndarray
@@ -320,6 +325,9 @@ def _reading(
 #: A stride seen from the side (`_swinging`): keys in a row whose bends all point the same way
 #: (each at least SWING_FLOOR, on average SWING_EVIDENCE), whose arms and legs pass each other
 #: (both pairs spread beyond SWING_SPREAD one way round at one key, the other way at another).
+#: Chosen on the drawn tuning set (benchmarks/drawn_poses_tuning.py) and CMU subjects 01 and
+#: 02: SWING_EVIDENCE 0.1-0.3 left the subjects' figures as they were; a floor of 0.05 with a
+#: spread of 0.15, or either pair passing alone, turned their keys wrong.
 SWING_FLOOR, SWING_EVIDENCE, SWING_SPREAD = 0.1, 0.2, 0.2
 
 
@@ -332,12 +340,14 @@ def _swinging(side: np.ndarray, spread: np.ndarray) -> np.ndarray:
     same way, is a figure in profile facing that way, even with bends too gentle to say so
     key by key (PROFILE_EVIDENCE). `spread` (K, 2) the arms' and the legs' sides."""
     k = len(side)
+    ahead = (spread > SWING_SPREAD).all(axis=-1)
+    behind = (spread < -SWING_SPREAD).all(axis=-1)
+    if not (ahead.any() and behind.any()):  # the usual case: no pair passes the other
+        return np.zeros(k, bool)
     sign = np.where(np.abs(side) >= SWING_FLOOR, np.sign(side), 0.0)
     start = np.ones(k, bool)
     start[1:] = (sign[1:] != sign[:-1]) | (sign[1:] == 0.0)
     seg = np.cumsum(start)
-    ahead = (spread > SWING_SPREAD).all(axis=-1)
-    behind = (spread < -SWING_SPREAD).all(axis=-1)
     n = k + 1
     both = (np.bincount(seg, ahead, minlength=n) > 0) & (np.bincount(seg, behind, minlength=n) > 0)
     mean = np.bincount(seg, np.abs(side), minlength=n) / np.maximum(

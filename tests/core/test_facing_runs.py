@@ -212,3 +212,79 @@ def test_a_drawn_profile_walk_follows_its_first_key_set_to_profile(side):
     parts = np.stack([keys[0].parts, jump.parts, keys[30].parts])
     own = np.array([side, np.nan, np.nan])
     assert key_facings(parts, None, own)[1] == FRONT
+
+
+def _drawn_sequence(names: list[str], side: float) -> dict:
+    """The tuning drawings' keys (`benchmarks/drawn_poses_tuning.py`) named as the sketch
+    names strokes, facing the screen's right (`side` > 0) or its left."""
+    from benchmarks.drawn_poses import mirrored
+    from benchmarks.drawn_poses_tuning import FRONT as FRONT_POSES
+    from benchmarks.drawn_poses_tuning import PROFILE_RIGHT
+    from benchmarks.facing_drawn import GAP, drawn
+
+    keys: dict = {}
+    for i, name in enumerate(names):
+        strokes = PROFILE_RIGHT.get(name) or FRONT_POSES[name]
+        keys[i * GAP] = drawn(strokes if side > 0 else mirrored(strokes), keys, i * GAP)
+    return keys
+
+
+@pytest.mark.parametrize("side", [RIGHT, -RIGHT])
+def test_a_gently_drawn_profile_walk_reads_profile_with_no_key_set(side):
+    """A stroll drawn stroke by stroke with knees and elbows bent a little (0.2-0.5 of the
+    bend that reads profile on its own): its arms and legs pass each other between the
+    strides while every key bends the same way, so the walk reads as profile toward the way
+    the knees point, never as facing the viewer or turned away."""
+    from benchmarks.drawn_poses_tuning import SEQUENCES
+    from stickanimator.core.animation import Evaluator
+
+    keys = _drawn_sequence(SEQUENCES["stroll cycle"], side)
+    parts = np.stack([keys[f].parts for f in sorted(keys)])
+    assert (np.abs(facing.sideways_evidence(parts)) < facing.PROFILE_EVIDENCE).all()
+    ev = Evaluator(keys, 15 * len(keys))
+    assert ev.key_facing.tolist() == [side] * 4
+    assert np.abs(facing.wrap_degrees(ev.facing - side)).max() < 1e-9
+    # the strides' first two keys alone (no pass yet) say nothing sideways
+    two = {f: keys[f] for f in (0, 15)}
+    assert Evaluator(two, 30).key_facing.tolist() == [FRONT, FRONT]
+
+
+def test_limbs_passing_read_profile_only_with_both_pairs_and_the_bends_one_way():
+    """A stride is both pairs passing each other in keys that all bend the same way: the
+    arms alone swapping sides (a punch, legs planted) or bends that cancel (a jumping jack,
+    its limbs mirror images) do not turn the figure."""
+    side = np.array([0.3, 0.5, 0.3])
+    passing = np.array([[0.3, 0.3], [0.05, 0.05], [-0.3, -0.3]])
+    assert facing._swinging(side, passing).all()
+    assert not facing._swinging(side, passing * [1.0, 0.0]).any()  # the legs stay
+    assert not facing._swinging(side * [1, -1, 1], passing).any()  # the bends disagree
+    assert not facing._swinging(np.zeros(3), passing).any()  # mirror images
+    assert not facing._swinging(side * 0.5, passing).any()  # too gentle on average
+    # a drawn jumping jack: the first keys face the viewer
+    from benchmarks.drawn_poses_tuning import FRONT_SEQUENCES
+    from stickanimator.core.animation import Evaluator
+
+    keys = _drawn_sequence(FRONT_SEQUENCES["jumping jacks"][:3], RIGHT)
+    assert Evaluator(keys, 45).key_facing.tolist() == [FRONT] * 3
+
+
+def test_an_edit_that_makes_or_breaks_a_stride_updates_like_evaluating_everything():
+    """Redrawing one key of a gently drawn walk so its limbs no longer pass turns every other
+    key from profile to the viewer (and back): the evaluator re-lifts them all, as a fresh
+    evaluation does."""
+    from benchmarks.drawn_poses_tuning import SEQUENCES
+    from stickanimator.core.animation import Evaluator
+
+    keys = _drawn_sequence(SEQUENCES["stroll cycle"], RIGHT)
+    ev = Evaluator(keys, 60)
+    ev.stick3d  # noqa: B018  (fill the caches)
+    facings = []
+    for redrawn in (keys[0], keys[30]):  # the third key as the first (no pass), then back
+        current = ev.keys
+        current[30] = redrawn
+        ev.set_keys(current, [30])
+        fresh = Evaluator(current, 60)
+        assert np.allclose(ev.stick3d, fresh.stick3d, atol=1e-6)
+        assert np.array_equal(ev.key_facing, fresh.key_facing)
+        facings.append(ev.key_facing.tolist())
+    assert facings == [[FRONT] * 4, [RIGHT] * 4]
