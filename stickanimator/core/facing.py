@@ -326,8 +326,10 @@ def _reading(
 #: (each at least SWING_FLOOR, on average SWING_EVIDENCE), whose arms and legs pass each other
 #: (both pairs spread beyond SWING_SPREAD one way round at one key, the other way at another).
 #: Chosen on the drawn tuning set (benchmarks/drawn_poses_tuning.py) and CMU subjects 01 and
-#: 02: SWING_EVIDENCE 0.1-0.3 left the subjects' figures as they were; a floor of 0.05 with a
-#: spread of 0.15, or either pair passing alone, turned their keys wrong.
+#: 02. The subjects' keys that went wrong with looser values were turns through profile (true
+#: names swap sides there too), which no key of a stride may show (`_swinging`); with that,
+#: floors of 0-0.1, means of 0.1-0.3 and spreads of 0.1-0.2 all leave them as they were and
+#: score the same on the drawings. Either pair passing alone turned 9 % of their front keys.
 SWING_FLOOR, SWING_EVIDENCE, SWING_SPREAD = 0.1, 0.2, 0.2
 
 
@@ -350,10 +352,13 @@ def _swinging(side: np.ndarray, spread: np.ndarray) -> np.ndarray:
     seg = np.cumsum(start)
     n = k + 1
     both = (np.bincount(seg, ahead, minlength=n) > 0) & (np.bincount(seg, behind, minlength=n) > 0)
-    mean = np.bincount(seg, np.abs(side), minlength=n) / np.maximum(
-        np.bincount(seg, minlength=n), 1
-    )
-    return (sign != 0.0) & both[seg] & (mean[seg] >= SWING_EVIDENCE)
+    count = np.bincount(seg, minlength=n)
+    mean = np.bincount(seg, np.abs(side), minlength=n) / np.maximum(count, 1)
+    # a figure turning round passes through profile, its limbs swapping sides as a stride's
+    # do, but its middle keys show it in their bends: a stride is keys none of which read
+    # as profile on their own
+    quiet = np.bincount(seg, np.abs(side) >= PROFILE_EVIDENCE, minlength=n) == 0
+    return (sign != 0.0) & both[seg] & quiet[seg] & (mean[seg] >= SWING_EVIDENCE)
 
 
 #: A yaw the user set this close to profile (degrees either side of ±90) turns the figure
