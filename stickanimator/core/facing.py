@@ -340,7 +340,9 @@ def _swinging(side: np.ndarray, spread: np.ndarray) -> np.ndarray:
     its names swap sides with them), while seen from the front or behind they keep their
     sides: both pairs swapping sides together, in keys whose bends (`side`, K) all point the
     same way, is a figure in profile facing that way, even with bends too gentle to say so
-    key by key (PROFILE_EVIDENCE). `spread` (K, 2) the arms' and the legs' sides."""
+    key by key (PROFILE_EVIDENCE), unless a key of them reads profile on its own: a figure
+    turning from the viewer to its back passes through profile, and its true names swap
+    sides the same way. `spread` (K, 2) the arms' and the legs' sides."""
     k = len(side)
     ahead = (spread > SWING_SPREAD).all(axis=-1)
     behind = (spread < -SWING_SPREAD).all(axis=-1)

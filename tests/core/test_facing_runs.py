@@ -260,6 +260,8 @@ def test_limbs_passing_read_profile_only_with_both_pairs_and_the_bends_one_way()
     assert not facing._swinging(side * [1, -1, 1], passing).any()  # the bends disagree
     assert not facing._swinging(np.zeros(3), passing).any()  # mirror images
     assert not facing._swinging(side * 0.5, passing).any()  # too gentle on average
+    # a turn from the viewer to the back, seen in profile on the way (true names swap sides)
+    assert not facing._swinging(np.array([0.3, 1.2, 0.3]), passing).any()
     # a drawn jumping jack: the first keys face the viewer
     from benchmarks.drawn_poses_tuning import FRONT_SEQUENCES
     from stickanimator.core.animation import Evaluator
