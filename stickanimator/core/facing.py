@@ -17,6 +17,10 @@ Yaw is in degrees: 0 faces the viewer (+z), +90 faces the screen's right (+x), -
   side, the one its keys' evidence adds up to (`turned_back`). Turned part way, the limbs'
   order on screen is their reach forward and back as much as their spread across the body,
   so a three-quarter key counts in its run by how little it is turned.
+- **A stride seen from the side.** In profile the limbs lie on screen by their reach forward
+  and back, so a walk's arms and legs pass each other between strides (a drawing's names,
+  given by the limb each stroke continues, swap sides with them): both pairs passing in keys
+  that all bend the same way read as profile, however gently they bend (`_swinging`).
 - **The eyes**: pushed to one side, the head turns that way; pushed all the way, the body
   turns a three-quarter way too.
 - **The keys either side**: a key with no evidence of its own takes the nearest confident key's
@@ -222,7 +226,8 @@ class Reading(NamedTuple):
     `said` whether anything in the key's run says front or back, `held` keys in a run
     between two profile keys on the same side whose sides say too little to have turned,
     `carried` the yaw a key takes from the user's sideways key bounding its run (NaN where
-    none does, `_carried`)."""
+    none does, `_carried`), `swing` keys of a stride seen from the side (`_swinging`: seen in
+    profile, with `profile` and `breaks`)."""
 
     side: np.ndarray
     in_plane: np.ndarray
@@ -235,6 +240,7 @@ class Reading(NamedTuple):
     said: np.ndarray
     held: np.ndarray
     carried: np.ndarray
+    swing: np.ndarray
 
 
 def _reading(
@@ -262,11 +268,12 @@ def _reading(
     arms, legs = spread[:, 0], spread[:, 1]
     evidence = arms + np.sign(legs) * np.maximum(np.abs(legs) - LEG_SPREAD, 0.0)
     decisive = (np.abs(arms) > ARM_SPREAD) & (np.abs(legs) > LEG_SPREAD) & (arms * legs > 0)
+    swing = _swinging(side, spread)
     if profile is None:
-        profile = np.abs(side) >= PROFILE_EVIDENCE
+        profile = (np.abs(side) >= PROFILE_EVIDENCE) | swing
     own = np.full(k, np.nan) if explicit is None else np.asarray(explicit, dtype=float)
     set_ = np.isfinite(own)
-    flat = profile & (np.abs(in_plane) >= PROFILE_EVIDENCE)
+    flat = profile & ((np.abs(in_plane) >= PROFILE_EVIDENCE) | swing)
     breaks = set_ | flat
     # turned toward a side, the limbs' order on screen is their reach forward and back
     # (by the sine of the yaw) as much as their spread across the body (by its cosine): the
@@ -288,15 +295,78 @@ def _reading(
     if turns_only:
         empty = np.zeros(0, bool)
         return Reading(
-            side, in_plane, spread, evidence, decisive, profile, breaks, back, empty, empty, carried
+            side,
+            in_plane,
+            spread,
+            evidence,
+            decisive,
+            profile,
+            breaks,
+            back,
+            empty,
+            empty,
+            carried,
+            swing,
         )
     said_run = np.bincount(run[inner], (evidence != 0.0)[inner], minlength=k + 1)[run] > 0
     said = np.where(breaks, evidence != 0.0, said_run)
     count = np.bincount(run[inner], minlength=k + 1)[run]
     held = _held(breaks, flat, side, run, pooled / np.maximum(count, 1), inner)
     return Reading(
-        side, in_plane, spread, evidence, decisive, profile, breaks, back, said, held, carried
+        side,
+        in_plane,
+        spread,
+        evidence,
+        decisive,
+        profile,
+        breaks,
+        back,
+        said,
+        held,
+        carried,
+        swing,
     )
+
+
+#: A stride seen from the side (`_swinging`): keys in a row whose bends all point the same way
+#: (each at least SWING_FLOOR, on average SWING_EVIDENCE), whose arms and legs pass each other
+#: (both pairs spread beyond SWING_SPREAD one way round at one key, the other way at another).
+#: Chosen on the drawn tuning set (benchmarks/drawn_poses_tuning.py) and CMU subjects 01 and
+#: 02. The subjects' keys that went wrong with looser values were turns through profile (true
+#: names swap sides there too), which no key of a stride may show (`_swinging`); with that,
+#: floors of 0-0.1, means of 0.1-0.3 and spreads of 0.1-0.2 all leave them as they were and
+#: score the same on the drawings. Either pair passing alone turned 9 % of their front keys.
+SWING_FLOOR, SWING_EVIDENCE, SWING_SPREAD = 0.1, 0.2, 0.2
+
+
+def _swinging(side: np.ndarray, spread: np.ndarray) -> np.ndarray:
+    """(K,) bool: the keys of a stride seen from the side. In profile a figure's limbs lie on
+    screen by their reach forward and back, so a walk's or a run's arms and legs pass each
+    other from stride to stride (the sketch names a drawn stroke by the limb it continues, so
+    its names swap sides with them), while seen from the front or behind they keep their
+    sides: both pairs swapping sides together, in keys whose bends (`side`, K) all point the
+    same way, is a figure in profile facing that way, even with bends too gentle to say so
+    key by key (PROFILE_EVIDENCE), unless a key of them reads profile on its own: a figure
+    turning from the viewer to its back passes through profile, and its true names swap
+    sides the same way. `spread` (K, 2) the arms' and the legs' sides."""
+    k = len(side)
+    ahead = (spread > SWING_SPREAD).all(axis=-1)
+    behind = (spread < -SWING_SPREAD).all(axis=-1)
+    if not (ahead.any() and behind.any()):  # the usual case: no pair passes the other
+        return np.zeros(k, bool)
+    sign = np.where(np.abs(side) >= SWING_FLOOR, np.sign(side), 0.0)
+    start = np.ones(k, bool)
+    start[1:] = (sign[1:] != sign[:-1]) | (sign[1:] == 0.0)
+    seg = np.cumsum(start)
+    n = k + 1
+    both = (np.bincount(seg, ahead, minlength=n) > 0) & (np.bincount(seg, behind, minlength=n) > 0)
+    count = np.bincount(seg, minlength=n)
+    mean = np.bincount(seg, np.abs(side), minlength=n) / np.maximum(count, 1)
+    # a figure turning round passes through profile, its limbs swapping sides as a stride's
+    # do, but its middle keys show it in their bends: a stride is keys none of which read
+    # as profile on their own
+    quiet = np.bincount(seg, np.abs(side) >= PROFILE_EVIDENCE, minlength=n) == 0
+    return (sign != 0.0) & both[seg] & quiet[seg] & (mean[seg] >= SWING_EVIDENCE)
 
 
 #: A yaw the user set this close to profile (degrees either side of ±90) turns the figure
@@ -424,7 +494,7 @@ def _guess(
     confidence = np.where(eyes_side, np.abs(ex), confidence)
     # sideways; in profile where the bends lie in the picture plane, else a three-quarter way
     # (toward the viewer or away, as the limbs' sides say)
-    in_plane = np.abs(r.in_plane) >= PROFILE_EVIDENCE
+    in_plane = (np.abs(r.in_plane) >= PROFILE_EVIDENCE) | r.swing
     turned = np.sign(side) * np.where(in_plane, RIGHT, np.where(back, 135.0, 45.0))
     yaw = np.where(profile, turned, yaw)
     confidence = np.where(profile, np.clip(np.abs(side), 0.0, 1.0), confidence)
