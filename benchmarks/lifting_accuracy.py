@@ -18,7 +18,7 @@ app's |dz|, and the app's signs with the true |dz|); the share of segments whose
 are held out.
 
     python benchmarks/lifting_accuracy.py [--assets ../shared/assets]
-        [--only sparse|every|cross|inner] [--noise 0.003]
+        [--only sparse|every|cross|inner] [--noise 0,0.003,0.01,0.02]
 
 `cross` (also part of the default run) refits the prior with each performer left out in turn
 and lifts that performer's clips with it, so every clip is measured held out. `inner` does
@@ -232,9 +232,20 @@ def main() -> None:
     p = argparse.ArgumentParser()
     p.add_argument("--assets", default=str(ROOT.parent / "shared" / "assets"))
     p.add_argument("--only", default="both", choices=("both", "sparse", "every", "cross", "inner"))
-    p.add_argument("--noise", type=float, default=0.0)
+    p.add_argument(
+        "--noise",
+        default="0",
+        help="jitter of the keys' limb points, a fraction of the height; a comma-separated "
+        "list runs each level in turn (e.g. 0,0.003,0.01,0.02)",
+    )
     args = p.parse_args()
-    NOISE["sigma"] = args.noise
+    for level in (float(v) for v in args.noise.split(",")):
+        NOISE["sigma"] = level
+        print(f"## Keys' limb points jittered by {level:.1%} of the height\n")
+        report(args)
+
+
+def report(args: argparse.Namespace) -> None:
     fitted = set(load_prior().subjects)
     if not clips(Path(args.assets)):
         sys.exit(f"no BVH clips in {Path(args.assets) / 'bvh'} (pass --assets)")

@@ -30,6 +30,7 @@ from .interpolate import (
 from .lift import (
     Measure,
     bone_signs_at_keys,
+    drawing_noise,
     facing_at_keys,
     lengths_from_longest,
     lift_parts,
@@ -323,7 +324,10 @@ class Evaluator:
                 self._block_max[b] = np.fmax.reduce(lengths[b * _BLOCK : (b + 1) * _BLOCK], axis=0)
         at = np.clip(np.fromiter(self._keys, int, len(self._keys)), 0, self._frame_count - 1)
         return lengths_from_longest(
-            np.fmax.reduce(self._block_max, axis=0), self._proportions, lengths[at]
+            np.fmax.reduce(self._block_max, axis=0),
+            self._proportions,
+            lengths[at],
+            drawing_noise(self.key_arrays.parts),
         )
 
     def _refresh_lengths(self, lo: int, hi: int) -> np.ndarray:

@@ -194,19 +194,52 @@ def measure(parts: np.ndarray, proportions: str = "adult") -> Measure:
 
 
 def true_lengths(
-    drawn_lengths: np.ndarray, proportions: str = "adult", key_lengths: np.ndarray | None = None
+    drawn_lengths: np.ndarray,
+    proportions: str = "adult",
+    key_lengths: np.ndarray | None = None,
+    noise: float = 0.0,
 ) -> np.ndarray:
     """(10,) true bone lengths in canvas units from drawn lengths (F, 10) (NaN where undrawn)
-    and the drawn lengths at the keys (K, 10) (default: every row is a key)."""
+    and the drawn lengths at the keys (K, 10) (default: every row is a key), the strokes'
+    `noise` as in `lengths_from_longest`."""
     # NaN only where a bone is never drawn
     longest = np.fmax.reduce(drawn_lengths, axis=0)
     return lengths_from_longest(
-        longest, proportions, drawn_lengths if key_lengths is None else key_lengths
+        longest, proportions, drawn_lengths if key_lengths is None else key_lengths, noise
     )
 
 
 #: A bone whose drawn length varies less than this between keys is taken to be drawn flat.
 STEADY_SPREAD = 0.02
+
+#: A limb bone's length for lifting is lowered by this many times the drawing's noise
+#: (`drawing_noise`), so that a bone drawn within noise of its length lies flat
+#: (docs/lifting.md, "Drawing noise"; chosen on the inner figure at noise 0.3 %, 1 % and 2 %).
+NOISE_MARGIN = 4.0
+#: ... but never below this share of its solved length.
+NOISE_FLOOR = 0.5
+
+
+def drawing_noise(key_parts: np.ndarray) -> float:
+    """How far the keys' limb strokes (K, 5, 5, 2) stray from two straight bones, in canvas
+    units: the median over the keys' drawn limbs of the middle point's distance from the nearer
+    of the lines through the stroke's first and last segments. It is exactly 0 for a two-bone
+    limb traced and resampled (wherever its elbow or knee lies, the middle point is on one of
+    those lines) and about 0.9 times the points' jitter for a hand's (docs/lifting.md)."""
+    limbs = np.asarray(key_parts, dtype=float)[:, 1:]
+    x, y = limbs[..., 0], limbs[..., 1]  # (K, 4, 5)
+
+    def off_line(a: int, b: int) -> np.ndarray:
+        dx, dy = x[..., b] - x[..., a], y[..., b] - y[..., a]
+        cross = np.abs(dx * (y[..., 2] - y[..., a]) - dy * (x[..., 2] - x[..., a]))
+        span = dx * dx + dy * dy
+        # off by rounding only (a traced limb's middle point is on the line): 0
+        return np.where(cross <= 1e-9 * span, 0.0, cross / np.sqrt(span))
+
+    with np.errstate(invalid="ignore", divide="ignore"):
+        stray = np.fmin(off_line(0, 1), off_line(3, 4))
+    stray = stray[np.isfinite(stray)]
+    return float(np.median(stray)) if stray.size else 0.0
 
 
 def limb_rows(key_lengths: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -222,7 +255,10 @@ def limb_rows(key_lengths: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarr
 
 
 def lengths_from_longest(
-    longest: np.ndarray, proportions: str = "adult", key_lengths: np.ndarray | None = None
+    longest: np.ndarray,
+    proportions: str = "adult",
+    key_lengths: np.ndarray | None = None,
+    noise: float = 0.0,
 ) -> np.ndarray:
     """(10,) true bone lengths from the drawn bone lengths at the keys (K, 10) (`Measure.lengths`;
     without keys, from each bone's longest drawing (10,) taken as one key), solved jointly.
@@ -240,7 +276,14 @@ def lengths_from_longest(
     the proportions (one scale for the animation, the median over bones, so one odd stroke
     does not inflate every depth) may lengthen a bone beyond its bound by at most 1 + 1/K² for
     K keys: a bone seen in one key may be foreshortened by up to 60 degrees there, and the
-    more keys show it, the surer its longest drawing is its length (docs/lifting.md)."""
+    more keys show it, the surer its longest drawing is its length (docs/lifting.md).
+
+    `noise` (canvas units, `drawing_noise` of the keys): a hand's strokes jitter each drawn
+    length, so the longest drawing overshoots the length and a bone drawn flat reads a little
+    short, which |dz| turns into a large depth. With noise, a limb's reach is its longest
+    drawing in one key (`_limb_bounds`), and the limbs' lengths are lowered by NOISE_MARGIN
+    times the noise (at most to NOISE_FLOOR of them): a bone drawn within that of its length
+    lies flat. The torso's are kept (its noise is not measured). 0 for exact strokes."""
     if key_lengths is None or len(key_lengths) == 0:
         key_lengths = np.asarray(longest, dtype=float)[None]
     rows = np.asarray(key_lengths, dtype=float)
@@ -256,8 +299,8 @@ def lengths_from_longest(
         own = np.empty(N_BONES)
         own[:2] = np.fmax.reduce(rows[:, :2], axis=0)
         both = own.copy()
-        own[2::2], own[3::2] = _limb_bounds(longest.reshape(4, 4), share)
-        both[2::2], both[3::2] = _limb_bounds(paired.reshape(4, 4), share)
+        own[2::2], own[3::2] = _limb_bounds(longest.reshape(4, 4), share, noise > 0.0)
+        both[2::2], both[3::2] = _limb_bounds(paired.reshape(4, 4), share, noise > 0.0)
         # a bone's own length where two of its keys draw it (or its limb, straight or bent)
         # at its longest (within STEADY_SPREAD), the pair's otherwise
         near = (1.0 - STEADY_SPREAD) * longest.reshape(4, 4)
@@ -283,7 +326,11 @@ def lengths_from_longest(
         scale = float(np.median(scale_votes)) if scale_votes.size else 1.0
         candidate = np.fmax(scale * ratios, both)
         cap = np.where(steady, own, own * (1.0 + 1.0 / views**2))
-        return np.fmax(np.fmin(candidate, cap), own)
+        solved = np.fmax(np.fmin(candidate, cap), own)
+    if noise > 0.0:
+        limbs = solved[2:]
+        solved[2:] = np.fmax(limbs - NOISE_MARGIN * noise, NOISE_FLOOR * limbs)
+    return solved
 
 
 #: Columns of the four limbs' longest drawings (upper, lower, chord, reach; 4 limbs each) and
@@ -292,13 +339,18 @@ _LEFT = np.arange(16)
 _RIGHT = (_LEFT // 4) * 4 + [1, 0, 3, 2] * 4
 
 
-def _limb_bounds(longest: np.ndarray, share: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _limb_bounds(
+    longest: np.ndarray, share: np.ndarray, noisy: bool = False
+) -> tuple[np.ndarray, np.ndarray]:
     """(4,) each limb's upper and lower bone lengths from its longest drawings at the keys
     (4, 4): bent upper and lower bones, straight chord and reach per limb (`limb_rows`; NaN
     where never drawn so): each bone at least its longest bent drawing, both grown alike to
-    the longest reach; a limb never drawn bent split by `share` (4,)."""
+    the longest reach; a limb never drawn bent split by `share` (4,). A `noisy` drawing's
+    reach is the limb's longest drawing in one key (its two bones' longest drawings, from
+    different keys, each overshoot by the noise: where the elbow lies is the noisiest thing a
+    stroke gives), and its bones are scaled to it, shorter as well as longer."""
     bound_up, bound_lo, chord, total = longest
-    reach = np.fmax(chord, bound_up + bound_lo)
+    reach = total if noisy else np.fmax(chord, bound_up + bound_lo)
     reach = np.where(np.isnan(reach), total, reach)
     bent_sum = bound_up + bound_lo
     grow = np.where(bent_sum > 0, reach / bent_sum, np.nan)
@@ -756,7 +808,9 @@ def lift(
     frames = np.asarray(frames)
     key_frames = np.asarray(key_frames)
     at = np.clip(np.searchsorted(frames, key_frames), 0, len(frames) - 1)
-    lengths = true_lengths(m.lengths, proportions, m.lengths[at])
+    lengths = true_lengths(
+        m.lengths, proportions, m.lengths[at], drawing_noise(np.asarray(parts)[at])
+    )
     key_signs, shares = bone_signs_at_keys(
         key_depth, m.split[at], m.arc[at], np.asarray(parts)[at], m.lengths[at], lengths
     )

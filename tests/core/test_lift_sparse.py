@@ -8,7 +8,15 @@ import numpy as np
 import pytest
 
 from stickanimator.core.animation import Evaluator
-from stickanimator.core.lift import automatic_signs, measure, readings
+from stickanimator.core.lift import (
+    NOISE_FLOOR,
+    NOISE_MARGIN,
+    automatic_signs,
+    drawing_noise,
+    lengths_from_longest,
+    measure,
+    readings,
+)
 from stickanimator.core.pose import PART_INDEX, PART_NAMES
 from stickanimator.core.pose_prior import DATA_FILE, PosePrior, load_prior
 from stickanimator.io.stickfile import read_project
@@ -289,3 +297,60 @@ def test_a_trunk_drawn_short_takes_the_mocaps_share_of_its_foreshortening():
     trunk, drawn = ev.true_lengths[1], m.lengths[1, 1]
     z = ev.stick3d[10, 0, :, 2]
     assert abs(z[1] - z[4]) == pytest.approx(scale[1] * np.sqrt(trunk**2 - drawn**2), rel=1e-6)
+
+
+def _jittered(keys, sigma: float, seed: int = 0):
+    """The keys with their limb points (after each limb's first) jittered by `sigma`, as a
+    hand draws (the benchmark's `--noise`)."""
+    rng = np.random.default_rng(seed)
+    out = {}
+    for f, pose in keys.items():
+        for p in ("left_arm", "right_arm", "left_leg", "right_leg"):
+            for k in range(1, 5):
+                pose = pose.with_point(p, k, pose.part(p)[k] + rng.normal(0.0, sigma, 2))
+        out[f] = pose
+    return out
+
+
+def test_drawing_noise_is_nil_on_traced_limbs_and_reads_a_hands_jitter():
+    """A two-bone limb traced and resampled has its middle point on the line through its
+    first or last segment, wherever the elbow lies (before point 1, between, past point 3)."""
+    splits = ((10.0, 80.0), (30.0, 60.0), (45.0, 45.0), (60.0, 30.0), (80.0, 10.0))
+    keys = {
+        12 * i: _traced_arm(figure(), up, lo, bend)
+        for i, ((up, lo), bend) in enumerate(
+            zip(splits, (40.0, 90.0, 130.0, 60.0, None), strict=True)
+        )
+    }
+    parts = np.stack([keys[f].parts for f in sorted(keys)])
+    assert drawing_noise(parts) == pytest.approx(0.0, abs=1e-9)
+    noisy = _jittered(keys, 1.5)
+    parts = np.stack([noisy[f].parts for f in sorted(noisy)])
+    assert 0.5 * 1.5 < drawing_noise(parts) < 1.5 * 1.5
+
+
+def test_the_drawing_noise_lowers_the_limbs_lengths_only():
+    rows = np.array([[20.0, 60.0, 40.0, 50.0, 41.0, 49.0, 55.0, 52.0, 54.0, 50.0]] * 3)
+    rows[1, 2:] *= 0.8
+    exact = lengths_from_longest(rows.max(axis=0), "adult", rows)
+    noisy = lengths_from_longest(rows.max(axis=0), "adult", rows, noise=1.0)
+    assert np.array_equal(noisy[:2], exact[:2])
+    assert noisy[2:] == pytest.approx(exact[2:] - NOISE_MARGIN, rel=1e-12)
+    rough = lengths_from_longest(rows.max(axis=0), "adult", rows, noise=100.0)
+    assert rough[2:] == pytest.approx(NOISE_FLOOR * exact[2:], rel=1e-12)
+
+
+def test_a_limb_drawn_at_full_length_by_a_shaky_hand_has_little_depth():
+    """The arm of 40 + 50 drawn unforeshortened in every key, bent or straight, its points
+    jittered by 1 % of its length: the elbow's place, and so each bone's drawn length, is off
+    by several times that, and |dz| is so steep near l = L that the longest drawing taken as
+    the length gave the arm a mean depth of 14 % of its length (46 % at most). With the
+    drawing's noise read from the strokes the arm lies nearly flat."""
+    bends = (30.0, 60.0, 90.0, 120.0, None, 45.0, 100.0, None)
+    keys = {12 * i: _traced_arm(figure(), 40.0, 50.0, b) for i, b in enumerate(bends)}
+    noisy = _jittered(keys, 0.9)
+    ev = Evaluator(noisy, 12 * len(bends))
+    arm = ev.stick3d[sorted(noisy), PART_INDEX["left_arm"]]
+    depth = np.abs(arm[..., 2] - arm[:, :1, 2])
+    assert depth.mean() < 0.05 * 90  # measured 0.03 (0.14 with the longest drawings)
+    assert depth.max() < 0.2 * 90  # 0.16 (0.46)
