@@ -218,6 +218,8 @@ STEADY_SPREAD = 0.02
 NOISE_MARGIN = 4.0
 #: ... but never below this share of its solved length.
 NOISE_FLOOR = 0.5
+#: `drawing_noise` is rounded to this many steps a doubling (2^(1/4) = 1.19 apart).
+NOISE_STEPS = 4
 
 
 def drawing_noise(key_parts: np.ndarray) -> float:
@@ -225,7 +227,8 @@ def drawing_noise(key_parts: np.ndarray) -> float:
     units: the median over the keys' drawn limbs of the middle point's distance from the nearer
     of the lines through the stroke's first and last segments. It is exactly 0 for a two-bone
     limb traced and resampled (wherever its elbow or knee lies, the middle point is on one of
-    those lines) and about 0.9 times the points' jitter for a hand's (docs/lifting.md)."""
+    those lines) and about 0.9 times the points' jitter for a hand's (docs/lifting.md),
+    rounded to NOISE_STEPS a doubling."""
     limbs = np.asarray(key_parts, dtype=float)[:, 1:]
     x, y = limbs[..., 0], limbs[..., 1]  # (K, 4, 5)
 
@@ -239,7 +242,12 @@ def drawing_noise(key_parts: np.ndarray) -> float:
     with np.errstate(invalid="ignore", divide="ignore"):
         stray = np.fmin(off_line(0, 1), off_line(3, 4))
     stray = stray[np.isfinite(stray)]
-    return float(np.median(stray)) if stray.size else 0.0
+    noise = float(np.median(stray)) if stray.size else 0.0
+    if noise <= 0.0:
+        return 0.0
+    # on a grid of NOISE_STEPS a doubling: the estimate is no surer than that, and an edit
+    # that moves it a little then leaves every limb's length (and every frame's depth) as is
+    return float(2.0 ** (np.round(NOISE_STEPS * np.log2(noise)) / NOISE_STEPS))
 
 
 def limb_rows(key_lengths: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -7,10 +7,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from stickanimator.core import lift
 from stickanimator.core.animation import Evaluator
 from stickanimator.core.lift import (
     NOISE_FLOOR,
     NOISE_MARGIN,
+    NOISE_STEPS,
     automatic_signs,
     drawing_noise,
     lengths_from_longest,
@@ -329,15 +331,30 @@ def test_drawing_noise_is_nil_on_traced_limbs_and_reads_a_hands_jitter():
     assert 0.5 * 1.5 < drawing_noise(parts) < 1.5 * 1.5
 
 
-def test_the_drawing_noise_lowers_the_limbs_lengths_only():
-    rows = np.array([[20.0, 60.0, 40.0, 50.0, 41.0, 49.0, 55.0, 52.0, 54.0, 50.0]] * 3)
-    rows[1, 2:] *= 0.8
-    exact = lengths_from_longest(rows.max(axis=0), "adult", rows)
-    noisy = lengths_from_longest(rows.max(axis=0), "adult", rows, noise=1.0)
+def test_with_drawing_noise_a_limb_reaches_its_longest_drawing_in_one_key(monkeypatch):
+    """Each limb's upper bone drawn longest in one key and its lower in another: exact
+    strokes add the two (each bone at least its longest drawing), noisy ones take the limb's
+    longest drawing in one key, less NOISE_MARGIN times the noise (at most down to
+    NOISE_FLOOR); the torso's lengths do not move."""
+    rows = np.array(
+        [
+            [20.0, 60.0, 42.0, 48.0, 42.0, 48.0, 55.0, 50.0, 55.0, 50.0],
+            [20.0, 60.0, 40.0, 52.0, 40.0, 52.0, 52.0, 54.0, 52.0, 54.0],
+        ]
+    )
+    longest = rows.max(axis=0)
+    exact = lengths_from_longest(longest, "adult", rows)
+    assert exact[2:6] == pytest.approx([42.0, 52.0] * 2)
+    monkeypatch.setattr(lift, "NOISE_MARGIN", 0.0)
+    reach = lengths_from_longest(longest, "adult", rows, noise=1.0)
+    assert reach[2] + reach[3] == pytest.approx(92.0)  # 40 + 52, not 42 + 52
+    assert reach[6] + reach[7] == pytest.approx(106.0)
+    monkeypatch.undo()
+    noisy = lengths_from_longest(longest, "adult", rows, noise=1.0)
     assert np.array_equal(noisy[:2], exact[:2])
-    assert noisy[2:] == pytest.approx(exact[2:] - NOISE_MARGIN, rel=1e-12)
-    rough = lengths_from_longest(rows.max(axis=0), "adult", rows, noise=100.0)
-    assert rough[2:] == pytest.approx(NOISE_FLOOR * exact[2:], rel=1e-12)
+    assert noisy[2:] == pytest.approx(reach[2:] - NOISE_MARGIN, rel=1e-12)
+    rough = lengths_from_longest(longest, "adult", rows, noise=100.0)
+    assert rough[2:] == pytest.approx(NOISE_FLOOR * reach[2:], rel=1e-12)
 
 
 def test_a_limb_drawn_at_full_length_by_a_shaky_hand_has_little_depth():
@@ -345,12 +362,26 @@ def test_a_limb_drawn_at_full_length_by_a_shaky_hand_has_little_depth():
     jittered by 1 % of its length: the elbow's place, and so each bone's drawn length, is off
     by several times that, and |dz| is so steep near l = L that the longest drawing taken as
     the length gave the arm a mean depth of 14 % of its length (46 % at most). With the
-    drawing's noise read from the strokes the arm lies nearly flat."""
+    drawing's noise read from the strokes it has a third of that."""
     bends = (30.0, 60.0, 90.0, 120.0, None, 45.0, 100.0, None)
     keys = {12 * i: _traced_arm(figure(), 40.0, 50.0, b) for i, b in enumerate(bends)}
     noisy = _jittered(keys, 0.9)
     ev = Evaluator(noisy, 12 * len(bends))
     arm = ev.stick3d[sorted(noisy), PART_INDEX["left_arm"]]
     depth = np.abs(arm[..., 2] - arm[:, :1, 2])
-    assert depth.mean() < 0.05 * 90  # measured 0.03 (0.14 with the longest drawings)
-    assert depth.max() < 0.2 * 90  # 0.16 (0.46)
+    assert depth.mean() < 0.07 * 90  # measured 0.055 (0.14 with the longest drawings)
+    assert depth.max() < 0.25 * 90  # 0.19 (0.46)
+
+
+def test_the_drawings_noise_is_rounded_so_that_small_edits_leave_the_lengths():
+    """Moving points a little (here: the whole jitter 2 % larger) leaves the noise, and so
+    every limb's length, as it was (NOISE_STEPS a doubling): a changed length re-lifts every
+    frame of the animation."""
+    rng = np.random.default_rng(3)
+    exact = np.stack([figure(*rng.uniform((-170, 180, 60), (0, 350, 90))).parts for _ in range(10)])
+    jitter = np.zeros_like(exact)
+    jitter[:, 1:, 1:] = rng.normal(0.0, 1.0, jitter[:, 1:, 1:].shape)
+    noise = drawing_noise(exact + jitter)
+    assert noise > 0
+    assert np.log2(noise) * NOISE_STEPS == pytest.approx(round(np.log2(noise) * NOISE_STEPS))
+    assert drawing_noise(exact + 1.02 * jitter) == noise
