@@ -323,12 +323,9 @@ class Evaluator:
             for b in range(lo // _BLOCK, -(-hi // _BLOCK)):
                 self._block_max[b] = np.fmax.reduce(lengths[b * _BLOCK : (b + 1) * _BLOCK], axis=0)
         at = np.clip(np.fromiter(self._keys, int, len(self._keys)), 0, self._frame_count - 1)
-        return lengths_from_longest(
-            np.fmax.reduce(self._block_max, axis=0),
-            self._proportions,
-            lengths[at],
-            drawing_noise(self.key_arrays.parts),
-        )
+        noise = drawing_noise(self.key_arrays.parts)
+        longest = np.fmax.reduce(self._block_max, axis=0)
+        return lengths_from_longest(longest, self._proportions, lengths[at], noise)
 
     def _refresh_lengths(self, lo: int, hi: int) -> np.ndarray:
         """Update the true lengths after frames [lo, hi) were re-measured; (10,) bool: the

@@ -288,10 +288,13 @@ def lengths_from_longest(
 
     `noise` (canvas units, `drawing_noise` of the keys): a hand's strokes jitter each drawn
     length, so the longest drawing overshoots the length and a bone drawn flat reads a little
-    short, which |dz| turns into a large depth. With noise, a limb's reach is its longest
-    drawing in one key (`_limb_bounds`), and the limbs' lengths are lowered by NOISE_MARGIN
-    times the noise (at most to NOISE_FLOOR of them): a bone drawn within that of its length
-    lies flat. The torso's are kept (its noise is not measured). 0 for exact strokes."""
+    short, which |dz| turns into a large depth. With noise and several keys, a limb's reach
+    is its longest drawing in one key (`_limb_bounds`), and the limbs' lengths are lowered by
+    NOISE_MARGIN times the noise (at most to NOISE_FLOOR of them): a bone drawn within that of
+    its length lies flat. Not with a single key: there the proportions give the lengths, no
+    longest of several drawings overshoots, and the margin would flatten every limb drawn a
+    little short of them. The torso's are kept (its noise is not measured). 0 for exact
+    strokes."""
     if key_lengths is None or len(key_lengths) == 0:
         key_lengths = np.asarray(longest, dtype=float)[None]
     rows = np.asarray(key_lengths, dtype=float)
@@ -307,8 +310,9 @@ def lengths_from_longest(
         own = np.empty(N_BONES)
         own[:2] = np.fmax.reduce(rows[:, :2], axis=0)
         both = own.copy()
-        own[2::2], own[3::2] = _limb_bounds(longest.reshape(4, 4), share, noise > 0.0)
-        both[2::2], both[3::2] = _limb_bounds(paired.reshape(4, 4), share, noise > 0.0)
+        noisy = noise > 0.0 and views > 1  # one key: the proportions give the lengths
+        own[2::2], own[3::2] = _limb_bounds(longest.reshape(4, 4), share, noisy)
+        both[2::2], both[3::2] = _limb_bounds(paired.reshape(4, 4), share, noisy)
         # a bone's own length where two of its keys draw it (or its limb, straight or bent)
         # at its longest (within STEADY_SPREAD), the pair's otherwise
         near = (1.0 - STEADY_SPREAD) * longest.reshape(4, 4)
@@ -335,7 +339,7 @@ def lengths_from_longest(
         candidate = np.fmax(scale * ratios, both)
         cap = np.where(steady, own, own * (1.0 + 1.0 / views**2))
         solved = np.fmax(np.fmin(candidate, cap), own)
-    if noise > 0.0:
+    if noisy:
         limbs = solved[2:]
         solved[2:] = np.fmax(limbs - NOISE_MARGIN * noise, NOISE_FLOOR * limbs)
     return solved

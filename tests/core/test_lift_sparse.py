@@ -385,3 +385,15 @@ def test_the_drawings_noise_is_rounded_so_that_small_edits_leave_the_lengths():
     assert noise > 0
     assert np.log2(noise) * NOISE_STEPS == pytest.approx(round(np.log2(noise) * NOISE_STEPS))
     assert drawing_noise(exact + 1.02 * jitter) == noise
+
+
+def test_a_single_noisy_key_keeps_the_proportions_lengths():
+    """With one key the proportions give the lengths and no longest of several drawings
+    overshoots: the noise's margin is not applied (it would flatten every limb drawn a little
+    short of the proportions, as a hand's single drawing is)."""
+    row = np.array([[28.8, 86.3, 34.6, 66.4, 38.2, 66.2, 123.6, -123.6, 122.9, -122.9]])
+    exact = lengths_from_longest(row[0], "adult", row)
+    assert exact[2] > 38.2  # the upper arms lengthened by the proportions: depth
+    assert np.array_equal(lengths_from_longest(row[0], "adult", row, noise=4.0), exact)
+    two = np.concatenate([row, row])
+    assert np.all(lengths_from_longest(row[0], "adult", two, noise=4.0)[2:] < exact[2:])
