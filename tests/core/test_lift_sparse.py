@@ -7,8 +7,18 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from stickanimator.core import lift
 from stickanimator.core.animation import Evaluator
-from stickanimator.core.lift import automatic_signs, measure, readings
+from stickanimator.core.lift import (
+    NOISE_FLOOR,
+    NOISE_MARGIN,
+    NOISE_STEPS,
+    automatic_signs,
+    drawing_noise,
+    lengths_from_longest,
+    measure,
+    readings,
+)
 from stickanimator.core.pose import PART_INDEX, PART_NAMES
 from stickanimator.core.pose_prior import DATA_FILE, PosePrior, load_prior
 from stickanimator.io.stickfile import read_project
@@ -289,3 +299,101 @@ def test_a_trunk_drawn_short_takes_the_mocaps_share_of_its_foreshortening():
     trunk, drawn = ev.true_lengths[1], m.lengths[1, 1]
     z = ev.stick3d[10, 0, :, 2]
     assert abs(z[1] - z[4]) == pytest.approx(scale[1] * np.sqrt(trunk**2 - drawn**2), rel=1e-6)
+
+
+def _jittered(keys, sigma: float, seed: int = 0):
+    """The keys with their limb points (after each limb's first) jittered by `sigma`, as a
+    hand draws (the benchmark's `--noise`)."""
+    rng = np.random.default_rng(seed)
+    out = {}
+    for f, pose in keys.items():
+        for p in ("left_arm", "right_arm", "left_leg", "right_leg"):
+            for k in range(1, 5):
+                pose = pose.with_point(p, k, pose.part(p)[k] + rng.normal(0.0, sigma, 2))
+        out[f] = pose
+    return out
+
+
+def test_drawing_noise_is_nil_on_traced_limbs_and_reads_a_hands_jitter():
+    """A two-bone limb traced and resampled has its middle point on the line through its
+    first or last segment, wherever the elbow lies (before point 1, between, past point 3)."""
+    splits = ((10.0, 80.0), (30.0, 60.0), (45.0, 45.0), (60.0, 30.0), (80.0, 10.0))
+    keys = {
+        12 * i: _traced_arm(figure(), up, lo, bend)
+        for i, ((up, lo), bend) in enumerate(
+            zip(splits, (40.0, 90.0, 130.0, 60.0, None), strict=True)
+        )
+    }
+    parts = np.stack([keys[f].parts for f in sorted(keys)])
+    assert drawing_noise(parts) == pytest.approx(0.0, abs=1e-9)
+    noisy = _jittered(keys, 1.5)
+    parts = np.stack([noisy[f].parts for f in sorted(noisy)])
+    assert 0.5 * 1.5 < drawing_noise(parts) < 1.5 * 1.5
+
+
+def test_with_drawing_noise_a_limb_reaches_its_longest_drawing_in_one_key(monkeypatch):
+    """Each limb's upper bone drawn longest in one key and its lower in another: exact
+    strokes add the two (each bone at least its longest drawing), noisy ones take the limb's
+    longest drawing in one key, less NOISE_MARGIN times the noise (at most down to
+    NOISE_FLOOR); the torso's lengths do not move."""
+    rows = np.array(
+        [
+            [20.0, 60.0, 42.0, 48.0, 42.0, 48.0, 55.0, 50.0, 55.0, 50.0],
+            [20.0, 60.0, 40.0, 52.0, 40.0, 52.0, 52.0, 54.0, 52.0, 54.0],
+        ]
+    )
+    longest = rows.max(axis=0)
+    exact = lengths_from_longest(longest, "adult", rows)
+    assert exact[2:6] == pytest.approx([42.0, 52.0] * 2)
+    monkeypatch.setattr(lift, "NOISE_MARGIN", 0.0)
+    reach = lengths_from_longest(longest, "adult", rows, noise=1.0)
+    assert reach[2] + reach[3] == pytest.approx(92.0)  # 40 + 52, not 42 + 52
+    assert reach[6] + reach[7] == pytest.approx(106.0)
+    monkeypatch.undo()
+    noisy = lengths_from_longest(longest, "adult", rows, noise=1.0)
+    assert np.array_equal(noisy[:2], exact[:2])
+    assert noisy[2:] == pytest.approx(reach[2:] - NOISE_MARGIN, rel=1e-12)
+    rough = lengths_from_longest(longest, "adult", rows, noise=100.0)
+    assert rough[2:] == pytest.approx(NOISE_FLOOR * reach[2:], rel=1e-12)
+
+
+def test_a_limb_drawn_at_full_length_by_a_shaky_hand_has_little_depth():
+    """The arm of 40 + 50 drawn unforeshortened in every key, bent or straight, its points
+    jittered by 1 % of its length: the elbow's place, and so each bone's drawn length, is off
+    by several times that, and |dz| is so steep near l = L that the longest drawing taken as
+    the length gave the arm a mean depth of 14 % of its length (46 % at most). With the
+    drawing's noise read from the strokes it has a third of that."""
+    bends = (30.0, 60.0, 90.0, 120.0, None, 45.0, 100.0, None)
+    keys = {12 * i: _traced_arm(figure(), 40.0, 50.0, b) for i, b in enumerate(bends)}
+    noisy = _jittered(keys, 0.9)
+    ev = Evaluator(noisy, 12 * len(bends))
+    arm = ev.stick3d[sorted(noisy), PART_INDEX["left_arm"]]
+    depth = np.abs(arm[..., 2] - arm[:, :1, 2])
+    assert depth.mean() < 0.07 * 90  # measured 0.055 (0.14 with the longest drawings)
+    assert depth.max() < 0.25 * 90  # 0.19 (0.46)
+
+
+def test_the_drawings_noise_is_rounded_so_that_small_edits_leave_the_lengths():
+    """Moving points a little (here: the whole jitter 2 % larger) leaves the noise, and so
+    every limb's length, as it was (NOISE_STEPS a doubling): a changed length re-lifts every
+    frame of the animation."""
+    rng = np.random.default_rng(3)
+    exact = np.stack([figure(*rng.uniform((-170, 180, 60), (0, 350, 90))).parts for _ in range(10)])
+    jitter = np.zeros_like(exact)
+    jitter[:, 1:, 1:] = rng.normal(0.0, 1.0, jitter[:, 1:, 1:].shape)
+    noise = drawing_noise(exact + jitter)
+    assert noise > 0
+    assert np.log2(noise) * NOISE_STEPS == pytest.approx(round(np.log2(noise) * NOISE_STEPS))
+    assert drawing_noise(exact + 1.02 * jitter) == noise
+
+
+def test_a_single_noisy_key_keeps_the_proportions_lengths():
+    """With one key the proportions give the lengths and no longest of several drawings
+    overshoots: the noise's margin is not applied (it would flatten every limb drawn a little
+    short of the proportions, as a hand's single drawing is)."""
+    row = np.array([[28.8, 86.3, 34.6, 66.4, 38.2, 66.2, 123.6, -123.6, 122.9, -122.9]])
+    exact = lengths_from_longest(row[0], "adult", row)
+    assert exact[2] > 38.2  # the upper arms lengthened by the proportions: depth
+    assert np.array_equal(lengths_from_longest(row[0], "adult", row, noise=4.0), exact)
+    two = np.concatenate([row, row])
+    assert np.all(lengths_from_longest(row[0], "adult", two, noise=4.0)[2:] < exact[2:])
