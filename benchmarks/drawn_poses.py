@@ -143,20 +143,28 @@ def mirrored(strokes: list[Stroke]) -> list[Stroke]:
     return [[(-x, y) for x, y in s] for s in strokes]
 
 
-def poses() -> Iterator[tuple[str, list[Stroke], float]]:
-    """(name, strokes, the facing meant, in degrees) for every pose, both profiles."""
-    for name, strokes in PROFILE_RIGHT.items():
+def poses(module=None) -> Iterator[tuple[str, list[Stroke], float]]:
+    """(name, strokes, the facing meant, in degrees) for every pose of a drawing set (this
+    module's, or another `module` with the same tables), both profiles."""
+    profile_right, front = (
+        (PROFILE_RIGHT, FRONT) if module is None else (module.PROFILE_RIGHT, module.FRONT)
+    )
+    for name, strokes in profile_right.items():
         yield f"profile right: {name}", strokes, 90.0
         yield f"profile left: {name}", mirrored(strokes), -90.0
-    for name, strokes in FRONT.items():
+    for name, strokes in front.items():
         yield f"front: {name}", strokes, 0.0
 
 
-def sequences() -> Iterator[tuple[str, list[list[Stroke]], float]]:
-    """(name, each key's strokes, the facing meant) for every sequence, both profiles."""
-    for name, names in SEQUENCES.items():
-        keys = [PROFILE_RIGHT[n] for n in names]
+def sequences(module=None) -> Iterator[tuple[str, list[list[Stroke]], float]]:
+    """(name, each key's strokes, the facing meant) for every sequence of a drawing set (as
+    for `poses`), both profiles."""
+    m = module
+    profile_right = PROFILE_RIGHT if m is None else m.PROFILE_RIGHT
+    front = FRONT if m is None else m.FRONT
+    for name, names in (SEQUENCES if m is None else m.SEQUENCES).items():
+        keys = [profile_right[n] for n in names]
         yield f"profile right: {name}", keys, 90.0
         yield f"profile left: {name}", [mirrored(k) for k in keys], -90.0
-    for name, names in FRONT_SEQUENCES.items():
-        yield f"front: {name}", [FRONT[n] for n in names], 0.0
+    for name, names in (FRONT_SEQUENCES if m is None else m.FRONT_SEQUENCES).items():
+        yield f"front: {name}", [front[n] for n in names], 0.0

@@ -11,9 +11,7 @@ Facing left is the mirror image of facing right.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-
-from benchmarks.drawn_poses import Stroke, mirrored
+from benchmarks.drawn_poses import Stroke
 
 _TORSO: Stroke = [(0, 95), (0, -45)]
 
@@ -151,22 +149,3 @@ FRONT_SEQUENCES: dict[str, list[str]] = {
     "dance": ["shrug", "dance, knee raised", "hands up"],
     "run toward us, sit": ["run toward the viewer", "standing, arms down", "sitting, facing us"],
 }
-
-
-def poses() -> Iterator[tuple[str, list[Stroke], float]]:
-    """(name, strokes, the facing meant, in degrees) for every pose, both profiles."""
-    for name, strokes in PROFILE_RIGHT.items():
-        yield f"profile right: {name}", strokes, 90.0
-        yield f"profile left: {name}", mirrored(strokes), -90.0
-    for name, strokes in FRONT.items():
-        yield f"front: {name}", strokes, 0.0
-
-
-def sequences() -> Iterator[tuple[str, list[list[Stroke]], float]]:
-    """(name, each key's strokes, the facing meant) for every sequence, both profiles."""
-    for name, names in SEQUENCES.items():
-        keys = [PROFILE_RIGHT[n] for n in names]
-        yield f"profile right: {name}", keys, 90.0
-        yield f"profile left: {name}", [mirrored(k) for k in keys], -90.0
-    for name, names in FRONT_SEQUENCES.items():
-        yield f"front: {name}", [FRONT[n] for n in names], 0.0

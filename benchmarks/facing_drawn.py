@@ -50,8 +50,9 @@ def right(yaw: float, meant: float) -> bool:
 def main() -> None:
     p = argparse.ArgumentParser()
     p.add_argument("--tuning", action="store_true", help="the tuning drawings instead")
-    source = drawn_poses_tuning if p.parse_args().tuning else drawn_poses
-    poses, sequences = source.poses, source.sequences
+    source = drawn_poses_tuning if p.parse_args().tuning else None
+    poses = lambda: drawn_poses.poses(source)  # noqa: E731
+    sequences = lambda: drawn_poses.sequences(source)  # noqa: E731
     print("| pose (one key) | meant | guessed | right |")
     print("|---|---|---|---|")
     single = {"profile": [], "front": []}

@@ -292,27 +292,8 @@ def _reading(
         back = np.where(set_, np.abs(wrap_degrees(np.where(set_, own, 0.0))) > 90.0, back)
         carried = _carried(own, breaks, decisive | profile, run)
         back = np.where(np.isfinite(carried), np.abs(carried) > 90.0, back)
-    if turns_only:
-        empty = np.zeros(0, bool)
-        return Reading(
-            side,
-            in_plane,
-            spread,
-            evidence,
-            decisive,
-            profile,
-            breaks,
-            back,
-            empty,
-            empty,
-            carried,
-            swing,
-        )
-    said_run = np.bincount(run[inner], (evidence != 0.0)[inner], minlength=k + 1)[run] > 0
-    said = np.where(breaks, evidence != 0.0, said_run)
-    count = np.bincount(run[inner], minlength=k + 1)[run]
-    held = _held(breaks, flat, side, run, pooled / np.maximum(count, 1), inner)
-    return Reading(
+    empty = np.zeros(0, bool)
+    reading = Reading(
         side,
         in_plane,
         spread,
@@ -321,11 +302,18 @@ def _reading(
         profile,
         breaks,
         back,
-        said,
-        held,
+        empty,
+        empty,
         carried,
         swing,
     )
+    if turns_only:
+        return reading
+    said_run = np.bincount(run[inner], (evidence != 0.0)[inner], minlength=k + 1)[run] > 0
+    said = np.where(breaks, evidence != 0.0, said_run)
+    count = np.bincount(run[inner], minlength=k + 1)[run]
+    held = _held(breaks, flat, side, run, pooled / np.maximum(count, 1), inner)
+    return reading._replace(said=said, held=held)
 
 
 #: A stride seen from the side (`_swinging`): keys in a row whose bends all point the same way
