@@ -290,7 +290,7 @@ def _reading(
     carried = np.full(k, np.nan)
     if set_.any():
         back = np.where(set_, np.abs(wrap_degrees(np.where(set_, own, 0.0))) > 90.0, back)
-        carried = _carried(own, breaks, decisive | profile, run)
+        carried = _carried(own, breaks, decisive | profile)
         back = np.where(np.isfinite(carried), np.abs(carried) > 90.0, back)
     empty = np.zeros(0, bool)
     reading = Reading(
@@ -362,12 +362,10 @@ def _swinging(side: np.ndarray, spread: np.ndarray) -> np.ndarray:
 SIDEWAYS_SET = 45.0
 
 
-def _carried(
-    own: np.ndarray, breaks: np.ndarray, own_say: np.ndarray, run: np.ndarray
-) -> np.ndarray:
+def _carried(own: np.ndarray, breaks: np.ndarray, own_say: np.ndarray) -> np.ndarray:
     """(K,) the yaw each key takes from a key the user turned sideways (`own` (K,), the user's
-    yaw, NaN where not set) that bounds its run of keys (`run` (K,), numbered from each break,
-    `breaks` (K,)), the one before it first; NaN where none does or the key says something of
+    yaw, NaN where not set) that bounds its run of keys (the keys between two `breaks` (K,)),
+    the one before it first; NaN where none does or the key says something of
     its own (`own_say` (K,): it is seen in profile, or both its pairs are spread across the
     body the same way). Turned sideways, a figure's limbs lie on screen by their reach forward
     and back, which changes with every stride, so their order says nothing of front or back:
