@@ -144,14 +144,6 @@ def _full_lengths(drawn: np.ndarray) -> np.ndarray:
     return np.fmax(full[[0, 0, 2, 2]], full[[1, 1, 3, 3]])
 
 
-def _limb_lengths(limbs: np.ndarray) -> np.ndarray:
-    """(4,) each limb's full length as drawn over the keys (`_full_lengths`), from limbs
-    (K, 4, 5, 2)."""
-    limbs = np.asarray(limbs, dtype=float)
-    drawn = np.linalg.norm(np.diff(limbs, axis=2), axis=-1).sum(axis=-1)  # (K, 4)
-    return _full_lengths(drawn)
-
-
 def _finite(a: np.ndarray) -> np.ndarray:
     return np.where(np.isfinite(a), a, 0.0)
 
