@@ -275,7 +275,7 @@ class Evaluator:
         ka = self.key_arrays
         a = max(int(np.searchsorted(ka.frames, lo, side="right")) - 2, 0)
         b = int(np.searchsorted(ka.frames, hi - 1, side="left")) + 2
-        return ka.rows(a, b + 1)
+        return ka.take(slice(a, b + 1))
 
     # -- evaluation --------------------------------------------------------------------------
     @property

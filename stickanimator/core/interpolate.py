@@ -12,7 +12,7 @@ StickAnimator's approximating curve, kept for comparison.
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -97,19 +97,19 @@ class KeyArrays:
             np.array([np.nan if p.facing is None else p.facing for p in poses]),
         )
 
-    def rows(self, start: int, stop: int) -> KeyArrays:
-        """The keys start..stop-1 (in frame order) as arrays: views, not copies."""
-        span = slice(start, stop)
+    def take(self, index: slice | np.ndarray) -> KeyArrays:
+        """The keys at `index` (a slice: views, not copies; or an array of key numbers, in
+        the order given)."""
         return KeyArrays(
-            self.frames[span],
-            self.parts[span],
-            self.drawn[span],
-            self.head_center[span],
-            self.head_radius[span],
-            self.eyes[span],
-            self.depth[span],
-            None if self.easing is None else self.easing[span],
-            None if self.facing is None else self.facing[span],
+            self.frames[index],
+            self.parts[index],
+            self.drawn[index],
+            self.head_center[index],
+            self.head_radius[index],
+            self.eyes[index],
+            self.depth[index],
+            None if self.easing is None else self.easing[index],
+            None if self.facing is None else self.facing[index],
         )
 
     def replaced(self, keys: Mapping[int, Pose], changed: Iterable[int]) -> KeyArrays | None:
@@ -151,20 +151,8 @@ def cyclic_keys(ka: KeyArrays, start: int, end: int) -> KeyArrays | None:
         [np.full(ghosts, -period), np.zeros(len(inside), int), np.full(ghosts, period)]
     )
 
-    def take(a: np.ndarray | None) -> np.ndarray | None:
-        return None if a is None else a[order]
-
-    return KeyArrays(
-        ka.frames[order] + shift,
-        ka.parts[order],
-        ka.drawn[order],
-        ka.head_center[order],
-        ka.head_radius[order],
-        ka.eyes[order],
-        ka.depth[order],
-        take(ka.easing),
-        take(ka.facing),
-    )
+    taken = ka.take(order)
+    return replace(taken, frames=taken.frames + shift)
 
 
 # -- one-dimensional interpolators over key frames, vectorised over channels -----------------
