@@ -32,8 +32,6 @@ IMAGE_SUFFIXES = frozenset({".jpg", ".jpeg", ".png", ".bmp", ".webp", ".tif", ".
 MODEL_COMPLEXITY = 1
 MIN_DETECTION_CONFIDENCE = 0.5
 MIN_TRACKING_CONFIDENCE = 0.5
-#: MediaPipe's start-up notes to stderr are silenced over each detector's first frames.
-QUIET_FRAMES = 5
 #: Read every frame twice, as it is and mirrored, and combine the two readings
 #: (`core.tracing.combine_mirrored`; docs/video.md, "Mirror images").
 MIRROR = True
@@ -67,28 +65,11 @@ def _mediapipe() -> Any:
 
 @contextmanager
 def _native_stderr_quiet() -> Iterator[None]:
-    """MediaPipe's C++ start-up notes go straight to file descriptor 2 (before its logging is
-    set up, so no setting silences them): point it at /dev/null while the graph starts."""
-    try:
-        saved = os.dup(2)
-    except OSError:
-        yield
-        return
-    try:
-        with open(os.devnull, "wb") as null:
-            os.dup2(null.fileno(), 2)
-        yield
-    finally:
-        os.dup2(saved, 2)
-        os.close(saved)
-
-
-@contextmanager
-def _detecting_quietly() -> Iterator[None]:
-    """MediaPipe's C++ notes come from its own threads at any time while a detector lives
-    (a photo's detector may note its start after its one frame): point file descriptor 2 at
-    /dev/null for the whole detection, and Python's `sys.stderr`, where it writes to that
-    descriptor, at the real stderr meanwhile, so progress and messages still show."""
+    """MediaPipe's C++ notes go straight to file descriptor 2 (before its logging is set up,
+    so no setting silences them), from its own threads, at any time while a detector lives (a
+    photo's detector may note its start after its one frame): point the descriptor at
+    /dev/null, and Python's `sys.stderr`, where it writes to that descriptor, at the real
+    stderr meanwhile, so progress and messages still show."""
     try:
         python_on_fd2 = sys.stderr is not None and sys.stderr.fileno() == 2
         saved = os.dup(2)
@@ -123,8 +104,9 @@ class PoseDetector:
 
     def __init__(self, video: bool = True) -> None:
         mp = _mediapipe()
-        self._started = 0  # frames processed, up to QUIET_FRAMES
-        with _native_stderr_quiet():
+        self._quiet = ExitStack()  # stderr's descriptor silenced for the detector's life
+        self._quiet.enter_context(_native_stderr_quiet())
+        try:
             self._pose = mp.solutions.pose.Pose(
                 static_image_mode=not video,
                 model_complexity=MODEL_COMPLEXITY,
@@ -133,6 +115,9 @@ class PoseDetector:
                 min_detection_confidence=MIN_DETECTION_CONFIDENCE,
                 min_tracking_confidence=MIN_TRACKING_CONFIDENCE,
             )
+        except BaseException:
+            self._quiet.close()
+            raise
 
     def detect(
         self, rgb: np.ndarray
@@ -142,12 +127,7 @@ class PoseDetector:
         midpoint and away from the camera, times the width), or None when no person is in
         the frame."""
         rgb = np.ascontiguousarray(rgb[..., :3], dtype=np.uint8)
-        if self._started >= QUIET_FRAMES:
-            result = self._pose.process(rgb)
-        else:  # the graph starts on the first frames (two graphs: one may note it late)
-            with _native_stderr_quiet():
-                result = self._pose.process(rgb)
-            self._started += 1
+        result = self._pose.process(rgb)
         if result.pose_landmarks is None:
             return None
         h, w = rgb.shape[:2]
@@ -162,7 +142,10 @@ class PoseDetector:
         return image, world, visibility, depth
 
     def close(self) -> None:
-        self._pose.close()
+        try:
+            self._pose.close()
+        finally:
+            self._quiet.close()
 
     def __enter__(self) -> PoseDetector:
         return self
@@ -265,7 +248,7 @@ def readings_of_frames(
         [] for _ in range(n)
     ]
     size = (0, 0)
-    with _detecting_quietly(), ExitStack() as stack:
+    with ExitStack() as stack:
         detectors = [stack.enter_context(detector(video)) for _ in range(n)]
         for i, rgb in enumerate(frames):
             if keep is not None and not keep(i):
