@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .facing import turned_signs
+from .facing import side_votes, turned_signs
 from .pose import N_SEGMENTS
 from .pose_prior import (
     SHARES,
@@ -378,9 +378,7 @@ def facing_at_keys(key_parts: np.ndarray) -> np.ndarray:
     side their left limb lies on (its points after the root, on average), and the figure
     turns its back only when the votes say so, so one crossed pair (folded arms, crossed legs)
     next to an uncrossed one does not turn it round. Undrawn limbs do not vote."""
-    x = np.asarray(key_parts, dtype=float)[:, 1:, 1:, 0].mean(axis=-1)  # (K, 4 limbs)
-    votes = np.nan_to_num(np.sign(x[:, [0, 2]] - x[:, [1, 3]])).sum(axis=-1)
-    return np.where(votes < 0, -1, 1).astype(np.int8)
+    return np.where(side_votes(key_parts) < 0, -1, 1).astype(np.int8)
 
 
 def rule_signs(
