@@ -119,7 +119,9 @@ def features(limbs: np.ndarray) -> Features:
     rel = limbs[:, :, 1:-1] - root[:, :, None]  # (K, 4, 3, 2)
     off = np.abs(rel[..., 0] * chord[..., None, 1] - rel[..., 1] * chord[..., None, 0])
     off[np.isnan(off)] = -1.0
-    a = np.take_along_axis(rel, off.argmax(axis=-1)[..., None, None], axis=2)[:, :, 0]
+    # the inner point farthest from the chord (np.take_along_axis costs an edit 50 us here)
+    k, n = off.shape[:2]
+    a = rel[np.arange(k)[:, None], np.arange(n)[None, :], off.argmax(axis=-1)]
     b = chord - a
     cross = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
     reach = rel[..., 0].sum(axis=-1) + chord[..., 0]
@@ -675,7 +677,7 @@ class FacingTrack:
             old is None
             or self._feat_frames is None
             or len(self._feat_frames) != len(frames)
-            or not np.array_equal(self._feat_frames, frames)
+            or (self._feat_frames is not frames and not np.array_equal(self._feat_frames, frames))
         ):
             self._feats = features(np.asarray(ka.parts, dtype=float)[:, 1:])
         elif stale:

@@ -116,7 +116,7 @@ class KeyArrays:
         """These arrays with the keys at `changed` frames re-read from `keys` (an edit of
         existing keys: a copy of each array with those rows replaced, instead of stacking
         every key again); None when `keys` has other frames than these arrays."""
-        if len(keys) != len(self.frames) or any(int(f) not in keys for f in self.frames):
+        if len(keys) != len(self.frames) or keys.keys() != set(self.frames.tolist()):
             return None
         rows = np.searchsorted(self.frames, sorted({int(f) for f in changed}))
         if np.any(rows >= len(self.frames)):
@@ -129,6 +129,9 @@ class KeyArrays:
             old, new = getattr(self, name), getattr(fresh, name)
             if old is None or new is None:  # arrays made without easing or facing
                 return None
+            if name == "frames":  # the same frames (checked above): shared, so that what
+                out[name] = old  # is cached per key frames (the facing's features) stays
+                continue
             merged = old.copy()
             merged[rows] = new
             out[name] = merged

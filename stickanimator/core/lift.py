@@ -222,6 +222,17 @@ NOISE_FLOOR = 0.5
 NOISE_STEPS = 4
 
 
+def _median(values: np.ndarray) -> float:
+    """np.median of a 1-D array without NaN, to the bit, at a fraction of its cost on the few
+    values an edit asks about (np.median's partition and mean are most of an edit's length
+    solve)."""
+    ordered = np.sort(values)
+    mid = len(ordered) // 2
+    if len(ordered) % 2:
+        return float(ordered[mid])
+    return float((ordered[mid - 1] + ordered[mid]) / 2.0)
+
+
 def drawing_noise(key_parts: np.ndarray) -> float:
     """How far the keys' limb strokes (K, 5, 5, 2) stray from two straight bones, in canvas
     units: the median over the keys' drawn limbs of the middle point's distance from the nearer
@@ -242,7 +253,7 @@ def drawing_noise(key_parts: np.ndarray) -> float:
     with np.errstate(invalid="ignore", divide="ignore"):
         stray = np.fmin(off_line(0, 1), off_line(3, 4))
     stray = stray[np.isfinite(stray)]
-    noise = float(np.median(stray)) if stray.size else 0.0
+    noise = _median(stray) if stray.size else 0.0
     if noise <= 0.0:
         return 0.0
     # on a grid of NOISE_STEPS a doubling: the estimate is no surer than that, and an edit
@@ -335,7 +346,7 @@ def lengths_from_longest(
         steady[3::2] = limb_steady | steady_of(lo)
         scale_votes = both / ratios
         scale_votes = scale_votes[np.isfinite(scale_votes) & (scale_votes > 0)]
-        scale = float(np.median(scale_votes)) if scale_votes.size else 1.0
+        scale = _median(scale_votes) if scale_votes.size else 1.0
         candidate = np.fmax(scale * ratios, both)
         cap = np.where(steady, own, own * (1.0 + 1.0 / views**2))
         solved = np.fmax(np.fmin(candidate, cap), own)

@@ -282,20 +282,38 @@ def _probability(*masses: np.ndarray) -> np.ndarray:
     return out
 
 
+def _cell_probabilities(prior: PosePrior) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """P(toward) of every cell, worked out once per prior (an edit looks a key's cells up in
+    them): torso (2, sectors, bands), upper (2, sectors, bands, bend sectors), lower
+    (2, bend sectors, bands, 2). Each is `_probability` of the cell and the cells it falls
+    back to, element by element, so a lookup gives exactly what the cell's own sum would."""
+    cached = prior.__dict__.get("_cell_probabilities")
+    if cached is None:
+        torso_c, upper_c, upper_cc, lower_c = prior.coarse()
+        cached = (
+            _probability(prior.torso, torso_c[:, :, None]),
+            _probability(prior.upper, upper_c[:, :, None], upper_cc[:, :, None, None]),
+            _probability(prior.lower, lower_c[:, :, None]),
+        )
+        object.__setattr__(prior, "_cell_probabilities", cached)
+    return cached
+
+
+#: Which table (arms 0, legs 1) each limb (left arm, right arm, left leg, right leg) reads.
+_LIMB_KIND = np.array([0, 0, 1, 1])[None, :]
+
+
 def probabilities(prior: PosePrior, c: Cells) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Canonical P(toward): torso (K, 2); upper (K, 4); lower (K, 4, 2) given the upper
     bone away or toward. NaN where the prior has too little data."""
-    torso_c, upper_c, upper_cc, lower_c = prior.coarse()
+    torso_p, upper_p, lower_p = _cell_probabilities(prior)
     tb = np.arange(2)[None, :]
-    torso = _probability(prior.torso[tb, c.torso_sector, c.torso_band], torso_c[tb, c.torso_sector])
-    kind = np.array([0, 0, 1, 1])[None, :]
-    upper = _probability(
-        prior.upper[kind, c.up_sector, c.up_band, c.lo_sector],
-        upper_c[kind, c.up_sector, c.lo_sector],
-        upper_cc[kind, c.up_sector],
+    kind = _LIMB_KIND
+    return (
+        torso_p[tb, c.torso_sector, c.torso_band],
+        upper_p[kind, c.up_sector, c.up_band, c.lo_sector],
+        lower_p[kind, c.lo_sector, c.lo_band],
     )
-    lower = _probability(prior.lower[kind, c.lo_sector, c.lo_band], lower_c[kind, c.lo_sector])
-    return torso, upper, lower
 
 
 def choose(p: np.ndarray, default: np.ndarray) -> np.ndarray:
@@ -360,5 +378,5 @@ def straight_costs(prior: PosePrior, c: Cells) -> np.ndarray:
             ]
         )
         object.__setattr__(prior, "_straight_means", means)
-    kind = np.array([0, 0, 1, 1])[None, :]
+    kind = _LIMB_KIND
     return means[:, kind, c.up_sector, c.up_band]
