@@ -2,8 +2,8 @@
 
 `Evaluator` computes all frames once, vectorised, and after an edit re-evaluates only the frames
 the changed keys can influence (PCHIP is local: a key moves the curve from two keys before it to
-two keys after it); only the limb that changed when the edit touched one limb (unless it moved
-the limb to the other side, turning the figure round: see lift.facing_at_keys), and only the
+two keys after it); only the limb that changed when the edit touched one limb (unless it
+turned the key, its facing or its turn round: `facing.FacingTrack.moved`), and only the
 torso and head (carrying the limbs along rigidly) when it touched the torso. The true bone
 lengths for lifting depend on every frame; they are kept as per-block maxima so a local edit
 updates them without a pass over the whole animation, and when one changes only the bones it
@@ -31,7 +31,6 @@ from .lift import (
     Measure,
     bone_signs_at_keys,
     drawing_noise,
-    facing_at_keys,
     lengths_from_longest,
     lift_parts,
     limb_depths,
@@ -53,7 +52,9 @@ def edit_kind(
 ) -> int | None:
     """What an edit of existing keys at `changed` touched, when it allows a fast path:
     a limb's index when only that limb's points moved, 0 when only the torso moved in
-    `spline` mode (limbs then move only with their torso joint, rigidly), else None."""
+    `spline` mode (limbs then move only with their torso joint, rigidly), else None. (An edit
+    that turns its key, e.g. a limb moved to the other side turning the figure round, which
+    flips every bone's guess, is sent off the fast paths before: `FacingTrack.moved`.)"""
     found: set[int] = set()
     for f in changed:
         a, b = old.get(f), new.get(f)
@@ -75,10 +76,6 @@ def edit_kind(
                     b.parts[i] - a.parts[i], move[attach], rtol=0, atol=1e-9
                 ):
                     diff[i] = False
-        if diff[1:].any():
-            before, after = facing_at_keys(np.stack([a.parts, b.parts]))
-            if before != after:
-                return None  # a limb turned the figure round: every bone's guess flips
         found.update(np.nonzero(diff)[0].tolist())
         if not np.array_equal(a.head_center, b.head_center) and found != {0}:
             return None

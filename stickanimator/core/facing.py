@@ -600,6 +600,8 @@ def turned_signs(signs: np.ndarray, yaw: np.ndarray) -> np.ndarray:
     # how far the key is turned from facing the viewer or away (0..90 degrees), counted
     # from TURNED_FROM: a three-quarter key keeps its guesses as they are
     off_axis = np.degrees(np.arccos(np.clip(np.abs(np.cos(a)), 0.0, 1.0)))
+    if not (off_axis > TURNED_FROM).any():  # the usual case: every key keeps its guesses
+        return np.array(signs, dtype=float)
     turned = np.radians(np.clip((off_axis - TURNED_FROM) / (90.0 - TURNED_FROM), 0.0, 1.0) * 90.0)
     cos, sin = np.cos(turned), np.sin(turned) * np.sign(np.sin(a))
     # exact at the common facings (sin 180 degrees is 1e-16 in floating point)

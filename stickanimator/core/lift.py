@@ -315,35 +315,33 @@ def lengths_from_longest(
     with np.errstate(all="ignore"):
         up, lo, chord = limb_rows(rows)
         total = np.where(np.isnan(chord), up + lo, chord)  # (K, 4) each limb's drawn reach
+        # every column asked about below, reduced over the keys at once: the limbs' upper,
+        # lower, chord and reach (4 each), then the neck and the trunk
+        drawn = np.concatenate([up, lo, chord, total, rows[:, :2]], axis=1)  # (K, 18)
+        top = np.fmax.reduce(drawn, axis=0)
+        near = (1.0 - STEADY_SPREAD) * top
+        at_top = (drawn >= near).sum(axis=0) >= 2  # drawn at its longest in two keys
+        # drawn the same (within STEADY_SPREAD) in two or more keys
+        alike = (np.isfinite(drawn).sum(axis=0) >= 2) & (np.fmin.reduce(drawn, axis=0) >= near)
         # each limb's own bounds, and the pair's (left and right are the same person)
-        longest = np.fmax.reduce(np.concatenate([up, lo, chord, total], axis=1), axis=0)
+        longest = top[:16]
         paired = np.fmax(longest[_LEFT], longest[_RIGHT])
         own = np.empty(N_BONES)
-        own[:2] = np.fmax.reduce(rows[:, :2], axis=0)
+        own[:2] = top[16:]
         both = own.copy()
         noisy = noise > 0.0 and views > 1  # one key: the proportions give the lengths
         own[2::2], own[3::2] = _limb_bounds(longest.reshape(4, 4), share, noisy)
         both[2::2], both[3::2] = _limb_bounds(paired.reshape(4, 4), share, noisy)
         # a bone's own length where two of its keys draw it (or its limb, straight or bent)
         # at its longest (within STEADY_SPREAD), the pair's otherwise
-        near = (1.0 - STEADY_SPREAD) * longest.reshape(4, 4)
-        twice = [(v >= near[i]).sum(axis=0) >= 2 for i, v in ((0, up), (1, lo), (3, total))]
         sure = np.zeros(N_BONES, dtype=bool)
-        sure[2::2], sure[3::2] = twice[0] | twice[2], twice[1] | twice[2]
+        sure[2::2], sure[3::2] = at_top[0:4] | at_top[12:16], at_top[4:8] | at_top[12:16]
         own = np.where(sure & np.isfinite(own), own, both)
-
         # drawn the same in two or more keys: taken at that length
-        def steady_of(v: np.ndarray) -> np.ndarray:
-            seen = np.isfinite(v).sum(axis=0)
-            return (seen >= 2) & (
-                np.fmin.reduce(v, axis=0) >= (1.0 - STEADY_SPREAD) * np.fmax.reduce(v, axis=0)
-            )
-
         steady = np.empty(N_BONES, dtype=bool)
-        steady[:2] = steady_of(rows[:, :2])
-        limb_steady = steady_of(total)
-        steady[2::2] = limb_steady | steady_of(up)
-        steady[3::2] = limb_steady | steady_of(lo)
+        steady[:2] = alike[16:]
+        steady[2::2] = alike[12:16] | alike[0:4]
+        steady[3::2] = alike[12:16] | alike[4:8]
         scale_votes = both / ratios
         scale_votes = scale_votes[np.isfinite(scale_votes) & (scale_votes > 0)]
         scale = _median(scale_votes) if scale_votes.size else 1.0
