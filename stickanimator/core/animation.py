@@ -448,9 +448,9 @@ class Evaluator:
         m = self._measure
         at = np.clip(ka.frames, 0, self._frame_count - 1)
         every = self.key_arrays
-        turn = self._facings.turns(every)
-        facing = np.array([turn[int(f)] for f in ka.frames], np.int8)
-        yaw = self._facings.key_yaw(every)[np.searchsorted(every.frames, ka.frames)]
+        rows = np.searchsorted(every.frames, ka.frames)
+        facing = self._facings.turns(every)[rows]
+        yaw = self._facings.key_yaw(every)[rows]
         return bone_signs_at_keys(
             ka.depth, m.split[at], m.arc[at], ka.parts, m.lengths[at], self._lengths, facing, yaw
         )

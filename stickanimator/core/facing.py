@@ -641,7 +641,8 @@ class FacingTrack:
 
     def __init__(self) -> None:
         self._frames: np.ndarray | None = None
-        self._turns: dict[int, int] | None = None
+        self._key_frames: np.ndarray | None = None  # the keys `_turns` and `_yaw` are of
+        self._turns: np.ndarray | None = None
         self._yaw: np.ndarray | None = None
         self._feats: Features | None = None
         self._feat_frames: np.ndarray | None = None
@@ -661,7 +662,8 @@ class FacingTrack:
     def copy(self) -> FacingTrack:
         other = FacingTrack()
         other._frames = None if self._frames is None else self._frames.copy()
-        other._turns = None if self._turns is None else dict(self._turns)
+        other._key_frames = self._key_frames
+        other._turns = None if self._turns is None else self._turns.copy()
         other._yaw = None if self._yaw is None else self._yaw.copy()
         if self._feats is not None:
             other._feats = Features(*(a.copy() for a in self._feats))
@@ -699,11 +701,11 @@ class FacingTrack:
         """Each key's yaw and turn, from one reading of the keys."""
         if len(ka.frames):
             yaw, back = _key_facings(ka.parts, ka.eyes, ka.facing, self.features(ka))
-            turn = np.where(back, -1, 1).tolist()
         else:
-            yaw, turn = np.zeros(0), []
+            yaw, back = np.zeros(0), np.zeros(0, bool)
         self._yaw = yaw
-        self._turns = dict(zip(np.asarray(ka.frames).tolist(), turn, strict=True))
+        self._turns = np.where(back, -1, 1).astype(np.int8)
+        self._key_frames = np.asarray(ka.frames)
 
     def key_yaw(self, ka) -> np.ndarray:
         """(K,) each key's yaw, in key order: set by the user or guessed (`key_facings`)."""
@@ -725,40 +727,40 @@ class FacingTrack:
             return float(self._frames[frame])
         return float(facing_at_frames(ka.frames, self.key_yaw(ka), np.array([frame]))[0])
 
-    def turns(self, ka) -> dict[int, int]:
-        """Each key frame -> +1 where the figure faces the viewer there, -1 where it turns its
-        back, for the depth guesses: the key's own facing where the user set one, else its
-        limbs' sides pooled over its run of keys (`turned_back`), so a key's turn can change
-        with an edit of another key of its run (`moved`)."""
+    def turns(self, ka) -> np.ndarray:
+        """(K,) int8 per key, in key order: +1 where the figure faces the viewer there, -1
+        where it turns its back, for the depth guesses: the key's own facing where the user
+        set one, else its limbs' sides pooled over its run of keys (`turned_back`), so a
+        key's turn can change with an edit of another key of its run (`moved`)."""
         if self._turns is None:
             self._read(ka)
         assert self._turns is not None
         return self._turns
 
-    def known(self) -> tuple[dict[int, int], dict[int, float]] | None:
-        """Each key frame's turn and yaw if they were asked for since the keys last changed
-        (what the keys were lifted with), else None."""
-        if self._turns is None or self._yaw is None:
+    def known(self) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """The key frames with each one's turn and yaw, if they were asked for since the keys
+        last changed (what the keys were lifted with), else None."""
+        if self._turns is None or self._yaw is None or self._key_frames is None:
             return None
-        return self._turns, dict(zip(self._turns, self._yaw.tolist(), strict=True))
+        return self._key_frames, self._turns, self._yaw
 
     def moved(
-        self, old: tuple[dict[int, int], dict[int, float]] | None, ka, changed: list[int]
+        self, old: tuple[np.ndarray, np.ndarray, np.ndarray] | None, ka, changed: list[int]
     ) -> tuple[bool, bool]:
         """Whether the facing the depth guesses use (a key's turn, `turns`, or its yaw,
         `turned_signs`) changed with an edit of the keys at `changed`: at a key other than
-        those, and at one of those. `old` is `known` before the edit (None when nothing was
-        lifted with it)."""
+        those, and at one of those (keys added or removed do not count). `old` is `known`
+        before the edit (None when nothing was lifted with it)."""
         if old is None:
             return False, False
+        old_frames, old_turns, old_yaw = old
+        frames = np.asarray(ka.frames)
         turns, yaw = self.turns(ka), self.key_yaw(ka)
-        new = dict(zip(turns, yaw.tolist(), strict=True))
-        edited = set(changed)
-        others = own = False
-        for f, t in old[0].items():
-            if f in turns and (turns[f] != t or new[f] != old[1][f]):
-                if f in edited:
-                    own = True
-                else:
-                    others = True
-        return others, own
+        if old_frames is frames or np.array_equal(old_frames, frames):
+            at, kept = np.arange(len(frames)), np.ones(len(frames), bool)
+        else:  # keys added or removed: compare the keys there before and after
+            at = np.minimum(np.searchsorted(frames, old_frames), max(len(frames) - 1, 0))
+            kept = frames[at] == old_frames if len(frames) else np.zeros(len(old_frames), bool)
+        differs = kept & ((turns[at] != old_turns) | (yaw[at] != old_yaw))
+        edited = np.isin(old_frames, changed)
+        return bool((differs & ~edited).any()), bool((differs & edited).any())

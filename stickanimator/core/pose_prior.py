@@ -205,9 +205,9 @@ class Cells:
     zflip: np.ndarray
 
 
-def _sector(dx: np.ndarray, dy: np.ndarray) -> np.ndarray:
-    """Direction -> sector 0..7, sector 0 centred on straight down (-y)."""
-    ang = np.arctan2(dx, -dy)  # 0 straight down, counter-clockwise positive
+def _sector_of(ang: np.ndarray) -> np.ndarray:
+    """Directions' angles (arctan2(dx, -dy): 0 straight down, counter-clockwise positive;
+    modified in place) -> sector 0..N_SECTORS-1, sector 0 centred on straight down."""
     ang[np.isnan(ang)] = 0.0  # undrawn: any sector (its depth is NaN anyway)
     s = np.floor(ang * (N_SECTORS / (2 * np.pi)) + 0.5).astype(int)
     return np.mod(s, N_SECTORS)
@@ -231,26 +231,32 @@ def cells(
     rows = np.asarray(key_lengths, dtype=float)
     lengths = np.asarray(lengths, dtype=float)
     back = np.asarray(facing) < 0
-    # the torso is folded onto the screen's right (a lean to either side is the same lean)
+    k = len(parts)
+    # every direction asked about, in one arctan2 (K, 14): the torso's two bones folded onto
+    # the screen's right (a lean to either side is the same lean) and, for each limb (a right
+    # limb mirrored, and so is any limb of a figure turned round), its first segment as a
+    # sector, then its first and last segments' angles for the bend
     t = parts[:, 0]
     neck = t[:, 1] - t[:, 0]
     trunk = t[:, 4] - t[:, 1]
-    torso_sector = np.stack(
-        [_sector(np.abs(neck[:, 0]), neck[:, 1]), _sector(np.abs(trunk[:, 0]), trunk[:, 1])],
-        axis=1,
-    )
+    right = np.array([False, True, False, True])
+    mirror = np.where(right[None, :] ^ back[:, None], -1.0, 1.0)  # (K, 4)
+    limbs = parts[:, 1:]
+    first = limbs[:, :, 1] - limbs[:, :, 0]
+    last = limbs[:, :, 4] - limbs[:, :, 3]
+    across = np.empty((k, 14))
+    along = np.empty((k, 14))
+    across[:, 0], along[:, 0] = np.abs(neck[:, 0]), -neck[:, 1]
+    across[:, 1], along[:, 1] = np.abs(trunk[:, 0]), -trunk[:, 1]
+    across[:, 2:6] = across[:, 6:10] = mirror * first[..., 0]
+    along[:, 2:6], along[:, 6:10] = -first[..., 1], first[..., 1]
+    across[:, 10:14], along[:, 10:14] = mirror * last[..., 0], last[..., 1]
+    angles = np.arctan2(across, along)
+    sectors = _sector_of(angles[:, :6])
+    torso_sector, up_sector = sectors[:, :2], sectors[:, 2:]
     with np.errstate(invalid="ignore", divide="ignore"):
         torso_band = _band(rows[:, :2] / lengths[:2])
-        # limbs: a right limb is mirrored, and so is any limb of a figure turned round
-        right = np.array([False, True, False, True])
-        mirror = np.where(right[None, :] ^ back[:, None], -1.0, 1.0)  # (K, 4)
-        limbs = parts[:, 1:]
-        first = limbs[:, :, 1] - limbs[:, :, 0]
-        last = limbs[:, :, 4] - limbs[:, :, 3]
-        up_sector = _sector(mirror * first[..., 0], first[..., 1])
-        a_first = np.arctan2(mirror * first[..., 0], first[..., 1])
-        a_last = np.arctan2(mirror * last[..., 0], last[..., 1])
-        rel = np.mod(a_last - a_first + np.pi / N_SECTORS, 2 * np.pi)
+        rel = np.mod(angles[:, 10:14] - angles[:, 6:10] + np.pi / N_SECTORS, 2 * np.pi)
         rel[np.isnan(rel)] = 0.0
         lo_sector = np.mod(np.floor(rel / (2 * np.pi) * N_SECTORS).astype(int), N_SECTORS)
         up, lo = rows[:, 2::2], rows[:, 3::2]

@@ -128,7 +128,7 @@ def test_a_track_after_an_edit_recomputes_only_the_edited_keys_and_matches_a_fre
         turns, yaw = track.turns(ka), track.key_yaw(ka)
         assert sizes == [1]  # one key's features, once
         fresh = FacingTrack()
-        assert turns == fresh.turns(ka)
+        assert turns.tolist() == fresh.turns(ka).tolist()
         assert np.array_equal(yaw, fresh.key_yaw(ka))
         assert np.array_equal(yaw, key_facings(parts, ka.eyes, ka.facing))
     # keys added or removed: everything recomputed
@@ -137,11 +137,11 @@ def test_a_track_after_an_edit_recomputes_only_the_edited_keys_and_matches_a_fre
     sizes.clear()
     turns = track.turns(ka)
     assert sizes == [len(frames) - 1]
-    assert turns == FacingTrack().turns(ka)
+    assert turns.tolist() == FacingTrack().turns(ka).tolist()
     # a copy keeps its own cache
     other = track.copy()
     other.clear([int(frames[0])])
-    assert track.turns(ka) == other.turns(ka)
+    assert track.turns(ka).tolist() == other.turns(ka).tolist()
 
 
 def test_limb_edits_that_turn_keys_sideways_update_like_evaluating_everything():
