@@ -319,8 +319,9 @@ class Evaluator:
         else:
             for b in range(lo // _BLOCK, -(-hi // _BLOCK)):
                 self._block_max[b] = np.fmax.reduce(lengths[b * _BLOCK : (b + 1) * _BLOCK], axis=0)
-        at = np.clip(np.fromiter(self._keys, int, len(self._keys)), 0, self._frame_count - 1)
-        noise = drawing_noise(self.key_arrays.parts)
+        ka = self.key_arrays
+        at = np.clip(ka.frames, 0, self._frame_count - 1)
+        noise = drawing_noise(ka.parts)
         longest = np.fmax.reduce(self._block_max, axis=0)
         return lengths_from_longest(longest, self._proportions, lengths[at], noise)
 
@@ -329,7 +330,11 @@ class Evaluator:
         bones whose length changed (their depth changes in every frame)."""
         lengths = self._lengths_from_blocks(lo=lo, hi=hi)
         assert self._lengths is not None  # set by the full evaluation before any update
-        changed = ~np.isclose(lengths, self._lengths, rtol=1e-12, atol=1e-12, equal_nan=True)
+        old = self._lengths
+        # np.isclose(rtol=atol=1e-12, equal_nan=True), without its cost on ten values
+        with np.errstate(invalid="ignore"):
+            same = (np.abs(lengths - old) <= 1e-12 + 1e-12 * np.abs(old)) | (lengths == old)
+        changed = ~(same | (np.isnan(lengths) & np.isnan(old)))
         self._lengths = lengths
         return changed
 
