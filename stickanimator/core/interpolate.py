@@ -335,11 +335,6 @@ def _spline_channels(
     return have, np.concatenate([root, _short_way(ang), length], axis=1)
 
 
-def _limb_from_channels(v: np.ndarray, anchor) -> np.ndarray:
-    """Limb points (n, 5, 2) from interpolated channels (n, 10) and the torso joint (n, 2)."""
-    return points_from_rig(anchor + v[:, :2], v[:, 2:6], v[:, 6:10])
-
-
 def evaluate_limb(
     ka: KeyArrays, p: int, frames: np.ndarray, mode: str, anchor: np.ndarray
 ) -> np.ndarray:
@@ -352,7 +347,13 @@ def evaluate_limb(
     if mode != "spline":
         return interp(x, ka.parts[:, p], frames)
     _, channels = _spline_channels(ka, p, ka.parts[:, PART_INDEX["torso"]])
-    return _limb_from_channels(interp(x, channels, frames), anchor)
+    # as `evaluate` places a limb, on rows of frames: the same sums, and no strided steps
+    ch = np.ascontiguousarray(interp(x, channels, frames).T)  # (10, F)
+    anchor = np.asarray(anchor, dtype=float)
+    xy = np.empty((2, N_POINTS, len(frames)))
+    for c in (0, 1):
+        xy[c] = _cumulative(ch, c) + (anchor[:, c] + ch[c])
+    return xy.transpose(2, 1, 0)
 
 
 def evaluate_torso(ka: KeyArrays, frames: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
