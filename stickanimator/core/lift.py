@@ -75,6 +75,11 @@ class Measure:
     arc: np.ndarray
 
 
+#: A bent limb's end segments closer to parallel than this (the sine of the angle between
+#: them) do not give its elbow or knee where their lines meet.
+PARALLEL_SINE = 1e-6
+
+
 def _limb_rows(x: np.ndarray, y: np.ndarray, upper_share: np.ndarray) -> tuple[np.ndarray, ...]:
     """The limb measure on points-major rows: x, y (L, 5, F) -> arc (L, 5, F), split (L, F),
     upper and lower drawn bone lengths (L, F) each. Every step works on whole rows of frames,
@@ -107,8 +112,11 @@ def _limb_rows(x: np.ndarray, y: np.ndarray, upper_share: np.ndarray) -> tuple[n
     with np.errstate(invalid="ignore", divide="ignore"):
         a = (cx * wy - cy * wx) / det
         b = (ux * cy - uy * cx) / det
-        # the lines must meet ahead of both end segments and not far off the stroke
-        good = bent & (a >= 1.0 - 1e-9) & (b >= 1.0 - 1e-9)
+        # the lines must meet ahead of both end segments and not far off the stroke; end
+        # segments on one line (a straight stroke with its middle point dragged aside) meet
+        # nowhere, though rounding gives their a and b any value
+        crossing = np.abs(det) > PARALLEL_SINE * seg[:, 0] * seg[:, 3]
+        good = bent & crossing & (a >= 1.0 - 1e-9) & (b >= 1.0 - 1e-9)
         good &= a * seg[:, 0] + b * seg[:, 3] <= 1.5 * total
         # a is inf where the end segments are parallel; those products are not picked
         kx = np.where(good, x[:, 0] + a * ux, np.nan)

@@ -125,6 +125,38 @@ def test_the_elbow_between_two_stroke_points_is_found_where_the_bones_meet():
     assert m.lengths[0, 3] == pytest.approx(45.0, rel=1e-6)
 
 
+def test_a_straight_limb_with_its_middle_point_dragged_aside_bends_at_that_point():
+    """Dragging the middle point of a limb drawn straight leaves its first and last segments
+    on one line, which meet nowhere: the elbow is the dragged point, whatever the rounding
+    (it used to land anywhere along the line for one limb in five), and an edit of the torso,
+    which carries the limb along, lifts it as a fresh evaluation does."""
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        start = rng.uniform(-100, 100, 2)
+        angle = rng.uniform(0, 2 * np.pi)
+        along = np.array([np.cos(angle), np.sin(angle)])
+        pts = start + np.outer(np.linspace(0, 1, 5), along * rng.uniform(60, 120))
+        pts[2] += np.array([-along[1], along[0]]) * rng.uniform(8, 30)
+        m = measure(figure().with_part("left_arm", pts).parts[None])
+        assert m.lengths[0, 2] == pytest.approx(np.linalg.norm(pts[2] - pts[0]), rel=1e-9)
+        assert m.lengths[0, 3] == pytest.approx(np.linalg.norm(pts[4] - pts[2]), rel=1e-9)
+    # the torso moved at a key whose arm is drawn so: the fast path lifts it as a fresh one
+    base = figure()
+    shoulder = base.part("left_arm")[0]
+    pts = shoulder + np.outer(np.linspace(0, 1, 5), [30.0, -60.0])
+    pts[2] += [15.0, 7.5]
+    keys = {0: base, 15: base.with_part("left_arm", pts), 30: base}
+    ev = Evaluator(keys, 40)
+    ev.stick3d  # noqa: B018
+    current = ev.keys
+    torso = current[15].part("torso")
+    for shift in rng.normal(0, 2.0, (20, 2)):
+        current[15] = current[15].with_point("torso", 1, torso[1] + shift)
+        ev.set_keys(current, [15])
+        fresh = Evaluator(current, 40)
+        assert np.allclose(ev.stick3d, fresh.stick3d, atol=1e-6, equal_nan=True)
+
+
 def test_the_pose_prior_ships_with_the_package_and_names_its_performers():
     prior = load_prior()
     assert prior.subjects and set(prior.subjects) <= {"01", "02", "05", "06", "07", "10", "13"}
