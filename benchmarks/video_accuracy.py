@@ -13,7 +13,10 @@ docs/lifting.md too) are HELD-OUT clips, drawn on all three avatars. The goals a
 held-out runs. `--cache DIR` keeps each run's truth and detected landmarks, of the frames and
 of their mirror images (the slow part), so that scoring a change to core/tracing.py does not
 render and detect again; `--reading` scores the two combined as the app does (the default),
-or either alone.
+or either alone. Beside the keys lifted with the traced flags, two bounds are printed: the same
+lift given every segment's true sign ("every flag right": what flags alone can reach), and the
+lift of only the keys the tracer chose (the frames between lifted with the signs carried over,
+as the app lifts a traced clip); `--bones` adds the traced signs by bone.
 """
 
 from __future__ import annotations
@@ -200,11 +203,15 @@ def sign_scores(est: np.ndarray, truth: np.ndarray, h: float, drawn: np.ndarray)
     tilted = (np.abs(r_dz) > SCORED_SINE * r_len) & drawn[:, BONE_PART]
     ts, rs = np.diff(stick_of(est)[..., 2], axis=-1), np.diff(stick_of(truth)[..., 2], axis=-1)
     deep = (np.abs(rs) > SIGN_DEPTH * h) & drawn[..., None]
+    # by bone (`--bones`): of the bones deeper than 2 % of the height
+    deep_bone = (np.abs(r_dz) > SIGN_DEPTH * h) & drawn[:, BONE_PART]
     return {
         "signs_12deg": float((np.sign(t_dz) == np.sign(r_dz))[tilted].mean()),
         "signs_deep": float((np.sign(ts) == np.sign(rs))[deep].mean()),
         "n_12deg": int(tilted.sum()),
         "n_deep": int(deep.sum()),
+        "bones_right": ((np.sign(t_dz) == np.sign(r_dz)) & deep_bone).sum(0),
+        "bones_n": deep_bone.sum(0),
     }
 
 
@@ -237,7 +244,8 @@ def score(truth: dict, landmarks: Landmarks) -> dict[str, float]:
         "px": float(px_err.mean()),
         "px_p95": float(np.percentile(px_err, 95)),
         "flags_right": float((flags == np.sign(true_seg))[set_flags].mean()),
-        "flags_set": float(set_flags.sum() / max(deep.sum(), 1)),
+        # a run without deep segments (the hops from the side) has no share to count
+        "flags_set": float(set_flags.sum() / deep.sum()) if deep.any() else float("nan"),
         "n": int(found.sum()),
     }
     z = relative_depth(stick_of(est))
@@ -255,6 +263,17 @@ def score(truth: dict, landmarks: Landmarks) -> dict[str, float]:
     out["flat"] = float(np.abs(tz[drawn]).mean() / h)
     out["lift_auto"] = float(np.abs(auto - tz)[drawn].mean() / h)
     out["lift_traced_flags"] = float(np.abs(relative_depth(with_flags) - tz)[drawn].mean() / h)
+    # the bound on what flags can do: the same lift given every segment's true sign (a segment
+    # lying exactly in the picture keeps "infer")
+    true_flags = np.sign(true_seg).astype(np.int8)
+    with_true = relative_depth(lift(flat2d, frames, frames, true_flags))
+    out["lift_true_flags"] = float(np.abs(with_true - tz)[drawn].mean() / h)
+    # the keys the tracer chose (not every frame): their flags, the lengths solved from them,
+    # the frames between lifted from the true figure's drawing with the signs carried over
+    found_at = np.cumsum(found) - 1  # a frame's row among the found ones
+    chosen = np.array(sorted(found_at[f] for f in trace.keys if found[f]), dtype=int)
+    with_keys = lift(flat2d, frames, chosen, flags[chosen])
+    out["lift_chosen_keys"] = float(np.abs(relative_depth(with_keys) - tz)[drawn].mean() / h)
     out["drawn"] = float(drawn.mean())
     out["signs_deep_lifted"] = float((np.sign(lifted_seg) == np.sign(true_seg))[deep].mean())
     out["n_deep_lifted"] = int(deep.sum())
@@ -274,6 +293,11 @@ COLUMNS = (
     ("traced 3D", lambda r: f"{r['depth_traced']:.1%}"),
     ("traced 3D / drawing lift", lambda r: f"{r['depth_traced'] / r['lift_auto']:.2f}"),
     ("keys lifted / drawing lift", lambda r: f"{r['lift_traced_flags'] / r['lift_auto']:.2f}"),
+    ("every flag right / drawing lift", lambda r: f"{r['lift_true_flags'] / r['lift_auto']:.2f}"),
+    (
+        "chosen keys lifted / drawing lift",
+        lambda r: f"{r['lift_chosen_keys'] / r['lift_auto']:.2f}",
+    ),
 )
 
 
@@ -286,10 +310,39 @@ def weighted(rows: list[dict], key: str, weight: str | None) -> float:
 
 def summary(rows: list[dict]) -> dict[str, float]:
     """Means over runs; signs pooled over the scored bones/segments of all runs."""
-    out = {k: weighted(rows, k, None) for k in rows[0] if not k.startswith(("n_", "signs"))}
+    out = {
+        k: weighted(rows, k, None) for k in rows[0] if not k.startswith(("n_", "signs", "bones"))
+    }
     for key in ("deep_traced", "12deg_traced", "deep_lifted"):
         out[f"signs_{key}"] = weighted(rows, f"signs_{key}", f"n_{key}")
     return out
+
+
+BONE_NAMES = (
+    "trunk",
+    "left upper arm",
+    "left forearm",
+    "right upper arm",
+    "right forearm",
+    "left thigh",
+    "left shin",
+    "right thigh",
+    "right shin",
+)
+
+
+def print_bones(groups: list[tuple[str, str, list[dict]]]) -> None:
+    """Signs right by bone (the traced 3D's, of the bones deeper than 2 % of the height in
+    the parts drawn), pooled over each group's runs, with the count scored."""
+    print("| runs | view | " + " | ".join(BONE_NAMES) + " |")
+    print("|---|---|" + "---|" * len(BONE_NAMES))
+    for group, view, sel in groups:
+        right = np.sum([r["bones_right_traced"] for r in sel], axis=0)
+        n = np.sum([r["bones_n_traced"] for r in sel], axis=0)
+        cells = " | ".join(
+            f"{a / b:.0%} ({b})" if b else "– (0)" for a, b in zip(right, n, strict=True)
+        )
+        print(f"| {group} ({len(sel)}) | {view} | {cells} |")
 
 
 def main() -> None:
@@ -311,6 +364,7 @@ def main() -> None:
         help="camera turns to draw from (default 0 and 90: front and side; others are named yawN)",
     )
     p.add_argument("--pitch", type=float, default=DEFAULT_PITCH, help="camera pitch, degrees down")
+    p.add_argument("--bones", action="store_true", help="also print the traced signs right by bone")
     args = p.parse_args()
     global UNBIAS
     UNBIAS = not args.no_unbias
@@ -342,7 +396,8 @@ def main() -> None:
                 r = score(truth, READINGS[args.reading](readings))
                 rows.append((clip, name, view, r))
                 print(
-                    f"{clip} {name} {view}: " + ", ".join(f"{k} {v:.3g}" for k, v in r.items()),
+                    f"{clip} {name} {view}: "
+                    + ", ".join(f"{k} {v:.3g}" for k, v in r.items() if np.ndim(v) == 0),
                     file=sys.stderr,
                 )
     print("| clip | avatar | view | " + " | ".join(c for c, _ in COLUMNS) + " |")
@@ -353,6 +408,7 @@ def main() -> None:
     print()
     print("| runs | view | " + " | ".join(c for c, _ in COLUMNS) + " |")
     print("|---|---|" + "---|" * len(COLUMNS))
+    groups = []
     for group in ("tuning", "held-out rig", "held-out clip", "all held out"):
         for view in VIEWS:
             sel = [
@@ -367,6 +423,10 @@ def main() -> None:
             if sel:
                 cells = " | ".join(f(summary(sel)) for _, f in COLUMNS)
                 print(f"| {group} ({len(sel)}) | {view} | {cells} |")
+                groups.append((group, view, sel))
+    if args.bones:
+        print()
+        print_bones(groups)
     if np.isfinite(detect).any():
         print(f"\ndetection, both readings: {1 / np.nanmean(detect):.1f} frames/s at 640x480")
 
