@@ -195,6 +195,9 @@ def table(rows: list[Row], fitted: set[str], title: str) -> str:
         lines.append(line("**mean, held-out subjects**", "", "", held))
     worst = max(rows, key=lambda r: r.app / r.flat)
     lines.append(f"\nWorst clip against flat: {worst.clip} ({worst.app / worst.flat:.2f} of flat).")
+    group = held or rows  # the figure the choices are judged on, to four places
+    ratio = np.mean([r.app for r in group]) / np.mean([r.flat for r in group])
+    lines.append(f"Mean of the {'held-out' if held else 'all'} clips, app / flat: {ratio:.4f}.")
     return "\n".join(lines)
 
 

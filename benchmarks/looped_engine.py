@@ -139,7 +139,9 @@ def looped_frames(keys: dict, frame_count: int, proportions: str = "adult") -> n
     key_at = [int(f) for f in x if int(f) < frame_count]
     key_rows = [measured[f][1] for f in key_at]
     noise = drawing_noise(np.stack([keys[f].parts for f in sorted(keys)]))
-    true = lengths_from_longest(np.array(longest), proportions, np.array(key_rows), noise).tolist()
+    true = lengths_from_longest(
+        np.array(longest), proportions, np.array(key_rows), noise, np.array(key_at)
+    ).tolist()
     # the keys' signs (a per-key guess from the pose prior; its table lookup is not per frame)
     signs = automatic_signs(poses2d[key_at], np.array(key_rows), np.array(true))
     # turned sideways, forward shows less and across the body more (a lookup per key)

@@ -323,7 +323,7 @@ class Evaluator:
         at = np.clip(ka.frames, 0, self._frame_count - 1)
         noise = drawing_noise(ka.parts)
         longest = np.fmax.reduce(self._block_max, axis=0)
-        return lengths_from_longest(longest, self._proportions, lengths[at], noise)
+        return lengths_from_longest(longest, self._proportions, lengths[at], noise, ka.frames)
 
     def _refresh_lengths(self, lo: int, hi: int) -> np.ndarray:
         """Update the true lengths after frames [lo, hi) were re-measured; (10,) bool: the

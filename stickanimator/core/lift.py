@@ -206,19 +206,24 @@ def true_lengths(
     proportions: str = "adult",
     key_lengths: np.ndarray | None = None,
     noise: float = 0.0,
+    key_frames: np.ndarray | None = None,
 ) -> np.ndarray:
     """(10,) true bone lengths in canvas units from drawn lengths (F, 10) (NaN where undrawn)
-    and the drawn lengths at the keys (K, 10) (default: every row is a key), the strokes'
-    `noise` as in `lengths_from_longest`."""
+    and the drawn lengths at the keys (K, 10) (default: every row is a key, one frame apart),
+    the strokes' `noise` and the keys' frames as in `lengths_from_longest`."""
     # NaN only where a bone is never drawn
     longest = np.fmax.reduce(drawn_lengths, axis=0)
-    return lengths_from_longest(
-        longest, proportions, drawn_lengths if key_lengths is None else key_lengths, noise
-    )
+    if key_lengths is None:
+        key_lengths, key_frames = drawn_lengths, np.arange(len(drawn_lengths))
+    return lengths_from_longest(longest, proportions, key_lengths, noise, key_frames)
 
 
 #: A bone whose drawn length varies less than this between keys is taken to be drawn flat.
 STEADY_SPREAD = 0.02
+#: Keys in a row drawing a bone at its longest are one look at it when they are less than this
+#: many frames apart (a third of a second): every frame a key, as traced video makes them,
+#: draws the same moment many times.
+SEPARATE_FRAMES = 10
 
 #: A limb bone's length for lifting is lowered by this many times the drawing's noise
 #: (`drawing_noise`), so that a bone drawn within noise of its length lies flat
@@ -286,6 +291,7 @@ def lengths_from_longest(
     proportions: str = "adult",
     key_lengths: np.ndarray | None = None,
     noise: float = 0.0,
+    key_frames: np.ndarray | None = None,
 ) -> np.ndarray:
     """(10,) true bone lengths from the drawn bone lengths at the keys (K, 10) (`Measure.lengths`;
     without keys, from each bone's longest drawing (10,) taken as one key), solved jointly.
@@ -313,7 +319,12 @@ def lengths_from_longest(
     its length lies flat. Not with a single key: there the proportions give the lengths, no
     longest of several drawings overshoots, and the margin would flatten every limb drawn a
     little short of them. The torso's are kept (its noise is not measured). 0 for exact
-    strokes."""
+    strokes.
+
+    `key_frames` (K,), the keys' frames: keys in a row that draw a bone at its longest less
+    than SEPARATE_FRAMES apart are one look at it (every frame a key, as traced video makes
+    them, draws the same moment again and again); without them every key is a look of its
+    own."""
     if key_lengths is None or len(key_lengths) == 0:
         key_lengths = np.asarray(longest, dtype=float)[None]
     rows = np.asarray(key_lengths, dtype=float)
@@ -328,7 +339,14 @@ def lengths_from_longest(
         drawn = np.concatenate([up, lo, chord, total, rows[:, :2]], axis=1)  # (K, 18)
         top = np.fmax.reduce(drawn, axis=0)
         near = (1.0 - STEADY_SPREAD) * top
-        at_top = (drawn >= near).sum(axis=0) >= 2  # drawn at its longest in two keys
+        # drawn at its longest at two separate times: keys in a row at it less than
+        # SEPARATE_FRAMES apart (every frame a key) draw the same moment, one look
+        high = drawn >= near
+        new_look = high.copy()
+        if key_frames is not None and len(rows) > 1:
+            close = (np.diff(np.asarray(key_frames, dtype=float)) < SEPARATE_FRAMES)[:, None]
+            new_look[1:] &= ~(high[:-1] & close)
+        at_top = new_look.sum(axis=0) >= 2
         # drawn the same (within STEADY_SPREAD) in two or more keys
         alike = (np.isfinite(drawn).sum(axis=0) >= 2) & (np.fmin.reduce(drawn, axis=0) >= near)
         # each limb's own bounds, and the pair's (left and right are the same person)
@@ -836,7 +854,7 @@ def lift(
     key_frames = np.asarray(key_frames)
     at = np.clip(np.searchsorted(frames, key_frames), 0, len(frames) - 1)
     lengths = true_lengths(
-        m.lengths, proportions, m.lengths[at], drawing_noise(np.asarray(parts)[at])
+        m.lengths, proportions, m.lengths[at], drawing_noise(np.asarray(parts)[at]), key_frames
     )
     key_signs, shares = bone_signs_at_keys(
         key_depth, m.split[at], m.arc[at], np.asarray(parts)[at], m.lengths[at], lengths

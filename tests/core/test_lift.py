@@ -83,6 +83,22 @@ def test_a_limb_drawn_at_its_longest_in_two_keys_keeps_its_own_length():
     assert np.allclose(lengths[8:10], lengths[6:8]) and lengths[6] >= 60.0
 
 
+def test_keys_a_frame_apart_at_a_bone_s_longest_are_one_look_at_it():
+    """Every frame a key (as traced video makes them): the frames around a bone's longest all
+    draw it within 2 % of it, the same moment drawn again, so a side seen so takes the pair's
+    length as a side seen at its longest once does; the same drawings as keys 15 frames
+    apart are two looks, and the side keeps its own length."""
+    rows = np.tile([20.0, 80.0, 30, 25, 30, 25, 40, 38, 40, 38], (6, 1))
+    rows[[2, 3], 2:4] = 50.0, 40.0  # the left arm at its longest at two keys in a row
+    rows[4, 4:6] = 53.0, 42.0  # the right arm longer, once
+    longest = np.fmax.reduce(rows, axis=0)
+    dense = lengths_from_longest(longest, "adult", rows, key_frames=np.arange(6))
+    sparse = lengths_from_longest(longest, "adult", rows, key_frames=15 * np.arange(6))
+    assert np.allclose(dense[2:4], dense[4:6])  # the pair's
+    assert sparse[2] < 50.0 * 1.03 and sparse[4] >= 53.0  # each its own
+    assert np.array_equal(sparse, lengths_from_longest(longest, "adult", rows))
+
+
 def test_flipping_a_segment_flips_the_depth_of_its_bone():
     full, short = figure(left_arm_deg=-30), figure(left_arm_deg=-30, arm_length=48.0)
     i = PART_INDEX["left_arm"]
