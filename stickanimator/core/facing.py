@@ -575,7 +575,12 @@ def _key_facings(
     explicit: np.ndarray | None,
     feats: Features | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """`key_facings`, and (K,) bool `turned_back` of the same keys (one reading for both)."""
+    """`key_facings`, and (K,) bool whether each key turns its back, for the depth guesses:
+    the side of its yaw, except in profile (exactly ±90 degrees), where it is `turned_back`'s
+    (one reading for both). A key whose yaw the rules turned part way round toward a
+    neighbour's front or back (`_turning`), or took from the nearest sure key
+    (`facing_over_keys`), is lifted as it is shown: a key at 45 degrees read with its own
+    limbs' sides as turned away had every guess reversed (docs/lifting.md, "Sixth round")."""
     parts = np.asarray(parts, dtype=float)
     k = len(parts)
     yaw, confidence, back = _guess(parts, eyes, explicit, feats)
@@ -583,7 +588,11 @@ def _key_facings(
         set_ = np.isfinite(np.asarray(explicit, dtype=float))
         yaw = np.where(set_, explicit, yaw)
         confidence = np.where(set_, 1.0, confidence)
-    return (facing_over_keys(yaw, confidence) if k else yaw), back
+    if not k:
+        return yaw, back
+    yaw = facing_over_keys(yaw, confidence)
+    off = np.abs(wrap_degrees(yaw))
+    return yaw, np.where(off != RIGHT, off > RIGHT, back)
 
 
 def turned_signs(signs: np.ndarray, yaw: np.ndarray) -> np.ndarray:
