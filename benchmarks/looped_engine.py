@@ -16,7 +16,7 @@ import math
 import numpy as np
 from scipy.interpolate import PchipInterpolator
 
-from stickanimator.core.facing import key_facings, turned_signs
+from stickanimator.core.facing import depth_facings, turned_signs
 from stickanimator.core.lift import (
     FLAT_FRACTION,
     STRAIGHT_TOLERANCE,
@@ -144,7 +144,7 @@ def looped_frames(keys: dict, frame_count: int, proportions: str = "adult") -> n
     signs = automatic_signs(poses2d[key_at], np.array(key_rows), np.array(true))
     # turned sideways, forward shows less and across the body more (a lookup per key)
     drawn = [keys[f] for f in sorted(keys) if int(f) < frame_count]
-    yaw = key_facings(
+    yaw = depth_facings(
         np.stack([p.parts for p in drawn]),
         np.stack([p.eyes for p in drawn]),
         np.array([np.nan if p.facing is None else p.facing for p in drawn]),

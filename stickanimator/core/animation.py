@@ -453,7 +453,7 @@ class Evaluator:
         every = self.key_arrays
         turn = self._facings.turns(every)
         facing = np.array([turn[int(f)] for f in ka.frames], np.int8)
-        yaw = self._facings.key_yaw(every)[np.searchsorted(every.frames, ka.frames)]
+        yaw = self._facings.depth_yaw(every)[np.searchsorted(every.frames, ka.frames)]
         return bone_signs_at_keys(
             ka.depth, m.split[at], m.arc[at], ka.parts, m.lengths[at], self._lengths, facing, yaw
         )

@@ -595,6 +595,41 @@ def _key_facings(
     return yaw, np.where(off != RIGHT, off > RIGHT, back)
 
 
+def depth_facings(
+    parts: np.ndarray,
+    eyes: np.ndarray | None,
+    explicit: np.ndarray | None,
+    feats: Features | None = None,
+) -> np.ndarray:
+    """(K,) the yaw each key's depth guesses are turned by (`turned_signs`), in degrees: the
+    key's yaw (`key_facings`), except that a key guessed in profile between keys not both in
+    profile toward its side is lifted as three-quarter (`_depth_yaw`)."""
+    yaw, back = _key_facings(parts, eyes, explicit, feats)
+    return _depth_yaw(yaw, back, explicit)
+
+
+def _depth_yaw(yaw: np.ndarray, back: np.ndarray, explicit: np.ndarray | None) -> np.ndarray:
+    """(K,) the keys' yaw (K,) for the depth guesses, `back` (K,) bool their turns: a key
+    guessed in profile (exactly ±90 degrees) whose neighbours are not both in profile toward
+    the same side (the animation's ends count as such) is taken three-quarter (45 degrees, or
+    135 where it turns its back), which `turned_signs` leaves as the front or back guesses.
+    Such a key is most often part of a turn: of the fitted performers' front-view keys read
+    in profile, those between two profile keys were truly 70 degrees round on average, the
+    others 38-50 (docs/lifting.md, "Sixth round"). The yaw itself stays in profile (turned
+    60-80 degrees, a key is within 45 degrees of it). A key the user set is as set."""
+    k = len(yaw)
+    if k < 2:
+        return yaw
+    w = wrap_degrees(yaw)
+    side = np.where(np.abs(w) == RIGHT, np.sign(w), 0.0)
+    before = np.concatenate([side[:1], side[:-1]])
+    after = np.concatenate([side[1:], side[-1:]])
+    lone = (side != 0.0) & ((before != side) | (after != side))
+    if explicit is not None:
+        lone &= ~np.isfinite(np.asarray(explicit, dtype=float))
+    return np.where(lone, side * np.where(back, 135.0, 45.0), yaw)
+
+
 def turned_signs(signs: np.ndarray, yaw: np.ndarray) -> np.ndarray:
     """(K, 10) sign factors in [-1, 1] of the bones' automatic depth (their drawn shortening,
     in BONE_NAMES order) at keys turned `yaw` (K,) degrees, from the signs (K, 10) the lift
@@ -648,6 +683,7 @@ class FacingTrack:
         self._frames: np.ndarray | None = None
         self._turns: dict[int, int] | None = None
         self._yaw: np.ndarray | None = None
+        self._depth_yaw: np.ndarray | None = None
         self._feats: Features | None = None
         self._feat_frames: np.ndarray | None = None
         self._stale: set[int] = set()
@@ -658,6 +694,7 @@ class FacingTrack:
         self._frames = None
         self._turns = None
         self._yaw = None
+        self._depth_yaw = None
         if changed is None:
             self._feats = None
         else:
@@ -668,6 +705,7 @@ class FacingTrack:
         other._frames = None if self._frames is None else self._frames.copy()
         other._turns = None if self._turns is None else dict(self._turns)
         other._yaw = None if self._yaw is None else self._yaw.copy()
+        other._depth_yaw = None if self._depth_yaw is None else self._depth_yaw.copy()
         if self._feats is not None:
             other._feats = Features(*(a.copy() for a in self._feats))
             other._feat_frames = self._feat_frames
@@ -701,12 +739,14 @@ class FacingTrack:
         return self._feats
 
     def _read(self, ka) -> None:
-        """Each key's yaw and turn, from one reading of the keys."""
+        """Each key's yaw, turn and yaw for the depth guesses, from one reading of the keys."""
         if len(ka.frames):
             yaw, back = _key_facings(ka.parts, ka.eyes, ka.facing, self.features(ka))
             turn = np.where(back, -1, 1).tolist()
+            self._depth_yaw = _depth_yaw(yaw, back, ka.facing)
         else:
             yaw, turn = np.zeros(0), []
+            self._depth_yaw = yaw
         self._yaw = yaw
         self._turns = dict(zip(np.asarray(ka.frames).tolist(), turn, strict=True))
 
@@ -716,6 +756,13 @@ class FacingTrack:
             self._read(ka)
         assert self._yaw is not None
         return self._yaw
+
+    def depth_yaw(self, ka) -> np.ndarray:
+        """(K,) the yaw each key's depth guesses are turned by, in key order (`_depth_yaw`)."""
+        if self._depth_yaw is None:
+            self._read(ka)
+        assert self._depth_yaw is not None
+        return self._depth_yaw
 
     def frames(self, ka, frame_count: int) -> np.ndarray:
         """(F,) the yaw at every frame (`facing_at_frames`)."""
@@ -741,22 +788,22 @@ class FacingTrack:
         return self._turns
 
     def known(self) -> tuple[dict[int, int], dict[int, float]] | None:
-        """Each key frame's turn and yaw if they were asked for since the keys last changed
-        (what the keys were lifted with), else None."""
-        if self._turns is None or self._yaw is None:
+        """Each key frame's turn and yaw for the depth guesses (`depth_yaw`) if they were
+        asked for since the keys last changed (what the keys were lifted with), else None."""
+        if self._turns is None or self._depth_yaw is None:
             return None
-        return self._turns, dict(zip(self._turns, self._yaw.tolist(), strict=True))
+        return self._turns, dict(zip(self._turns, self._depth_yaw.tolist(), strict=True))
 
     def moved(
         self, old: tuple[dict[int, int], dict[int, float]] | None, ka, changed: list[int]
     ) -> tuple[bool, bool]:
-        """Whether the facing the depth guesses use (a key's turn, `turns`, or its yaw,
-        `turned_signs`) changed with an edit of the keys at `changed`: at a key other than
+        """Whether the facing the depth guesses use (a key's turn, `turns`, or its yaw for
+        them, `depth_yaw`, `turned_signs`) changed with an edit of the keys at `changed`: at a key other than
         those, and at one of those. `old` is `known` before the edit (None when nothing was
         lifted with it)."""
         if old is None:
             return False, False
-        turns, yaw = self.turns(ka), self.key_yaw(ka)
+        turns, yaw = self.turns(ka), self.depth_yaw(ka)
         new = dict(zip(turns, yaw.tolist(), strict=True))
         edited = set(changed)
         others = own = False
