@@ -7,7 +7,15 @@ import numpy as np
 import pytest
 
 from stickanimator.core import facing
-from stickanimator.core.facing import BACK, FRONT, RIGHT, FacingTrack, key_facings, turned_back
+from stickanimator.core.facing import (
+    BACK,
+    FRONT,
+    RIGHT,
+    FacingTrack,
+    depth_facings,
+    key_facings,
+    turned_back,
+)
 
 from . import test_facing as base
 
@@ -91,6 +99,51 @@ def test_the_profile_keys_at_the_ends_of_a_turn_are_part_way_round():
     assert key_facings(keys, None, None).tolist()[2] == RIGHT
 
 
+def test_a_key_turned_part_way_toward_a_front_neighbour_is_lifted_facing_the_viewer():
+    """The profile keys at the ends of a turn read three-quarter toward the keys facing the
+    viewer; their own limbs' sides, a profile walk's reach, say next to nothing (a hair
+    toward the back). The depth guesses read them as the yaw shows them, facing the viewer,
+    not turned round (which reversed every guess of a key at 45 degrees)."""
+    front = base.front_key()
+
+    def walk(swing: float) -> np.ndarray:
+        return base.profile_walk_key(1, swing)
+
+    keys = np.stack([front, front, walk(25), walk(-25), walk(25), front, front])
+    assert turned_back(keys)[[2, 4]].all()  # the keys' own reading
+    ka = _Keys(np.arange(len(keys)) * 15, keys)
+    track = FacingTrack()
+    assert track.key_yaw(ka).tolist() == [0, 0, 45, RIGHT, 45, 0, 0]
+    turns = track.turns(ka)
+    assert [turns[15 * i] for i in (2, 4)] == [1, 1]
+
+
+def test_a_profile_key_between_keys_not_both_in_profile_is_lifted_three_quarter():
+    """For the depth guesses only: a key guessed in profile whose neighbours are not both in
+    profile toward its side is most often part of a turn, and is lifted as three-quarter (45
+    or 135 degrees, by its turn); the yaw shown stays. A profile walk stays in profile, so
+    does a key the user set, and the animation's ends count as in profile."""
+    front = base.front_key()
+
+    def walk(swing: float) -> np.ndarray:
+        return base.profile_walk_key(1, swing)
+
+    keys = np.stack([front, walk(25), walk(-25), front])
+    ka = _Keys(np.arange(4) * 15, keys)
+    track = FacingTrack()
+    assert track.key_yaw(ka).tolist() == [0, 45, RIGHT, 0]
+    turned = track.turns(ka)[30] < 0  # its own limbs' sides
+    assert track.depth_yaw(ka).tolist() == [0, 45, 135.0 if turned else 45.0, 0]
+    explicit = np.array([np.nan, np.nan, RIGHT, np.nan])
+    assert depth_facings(keys, None, explicit)[2] == RIGHT
+    stride = np.stack([walk(s) for s in (25, -25, 25, -25)])
+    assert depth_facings(stride, None, None).tolist() == [RIGHT] * 4
+    assert depth_facings(stride[:1], None, None).tolist() == [RIGHT]
+    mirrored = stride.copy()
+    mirrored[..., 0] *= -1  # facing the screen's left
+    assert depth_facings(mirrored, None, None).tolist() == [-RIGHT] * 4
+
+
 class _Keys:
     """The parts of `interpolate.KeyArrays` a FacingTrack reads."""
 
@@ -131,6 +184,9 @@ def test_a_track_after_an_edit_recomputes_only_the_edited_keys_and_matches_a_fre
         assert turns == fresh.turns(ka)
         assert np.array_equal(yaw, fresh.key_yaw(ka))
         assert np.array_equal(yaw, key_facings(parts, ka.eyes, ka.facing))
+        depth = track.depth_yaw(ka)
+        assert np.array_equal(depth, fresh.depth_yaw(ka))
+        assert np.array_equal(depth, depth_facings(parts, ka.eyes, ka.facing))
     # keys added or removed: everything recomputed
     ka = _Keys(frames[:-1], parts[:-1])
     track.clear([int(frames[-1])])
