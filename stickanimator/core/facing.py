@@ -595,6 +595,15 @@ def _key_facings(
     return yaw, np.where(off != RIGHT, off > RIGHT, back)
 
 
+#: The yaw (degrees from facing the viewer) the depth guesses take for a key guessed in
+#: profile between keys not both in profile toward its side (`_depth_yaw`): half way from
+#: three-quarter to profile, so that `turned_signs` turns its guesses half way (forward by
+#: cos 45 degrees, across by sin 45). Such keys were truly 38-70 degrees round on the fitted
+#: performers' clips; chosen on them (each left out in turn, docs/lifting.md, "Sixth round":
+#: 45, 56, 67.5 and 79 tried).
+LONE_PROFILE_YAW = 67.5
+
+
 def depth_facings(
     parts: np.ndarray,
     eyes: np.ndarray | None,
@@ -603,7 +612,7 @@ def depth_facings(
 ) -> np.ndarray:
     """(K,) the yaw each key's depth guesses are turned by (`turned_signs`), in degrees: the
     key's yaw (`key_facings`), except that a key guessed in profile between keys not both in
-    profile toward its side is lifted as three-quarter (`_depth_yaw`)."""
+    profile toward its side is lifted part way round (`_depth_yaw`)."""
     yaw, back = _key_facings(parts, eyes, explicit, feats)
     return _depth_yaw(yaw, back, explicit)
 
@@ -611,12 +620,13 @@ def depth_facings(
 def _depth_yaw(yaw: np.ndarray, back: np.ndarray, explicit: np.ndarray | None) -> np.ndarray:
     """(K,) the keys' yaw (K,) for the depth guesses, `back` (K,) bool their turns: a key
     guessed in profile (exactly ±90 degrees) whose neighbours are not both in profile toward
-    the same side (the animation's ends count as such) is taken three-quarter (45 degrees, or
-    135 where it turns its back), which `turned_signs` leaves as the front or back guesses.
-    Such a key is most often part of a turn: of the fitted performers' front-view keys read
-    in profile, those between two profile keys were truly 70 degrees round on average, the
-    others 38-50 (docs/lifting.md, "Sixth round"). The yaw itself stays in profile (turned
-    60-80 degrees, a key is within 45 degrees of it). A key the user set is as set."""
+    the same side (the animation's ends count as such) is taken part way round,
+    LONE_PROFILE_YAW from the viewer (or from the back where it turns its back). Such a key
+    is most often part of a turn: of the fitted performers' front-view keys read in profile,
+    those between two profile keys were truly 70 degrees round on average, the others 38-50
+    (docs/lifting.md, "Sixth round"). The yaw itself stays in profile (turned 60-80 degrees,
+    a key is within 45 degrees of it), and so does its turn (its own limbs' sides: its
+    neighbours' measured worse). A key the user set is as set."""
     k = len(yaw)
     if k < 2:
         return yaw
@@ -627,7 +637,8 @@ def _depth_yaw(yaw: np.ndarray, back: np.ndarray, explicit: np.ndarray | None) -
     lone = (side != 0.0) & ((before != side) | (after != side))
     if explicit is not None:
         lone &= ~np.isfinite(np.asarray(explicit, dtype=float))
-    return np.where(lone, side * np.where(back, 135.0, 45.0), yaw)
+    part_way = np.where(back, BACK - LONE_PROFILE_YAW, LONE_PROFILE_YAW)
+    return np.where(lone, side * part_way, yaw)
 
 
 def turned_signs(signs: np.ndarray, yaw: np.ndarray) -> np.ndarray:

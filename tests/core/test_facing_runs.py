@@ -120,8 +120,8 @@ def test_a_key_turned_part_way_toward_a_front_neighbour_is_lifted_facing_the_vie
 
 def test_a_profile_key_between_keys_not_both_in_profile_is_lifted_three_quarter():
     """For the depth guesses only: a key guessed in profile whose neighbours are not both in
-    profile toward its side is most often part of a turn, and is lifted as three-quarter (45
-    or 135 degrees, by its turn); the yaw shown stays. A profile walk stays in profile, so
+    profile toward its side is most often part of a turn, and is lifted part way round (from
+    the viewer or the back, by its turn); the yaw shown stays. A profile walk stays in profile, so
     does a key the user set, and the animation's ends count as in profile."""
     front = base.front_key()
 
@@ -133,7 +133,9 @@ def test_a_profile_key_between_keys_not_both_in_profile_is_lifted_three_quarter(
     track = FacingTrack()
     assert track.key_yaw(ka).tolist() == [0, 45, RIGHT, 0]
     turned = track.turns(ka)[30] < 0  # its own limbs' sides
-    assert track.depth_yaw(ka).tolist() == [0, 45, 135.0 if turned else 45.0, 0]
+    part_way = facing.LONE_PROFILE_YAW
+    assert 45.0 < part_way < RIGHT
+    assert track.depth_yaw(ka).tolist() == [0, 45, BACK - part_way if turned else part_way, 0]
     explicit = np.array([np.nan, np.nan, RIGHT, np.nan])
     assert depth_facings(keys, None, explicit)[2] == RIGHT
     stride = np.stack([walk(s) for s in (25, -25, 25, -25)])
