@@ -632,6 +632,8 @@ def _depth_yaw(yaw: np.ndarray, back: np.ndarray, explicit: np.ndarray | None) -
         return yaw
     w = wrap_degrees(yaw)
     side = np.where(np.abs(w) == RIGHT, np.sign(w), 0.0)
+    if not side.any():  # the usual case: no key guessed in profile
+        return yaw
     before = np.concatenate([side[:1], side[:-1]])
     after = np.concatenate([side[1:], side[-1:]])
     lone = (side != 0.0) & ((before != side) | (after != side))
