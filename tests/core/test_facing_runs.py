@@ -348,3 +348,33 @@ def test_an_edit_that_makes_or_breaks_a_stride_updates_like_evaluating_everythin
         assert np.array_equal(ev.key_facing, fresh.key_facing)
         facings.append(ev.key_facing.tolist())
     assert facings == [[FRONT] * 4, [RIGHT] * 4]
+
+
+def test_a_limb_edit_that_changes_only_a_neighbours_depth_yaw_updates_like_a_fresh_one():
+    """A key's yaw for the depth guesses reads its neighbours (`facing._depth_yaw`): an arm
+    edit that turns its key from profile to three-quarter leaves the next key's yaw and turn
+    as they were but makes it a lone profile key, lifted part way round; every part of that
+    key changes, not only the edited limb (the edited key's own yaw changed, so the evaluator
+    re-lifts the keys either side of it)."""
+    from stickanimator.core.animation import Evaluator
+    from stickanimator.core.pose import PART_INDEX, Pose
+
+    front = base.front_key()
+    drawn = [front] + [base.profile_walk_key(1, s) for s in (25, -25, 25, -25, -25)]
+    keys = {
+        15 * i: Pose(head_center=(0.0, 120.0), head_radius=25.0, parts=p.copy())
+        for i, p in enumerate(drawn)
+    }
+    count = 15 * 5 + 10
+    ev = Evaluator(keys, count)
+    ev.stick3d  # noqa: B018  (fill the caches)
+    yaw, depth = ev.key_facing.copy(), ev._facings.depth_yaw(ev.key_arrays).copy()
+    assert yaw[2] == depth[2] == RIGHT
+    current = ev.keys
+    arm = PART_INDEX["right_arm"]
+    new = front[arm] - front[arm, 0] + current[15].parts[arm, 0]
+    current[15] = current[15].with_part("right_arm", new)
+    ev.set_keys(current, [15])
+    after = ev._facings.depth_yaw(ev.key_arrays)
+    assert ev.key_facing[2] == RIGHT and after[2] != RIGHT  # only its depth yaw moved
+    assert np.allclose(ev.stick3d, Evaluator(current, count).stick3d, atol=1e-6)
