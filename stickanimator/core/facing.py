@@ -30,7 +30,9 @@ Yaw is in degrees: 0 faces the viewer (+z), +90 faces the screen's right (+x), -
   next to a key facing the viewer (or away), is part way round.
 
 The depth guesses use the facing too (`turned_signs`): turned sideways, a bone's drawn
-shortening is less its reach forward and more its reach across the body.
+shortening is less its reach forward and more its reach across the body. They read each key
+as its yaw shows it (facing the viewer or away by the yaw's side), except that a key guessed
+in profile between keys not both in profile is lifted only part way round (`_depth_yaw`).
 """
 
 from __future__ import annotations
@@ -811,9 +813,9 @@ class FacingTrack:
         self, old: tuple[dict[int, int], dict[int, float]] | None, ka, changed: list[int]
     ) -> tuple[bool, bool]:
         """Whether the facing the depth guesses use (a key's turn, `turns`, or its yaw for
-        them, `depth_yaw`, `turned_signs`) changed with an edit of the keys at `changed`: at a key other than
-        those, and at one of those. `old` is `known` before the edit (None when nothing was
-        lifted with it)."""
+        them, `depth_yaw`, `turned_signs`) changed with an edit of the keys at `changed`: at
+        a key other than those, and at one of those. `old` is `known` before the edit (None
+        when nothing was lifted with it)."""
         if old is None:
             return False, False
         turns, yaw = self.turns(ka), self.depth_yaw(ka)
