@@ -18,7 +18,7 @@ app's |dz|, and the app's signs with the true |dz|); the share of segments whose
 are held out.
 
     python benchmarks/lifting_accuracy.py [--assets ../shared/assets]
-        [--only sparse|every|cross|inner] [--noise 0,0.003,0.01,0.02]
+        [--only sparse|every|cross|inner] [--noise 0,0.003,0.01,0.02] [--true-facing]
 
 `cross` (also part of the default run) refits the prior with each performer left out in turn
 and lifts that performer's clips with it, so every clip is measured held out. `inner` does
@@ -26,6 +26,8 @@ the same over the shipped prior's performers only (each left out in turn, the pr
 on the others): the figure new choices are judged on, without looking at the held-out
 performers. `--noise` jitters the keys' limb points (not the torso's) by that fraction of the
 figure's height (Gaussian, a fixed seed per clip), as a hand draws; the truth stays exact.
+`--true-facing` sets each key's facing to the performer's true yaw there, as a user could: the
+figures with the facing guess taken out.
 """
 
 from __future__ import annotations
@@ -45,7 +47,7 @@ from stickanimator.core.lift import segment_directions  # noqa: E402
 from stickanimator.core.pose import Pose  # noqa: E402
 from stickanimator.core.pose_prior import load_prior  # noqa: E402
 from stickanimator.io.bvh import read_bvh  # noqa: E402
-from tests.core.mocap import mocap_sticks, relative_depth, subject  # noqa: E402
+from tests.core.mocap import facing_truth, mocap_sticks, relative_depth, subject  # noqa: E402
 
 #: Mocap frames per drawn frame (120 fps -> 30 fps) and drawn frames between sparse keys.
 STEP, SPARSE = 4, 15
@@ -55,6 +57,9 @@ SIGN_DEPTH = 0.02
 FIXED_RULE = np.array([-1, -1, -1, 1, 1], dtype=np.int8)
 #: `--noise`: the keys' limb points jittered by this fraction of the figure's height.
 NOISE = {"sigma": 0.0}
+#: `--true-facing`: each key's facing set to the performer's true yaw there (from the hip
+#: line, `tests/core/mocap.py`), as if the user had set it: what the facing guess leaves.
+TRUE_FACING = {"on": False}
 
 
 def clip_truth(path: Path) -> tuple[np.ndarray, float]:
@@ -62,8 +67,15 @@ def clip_truth(path: Path) -> tuple[np.ndarray, float]:
     return mocap_sticks(read_bvh(path), step=STEP)
 
 
-def poses(truth: np.ndarray, frames: np.ndarray, height: float, flags: np.ndarray) -> dict:
-    """Keys at `frames` drawn from the truth's x, y, with depth flags (K, 5, 4)."""
+def poses(
+    truth: np.ndarray,
+    frames: np.ndarray,
+    height: float,
+    flags: np.ndarray,
+    yaw: np.ndarray | None = None,
+) -> dict:
+    """Keys at `frames` drawn from the truth's x, y, with depth flags (K, 5, 4), and each
+    key's facing set to `yaw` (F,) at its frame where given (else guessed by the app)."""
     radius = 0.06 * height
     keys = {}
     rng = np.random.default_rng(len(truth))
@@ -73,14 +85,24 @@ def poses(truth: np.ndarray, frames: np.ndarray, height: float, flags: np.ndarra
             parts[1:, 1:] += rng.normal(0.0, NOISE["sigma"] * height, parts[1:, 1:].shape)
         neck = parts[0, 0]
         keys[int(f)] = Pose(
-            head_center=neck + (0.0, radius), head_radius=radius, parts=parts, depth=flags[k]
+            head_center=neck + (0.0, radius),
+            head_radius=radius,
+            parts=parts,
+            depth=flags[k],
+            facing=None if yaw is None else float(yaw[f]),
         )
     return keys
 
 
-def lifted(truth: np.ndarray, key_frames: np.ndarray, height: float, flags: np.ndarray):
+def lifted(
+    truth: np.ndarray,
+    key_frames: np.ndarray,
+    height: float,
+    flags: np.ndarray,
+    yaw: np.ndarray | None = None,
+):
     """The app's 3D at every frame (relative depths) and its true lengths."""
-    ev = Evaluator(poses(truth, key_frames, height, flags), len(truth))
+    ev = Evaluator(poses(truth, key_frames, height, flags, yaw), len(truth))
     return relative_depth(ev.stick3d), ev
 
 
@@ -121,20 +143,21 @@ def _from_segments(dz: np.ndarray) -> np.ndarray:
 
 def evaluate_clip(path: Path, key_step: int) -> Row:
     truth, height = clip_truth(path)
+    yaw = facing_truth(read_bvh(path), step=STEP) if TRUE_FACING["on"] else None
     n = len(truth)
     frames = np.arange(n)
     key_frames = frames[::key_step]
     between = np.setdiff1d(frames, key_frames)
     tz = truth[..., 2]
     zero = np.zeros((len(key_frames), 5, 4), np.int8)
-    app, _ = lifted(truth, key_frames, height, zero)
+    app, _ = lifted(truth, key_frames, height, zero, yaw)
     s = _mirror(app, tz, key_frames)
     app *= s
     fixed_flags = np.broadcast_to(FIXED_RULE[:, None], zero.shape).astype(np.int8)
-    fixed, _ = lifted(truth, key_frames, height, fixed_flags)
+    fixed, _ = lifted(truth, key_frames, height, fixed_flags, yaw)
     fixed *= _mirror(fixed, tz, key_frames)
     true_flags = segment_directions(truth[key_frames])
-    with_true_signs, _ = lifted(truth, key_frames, height, true_flags)
+    with_true_signs, _ = lifted(truth, key_frames, height, true_flags, yaw)
     k = key_frames
     seg_true = np.diff(tz[k], axis=-1)
     seg_app = np.diff(app[k], axis=-1)
@@ -238,7 +261,13 @@ def main() -> None:
         help="jitter of the keys' limb points, a fraction of the height; a comma-separated "
         "list runs each level in turn (e.g. 0,0.003,0.01,0.02)",
     )
+    p.add_argument(
+        "--true-facing",
+        action="store_true",
+        help="set each key's facing to the performer's true yaw (what the facing guess leaves)",
+    )
     args = p.parse_args()
+    TRUE_FACING["on"] = args.true_facing
     for level in (float(v) for v in args.noise.split(",")):
         NOISE["sigma"] = level
         print(f"## Keys' limb points jittered by {level:.1%} of the height\n")
