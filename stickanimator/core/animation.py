@@ -455,7 +455,7 @@ class Evaluator:
         every = self.key_arrays
         rows = np.searchsorted(every.frames, ka.frames)
         facing = self._facings.turns(every)[rows]
-        yaw = self._facings.key_yaw(every)[rows]
+        yaw = self._facings.depth_yaw(every)[rows]
         return bone_signs_at_keys(
             ka.depth, m.split[at], m.arc[at], ka.parts, m.lengths[at], self._lengths, facing, yaw
         )

@@ -30,7 +30,9 @@ Yaw is in degrees: 0 faces the viewer (+z), +90 faces the screen's right (+x), -
   next to a key facing the viewer (or away), is part way round.
 
 The depth guesses use the facing too (`turned_signs`): turned sideways, a bone's drawn
-shortening is less its reach forward and more its reach across the body.
+shortening is less its reach forward and more its reach across the body. They read each key
+as its yaw shows it (facing the viewer or away by the yaw's side), except that a key guessed
+in profile between keys not both in profile is lifted only part way round (`_depth_yaw`).
 """
 
 from __future__ import annotations
@@ -577,7 +579,12 @@ def _key_facings(
     explicit: np.ndarray | None,
     feats: Features | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """`key_facings`, and (K,) bool `turned_back` of the same keys (one reading for both)."""
+    """`key_facings`, and (K,) bool whether each key turns its back, for the depth guesses:
+    the side of its yaw, except in profile (exactly ±90 degrees), where it is `turned_back`'s
+    (one reading for both). A key whose yaw the rules turned part way round toward a
+    neighbour's front or back (`_turning`), or took from the nearest sure key
+    (`facing_over_keys`), is lifted as it is shown: a key at 45 degrees read with its own
+    limbs' sides as turned away had every guess reversed (docs/lifting.md, "Sixth round")."""
     parts = np.asarray(parts, dtype=float)
     k = len(parts)
     yaw, confidence, back = _guess(parts, eyes, explicit, feats)
@@ -585,7 +592,59 @@ def _key_facings(
         set_ = np.isfinite(np.asarray(explicit, dtype=float))
         yaw = np.where(set_, explicit, yaw)
         confidence = np.where(set_, 1.0, confidence)
-    return (facing_over_keys(yaw, confidence) if k else yaw), back
+    if not k:
+        return yaw, back
+    yaw = facing_over_keys(yaw, confidence)
+    off = np.abs(wrap_degrees(yaw))
+    return yaw, np.where(off != RIGHT, off > RIGHT, back)
+
+
+#: The yaw (degrees from facing the viewer) the depth guesses take for a key guessed in
+#: profile between keys not both in profile toward its side (`_depth_yaw`): half way from
+#: three-quarter to profile, so that `turned_signs` turns its guesses half way (forward by
+#: cos 45 degrees, across by sin 45). Such keys were truly 38-70 degrees round on the fitted
+#: performers' clips; chosen on them (each left out in turn, docs/lifting.md, "Sixth round":
+#: 45, 56, 67.5 and 79 tried).
+LONE_PROFILE_YAW = 67.5
+
+
+def depth_facings(
+    parts: np.ndarray,
+    eyes: np.ndarray | None,
+    explicit: np.ndarray | None,
+    feats: Features | None = None,
+) -> np.ndarray:
+    """(K,) the yaw each key's depth guesses are turned by (`turned_signs`), in degrees: the
+    key's yaw (`key_facings`), except that a key guessed in profile between keys not both in
+    profile toward its side is lifted part way round (`_depth_yaw`)."""
+    yaw, back = _key_facings(parts, eyes, explicit, feats)
+    return _depth_yaw(yaw, back, explicit)
+
+
+def _depth_yaw(yaw: np.ndarray, back: np.ndarray, explicit: np.ndarray | None) -> np.ndarray:
+    """(K,) the keys' yaw (K,) for the depth guesses, `back` (K,) bool their turns: a key
+    guessed in profile (exactly ±90 degrees) whose neighbours are not both in profile toward
+    the same side (the animation's ends count as such) is taken part way round,
+    LONE_PROFILE_YAW from the viewer (or from the back where it turns its back). Such a key
+    is most often part of a turn: of the fitted performers' front-view keys read in profile,
+    those between two profile keys were truly 70 degrees round on average, the others 38-50
+    (docs/lifting.md, "Sixth round"). The yaw itself stays in profile (turned 60-80 degrees,
+    a key is within 45 degrees of it), and so does its turn (its own limbs' sides: its
+    neighbours' measured worse). A key the user set is as set."""
+    k = len(yaw)
+    if k < 2:
+        return yaw
+    w = wrap_degrees(yaw)
+    side = np.where(np.abs(w) == RIGHT, np.sign(w), 0.0)
+    if not side.any():  # the usual case: no key guessed in profile
+        return yaw
+    before = np.concatenate([side[:1], side[:-1]])
+    after = np.concatenate([side[1:], side[-1:]])
+    lone = (side != 0.0) & ((before != side) | (after != side))
+    if explicit is not None:
+        lone &= ~np.isfinite(np.asarray(explicit, dtype=float))
+    part_way = np.where(back, BACK - LONE_PROFILE_YAW, LONE_PROFILE_YAW)
+    return np.where(lone, side * part_way, yaw)
 
 
 def turned_signs(signs: np.ndarray, yaw: np.ndarray) -> np.ndarray:
@@ -644,6 +703,7 @@ class FacingTrack:
         self._key_frames: np.ndarray | None = None  # the keys `_turns` and `_yaw` are of
         self._turns: np.ndarray | None = None
         self._yaw: np.ndarray | None = None
+        self._depth_yaw: np.ndarray | None = None
         self._feats: Features | None = None
         self._feat_frames: np.ndarray | None = None
         self._stale: set[int] = set()
@@ -654,6 +714,7 @@ class FacingTrack:
         self._frames = None
         self._turns = None
         self._yaw = None
+        self._depth_yaw = None
         if changed is None:
             self._feats = None
         else:
@@ -665,6 +726,7 @@ class FacingTrack:
         other._key_frames = self._key_frames
         other._turns = None if self._turns is None else self._turns.copy()
         other._yaw = None if self._yaw is None else self._yaw.copy()
+        other._depth_yaw = None if self._depth_yaw is None else self._depth_yaw.copy()
         if self._feats is not None:
             other._feats = Features(*(a.copy() for a in self._feats))
             other._feat_frames = self._feat_frames
@@ -698,11 +760,13 @@ class FacingTrack:
         return self._feats
 
     def _read(self, ka) -> None:
-        """Each key's yaw and turn, from one reading of the keys."""
+        """Each key's yaw, turn and yaw for the depth guesses, from one reading of the keys."""
         if len(ka.frames):
             yaw, back = _key_facings(ka.parts, ka.eyes, ka.facing, self.features(ka))
+            self._depth_yaw = _depth_yaw(yaw, back, ka.facing)
         else:
             yaw, back = np.zeros(0), np.zeros(0, bool)
+            self._depth_yaw = yaw
         self._yaw = yaw
         self._turns = np.where(back, -1, 1).astype(np.int8)
         self._key_frames = np.asarray(ka.frames)
@@ -713,6 +777,13 @@ class FacingTrack:
             self._read(ka)
         assert self._yaw is not None
         return self._yaw
+
+    def depth_yaw(self, ka) -> np.ndarray:
+        """(K,) the yaw each key's depth guesses are turned by, in key order (`_depth_yaw`)."""
+        if self._depth_yaw is None:
+            self._read(ka)
+        assert self._depth_yaw is not None
+        return self._depth_yaw
 
     def frames(self, ka, frame_count: int) -> np.ndarray:
         """(F,) the yaw at every frame (`facing_at_frames`)."""
@@ -738,24 +809,25 @@ class FacingTrack:
         return self._turns
 
     def known(self) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
-        """The key frames with each one's turn and yaw, if they were asked for since the keys
-        last changed (what the keys were lifted with), else None."""
-        if self._turns is None or self._yaw is None or self._key_frames is None:
+        """The key frames with each one's turn and yaw for the depth guesses (`depth_yaw`),
+        if they were asked for since the keys last changed (what the keys were lifted with),
+        else None."""
+        if self._turns is None or self._depth_yaw is None or self._key_frames is None:
             return None
-        return self._key_frames, self._turns, self._yaw
+        return self._key_frames, self._turns, self._depth_yaw
 
     def moved(
         self, old: tuple[np.ndarray, np.ndarray, np.ndarray] | None, ka, changed: list[int]
     ) -> tuple[bool, bool]:
-        """Whether the facing the depth guesses use (a key's turn, `turns`, or its yaw,
-        `turned_signs`) changed with an edit of the keys at `changed`: at a key other than
-        those, and at one of those (keys added or removed do not count). `old` is `known`
-        before the edit (None when nothing was lifted with it)."""
+        """Whether the facing the depth guesses use (a key's turn, `turns`, or its yaw for
+        them, `depth_yaw`, `turned_signs`) changed with an edit of the keys at `changed`: at
+        a key other than those, and at one of those (keys added or removed do not count).
+        `old` is `known` before the edit (None when nothing was lifted with it)."""
         if old is None:
             return False, False
         old_frames, old_turns, old_yaw = old
         frames = np.asarray(ka.frames)
-        turns, yaw = self.turns(ka), self.key_yaw(ka)
+        turns, yaw = self.turns(ka), self.depth_yaw(ka)
         if old_frames is frames or np.array_equal(old_frames, frames):
             at, kept = np.arange(len(frames)), np.ones(len(frames), bool)
         else:  # keys added or removed: compare the keys there before and after

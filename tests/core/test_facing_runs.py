@@ -7,7 +7,15 @@ import numpy as np
 import pytest
 
 from stickanimator.core import facing
-from stickanimator.core.facing import BACK, FRONT, RIGHT, FacingTrack, key_facings, turned_back
+from stickanimator.core.facing import (
+    BACK,
+    FRONT,
+    RIGHT,
+    FacingTrack,
+    depth_facings,
+    key_facings,
+    turned_back,
+)
 
 from . import test_facing as base
 
@@ -91,6 +99,53 @@ def test_the_profile_keys_at_the_ends_of_a_turn_are_part_way_round():
     assert key_facings(keys, None, None).tolist()[2] == RIGHT
 
 
+def test_a_key_turned_part_way_toward_a_front_neighbour_is_lifted_facing_the_viewer():
+    """The profile keys at the ends of a turn read three-quarter toward the keys facing the
+    viewer; their own limbs' sides, a profile walk's reach, say next to nothing (a hair
+    toward the back). The depth guesses read them as the yaw shows them, facing the viewer,
+    not turned round (which reversed every guess of a key at 45 degrees)."""
+    front = base.front_key()
+
+    def walk(swing: float) -> np.ndarray:
+        return base.profile_walk_key(1, swing)
+
+    keys = np.stack([front, front, walk(25), walk(-25), walk(25), front, front])
+    assert turned_back(keys)[[2, 4]].all()  # the keys' own reading
+    ka = _Keys(np.arange(len(keys)) * 15, keys)
+    track = FacingTrack()
+    assert track.key_yaw(ka).tolist() == [0, 0, 45, RIGHT, 45, 0, 0]
+    turns = track.turns(ka)
+    assert [turns[i] for i in (2, 4)] == [1, 1]
+
+
+def test_a_profile_key_between_keys_not_both_in_profile_is_lifted_three_quarter():
+    """For the depth guesses only: a key guessed in profile whose neighbours are not both in
+    profile toward its side is most often part of a turn, and is lifted part way round (from
+    the viewer or the back, by its turn); the yaw shown stays. A profile walk stays in profile, so
+    does a key the user set, and the animation's ends count as in profile."""
+    front = base.front_key()
+
+    def walk(swing: float) -> np.ndarray:
+        return base.profile_walk_key(1, swing)
+
+    keys = np.stack([front, walk(25), walk(-25), front])
+    ka = _Keys(np.arange(4) * 15, keys)
+    track = FacingTrack()
+    assert track.key_yaw(ka).tolist() == [0, 45, RIGHT, 0]
+    turned = track.turns(ka)[2] < 0  # its own limbs' sides
+    part_way = facing.LONE_PROFILE_YAW
+    assert 45.0 < part_way < RIGHT
+    assert track.depth_yaw(ka).tolist() == [0, 45, BACK - part_way if turned else part_way, 0]
+    explicit = np.array([np.nan, np.nan, RIGHT, np.nan])
+    assert depth_facings(keys, None, explicit)[2] == RIGHT
+    stride = np.stack([walk(s) for s in (25, -25, 25, -25)])
+    assert depth_facings(stride, None, None).tolist() == [RIGHT] * 4
+    assert depth_facings(stride[:1], None, None).tolist() == [RIGHT]
+    mirrored = stride.copy()
+    mirrored[..., 0] *= -1  # facing the screen's left
+    assert depth_facings(mirrored, None, None).tolist() == [-RIGHT] * 4
+
+
 class _Keys:
     """The parts of `interpolate.KeyArrays` a FacingTrack reads."""
 
@@ -131,6 +186,9 @@ def test_a_track_after_an_edit_recomputes_only_the_edited_keys_and_matches_a_fre
         assert turns.tolist() == fresh.turns(ka).tolist()
         assert np.array_equal(yaw, fresh.key_yaw(ka))
         assert np.array_equal(yaw, key_facings(parts, ka.eyes, ka.facing))
+        depth = track.depth_yaw(ka)
+        assert np.array_equal(depth, fresh.depth_yaw(ka))
+        assert np.array_equal(depth, depth_facings(parts, ka.eyes, ka.facing))
     # keys added or removed: everything recomputed
     ka = _Keys(frames[:-1], parts[:-1])
     track.clear([int(frames[-1])])
@@ -290,3 +348,33 @@ def test_an_edit_that_makes_or_breaks_a_stride_updates_like_evaluating_everythin
         assert np.array_equal(ev.key_facing, fresh.key_facing)
         facings.append(ev.key_facing.tolist())
     assert facings == [[FRONT] * 4, [RIGHT] * 4]
+
+
+def test_a_limb_edit_that_changes_only_a_neighbours_depth_yaw_updates_like_a_fresh_one():
+    """A key's yaw for the depth guesses reads its neighbours (`facing._depth_yaw`): an arm
+    edit that turns its key from profile to three-quarter leaves the next key's yaw and turn
+    as they were but makes it a lone profile key, lifted part way round; every part of that
+    key changes, not only the edited limb (the edited key's own yaw changed, so the evaluator
+    re-lifts the keys either side of it)."""
+    from stickanimator.core.animation import Evaluator
+    from stickanimator.core.pose import PART_INDEX, Pose
+
+    front = base.front_key()
+    drawn = [front] + [base.profile_walk_key(1, s) for s in (25, -25, 25, -25, -25)]
+    keys = {
+        15 * i: Pose(head_center=(0.0, 120.0), head_radius=25.0, parts=p.copy())
+        for i, p in enumerate(drawn)
+    }
+    count = 15 * 5 + 10
+    ev = Evaluator(keys, count)
+    ev.stick3d  # noqa: B018  (fill the caches)
+    yaw, depth = ev.key_facing.copy(), ev._facings.depth_yaw(ev.key_arrays).copy()
+    assert yaw[2] == depth[2] == RIGHT
+    current = ev.keys
+    arm = PART_INDEX["right_arm"]
+    new = front[arm] - front[arm, 0] + current[15].parts[arm, 0]
+    current[15] = current[15].with_part("right_arm", new)
+    ev.set_keys(current, [15])
+    after = ev._facings.depth_yaw(ev.key_arrays)
+    assert ev.key_facing[2] == RIGHT and after[2] != RIGHT  # only its depth yaw moved
+    assert np.allclose(ev.stick3d, Evaluator(current, count).stick3d, atol=1e-6)
