@@ -85,6 +85,14 @@ def edit_kind(
     return None if kind == 0 and mode != "spline" else kind
 
 
+def _differ(new: np.ndarray, old: np.ndarray) -> np.ndarray:
+    """~np.isclose(new, old, rtol=1e-12, atol=1e-12, equal_nan=True), without its cost on the
+    ten lengths an edit compares."""
+    with np.errstate(invalid="ignore"):
+        same = (np.abs(new - old) <= 1e-12 + 1e-12 * np.abs(old)) | (new == old)
+    return ~(same | (np.isnan(new) & np.isnan(old)))
+
+
 def copied_measure(m: Measure) -> Measure:
     """A copy of a Measure in the same frames-last memory layout."""
     return Measure(
@@ -241,9 +249,7 @@ class Evaluator:
         if hi <= lo:
             return
         window = self._window(lo, hi)
-        # a key's turn (its own facing, or its limbs' sides) changes only with that key:
-        # edit_kind leaves the fast paths when it does
-        # (or its yaw, which turns every bone's guess: facing.turned_signs)
+        # the edited key turned (its turn or yaw): every bone's guess there changes
         kind = None if own else edit_kind(old, self._keys, changed, self._mode)
         if kind == 0:
             self._update_torso(lo, hi, window)
@@ -319,22 +325,18 @@ class Evaluator:
         else:
             for b in range(lo // _BLOCK, -(-hi // _BLOCK)):
                 self._block_max[b] = np.fmax.reduce(lengths[b * _BLOCK : (b + 1) * _BLOCK], axis=0)
-        ka = self.key_arrays
-        at = np.clip(ka.frames, 0, self._frame_count - 1)
-        noise = drawing_noise(ka.parts)
-        longest = np.fmax.reduce(self._block_max, axis=0)
-        return lengths_from_longest(longest, self._proportions, lengths[at], noise, ka.frames)
+        ka, longest = self.key_arrays, np.fmax.reduce(self._block_max, axis=0)
+        rows = lengths[np.clip(ka.frames, 0, self._frame_count - 1)]
+        return lengths_from_longest(
+            longest, self._proportions, rows, drawing_noise(ka.parts), ka.frames
+        )
 
     def _refresh_lengths(self, lo: int, hi: int) -> np.ndarray:
         """Update the true lengths after frames [lo, hi) were re-measured; (10,) bool: the
         bones whose length changed (their depth changes in every frame)."""
         lengths = self._lengths_from_blocks(lo=lo, hi=hi)
         assert self._lengths is not None  # set by the full evaluation before any update
-        old = self._lengths
-        # np.isclose(rtol=atol=1e-12, equal_nan=True), without its cost on ten values
-        with np.errstate(invalid="ignore"):
-            same = (np.abs(lengths - old) <= 1e-12 + 1e-12 * np.abs(old)) | (lengths == old)
-        changed = ~(same | (np.isnan(lengths) & np.isnan(old)))
+        changed = _differ(lengths, self._lengths)
         self._lengths = lengths
         return changed
 
@@ -436,13 +438,8 @@ class Evaluator:
         drawn, lengths = m.lengths[lo:hi, cols], self._lengths[cols]
         dz = signed_depths(drawn, lengths, frames, ka.frames, signs[:, cols], shares[:, [p]])
         attach_z = self._stick3d[lo:hi, 0, ATTACH_POINT[PART_NAMES[p]], 2]
-        z = limb_depths(
-            m.arc[lo:hi, p][:, None],
-            m.split[lo:hi, p - 1][:, None],
-            dz[:, None],
-            attach_z[:, None],
-            lengths[None],
-        )
+        arc, split = m.arc[lo:hi, p][:, None], m.split[lo:hi, p - 1][:, None]
+        z = limb_depths(arc, split, dz[:, None], attach_z[:, None], lengths[None])
         self._stick3d[lo:hi, p, :, :2] = self.frames2d.parts[lo:hi, p]
         self._stick3d[lo:hi, p, :, 2] = z[:, 0]
 
@@ -454,8 +451,7 @@ class Evaluator:
         at = np.clip(ka.frames, 0, self._frame_count - 1)
         every = self.key_arrays
         rows = np.searchsorted(every.frames, ka.frames)
-        facing = self._facings.turns(every)[rows]
-        yaw = self._facings.depth_yaw(every)[rows]
+        facing, yaw = self._facings.turns(every)[rows], self._facings.depth_yaw(every)[rows]
         return bone_signs_at_keys(
             ka.depth, m.split[at], m.arc[at], ka.parts, m.lengths[at], self._lengths, facing, yaw
         )
@@ -476,6 +472,10 @@ class Evaluator:
         """(F,) the figure's yaw in degrees at every frame (0 faces the viewer, 90 the
         screen's right, 180 away), turning between keys the short way round."""
         return self._facings.frames(self.key_arrays, self._frame_count)
+
+    def key_turn(self, frame: int) -> int | None:
+        """The key at `frame`'s turn as its depth is guessed (`FacingTrack.turn_at`)."""
+        return self._facings.turn_at(self.key_arrays, frame)
 
     def facing_at(self, frame: int) -> float:
         """The yaw at one frame (clamped), without every frame's (a drag asks per move)."""

@@ -808,6 +808,14 @@ class FacingTrack:
         assert self._turns is not None
         return self._turns
 
+    def turn_at(self, ka, frame: int) -> int | None:
+        """+1 where the key at `frame` faces the viewer, -1 where it turns its back, as its
+        depth is guessed (`turns`); None where no key is."""
+        i = int(np.searchsorted(ka.frames, int(frame)))
+        if i >= len(ka.frames) or int(ka.frames[i]) != int(frame):
+            return None
+        return int(self.turns(ka)[i])
+
     def known(self) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
         """The key frames with each one's turn and yaw for the depth guesses (`depth_yaw`),
         if they were asked for since the keys last changed (what the keys were lifted with),

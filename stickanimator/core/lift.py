@@ -553,7 +553,11 @@ RULE_CONFIDENCE = 0.6
 
 
 def readings(
-    parts: np.ndarray, lengths: np.ndarray, part: int, proportions: str = "adult"
+    parts: np.ndarray,
+    lengths: np.ndarray,
+    part: int,
+    proportions: str = "adult",
+    turn: int | None = None,
 ) -> list[np.ndarray]:
     """The readings of one part of a key, most likely first: each is that part's per-segment
     depth flags (4,) int8 (+1 toward, -1 away), one per way its two bones (neck and trunk,
@@ -563,10 +567,13 @@ def readings(
     are given once. Likelihoods are the pose prior's (a lower bone given its upper bone's sign),
     the fixed rule's at RULE_CONFIDENCE where it has no data; a limb drawn straight has its
     readings ordered by the depth error each makes on motion drawn like it (its bones' share
-    of the shortfall as `key_shares` gives it)."""
+    of the shortfall as `key_shares` gives it). `turn` +1/-1: whether the key faces the viewer
+    or turns its back, as the animation reads it (`Evaluator.key_turn`; by default from the
+    key's own limbs, `facing_at_keys`), so that reading 1 is what the view shows."""
     parts = np.asarray(parts, dtype=float)[None]
     m = measure(parts, proportions)
-    torso, upper, lower, rule, costs = sign_probabilities(parts, m.lengths, lengths)
+    facing = None if turn is None else np.array([turn], np.int8)
+    torso, upper, lower, rule, costs = sign_probabilities(parts, m.lengths, lengths, facing)
     rule_p = np.where(rule[0] > 0, RULE_CONFIDENCE, 1.0 - RULE_CONFIDENCE)
     first, second = (0, 1) if part == 0 else (2 * part, 2 * part + 1)
     abs_dz = bone_depths(m.lengths, lengths)[0]
@@ -586,7 +593,7 @@ def readings(
             if straight:
                 like = -float(costs[0][0, part - 1, :, SIGN_PAIRS.index((s_a, s_b))].min())
             choices.append((float(like), s_a, s_b))
-    auto = automatic_signs(parts, m.lengths, lengths)[0]
+    auto = automatic_signs(parts, m.lengths, lengths, facing)[0]
     # the automatic guess first (it may differ from the likeliest product where probabilities
     # tie), then by likelihood
     choices.sort(key=lambda c: (not (c[1] == auto[first] and c[2] == auto[second]), -c[0]))

@@ -63,8 +63,11 @@ class ReadingsController(Controller):
             return []
         from ..core.lift import readings
 
-        lengths = doc.evaluator.true_lengths
-        return readings(pose.parts, lengths, PART_INDEX[part], doc.settings.proportions)
+        evaluator = doc.evaluator
+        turn = evaluator.key_turn(self.window.state.frame)
+        return readings(
+            pose.parts, evaluator.true_lengths, PART_INDEX[part], doc.settings.proportions, turn
+        )
 
     def shown_index(self, options: list[np.ndarray]) -> int | None:
         """Which reading the part's flags show now: 0 with no flags set, None when the flags

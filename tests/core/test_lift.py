@@ -8,6 +8,7 @@ from stickanimator.core.lift import (
     lengths_from_longest,
     lift,
     measure,
+    readings,
     rule_signs,
     segment_directions,
     true_lengths,
@@ -271,3 +272,25 @@ def test_lift_handles_undrawn_parts():
     s3 = lift(pose.parts[None], np.array([0]), np.array([0]), pose.depth[None])
     assert np.isnan(s3[0, PART_INDEX["right_leg"]]).all()
     assert np.isfinite(s3[0, PART_INDEX["left_leg"]]).all()
+
+
+def test_the_first_depth_reading_is_what_the_view_shows_for_a_key_turned_away():
+    """Next Depth Reading's first reading is the automatic guess the view shows: for a key the
+    animation reads as turned away (here set to 180 degrees, its limbs still drawn where a
+    figure facing the viewer has them) the guess is turned round, and so is reading 1."""
+    base = figure()
+    shoulder = base.part("left_arm")[0]
+    arm = shoulder + np.outer(np.linspace(0, 1, 5), [12.0, -20.0])  # short: foreshortened
+    arm[2] += [6.0, 3.0]  # bent
+    away = base.with_part("left_arm", arm).replace(facing=180.0)
+    assert facing_at_keys(away.parts[None])[0] == 1  # its own limbs say it faces the viewer
+    ev = Evaluator({0: away}, 5)
+    assert ev.key_turn(0) == -1 and ev.key_turn(3) is None
+    part = PART_INDEX["left_arm"]
+    shown = segment_directions(ev.stick3d[0, part])
+    deep = shown != 0
+    assert deep.any()
+    first = readings(away.parts, ev.true_lengths, part, turn=ev.key_turn(0))[0]
+    assert np.array_equal(first[deep], shown[deep])
+    unturned = readings(away.parts, ev.true_lengths, part)[0]
+    assert not np.array_equal(unturned[deep], shown[deep])
