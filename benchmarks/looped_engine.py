@@ -19,6 +19,7 @@ from scipy.interpolate import PchipInterpolator
 from stickanimator.core.facing import key_facings, turned_signs
 from stickanimator.core.lift import (
     FLAT_FRACTION,
+    STRAIGHT_NOISE,
     STRAIGHT_TOLERANCE,
     automatic_signs,
     drawing_noise,
@@ -90,6 +91,7 @@ def looped_frames(keys: dict, frame_count: int, proportions: str = "adult") -> n
         poses2d[frame] = parts
 
     share = upper_fraction(proportions).tolist()
+    noise = drawing_noise(np.stack([keys[f].parts for f in sorted(keys)]))
     measured = []
     longest = [0.0] * 10
     for frame in range(frame_count):
@@ -112,7 +114,11 @@ def looped_frames(keys: dict, frame_count: int, proportions: str = "adult") -> n
                 for k in (1, 2, 3)
             ]
             best = max(range(3), key=lambda k: dists[k])
-            if dists[best] > STRAIGHT_TOLERANCE * max(arc[4], 1e-12):
+            reach = max(arc[4], 1e-12)  # the limb reads straight within (lift.straight_tolerance)
+            tolerance = STRAIGHT_TOLERANCE
+            if noise > 0:
+                tolerance = max(tolerance, STRAIGHT_NOISE * math.cbrt(noise / reach))
+            if dists[best] > tolerance * reach:
                 # the elbow/knee where the lines through the first and last segments meet
                 ux, uy = pts[1][0] - pts[0][0], pts[1][1] - pts[0][1]
                 wx, wy = pts[4][0] - pts[3][0], pts[4][1] - pts[3][1]
@@ -138,7 +144,6 @@ def looped_frames(keys: dict, frame_count: int, proportions: str = "adult") -> n
 
     key_at = [int(f) for f in x if int(f) < frame_count]
     key_rows = [measured[f][1] for f in key_at]
-    noise = drawing_noise(np.stack([keys[f].parts for f in sorted(keys)]))
     true = lengths_from_longest(np.array(longest), proportions, np.array(key_rows), noise).tolist()
     # the keys' signs (a per-key guess from the pose prior; its table lookup is not per frame)
     signs = automatic_signs(poses2d[key_at], np.array(key_rows), np.array(true))

@@ -38,6 +38,12 @@ FIT_SUBJECTS = ("01", "02", "05")
 KEY_STEP = 15
 
 
+#: The straight-limb tables are fitted on the strokes within this share of their length of
+#: straight: what a hand's strokes jittered by about 0.3 % of the height read as straight
+#: (`lift.straight_tolerance`), a superset of the exact strokes the app reads straight
+#: (docs/lifting.md, "Sixth round").
+STRAIGHT_FIT_TOLERANCE = 0.06
+
 #: Each clip is also seen turned by these yaws (degrees) from facing the viewer: nobody
 #: faces the viewer exactly, and the turned views give the prior more drawings of each pose.
 VIEW_YAWS = (0.0, -15.0, 15.0, -30.0, 30.0)
@@ -76,6 +82,8 @@ def _accumulate_view(prior: PosePrior, motion, yaw: float) -> None:
     prior.torso_depth[:, 0] += np.nansum(weight[:, :2], axis=0)
     prior.torso_depth[:, 1] += np.nansum(taylor / lengths[:2], axis=0)
     # limbs drawn straight: the depth error each reading makes (lift.straight_readings)
+    m = measure(parts, tolerance=STRAIGHT_FIT_TOLERANCE)
+    c = cells(parts, m.lengths, lengths, facing_at_keys(parts))
     for limb in range(4):
         cols = 2 + 2 * limb
         rows = np.nonzero(m.lengths[:, cols + 1] < 0)[0]

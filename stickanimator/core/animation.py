@@ -94,7 +94,14 @@ def copied_measure(m: Measure) -> Measure:
         np.array(m.lengths.T).T,
         np.array(m.split.T).T,
         np.array(m.arc.transpose(1, 2, 0)).transpose(2, 0, 1),
+        m.noise,
     )
+
+
+def noise_moved(m: Measure | None, ka: KeyArrays) -> bool:
+    """Whether the keys' drawing noise is no longer the one frames were measured with (each
+    frame's limbs then read straight or bent anew: lift.straight_tolerance)."""
+    return m is not None and drawing_noise(ka.parts) != m.noise
 
 
 class Evaluator:
@@ -229,6 +236,7 @@ class Evaluator:
             # edit reaches further into: recompute, now or when the edit completes a key
             or self._incomplete
             or any(int(f) in old and not old[int(f)].is_complete for f in changed_frames)
+            or noise_moved(self._measure, self.key_arrays)
         ):
             self._invalidate()
             return
@@ -295,8 +303,8 @@ class Evaluator:
     def stick3d(self) -> np.ndarray:
         """(F, 5, 5, 3) every frame lifted to 3D, canvas units, +z toward the viewer."""
         if self._stick3d is None:
-            f2d = self.frames2d
-            self._measure = measure(f2d.parts, self._proportions)
+            f2d, noise = self.frames2d, drawing_noise(self.key_arrays.parts)
+            self._measure = measure(f2d.parts, self._proportions, noise)
             self._lengths = self._lengths_from_blocks(full=True)
             frames = np.arange(self._frame_count)
             self._stick3d = self._lift(f2d.parts, frames, self._measure, self.key_arrays)
@@ -323,9 +331,8 @@ class Evaluator:
             for b in range(lo // _BLOCK, -(-hi // _BLOCK)):
                 self._block_max[b] = np.fmax.reduce(lengths[b * _BLOCK : (b + 1) * _BLOCK], axis=0)
         at = np.clip(np.fromiter(self._keys, int, len(self._keys)), 0, self._frame_count - 1)
-        noise = drawing_noise(self.key_arrays.parts)
         longest = np.fmax.reduce(self._block_max, axis=0)
-        return lengths_from_longest(longest, self._proportions, lengths[at], noise)
+        return lengths_from_longest(longest, self._proportions, lengths[at], self._measure.noise)
 
     def _refresh_lengths(self, lo: int, hi: int) -> np.ndarray:
         """Update the true lengths after frames [lo, hi) were re-measured; (10,) bool: the
@@ -362,8 +369,8 @@ class Evaluator:
             getattr(f2d, name)[lo:hi] = getattr(new, name)
         if self._stick3d is None or self._measure is None:
             return
-        m_new = measure(new.parts, self._proportions)
         m = self._measure
+        m_new = measure(new.parts, self._proportions, m.noise)
         m.lengths[lo:hi], m.split[lo:hi], m.arc[lo:hi] = m_new.lengths, m_new.split, m_new.arc
         changed = self._refresh_lengths(lo, hi)
         self._stick3d[lo:hi] = self._lift(new.parts, frames, m_new, ka)
@@ -380,8 +387,8 @@ class Evaluator:
         if self._stick3d is None or self._measure is None:
             return
         share = upper_fraction(self._proportions)[p - 1 : p]
-        arc, split, lens = measure_limbs(limb[:, None], share)
         m = self._measure
+        arc, split, lens = measure_limbs(limb[:, None], share, m.noise)
         m.lengths[lo:hi, bone_columns(p)] = lens[:, 0]
         m.split[lo:hi, p - 1], m.arc[lo:hi, p] = split[:, 0], arc[:, 0]
         changed = self._refresh_lengths(lo, hi)

@@ -55,8 +55,12 @@ DEFAULT_SIGNS = np.array([-1, 1, -1, 1, -1, 1, 1, -1, 1, -1], dtype=np.int8)
 #: further out of the picture plane than this leans forward.
 TRUNK_EXTENSION_DEG = 30.0
 
-#: A limb whose points stray less than this fraction of its length from its chord is straight.
-STRAIGHT_TOLERANCE = 0.06
+#: A limb whose points stray less than this fraction of its length from its chord is straight
+#: (exact strokes: a traced limb's slightest bend gives its elbow or knee away)...
+STRAIGHT_TOLERANCE = 0.005
+#: ... or, for a hand's noisy strokes (`drawing_noise`), this times the cube root of the noise
+#: over the limb's length, if more (docs/lifting.md, "Sixth round").
+STRAIGHT_NOISE = 0.3
 
 N_BONES = len(BONE_NAMES)
 
@@ -68,17 +72,41 @@ class Measure:
     arc length of each part's points. A limb drawn straight has no elbow/knee of its own: its
     split is minus the proportions' position (used only to assign its segments' flags), its
     upper length holds its length along the stroke and its lower length minus that
-    (`bone_depths` lifts it whole; `limb_rows` tells the two kinds apart)."""
+    (`bone_depths` lifts it whole; `limb_rows` tells the two kinds apart). `noise` is the
+    strokes' noise it was measured with (`drawing_noise`: how bent a limb must be to have its
+    own elbow or knee, `straight_tolerance`)."""
 
     lengths: np.ndarray
     split: np.ndarray
     arc: np.ndarray
+    noise: float = 0.0
 
 
-def _limb_rows(x: np.ndarray, y: np.ndarray, upper_share: np.ndarray) -> tuple[np.ndarray, ...]:
+def straight_tolerance(total: np.ndarray, noise: float) -> np.ndarray:
+    """How far (canvas units) a limb `total` long along its stroke may stray from its chord
+    and still read straight, for strokes with the keys' `noise` (`drawing_noise`):
+    STRAIGHT_TOLERANCE of its length, or STRAIGHT_NOISE (noise / length)^(1/3) of it if more.
+    Where a noisy bent stroke's lines through its end segments meet moves by about the noise
+    over the sine of the bend, so a slight bend places the elbow worse than reading the limb
+    straight does; on exact strokes the slightest bend places it exactly."""
+    total = np.maximum(total, 1e-12)
+    if noise <= 0.0:
+        return STRAIGHT_TOLERANCE * total
+    return np.maximum(STRAIGHT_TOLERANCE, STRAIGHT_NOISE * np.cbrt(noise / total)) * total
+
+
+def _limb_rows(
+    x: np.ndarray,
+    y: np.ndarray,
+    upper_share: np.ndarray,
+    noise: float = 0.0,
+    tolerance: float | None = None,
+) -> tuple[np.ndarray, ...]:
     """The limb measure on points-major rows: x, y (L, 5, F) -> arc (L, 5, F), split (L, F),
-    upper and lower drawn bone lengths (L, F) each. Every step works on whole rows of frames,
-    several times faster than on the small trailing axes of (F, L, 5, 2)."""
+    upper and lower drawn bone lengths (L, F) each, a limb read straight within
+    `straight_tolerance` of the strokes' `noise` (or a `tolerance` share of its length). Every
+    step works on whole rows of frames, several times faster than on the small trailing axes
+    of (F, L, 5, 2)."""
     dx, dy = x[:, 1:] - x[:, :-1], y[:, 1:] - y[:, :-1]
     seg = _norm(dx, dy)  # (L, 4, F)
     arc = _cumulative_rows(seg)
@@ -97,7 +125,7 @@ def _limb_rows(x: np.ndarray, y: np.ndarray, upper_share: np.ndarray) -> tuple[n
     d1, d2, d3 = dist[:, 0], dist[:, 1], dist[:, 2]
     far = np.maximum(np.maximum(d1, d2), d3)
     total = arc[:, 4]
-    bent = far > STRAIGHT_TOLERANCE * np.maximum(total, 1e-12)
+    bent = far > (straight_tolerance(total, noise) if tolerance is None else tolerance * total)
     # the elbow/knee of a bent limb: where the lines through the stroke's first and last
     # segments meet (exact for a two-bone limb traced and resampled, wherever between the
     # points the joint lies): p0 + a (p1 - p0) = p4 - b (p4 - p3)
@@ -161,11 +189,14 @@ def _rows(parts: np.ndarray) -> np.ndarray:
     return parts.transpose(3, 1, 2, 0)
 
 
-def measure_limbs(limbs: np.ndarray, upper_share: np.ndarray) -> tuple[np.ndarray, ...]:
+def measure_limbs(
+    limbs: np.ndarray, upper_share: np.ndarray, noise: float = 0.0
+) -> tuple[np.ndarray, ...]:
     """Limbs (F, L, 5, 2) and each limb's upper-bone share (L,) -> arc (F, L, 5), split (F, L)
-    the elbow/knee's arc position, lengths (F, L, 2) drawn upper and lower bone lengths."""
+    the elbow/knee's arc position, lengths (F, L, 2) drawn upper and lower bone lengths, for
+    strokes with the keys' `noise` (`drawing_noise`)."""
     xy = _rows(np.asarray(limbs, dtype=float))
-    arc, split, upper, lower = _limb_rows(xy[0], xy[1], upper_share)
+    arc, split, upper, lower = _limb_rows(xy[0], xy[1], upper_share, noise)
     return arc.transpose(2, 0, 1), split.T, np.stack([upper, lower], -1).transpose(1, 0, 2)
 
 
@@ -178,19 +209,28 @@ def torso_rows(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np
     return _cumulative_rows(seg), seg[0], np.sqrt(bx * bx + by * by)
 
 
-def measure(parts: np.ndarray, proportions: str = "adult") -> Measure:
-    """Measure parts (F, 5, 5, 2): drawn bone lengths and elbow/knee positions. The arrays
-    of the result are points-major underneath, like the engine's."""
+def measure(
+    parts: np.ndarray,
+    proportions: str = "adult",
+    noise: float = 0.0,
+    tolerance: float | None = None,
+) -> Measure:
+    """Measure parts (F, 5, 5, 2): drawn bone lengths and elbow/knee positions, for strokes
+    with the keys' `noise` (`drawing_noise`; it decides how bent a limb must be to have its
+    own elbow or knee), or with a limb read straight within a `tolerance` share of its length.
+    The arrays of the result are points-major underneath, like the engine's."""
     xy = _rows(np.asarray(parts, dtype=float))
     x, y = xy[0], xy[1]  # (5 parts, 5 points, F)
     f = x.shape[-1]
-    limb_arc, split, upper, lower = _limb_rows(x[1:], y[1:], upper_fraction(proportions))
+    limb_arc, split, upper, lower = _limb_rows(
+        x[1:], y[1:], upper_fraction(proportions), noise, tolerance
+    )
     arc = np.empty(x.shape)
     arc[1:] = limb_arc
     lengths = np.empty((len(BONE_NAMES), f))
     arc[0], lengths[0], lengths[1] = torso_rows(x[0], y[0])
     lengths[2::2], lengths[3::2] = upper, lower
-    return Measure(lengths.T, split.T, arc.transpose(2, 0, 1))
+    return Measure(lengths.T, split.T, arc.transpose(2, 0, 1), noise)
 
 
 def true_lengths(
@@ -518,19 +558,24 @@ RULE_CONFIDENCE = 0.6
 
 
 def readings(
-    parts: np.ndarray, lengths: np.ndarray, part: int, proportions: str = "adult"
+    parts: np.ndarray,
+    lengths: np.ndarray,
+    part: int,
+    proportions: str = "adult",
+    noise: float = 0.0,
 ) -> list[np.ndarray]:
     """The readings of one part of a key, most likely first: each is that part's per-segment
     depth flags (4,) int8 (+1 toward, -1 away), one per way its two bones (neck and trunk,
     or upper and lower bone) can point. `parts` (5, 5, 2) is the key's drawing, `lengths`
-    (10,) the animation's true lengths (`Evaluator.true_lengths`). The first is the automatic
-    guess; readings that differ only in the sign of a bone lying flat look the same in 3D and
-    are given once. Likelihoods are the pose prior's (a lower bone given its upper bone's sign),
+    (10,) the animation's true lengths (`Evaluator.true_lengths`), `noise` its keys'
+    `drawing_noise` (how bent a stroke must be to have its own elbow or knee). The first is
+    the automatic guess; readings that differ only in the sign of a bone lying flat look the
+    same in 3D and are given once. Likelihoods are the pose prior's (a lower bone given its upper bone's sign),
     the fixed rule's at RULE_CONFIDENCE where it has no data; a limb drawn straight has its
     readings ordered by the depth error each makes on motion drawn like it (its bones' share
     of the shortfall as `key_shares` gives it)."""
     parts = np.asarray(parts, dtype=float)[None]
-    m = measure(parts, proportions)
+    m = measure(parts, proportions, noise)
     torso, upper, lower, rule, costs = sign_probabilities(parts, m.lengths, lengths)
     rule_p = np.where(rule[0] > 0, RULE_CONFIDENCE, 1.0 - RULE_CONFIDENCE)
     first, second = (0, 1) if part == 0 else (2 * part, 2 * part + 1)
@@ -814,13 +859,12 @@ def lift(
 ) -> np.ndarray:
     """Every frame in 3D: parts (F, 5, 5, 2) at `frames` (F,), keys' frames (K,) and depth
     flags (K, 5, 4). Returns (F, 5, 5, 3) in canvas units, +z toward the viewer."""
-    m = measure(parts, proportions)
     frames = np.asarray(frames)
     key_frames = np.asarray(key_frames)
     at = np.clip(np.searchsorted(frames, key_frames), 0, len(frames) - 1)
-    lengths = true_lengths(
-        m.lengths, proportions, m.lengths[at], drawing_noise(np.asarray(parts)[at])
-    )
+    noise = drawing_noise(np.asarray(parts)[at])
+    m = measure(parts, proportions, noise)
+    lengths = true_lengths(m.lengths, proportions, m.lengths[at], noise)
     key_signs, shares = bone_signs_at_keys(
         key_depth, m.split[at], m.arc[at], np.asarray(parts)[at], m.lengths[at], lengths
     )

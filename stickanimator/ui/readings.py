@@ -61,10 +61,13 @@ class ReadingsController(Controller):
         pose = doc.pose_at(self.window.state.frame)
         if not pose.has(part):
             return []
-        from ..core.lift import readings
+        from ..core.lift import drawing_noise, readings
 
-        lengths = doc.evaluator.true_lengths
-        return readings(pose.parts, lengths, PART_INDEX[part], doc.settings.proportions)
+        ev = doc.evaluator
+        noise = drawing_noise(ev.key_arrays.parts)
+        return readings(
+            pose.parts, ev.true_lengths, PART_INDEX[part], doc.settings.proportions, noise
+        )
 
     def shown_index(self, options: list[np.ndarray]) -> int | None:
         """Which reading the part's flags show now: 0 with no flags set, None when the flags
