@@ -23,6 +23,7 @@ from stickanimator.core.lift import (
     STRAIGHT_TOLERANCE,
     automatic_signs,
     drawing_noise,
+    expected_depths,
     key_shares,
     lengths_from_longest,
     sign_probabilities,
@@ -162,6 +163,9 @@ def looped_frames(keys: dict, frame_count: int, proportions: str = "adult") -> n
     for frame, (_, lens, _) in enumerate(measured):
         row = [math.sqrt(max(true[b] ** 2 - lens[b] ** 2, 0.0)) for b in range(10)]
         for b in (2, 4, 6, 8):
+            if noise > 0 and lens[b + 1] >= 0:  # drawn bent by a hand: the mean depth
+                row[b] = float(expected_depths(lens[b], true[b], noise))
+                row[b + 1] = float(expected_depths(lens[b + 1], true[b + 1], noise))
             if lens[b + 1] < 0:  # a limb drawn straight: its shortfall shared by its bones
                 share = _between_keys(key_at, [s[b // 2] for s in key_share], frame)
                 deficit = max(true[b] + true[b + 1] - lens[b], 0.0)

@@ -236,7 +236,7 @@ class Evaluator:
             # edit reaches further into: recompute, now or when the edit completes a key
             or self._incomplete
             or any(int(f) in old and not old[int(f)].is_complete for f in changed_frames)
-            or noise_moved(self._measure, self.key_arrays)
+            or noise_moved(self._measure, self.key_arrays)  # every frame reads its limbs anew
         ):
             self._invalidate()
             return
@@ -303,11 +303,10 @@ class Evaluator:
     def stick3d(self) -> np.ndarray:
         """(F, 5, 5, 3) every frame lifted to 3D, canvas units, +z toward the viewer."""
         if self._stick3d is None:
-            f2d, noise = self.frames2d, drawing_noise(self.key_arrays.parts)
-            self._measure = measure(f2d.parts, self._proportions, noise)
+            f2d, frames, ka = self.frames2d, np.arange(self._frame_count), self.key_arrays
+            self._measure = measure(f2d.parts, self._proportions, drawing_noise(ka.parts))
             self._lengths = self._lengths_from_blocks(full=True)
-            frames = np.arange(self._frame_count)
-            self._stick3d = self._lift(f2d.parts, frames, self._measure, self.key_arrays)
+            self._stick3d = self._lift(f2d.parts, frames, self._measure, ka)
         return self._stick3d
 
     @property
@@ -438,8 +437,8 @@ class Evaluator:
         m = self._measure
         cols = bone_columns(p)
         frames, (signs, shares) = np.arange(lo, hi), self._key_signs(ka)
-        drawn, lengths = m.lengths[lo:hi, cols], self._lengths[cols]
-        dz = signed_depths(drawn, lengths, frames, ka.frames, signs[:, cols], shares[:, [p]])
+        drawn, lengths, noise = m.lengths[lo:hi, cols], self._lengths[cols], m.noise
+        dz = signed_depths(drawn, lengths, frames, ka.frames, signs[:, cols], shares[:, [p]], noise)
         attach_z = self._stick3d[lo:hi, 0, ATTACH_POINT[PART_NAMES[p]], 2]
         z = limb_depths(
             m.arc[lo:hi, p][:, None],
@@ -467,9 +466,10 @@ class Evaluator:
 
     def _lift(self, parts: np.ndarray, frames: np.ndarray, m: Measure, ka: KeyArrays) -> np.ndarray:
         """Parts (n, 5, 5, 2) at `frames` with their measure `m` in 3D (n, 5, 5, 3)."""
-        assert self._lengths is not None
-        dz = signed_depths(m.lengths, self._lengths, frames, ka.frames, *self._key_signs(ka))
-        return lift_parts(parts, m, dz, self._lengths)
+        lengths = self._lengths
+        assert lengths is not None
+        dz = signed_depths(m.lengths, lengths, frames, ka.frames, *self._key_signs(ka), m.noise)
+        return lift_parts(parts, m, dz, lengths)
 
     @property
     def key_facing(self) -> np.ndarray:

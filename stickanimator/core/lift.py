@@ -24,6 +24,7 @@ docs/lifting.md.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -579,7 +580,7 @@ def readings(
     torso, upper, lower, rule, costs = sign_probabilities(parts, m.lengths, lengths)
     rule_p = np.where(rule[0] > 0, RULE_CONFIDENCE, 1.0 - RULE_CONFIDENCE)
     first, second = (0, 1) if part == 0 else (2 * part, 2 * part + 1)
-    abs_dz = bone_depths(m.lengths, lengths)[0]
+    abs_dz = bone_depths(m.lengths, lengths, noise=noise)[0]
     flat = ~(abs_dz > 1e-6 * np.asarray(lengths, dtype=float))
     choices: list[tuple[float, int, int]] = []
     straight = part > 0 and m.lengths[0, second] < 0
@@ -704,18 +705,63 @@ def signs_over_time(
     return signs_f
 
 
+#: A bent limb's drawn bone lengths stray by about this many times the strokes' noise
+#: (`drawing_noise`): where the lines through a stroke's end segments meet moves by more than
+#: its points do (2.4–2.7 times, measured in the fifth round: docs/lifting.md).
+BENT_LENGTH_NOISE = 2.5
+#: The grids of `_expected_depths`: |dz| / L, and the drawn length over L.
+_DEPTH_GRID = np.linspace(0.0, 1.0, 257)
+_DRAWN_GRID = np.linspace(0.0, 2.0, 401)
+
+
+@lru_cache(maxsize=64)
+def _expected_depths(spread: float) -> np.ndarray:
+    """E[|dz| / L] on _DRAWN_GRID (drawn length over L) for a bone drawn with a Gaussian error
+    of `spread` L, pointing any way (|dz| / L uniform in [0, 1], as for directions uniform on
+    the sphere): the mean of sqrt(1 − r²) over the true drawn share r the drawing allows."""
+    r = np.sqrt(1.0 - _DEPTH_GRID**2)
+    weight = np.exp(-0.5 * ((_DRAWN_GRID[:, None] - r[None, :]) / spread) ** 2)
+    total = weight.sum(axis=1)
+    return np.where(total > 0, weight @ _DEPTH_GRID / np.where(total > 0, total, 1.0), 0.0)
+
+
+def expected_depths(drawn: np.ndarray, length: float, noise: float) -> np.ndarray:
+    """|dz| of a bone `length` long drawn bent `drawn` long (any shape) by strokes with
+    `noise` (> 0): the mean over the lengths the drawing allows (`_expected_depths`, its
+    spread BENT_LENGTH_NOISE times the noise), looked up in a table made once per spread."""
+    table = _expected_depths(BENT_LENGTH_NOISE * noise / length)
+    return length * np.interp(np.asarray(drawn, dtype=float) / length, _DRAWN_GRID, table)
+
+
 def bone_depths(
-    drawn: np.ndarray, lengths: np.ndarray, shares: np.ndarray | None = None
+    drawn: np.ndarray,
+    lengths: np.ndarray,
+    shares: np.ndarray | None = None,
+    noise: float = 0.0,
 ) -> np.ndarray:
     """|dz| (n, B) of B bones from their drawn lengths (n, B) (`Measure.lengths` columns) and
     true lengths (B,): sqrt(L² − l²); for a limb drawn straight (its lower column holds minus
     its chord, its upper the chord) its shortfall from its reach is shared between its bones,
     the upper taking `shares` (n, B / 2) of it (`pose_prior.straight_depths`; by default both
-    bones foreshortened alike). Columns come in pairs (neck/trunk, upper/lower) from column 0."""
+    bones foreshortened alike). Columns come in pairs (neck/trunk, upper/lower) from column 0.
+    With the strokes' `noise` (`Measure.noise`), a limb drawn bent has each bone's |dz| the
+    mean over the lengths its noisy drawing allows (`_expected_depths`: sqrt(L² − l²) is so
+    steep near l = L that its value at a noisy l overstates the depth); it applies to the
+    limbs' columns of all ten bones (the torso's noise is not measured), else to every pair
+    (one limb's)."""
     drawn = np.asarray(drawn, dtype=float)
     lengths = np.asarray(lengths, dtype=float)
     with np.errstate(invalid="ignore"):
         abs_dz = np.sqrt(np.maximum(lengths**2 - drawn**2, 0.0))
+        if noise > 0.0 and drawn.shape[-1] >= 2:
+            first = 2 if drawn.shape[-1] == N_BONES else 0
+            for col in range(first, drawn.shape[-1]):
+                length = float(lengths[col])
+                if not length > 0:
+                    continue
+                bent = drawn[:, col | 1] >= 0
+                expected = expected_depths(drawn[:, col], length, noise)
+                abs_dz[:, col] = np.where(bent, expected, abs_dz[:, col])
         abs_dz[np.isnan(drawn)] = np.nan
         if drawn.shape[-1] >= 2:
             lo = drawn[:, 1::2]
@@ -737,18 +783,19 @@ def signed_depths(
     key_frames: np.ndarray,
     key_signs: np.ndarray,
     key_shares: np.ndarray | None = None,
+    noise: float = 0.0,
 ) -> np.ndarray:
     """Signed depths dz (n, B) of B bones (`bone_depths` of their drawn lengths (n, B) and true
-    lengths (B,)), at `frames` (n,), with signs made consistent over time from the keys' signs
-    (K, B) by `signs_over_time`, and a straight limb's shares (K, B / 2) (`key_shares`) linear
-    in time between the keys."""
+    lengths (B,), the limbs' strokes' `noise`), at `frames` (n,), with signs made consistent
+    over time from the keys' signs (K, B) by `signs_over_time`, and a straight limb's shares
+    (K, B / 2) (`key_shares`) linear in time between the keys."""
     shares = None
     if key_shares is not None and len(key_frames):
         frames_f = np.asarray(frames, dtype=float)
         shares = np.stack(
             [np.interp(frames_f, key_frames, col) for col in np.asarray(key_shares).T], axis=1
         )
-    abs_dz = bone_depths(drawn, lengths, shares)
+    abs_dz = bone_depths(drawn, lengths, shares, noise)
     return abs_dz * signs_over_time(frames, key_frames, key_signs, abs_dz, lengths)
 
 
@@ -868,7 +915,7 @@ def lift(
     key_signs, shares = bone_signs_at_keys(
         key_depth, m.split[at], m.arc[at], np.asarray(parts)[at], m.lengths[at], lengths
     )
-    dz = signed_depths(m.lengths, lengths, frames, key_frames, key_signs, shares)
+    dz = signed_depths(m.lengths, lengths, frames, key_frames, key_signs, shares, noise)
     return lift_parts(parts, m, dz, lengths)
 
 

@@ -4,12 +4,17 @@ import pytest
 from stickanimator.core.animation import Evaluator
 from stickanimator.core.lift import (
     DEFAULT_SIGNS,
+    STRAIGHT_TOLERANCE,
+    bone_depths,
+    drawing_noise,
     facing_at_keys,
     lengths_from_longest,
     lift,
     measure,
+    measure_limbs,
     rule_signs,
     segment_directions,
+    straight_tolerance,
     true_lengths,
 )
 from stickanimator.core.pose import PART_INDEX
@@ -255,3 +260,87 @@ def test_lift_handles_undrawn_parts():
     s3 = lift(pose.parts[None], np.array([0]), np.array([0]), pose.depth[None])
     assert np.isnan(s3[0, PART_INDEX["right_leg"]]).all()
     assert np.isfinite(s3[0, PART_INDEX["left_leg"]]).all()
+
+
+def _arm_points(upper: float, lower: float, bend_deg: float) -> np.ndarray:
+    """(5, 2) an arm traced from the origin, the upper arm along +x and the forearm turned
+    down by `bend_deg`, resampled to 5 points equally spaced along it."""
+    a = np.radians(bend_deg)
+    poly = np.array([[0.0, 0.0], [upper, 0.0], [upper + lower * np.cos(a), -lower * np.sin(a)]])
+    s = np.concatenate([[0], np.cumsum(np.linalg.norm(np.diff(poly, axis=0), axis=1))])
+    t = np.linspace(0, s[-1], 5)
+    return np.stack([np.interp(t, s, poly[:, k]) for k in range(2)], -1)
+
+
+def test_a_slight_bend_gives_the_elbow_away_on_exact_strokes_and_not_on_noisy_ones():
+    """An arm of 40 + 50 bent by 6 degrees strays 2 % of its length from its chord: exact, its
+    elbow and both bones come out as drawn; with the noise of a hand (here 1 unit, 1 % of the
+    arm) the same stroke reads straight, since where its end segments' lines meet would move
+    by several times the noise (lift.straight_tolerance)."""
+    arm = _arm_points(40.0, 50.0, 6.0)[None, None]
+    share = np.array([0.45])
+    _, split, lengths = measure_limbs(arm, share)
+    assert lengths[0, 0] == pytest.approx([40.0, 50.0], rel=1e-9)
+    assert split[0, 0] == pytest.approx(40.0, rel=1e-3)  # along the stroke through its points
+    _, split, lengths = measure_limbs(arm, share, noise=1.0)
+    assert split[0, 0] < 0 and lengths[0, 0, 1] < 0  # straight: lifted as a whole
+    assert lengths[0, 0, 0] == pytest.approx(-lengths[0, 0, 1])
+    total = np.array([90.0])
+    assert straight_tolerance(total, 0.0) == pytest.approx(STRAIGHT_TOLERANCE * 90.0)
+    tolerances = [float(straight_tolerance(total, n)[0]) for n in (0.01, 0.1, 1.0, 10.0)]
+    assert tolerances == sorted(tolerances) and tolerances[-1] < 0.5 * 90.0
+
+
+def test_with_noise_a_bent_limbs_depth_is_its_mean_over_the_lengths_the_drawing_allows():
+    """|dz| = sqrt(L² − l²) of a noisy l overstates the depth near l = L, where it is steep: with
+    the strokes' noise a bent limb's bones take the mean depth over the lengths the drawing
+    allows, which falls with the drawn length and is about the foreshortening's far from L;
+    the torso's bones (not jittered by the noise measured on the limbs) and exact strokes keep
+    sqrt(L² − l²)."""
+    lengths = np.array([20.0, 60.0, 40.0, 50.0, 40.0, 50.0, 55.0, 55.0, 55.0, 55.0])
+    drawn = np.tile(lengths, (6, 1))
+    drawn[:, 2] = [10.0, 20.0, 30.0, 36.0, 40.0, 44.0]  # the left upper arm, drawn bent
+    drawn[:, 1] = [30.0, 40.0, 50.0, 55.0, 58.0, 60.0]  # the trunk
+    taylor = np.sqrt(np.maximum(lengths**2 - drawn**2, 0.0))
+    assert np.array_equal(bone_depths(drawn, lengths), taylor)
+    noisy = bone_depths(drawn, lengths, noise=0.5)
+    assert np.array_equal(noisy[:, :2], taylor[:, :2])
+    upper = noisy[:, 2]
+    assert np.all(np.diff(upper) < 0)
+    assert upper[:2] == pytest.approx(taylor[:2, 2], rel=0.02)
+    assert upper[3] < taylor[3, 2]  # near its length: less than the foreshortening's
+    assert 0 < upper[4] < 0.2 * 40.0  # drawn at its length: a little depth, not none
+    # a limb alone (its two columns, as the engine's one-limb path passes them) alike
+    assert np.array_equal(bone_depths(drawn[:, 2:4], lengths[2:4], noise=0.5), noisy[:, 2:4])
+
+
+def test_edits_of_noisy_keys_update_like_evaluating_everything():
+    """Keys drawn by a shaky hand (noise > 0): every edit path (one limb, the torso, several
+    parts) gives what a fresh evaluation gives, also when an edit moves the strokes' noise and
+    so how every frame's limbs read (straight or bent) and how deep they are."""
+    rng = np.random.default_rng(4)
+    keys = {}
+    for f in (0, 9, 21, 30, 44, 52, 66):
+        pose = figure(rng.uniform(-170, 0), rng.uniform(180, 350), rng.uniform(30, 90))
+        for part in ("left_arm", "right_arm", "left_leg", "right_leg"):
+            for k in range(1, 5):
+                pose = pose.with_point(part, k, pose.part(part)[k] + rng.normal(0, 1.5, 2))
+        keys[f] = pose
+    count = 80
+    ev = Evaluator(keys, count)
+    ev.stick3d  # noqa: B018
+    noises = {drawing_noise(ev.key_arrays.parts)}
+    for step in range(18):
+        k = sorted(keys)[int(rng.integers(len(keys)))]
+        part = ("torso", "left_arm", "right_leg")[step % 3]
+        pose = ev.keys[k]
+        scale = 12.0 if step % 4 == 3 else 1.0  # now and then a big jitter: the noise moves
+        current = dict(ev.keys)
+        for i in range(1, 5):  # as the sketch moves points (a torso joint carries its limbs)
+            pose = pose.with_point(part, i, pose.part(part)[i] + rng.normal(0, scale, 2))
+        current[k] = pose
+        ev.set_keys(current, [k])
+        noises.add(drawing_noise(ev.key_arrays.parts))
+        fresh = Evaluator(current, count)
+        assert np.allclose(ev.stick3d, fresh.stick3d, atol=1e-6, equal_nan=True)
+    assert len(noises) > 1 and min(noises) > 0

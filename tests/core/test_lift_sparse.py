@@ -369,8 +369,8 @@ def test_a_limb_drawn_at_full_length_by_a_shaky_hand_has_little_depth():
     ev = Evaluator(noisy, 12 * len(bends))
     arm = ev.stick3d[sorted(noisy), PART_INDEX["left_arm"]]
     depth = np.abs(arm[..., 2] - arm[:, :1, 2])
-    assert depth.mean() < 0.07 * 90  # measured 0.055 (0.14 with the longest drawings)
-    assert depth.max() < 0.25 * 90  # 0.19 (0.46)
+    assert depth.mean() < 0.07 * 90  # measured 0.050 (0.14 with the longest drawings)
+    assert depth.max() < 0.25 * 90  # 0.18 (0.46)
 
 
 def test_the_drawings_noise_is_rounded_so_that_small_edits_leave_the_lengths():

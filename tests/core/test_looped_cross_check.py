@@ -18,3 +18,23 @@ def test_vectorised_and_looped_engines_agree():
     assert np.allclose(ours[..., :2], looped[..., :2], atol=1e-9)
     # depth: sqrt(L² - l²) turns rounding of 1e-14 in a bone lying flat into ~1e-6
     assert np.allclose(ours[..., 2], looped[..., 2], atol=1e-5)
+
+
+def test_the_engines_agree_on_keys_drawn_by_a_shaky_hand():
+    """The same with every limb point after the first jittered (the strokes' noise > 0: limbs
+    read straight within a tolerance set by it, and bent ones take their mean depth)."""
+    from stickanimator.core.lift import drawing_noise
+
+    rng = np.random.default_rng(18)
+    keys = random_keys(rng, count=12)
+    for f, pose in keys.items():
+        for part in ("left_arm", "right_arm", "left_leg", "right_leg"):
+            for k in range(1, 5):
+                pose = pose.with_point(part, k, pose.part(part)[k] + rng.normal(0, 1.0, 2))
+        keys[f] = pose
+    assert drawing_noise(np.stack([p.parts for p in keys.values()])) > 0
+    count = max(keys) + 15
+    looped = looped_frames(keys, count)
+    ours = Evaluator(keys, count).stick3d
+    assert np.allclose(ours[..., :2], looped[..., :2], atol=1e-9)
+    assert np.allclose(ours[..., 2], looped[..., 2], atol=1e-5)

@@ -7,7 +7,7 @@ import numpy as np
 from PySide6.QtCore import Qt
 
 from stickanimator.core.anatomy import PART_INDEX
-from stickanimator.core.lift import readings
+from stickanimator.core.lift import drawing_noise, readings
 
 from .conftest import draw, draw_figure, view_pos
 
@@ -32,8 +32,10 @@ def test_next_reading_cycles_stores_the_flags_and_undoes(qtbot, window, tmp_path
     select_elbow(qtbot, window)
     doc = window.doc
     pose = doc.key(0)
+    ev = doc.evaluator
+    noise = drawing_noise(ev.key_arrays.parts)  # the strokes' noise, as the app reads it
     options = readings(
-        pose.parts, doc.evaluator.true_lengths, PART_INDEX["left_arm"], doc.settings.proportions
+        pose.parts, ev.true_lengths, PART_INDEX["left_arm"], doc.settings.proportions, noise
     )
     assert len(options) > 1 and action.isEnabled()
     assert window.statusBar().currentMessage() == (
