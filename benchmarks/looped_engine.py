@@ -168,7 +168,11 @@ def looped_frames(keys: dict, frame_count: int, proportions: str = "adult") -> n
                 row[b + 1] = float(expected_depths(lens[b + 1], true[b + 1], noise))
             if lens[b + 1] < 0:  # a limb drawn straight: its shortfall shared by its bones
                 share = _between_keys(key_at, [s[b // 2] for s in key_share], frame)
-                deficit = max(true[b] + true[b + 1] - lens[b], 0.0)
+                drawn, reach = lens[b], true[b] + true[b + 1]
+                if noise > 0:  # by a hand: shortened as a whole, for its mean depth
+                    whole = float(expected_depths(drawn, reach, noise))
+                    drawn = math.sqrt(max(reach * reach - whole * whole, 0.0))
+                deficit = max(reach - drawn, 0.0)
                 du = min(
                     max(share * deficit, max(deficit - true[b + 1], 0.0)), min(true[b], deficit)
                 )

@@ -707,7 +707,9 @@ def signs_over_time(
 
 #: A bent limb's drawn bone lengths stray by about this many times the strokes' noise
 #: (`drawing_noise`): where the lines through a stroke's end segments meet moves by more than
-#: its points do (2.4–2.7 times, measured in the fifth round: docs/lifting.md).
+#: its points do (2.4–2.7 times, measured in the fifth round: docs/lifting.md). A straight
+#: limb's drawn length is taken to stray as much (its chord strays less, but its reach is
+#: the longest of several noisy drawings).
 BENT_LENGTH_NOISE = 2.5
 #: The grids of `_expected_depths`: |dz| / L, and the drawn length over L.
 _DEPTH_GRID = np.linspace(0.0, 1.0, 257)
@@ -745,23 +747,30 @@ def bone_depths(
     the upper taking `shares` (n, B / 2) of it (`pose_prior.straight_depths`; by default both
     bones foreshortened alike). Columns come in pairs (neck/trunk, upper/lower) from column 0.
     With the strokes' `noise` (`Measure.noise`), a limb drawn bent has each bone's |dz| the
-    mean over the lengths its noisy drawing allows (`_expected_depths`: sqrt(L² − l²) is so
-    steep near l = L that its value at a noisy l overstates the depth); it applies to the
-    limbs' columns of all ten bones (the torso's noise is not measured), else to every pair
-    (one limb's)."""
+    mean over the lengths its noisy drawing allows (`expected_depths`: sqrt(L² − l²) is so
+    steep near l = L that its value at a noisy l overstates the depth), and one drawn straight
+    is shortened as a whole alike, for its reach, before its bones share it; it applies to
+    the limbs' columns of all ten bones (the torso's noise is not measured), else to every
+    pair (one limb's)."""
     drawn = np.asarray(drawn, dtype=float)
     lengths = np.asarray(lengths, dtype=float)
     with np.errstate(invalid="ignore"):
         abs_dz = np.sqrt(np.maximum(lengths**2 - drawn**2, 0.0))
+        chord = drawn[:, 0::2]  # a straight limb's length along its stroke
         if noise > 0.0 and drawn.shape[-1] >= 2:
+            chord = chord.copy()
             first = 2 if drawn.shape[-1] == N_BONES else 0
-            for col in range(first, drawn.shape[-1]):
-                length = float(lengths[col])
-                if not length > 0:
+            for col in range(first, drawn.shape[-1], 2):
+                up, lo = float(lengths[col]), float(lengths[col + 1])
+                if not (up > 0 and lo > 0):
                     continue
-                bent = drawn[:, col | 1] >= 0
-                expected = expected_depths(drawn[:, col], length, noise)
-                abs_dz[:, col] = np.where(bent, expected, abs_dz[:, col])
+                bent = drawn[:, col + 1] >= 0
+                for c, length in ((col, up), (col + 1, lo)):
+                    expected = expected_depths(drawn[:, c], length, noise)
+                    abs_dz[:, c] = np.where(bent, expected, abs_dz[:, c])
+                reach = up + lo
+                whole = expected_depths(chord[:, col // 2], reach, noise)
+                chord[:, col // 2] = np.sqrt(np.maximum(reach * reach - whole * whole, 0.0))
         abs_dz[np.isnan(drawn)] = np.nan
         if drawn.shape[-1] >= 2:
             lo = drawn[:, 1::2]
@@ -770,7 +779,7 @@ def bone_depths(
                 up_len, lo_len = lengths[0::2], lengths[1::2]
                 if shares is None:
                     shares = up_len / (up_len + lo_len)
-                dz_up, dz_lo, _ = straight_depths(drawn[:, 0::2], up_len, lo_len, shares)
+                dz_up, dz_lo, _ = straight_depths(chord, up_len, lo_len, shares)
                 abs_dz[:, 0::2] = np.where(straight, dz_up, abs_dz[:, 0::2])
                 abs_dz[:, 1::2] = np.where(straight, dz_lo, abs_dz[:, 1::2])
     return abs_dz

@@ -344,3 +344,17 @@ def test_edits_of_noisy_keys_update_like_evaluating_everything():
         fresh = Evaluator(current, count)
         assert np.allclose(ev.stick3d, fresh.stick3d, atol=1e-6, equal_nan=True)
     assert len(noises) > 1 and min(noises) > 0
+
+
+def test_with_noise_a_straight_limb_is_shortened_as_a_whole_for_its_mean_depth():
+    """A limb drawn straight (its lower column minus its chord) by a shaky hand: its length
+    along the stroke is taken for the mean depth the whole limb's noisy drawing allows, and its
+    bones share that shortfall as without noise; far from its reach about the same depth."""
+    lengths = np.array([20.0, 60.0, 40.0, 50.0])
+    chords = np.array([30.0, 60.0, 80.0, 88.0, 90.0])
+    drawn = np.stack([np.full(5, 20.0), np.full(5, 60.0), chords, -chords], axis=1)
+    exact = bone_depths(drawn, lengths)[:, 2:].sum(axis=1)
+    noisy = bone_depths(drawn, lengths, noise=0.5)[:, 2:].sum(axis=1)
+    assert np.all(np.diff(noisy) < 0)
+    assert noisy[0] == pytest.approx(exact[0], rel=0.02)
+    assert noisy[3] < exact[3] and 0 < noisy[4] < 0.2 * 90.0
