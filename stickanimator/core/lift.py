@@ -761,14 +761,14 @@ def bone_depths(
             chord = chord.copy()
             first = 2 if drawn.shape[-1] == N_BONES else 0
             for col in range(first, drawn.shape[-1], 2):
-                up, lo = float(lengths[col]), float(lengths[col + 1])
-                if not (up > 0 and lo > 0):
+                l_up, l_lo = float(lengths[col]), float(lengths[col + 1])
+                if not (l_up > 0 and l_lo > 0):
                     continue
                 bent = drawn[:, col + 1] >= 0
-                for c, length in ((col, up), (col + 1, lo)):
+                for c, length in ((col, l_up), (col + 1, l_lo)):
                     expected = expected_depths(drawn[:, c], length, noise)
                     abs_dz[:, c] = np.where(bent, expected, abs_dz[:, c])
-                reach = up + lo
+                reach = l_up + l_lo
                 whole = expected_depths(chord[:, col // 2], reach, noise)
                 chord[:, col // 2] = np.sqrt(np.maximum(reach * reach - whole * whole, 0.0))
         abs_dz[np.isnan(drawn)] = np.nan
