@@ -19,9 +19,11 @@ from scipy.interpolate import PchipInterpolator
 from stickanimator.core.facing import depth_facings, turned_signs
 from stickanimator.core.lift import (
     FLAT_FRACTION,
+    STRAIGHT_NOISE,
     STRAIGHT_TOLERANCE,
     automatic_signs,
     drawing_noise,
+    expected_depths,
     key_shares,
     lengths_from_longest,
     sign_probabilities,
@@ -90,6 +92,7 @@ def looped_frames(keys: dict, frame_count: int, proportions: str = "adult") -> n
         poses2d[frame] = parts
 
     share = upper_fraction(proportions).tolist()
+    noise = drawing_noise(np.stack([keys[f].parts for f in sorted(keys)]))
     measured = []
     longest = [0.0] * 10
     for frame in range(frame_count):
@@ -112,7 +115,11 @@ def looped_frames(keys: dict, frame_count: int, proportions: str = "adult") -> n
                 for k in (1, 2, 3)
             ]
             best = max(range(3), key=lambda k: dists[k])
-            if dists[best] > STRAIGHT_TOLERANCE * max(arc[4], 1e-12):
+            reach = max(arc[4], 1e-12)  # the limb reads straight within (lift.straight_tolerance)
+            tolerance = STRAIGHT_TOLERANCE
+            if noise > 0:
+                tolerance = max(tolerance, STRAIGHT_NOISE * math.cbrt(noise / reach))
+            if dists[best] > tolerance * reach:
                 # the elbow/knee where the lines through the first and last segments meet
                 ux, uy = pts[1][0] - pts[0][0], pts[1][1] - pts[0][1]
                 wx, wy = pts[4][0] - pts[3][0], pts[4][1] - pts[3][1]
@@ -138,7 +145,6 @@ def looped_frames(keys: dict, frame_count: int, proportions: str = "adult") -> n
 
     key_at = [int(f) for f in x if int(f) < frame_count]
     key_rows = [measured[f][1] for f in key_at]
-    noise = drawing_noise(np.stack([keys[f].parts for f in sorted(keys)]))
     true = lengths_from_longest(
         np.array(longest), proportions, np.array(key_rows), noise, np.array(key_at)
     ).tolist()
@@ -159,9 +165,16 @@ def looped_frames(keys: dict, frame_count: int, proportions: str = "adult") -> n
     for frame, (_, lens, _) in enumerate(measured):
         row = [math.sqrt(max(true[b] ** 2 - lens[b] ** 2, 0.0)) for b in range(10)]
         for b in (2, 4, 6, 8):
+            if noise > 0 and lens[b + 1] >= 0:  # drawn bent by a hand: the mean depth
+                row[b] = float(expected_depths(lens[b], true[b], noise))
+                row[b + 1] = float(expected_depths(lens[b + 1], true[b + 1], noise))
             if lens[b + 1] < 0:  # a limb drawn straight: its shortfall shared by its bones
                 share = _between_keys(key_at, [s[b // 2] for s in key_share], frame)
-                deficit = max(true[b] + true[b + 1] - lens[b], 0.0)
+                drawn, reach = lens[b], true[b] + true[b + 1]
+                if noise > 0:  # by a hand: shortened as a whole, for its mean depth
+                    whole = float(expected_depths(drawn, reach, noise))
+                    drawn = math.sqrt(max(reach * reach - whole * whole, 0.0))
+                deficit = max(reach - drawn, 0.0)
                 du = min(
                     max(share * deficit, max(deficit - true[b + 1], 0.0)), min(true[b], deficit)
                 )

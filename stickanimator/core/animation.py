@@ -99,7 +99,14 @@ def copied_measure(m: Measure) -> Measure:
         np.array(m.lengths.T).T,
         np.array(m.split.T).T,
         np.array(m.arc.transpose(1, 2, 0)).transpose(2, 0, 1),
+        m.noise,
     )
+
+
+def noise_moved(m: Measure | None, ka: KeyArrays) -> bool:
+    """Whether the keys' drawing noise is no longer the one frames were measured with (each
+    frame's limbs then read straight or bent anew: lift.straight_tolerance)."""
+    return m is not None and drawing_noise(ka.parts) != m.noise
 
 
 class Evaluator:
@@ -234,6 +241,7 @@ class Evaluator:
             # edit reaches further into: recompute, now or when the edit completes a key
             or self._incomplete
             or any(int(f) in old and not old[int(f)].is_complete for f in changed_frames)
+            or noise_moved(self._measure, self.key_arrays)  # every frame reads its limbs anew
         ):
             self._invalidate()
             return
@@ -298,11 +306,10 @@ class Evaluator:
     def stick3d(self) -> np.ndarray:
         """(F, 5, 5, 3) every frame lifted to 3D, canvas units, +z toward the viewer."""
         if self._stick3d is None:
-            f2d = self.frames2d
-            self._measure = measure(f2d.parts, self._proportions)
+            f2d, frames, ka = self.frames2d, np.arange(self._frame_count), self.key_arrays
+            self._measure = measure(f2d.parts, self._proportions, drawing_noise(ka.parts))
             self._lengths = self._lengths_from_blocks(full=True)
-            frames = np.arange(self._frame_count)
-            self._stick3d = self._lift(f2d.parts, frames, self._measure, self.key_arrays)
+            self._stick3d = self._lift(f2d.parts, frames, self._measure, ka)
         return self._stick3d
 
     @property
@@ -328,7 +335,7 @@ class Evaluator:
         ka, longest = self.key_arrays, np.fmax.reduce(self._block_max, axis=0)
         rows = lengths[np.clip(ka.frames, 0, self._frame_count - 1)]
         return lengths_from_longest(
-            longest, self._proportions, rows, drawing_noise(ka.parts), ka.frames
+            longest, self._proportions, rows, self._measure.noise, ka.frames
         )
 
     def _refresh_lengths(self, lo: int, hi: int) -> np.ndarray:
@@ -366,8 +373,8 @@ class Evaluator:
             getattr(f2d, name)[lo:hi] = getattr(new, name)
         if self._stick3d is None or self._measure is None:
             return
-        m_new = measure(new.parts, self._proportions)
         m = self._measure
+        m_new = measure(new.parts, self._proportions, m.noise)
         m.lengths[lo:hi], m.split[lo:hi], m.arc[lo:hi] = m_new.lengths, m_new.split, m_new.arc
         changed = self._refresh_lengths(lo, hi)
         self._stick3d[lo:hi] = self._lift(new.parts, frames, m_new, ka)
@@ -384,8 +391,8 @@ class Evaluator:
         if self._stick3d is None or self._measure is None:
             return
         share = upper_fraction(self._proportions)[p - 1 : p]
-        arc, split, lens = measure_limbs(limb[:, None], share)
         m = self._measure
+        arc, split, lens = measure_limbs(limb[:, None], share, m.noise)
         m.lengths[lo:hi, bone_columns(p)] = lens[:, 0]
         m.split[lo:hi, p - 1], m.arc[lo:hi, p] = split[:, 0], arc[:, 0]
         changed = self._refresh_lengths(lo, hi)
@@ -435,8 +442,8 @@ class Evaluator:
         m = self._measure
         cols = bone_columns(p)
         frames, (signs, shares) = np.arange(lo, hi), self._key_signs(ka)
-        drawn, lengths = m.lengths[lo:hi, cols], self._lengths[cols]
-        dz = signed_depths(drawn, lengths, frames, ka.frames, signs[:, cols], shares[:, [p]])
+        drawn, lengths, noise = m.lengths[lo:hi, cols], self._lengths[cols], m.noise
+        dz = signed_depths(drawn, lengths, frames, ka.frames, signs[:, cols], shares[:, [p]], noise)
         attach_z = self._stick3d[lo:hi, 0, ATTACH_POINT[PART_NAMES[p]], 2]
         arc, split = m.arc[lo:hi, p][:, None], m.split[lo:hi, p - 1][:, None]
         z = limb_depths(arc, split, dz[:, None], attach_z[:, None], lengths[None])
@@ -458,9 +465,10 @@ class Evaluator:
 
     def _lift(self, parts: np.ndarray, frames: np.ndarray, m: Measure, ka: KeyArrays) -> np.ndarray:
         """Parts (n, 5, 5, 2) at `frames` with their measure `m` in 3D (n, 5, 5, 3)."""
-        assert self._lengths is not None
-        dz = signed_depths(m.lengths, self._lengths, frames, ka.frames, *self._key_signs(ka))
-        return lift_parts(parts, m, dz, self._lengths)
+        lengths = self._lengths
+        assert lengths is not None
+        dz = signed_depths(m.lengths, lengths, frames, ka.frames, *self._key_signs(ka), m.noise)
+        return lift_parts(parts, m, dz, lengths)
 
     @property
     def key_facing(self) -> np.ndarray:

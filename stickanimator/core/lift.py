@@ -24,6 +24,7 @@ docs/lifting.md.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -55,8 +56,12 @@ DEFAULT_SIGNS = np.array([-1, 1, -1, 1, -1, 1, 1, -1, 1, -1], dtype=np.int8)
 #: further out of the picture plane than this leans forward.
 TRUNK_EXTENSION_DEG = 30.0
 
-#: A limb whose points stray less than this fraction of its length from its chord is straight.
-STRAIGHT_TOLERANCE = 0.06
+#: A limb whose points stray less than this fraction of its length from its chord is straight
+#: (exact strokes: a traced limb's slightest bend gives its elbow or knee away)...
+STRAIGHT_TOLERANCE = 0.005
+#: ... or, for a hand's noisy strokes (`drawing_noise`), this times the cube root of the noise
+#: over the limb's length, if more (docs/lifting.md, "Sixth round").
+STRAIGHT_NOISE = 0.3
 
 N_BONES = len(BONE_NAMES)
 
@@ -68,11 +73,14 @@ class Measure:
     arc length of each part's points. A limb drawn straight has no elbow/knee of its own: its
     split is minus the proportions' position (used only to assign its segments' flags), its
     upper length holds its length along the stroke and its lower length minus that
-    (`bone_depths` lifts it whole; `limb_rows` tells the two kinds apart)."""
+    (`bone_depths` lifts it whole; `limb_rows` tells the two kinds apart). `noise` is the
+    strokes' noise it was measured with (`drawing_noise`: how bent a limb must be to have its
+    own elbow or knee, `straight_tolerance`)."""
 
     lengths: np.ndarray
     split: np.ndarray
     arc: np.ndarray
+    noise: float = 0.0
 
 
 #: A bent limb's end segments closer to parallel than this (the sine of the angle between
@@ -80,10 +88,31 @@ class Measure:
 PARALLEL_SINE = 1e-6
 
 
-def _limb_rows(x: np.ndarray, y: np.ndarray, upper_share: np.ndarray) -> tuple[np.ndarray, ...]:
+def straight_tolerance(total: np.ndarray, noise: float) -> np.ndarray:
+    """How far (canvas units) a limb `total` long along its stroke may stray from its chord
+    and still read straight, for strokes with the keys' `noise` (`drawing_noise`):
+    STRAIGHT_TOLERANCE of its length, or STRAIGHT_NOISE (noise / length)^(1/3) of it if more.
+    Where a noisy bent stroke's lines through its end segments meet moves by about the noise
+    over the sine of the bend, so a slight bend places the elbow worse than reading the limb
+    straight does; on exact strokes the slightest bend places it exactly."""
+    total = np.maximum(total, 1e-12)
+    if noise <= 0.0:
+        return STRAIGHT_TOLERANCE * total
+    return np.maximum(STRAIGHT_TOLERANCE, STRAIGHT_NOISE * np.cbrt(noise / total)) * total
+
+
+def _limb_rows(
+    x: np.ndarray,
+    y: np.ndarray,
+    upper_share: np.ndarray,
+    noise: float = 0.0,
+    tolerance: float | None = None,
+) -> tuple[np.ndarray, ...]:
     """The limb measure on points-major rows: x, y (L, 5, F) -> arc (L, 5, F), split (L, F),
-    upper and lower drawn bone lengths (L, F) each. Every step works on whole rows of frames,
-    several times faster than on the small trailing axes of (F, L, 5, 2)."""
+    upper and lower drawn bone lengths (L, F) each, a limb read straight within
+    `straight_tolerance` of the strokes' `noise` (or a `tolerance` share of its length). Every
+    step works on whole rows of frames, several times faster than on the small trailing axes
+    of (F, L, 5, 2)."""
     dx, dy = x[:, 1:] - x[:, :-1], y[:, 1:] - y[:, :-1]
     seg = _norm(dx, dy)  # (L, 4, F)
     arc = _cumulative_rows(seg)
@@ -102,7 +131,7 @@ def _limb_rows(x: np.ndarray, y: np.ndarray, upper_share: np.ndarray) -> tuple[n
     d1, d2, d3 = dist[:, 0], dist[:, 1], dist[:, 2]
     far = np.maximum(np.maximum(d1, d2), d3)
     total = arc[:, 4]
-    bent = far > STRAIGHT_TOLERANCE * np.maximum(total, 1e-12)
+    bent = far > (straight_tolerance(total, noise) if tolerance is None else tolerance * total)
     # the elbow/knee of a bent limb: where the lines through the stroke's first and last
     # segments meet (exact for a two-bone limb traced and resampled, wherever between the
     # points the joint lies): p0 + a (p1 - p0) = p4 - b (p4 - p3)
@@ -169,11 +198,14 @@ def _rows(parts: np.ndarray) -> np.ndarray:
     return parts.transpose(3, 1, 2, 0)
 
 
-def measure_limbs(limbs: np.ndarray, upper_share: np.ndarray) -> tuple[np.ndarray, ...]:
+def measure_limbs(
+    limbs: np.ndarray, upper_share: np.ndarray, noise: float = 0.0
+) -> tuple[np.ndarray, ...]:
     """Limbs (F, L, 5, 2) and each limb's upper-bone share (L,) -> arc (F, L, 5), split (F, L)
-    the elbow/knee's arc position, lengths (F, L, 2) drawn upper and lower bone lengths."""
+    the elbow/knee's arc position, lengths (F, L, 2) drawn upper and lower bone lengths, for
+    strokes with the keys' `noise` (`drawing_noise`)."""
     xy = _rows(np.asarray(limbs, dtype=float))
-    arc, split, upper, lower = _limb_rows(xy[0], xy[1], upper_share)
+    arc, split, upper, lower = _limb_rows(xy[0], xy[1], upper_share, noise)
     return arc.transpose(2, 0, 1), split.T, np.stack([upper, lower], -1).transpose(1, 0, 2)
 
 
@@ -186,19 +218,28 @@ def torso_rows(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np
     return _cumulative_rows(seg), seg[0], np.sqrt(bx * bx + by * by)
 
 
-def measure(parts: np.ndarray, proportions: str = "adult") -> Measure:
-    """Measure parts (F, 5, 5, 2): drawn bone lengths and elbow/knee positions. The arrays
-    of the result are points-major underneath, like the engine's."""
+def measure(
+    parts: np.ndarray,
+    proportions: str = "adult",
+    noise: float = 0.0,
+    tolerance: float | None = None,
+) -> Measure:
+    """Measure parts (F, 5, 5, 2): drawn bone lengths and elbow/knee positions, for strokes
+    with the keys' `noise` (`drawing_noise`; it decides how bent a limb must be to have its
+    own elbow or knee), or with a limb read straight within a `tolerance` share of its length.
+    The arrays of the result are points-major underneath, like the engine's."""
     xy = _rows(np.asarray(parts, dtype=float))
     x, y = xy[0], xy[1]  # (5 parts, 5 points, F)
     f = x.shape[-1]
-    limb_arc, split, upper, lower = _limb_rows(x[1:], y[1:], upper_fraction(proportions))
+    limb_arc, split, upper, lower = _limb_rows(
+        x[1:], y[1:], upper_fraction(proportions), noise, tolerance
+    )
     arc = np.empty(x.shape)
     arc[1:] = limb_arc
     lengths = np.empty((len(BONE_NAMES), f))
     arc[0], lengths[0], lengths[1] = torso_rows(x[0], y[0])
     lengths[2::2], lengths[3::2] = upper, lower
-    return Measure(lengths.T, split.T, arc.transpose(2, 0, 1))
+    return Measure(lengths.T, split.T, arc.transpose(2, 0, 1), noise)
 
 
 def true_lengths(
@@ -557,26 +598,28 @@ def readings(
     lengths: np.ndarray,
     part: int,
     proportions: str = "adult",
+    noise: float = 0.0,
     turn: int | None = None,
 ) -> list[np.ndarray]:
     """The readings of one part of a key, most likely first: each is that part's per-segment
     depth flags (4,) int8 (+1 toward, -1 away), one per way its two bones (neck and trunk,
     or upper and lower bone) can point. `parts` (5, 5, 2) is the key's drawing, `lengths`
-    (10,) the animation's true lengths (`Evaluator.true_lengths`). The first is the automatic
-    guess; readings that differ only in the sign of a bone lying flat look the same in 3D and
-    are given once. Likelihoods are the pose prior's (a lower bone given its upper bone's sign),
+    (10,) the animation's true lengths (`Evaluator.true_lengths`), `noise` its keys'
+    `drawing_noise` (how bent a stroke must be to have its own elbow or knee). The first is
+    the automatic guess; readings that differ only in the sign of a bone lying flat look the
+    same in 3D and are given once. Likelihoods are the pose prior's (a lower bone given its upper bone's sign),
     the fixed rule's at RULE_CONFIDENCE where it has no data; a limb drawn straight has its
     readings ordered by the depth error each makes on motion drawn like it (its bones' share
     of the shortfall as `key_shares` gives it). `turn` +1/-1: whether the key faces the viewer
     or turns its back, as the animation reads it (`Evaluator.key_turn`; by default from the
     key's own limbs, `facing_at_keys`), so that reading 1 is what the view shows."""
     parts = np.asarray(parts, dtype=float)[None]
-    m = measure(parts, proportions)
+    m = measure(parts, proportions, noise)
     facing = None if turn is None else np.array([turn], np.int8)
     torso, upper, lower, rule, costs = sign_probabilities(parts, m.lengths, lengths, facing)
     rule_p = np.where(rule[0] > 0, RULE_CONFIDENCE, 1.0 - RULE_CONFIDENCE)
     first, second = (0, 1) if part == 0 else (2 * part, 2 * part + 1)
-    abs_dz = bone_depths(m.lengths, lengths)[0]
+    abs_dz = bone_depths(m.lengths, lengths, noise=noise)[0]
     flat = ~(abs_dz > 1e-6 * np.asarray(lengths, dtype=float))
     choices: list[tuple[float, int, int]] = []
     straight = part > 0 and m.lengths[0, second] < 0
@@ -701,18 +744,72 @@ def signs_over_time(
     return signs_f
 
 
+#: A bent limb's drawn bone lengths stray by about this many times the strokes' noise
+#: (`drawing_noise`): where the lines through a stroke's end segments meet moves by more than
+#: its points do (2.4–2.7 times, measured in the fifth round: docs/lifting.md). A straight
+#: limb's drawn length is taken to stray as much (its chord strays less, but its reach is
+#: the longest of several noisy drawings).
+BENT_LENGTH_NOISE = 2.5
+#: The grids of `_expected_depths`: |dz| / L, and the drawn length over L.
+_DEPTH_GRID = np.linspace(0.0, 1.0, 257)
+_DRAWN_GRID = np.linspace(0.0, 2.0, 401)
+
+
+@lru_cache(maxsize=64)
+def _expected_depths(spread: float) -> np.ndarray:
+    """E[|dz| / L] on _DRAWN_GRID (drawn length over L) for a bone drawn with a Gaussian error
+    of `spread` L, pointing any way (|dz| / L uniform in [0, 1], as for directions uniform on
+    the sphere): the mean of sqrt(1 − r²) over the true drawn share r the drawing allows."""
+    r = np.sqrt(1.0 - _DEPTH_GRID**2)
+    weight = np.exp(-0.5 * ((_DRAWN_GRID[:, None] - r[None, :]) / spread) ** 2)
+    total = weight.sum(axis=1)
+    return np.where(total > 0, weight @ _DEPTH_GRID / np.where(total > 0, total, 1.0), 0.0)
+
+
+def expected_depths(drawn: np.ndarray, length: float, noise: float) -> np.ndarray:
+    """|dz| of a bone `length` long drawn bent `drawn` long (any shape) by strokes with
+    `noise` (> 0): the mean over the lengths the drawing allows (`_expected_depths`, its
+    spread BENT_LENGTH_NOISE times the noise), looked up in a table made once per spread."""
+    table = _expected_depths(BENT_LENGTH_NOISE * noise / length)
+    return length * np.interp(np.asarray(drawn, dtype=float) / length, _DRAWN_GRID, table)
+
+
 def bone_depths(
-    drawn: np.ndarray, lengths: np.ndarray, shares: np.ndarray | None = None
+    drawn: np.ndarray,
+    lengths: np.ndarray,
+    shares: np.ndarray | None = None,
+    noise: float = 0.0,
 ) -> np.ndarray:
     """|dz| (n, B) of B bones from their drawn lengths (n, B) (`Measure.lengths` columns) and
     true lengths (B,): sqrt(L² − l²); for a limb drawn straight (its lower column holds minus
     its chord, its upper the chord) its shortfall from its reach is shared between its bones,
     the upper taking `shares` (n, B / 2) of it (`pose_prior.straight_depths`; by default both
-    bones foreshortened alike). Columns come in pairs (neck/trunk, upper/lower) from column 0."""
+    bones foreshortened alike). Columns come in pairs (neck/trunk, upper/lower) from column 0.
+    With the strokes' `noise` (`Measure.noise`), a limb drawn bent has each bone's |dz| the
+    mean over the lengths its noisy drawing allows (`expected_depths`: sqrt(L² − l²) is so
+    steep near l = L that its value at a noisy l overstates the depth), and one drawn straight
+    is shortened as a whole alike, for its reach, before its bones share it; it applies to
+    the limbs' columns of all ten bones (the torso's noise is not measured), else to every
+    pair (one limb's)."""
     drawn = np.asarray(drawn, dtype=float)
     lengths = np.asarray(lengths, dtype=float)
     with np.errstate(invalid="ignore"):
         abs_dz = np.sqrt(np.maximum(lengths**2 - drawn**2, 0.0))
+        chord = drawn[:, 0::2]  # a straight limb's length along its stroke
+        if noise > 0.0 and drawn.shape[-1] >= 2:
+            chord = chord.copy()
+            first = 2 if drawn.shape[-1] == N_BONES else 0
+            for col in range(first, drawn.shape[-1], 2):
+                l_up, l_lo = float(lengths[col]), float(lengths[col + 1])
+                if not (l_up > 0 and l_lo > 0):
+                    continue
+                bent = drawn[:, col + 1] >= 0
+                for c, length in ((col, l_up), (col + 1, l_lo)):
+                    expected = expected_depths(drawn[:, c], length, noise)
+                    abs_dz[:, c] = np.where(bent, expected, abs_dz[:, c])
+                reach = l_up + l_lo
+                whole = expected_depths(chord[:, col // 2], reach, noise)
+                chord[:, col // 2] = np.sqrt(np.maximum(reach * reach - whole * whole, 0.0))
         abs_dz[np.isnan(drawn)] = np.nan
         if drawn.shape[-1] >= 2:
             lo = drawn[:, 1::2]
@@ -721,7 +818,7 @@ def bone_depths(
                 up_len, lo_len = lengths[0::2], lengths[1::2]
                 if shares is None:
                     shares = up_len / (up_len + lo_len)
-                dz_up, dz_lo, _ = straight_depths(drawn[:, 0::2], up_len, lo_len, shares)
+                dz_up, dz_lo, _ = straight_depths(chord, up_len, lo_len, shares)
                 abs_dz[:, 0::2] = np.where(straight, dz_up, abs_dz[:, 0::2])
                 abs_dz[:, 1::2] = np.where(straight, dz_lo, abs_dz[:, 1::2])
     return abs_dz
@@ -734,18 +831,19 @@ def signed_depths(
     key_frames: np.ndarray,
     key_signs: np.ndarray,
     key_shares: np.ndarray | None = None,
+    noise: float = 0.0,
 ) -> np.ndarray:
     """Signed depths dz (n, B) of B bones (`bone_depths` of their drawn lengths (n, B) and true
-    lengths (B,)), at `frames` (n,), with signs made consistent over time from the keys' signs
-    (K, B) by `signs_over_time`, and a straight limb's shares (K, B / 2) (`key_shares`) linear
-    in time between the keys."""
+    lengths (B,), the limbs' strokes' `noise`), at `frames` (n,), with signs made consistent
+    over time from the keys' signs (K, B) by `signs_over_time`, and a straight limb's shares
+    (K, B / 2) (`key_shares`) linear in time between the keys."""
     shares = None
     if key_shares is not None and len(key_frames):
         frames_f = np.asarray(frames, dtype=float)
         shares = np.stack(
             [np.interp(frames_f, key_frames, col) for col in np.asarray(key_shares).T], axis=1
         )
-    abs_dz = bone_depths(drawn, lengths, shares)
+    abs_dz = bone_depths(drawn, lengths, shares, noise)
     return abs_dz * signs_over_time(frames, key_frames, key_signs, abs_dz, lengths)
 
 
@@ -856,17 +954,16 @@ def lift(
 ) -> np.ndarray:
     """Every frame in 3D: parts (F, 5, 5, 2) at `frames` (F,), keys' frames (K,) and depth
     flags (K, 5, 4). Returns (F, 5, 5, 3) in canvas units, +z toward the viewer."""
-    m = measure(parts, proportions)
     frames = np.asarray(frames)
     key_frames = np.asarray(key_frames)
     at = np.clip(np.searchsorted(frames, key_frames), 0, len(frames) - 1)
-    lengths = true_lengths(
-        m.lengths, proportions, m.lengths[at], drawing_noise(np.asarray(parts)[at]), key_frames
-    )
+    noise = drawing_noise(np.asarray(parts)[at])
+    m = measure(parts, proportions, noise)
+    lengths = true_lengths(m.lengths, proportions, m.lengths[at], noise, key_frames)
     key_signs, shares = bone_signs_at_keys(
         key_depth, m.split[at], m.arc[at], np.asarray(parts)[at], m.lengths[at], lengths
     )
-    dz = signed_depths(m.lengths, lengths, frames, key_frames, key_signs, shares)
+    dz = signed_depths(m.lengths, lengths, frames, key_frames, key_signs, shares, noise)
     return lift_parts(parts, m, dz, lengths)
 
 

@@ -61,12 +61,13 @@ class ReadingsController(Controller):
         pose = doc.pose_at(self.window.state.frame)
         if not pose.has(part):
             return []
-        from ..core.lift import readings
+        from ..core.lift import drawing_noise, readings
 
-        evaluator = doc.evaluator
-        turn = evaluator.key_turn(self.window.state.frame)
+        ev = doc.evaluator
+        noise = drawing_noise(ev.key_arrays.parts)
+        turn = ev.key_turn(self.window.state.frame)
         return readings(
-            pose.parts, evaluator.true_lengths, PART_INDEX[part], doc.settings.proportions, turn
+            pose.parts, ev.true_lengths, PART_INDEX[part], doc.settings.proportions, noise, turn
         )
 
     def shown_index(self, options: list[np.ndarray]) -> int | None:
