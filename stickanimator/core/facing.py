@@ -831,16 +831,16 @@ class FacingTrack:
         them, `depth_yaw`, `turned_signs`) changed with an edit of the keys at `changed`: at
         a key other than those, and at one of those (keys added or removed do not count).
         `old` is `known` before the edit (None when nothing was lifted with it)."""
-        if old is None:
-            return False, False
-        old_frames, old_turns, old_yaw = old
+        old_frames, old_turns, old_yaw = old if old is not None else (np.zeros(0),) * 3
         frames = np.asarray(ka.frames)
+        if len(old_frames) == 0 or len(frames) == 0:  # nothing lifted before, or no keys left
+            return False, False
         turns, yaw = self.turns(ka), self.depth_yaw(ka)
         if old_frames is frames or np.array_equal(old_frames, frames):
             at, kept = np.arange(len(frames)), np.ones(len(frames), bool)
         else:  # keys added or removed: compare the keys there before and after
-            at = np.minimum(np.searchsorted(frames, old_frames), max(len(frames) - 1, 0))
-            kept = frames[at] == old_frames if len(frames) else np.zeros(len(old_frames), bool)
+            at = np.minimum(np.searchsorted(frames, old_frames), len(frames) - 1)
+            kept = frames[at] == old_frames
         differs = kept & ((turns[at] != old_turns) | (yaw[at] != old_yaw))
         edited = np.isin(old_frames, changed)
         return bool((differs & ~edited).any()), bool((differs & edited).any())

@@ -266,3 +266,16 @@ def test_key_arrays_of_an_edit_are_the_stacked_keys_with_the_edited_rows_replace
     # a key added or removed is not an edit of the same keys
     assert before.replaced({**keys, 60: keys[0]}, [60]) is None
     assert before.replaced({f: p for f, p in keys.items() if f != 15}, [15]) is None
+
+
+def test_removing_every_key_leaves_the_default_figure_like_a_fresh_evaluation():
+    """Deleting the last key (or every key at once) after the animation was lifted: the facing
+    the keys were lifted with has no key left to compare with (this crashed the edit path)."""
+    for frames in ([0], [0, 15]):
+        keys = {f: figure() for f in frames}
+        ev = Evaluator(keys, 30)
+        ev.stick3d  # noqa: B018  (lifted: the facing of its keys is known)
+        ev.set_keys({}, frames)
+        fresh = Evaluator({}, 30)
+        assert np.allclose(ev.frames2d.parts, fresh.frames2d.parts, equal_nan=True)
+        assert np.allclose(ev.stick3d, fresh.stick3d, equal_nan=True)
