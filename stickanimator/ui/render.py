@@ -134,9 +134,15 @@ def _quiet_qt() -> Iterator[None]:
         qInstallMessageHandler(previous)
 
 
-def _no_gl_sentence(app, project, frame: int, output: Path, size) -> str:
+def _no_gl_sentence(app, project, frames: int | slice, output: Path, size) -> str:
+    """The no-display sentence, with the command that renders the same frame (`frames` an
+    int, `--frame`) or range (a slice, `--frames A:B`) on a virtual display."""
     platform = app.platformName() if app is not None else "none"
-    command = ["xvfb-run", "-a", "stickanimator", "render", str(project), "--frame", str(frame)]
+    command = ["xvfb-run", "-a", "stickanimator", "render", str(project)]
+    if isinstance(frames, slice):
+        command += ["--frames", f"{frames.start}:{frames.stop}"]
+    else:
+        command += ["--frame", str(frames)]
     command += ["-o", str(output)]
     if tuple(size) != DEFAULT_SIZE:
         command += ["--size", f"{size[0]}x{size[1]}"]
@@ -317,7 +323,7 @@ def render_range(
                 )
             if doc.avatar_session.error:
                 raise RenderError(f"{project}: {doc.avatar_session.error}")
-            no_gl = _no_gl_sentence(app, project, frames.start, Path(pattern), size)
+            no_gl = _no_gl_sentence(app, project, frames, Path(pattern), size)
             pictures = avatar_pictures(doc, frames, size, no_gl)
             count = frames.stop - frames.start
             return write_png_sequence(

@@ -176,6 +176,20 @@ def test_without_a_display_it_says_how_to_run_it(tmp_path, platform):
     assert not out.exists()
 
 
+def test_without_a_display_a_range_is_told_the_range_command(tmp_path):
+    """`render --frames 0:3` on a machine without a screen: the command it suggests renders
+    the same range, not one frame to a file named after the pattern."""
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    env["QT_QPA_PLATFORM"] = "offscreen"
+    out = tmp_path / "r_%04d.png"
+    result = run("render", WAVE, "--frames", "0:3", "-o", out, env=env)
+    assert result.returncode == 2, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in result.stderr, result.stderr
+    assert f"xvfb-run -a stickanimator render {WAVE} --frames 0:3 -o {out}" in lines[0], lines[0]
+    assert not list(tmp_path.glob("r_*.png"))
+
+
 BLOCK_GUI = """
 import importlib.abc, sys
 class Block(importlib.abc.MetaPathFinder):
