@@ -29,9 +29,10 @@ MIN_SIDE, MAX_SIDE = 16, 8192
 SIZE_FOR = {".gif": (480, 360), ".mp4": (1280, 720), ".png": (960, 720)}
 BACKGROUND = (255, 255, 255)
 INK = (20, 20, 24)
-#: part colours: torso, left arm, right arm, left leg, right leg (left limbs a little blue,
-#: right ones a little red, as in the editor, so crossing legs stay readable)
-PART_INK = ((20, 20, 24), (30, 70, 170), (170, 40, 40), (30, 70, 170), (170, 40, 40))
+#: part colours: torso, left arm, right arm, left leg, right leg (left limbs red, right ones
+#: green, the sketch's side colours, ui.sketch_tools LEFT_SIDE and RIGHT_SIDE, so crossing
+#: legs stay readable and each limb keeps its editor colour)
+PART_INK = ((20, 20, 24), (200, 45, 45), (35, 140, 65), (200, 45, 45), (35, 140, 65))
 #: points per drawn segment of the smooth curve through a part's five points
 _SMOOTH = 6
 _MARGIN = 0.08

@@ -258,3 +258,27 @@ def test_file_export_of_the_range_for_motion_formats(window, answers, tmp_path):
     mp4 = {e.label: e for e in EXPORTS}["MP4 Video (Stick Figure)…"]
     assert not window.files.run_export(mp4, tmp_path / "odd.mp4", ExportOptions(size=(201, 150)))
     assert "even sides" in answers.errors[-1]  # shown to the user in plain words
+
+
+def test_exported_stick_figure_has_the_editors_side_colours():
+    """A GIF, MP4 or PNG of the stick figure paints the left limbs in the sketch's left colour
+    (red) and the right ones in its right colour (green), not the other way about."""
+    from stickanimator.io.video_export import StickPainter
+    from stickanimator.ui.sketch_tools import LEFT_SIDE, RIGHT_SIDE
+
+    line = np.linspace(0.0, 1.0, 5)[:, None]
+    neck, pelvis = np.array([0.0, 100.0]), np.array([0.0, 0.0])
+    parts = np.stack(
+        [
+            neck + line * (pelvis - neck),
+            neck + line * np.array([100.0, -40.0]),  # left arm to the screen's right
+            neck + line * np.array([-100.0, -40.0]),  # right arm to the screen's left
+            pelvis + line * np.array([60.0, -100.0]),
+            pelvis + line * np.array([-60.0, -100.0]),
+        ]
+    )[None]
+    painter = StickPainter(parts, np.array([[0.0, 125.0]]), np.array([25.0]), np.zeros((1, 2)))
+    picture = painter.draw(0)
+    for k, side in ((1, LEFT_SIDE), (2, RIGHT_SIDE), (3, LEFT_SIDE), (4, RIGHT_SIDE)):
+        x, y = painter._xy(parts[0, k, 3])
+        assert picture.getpixel((round(x), round(y))) == side.getRgb()[:3], k
