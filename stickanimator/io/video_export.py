@@ -35,6 +35,8 @@ INK = (20, 20, 24)
 PART_INK = ((20, 20, 24), (200, 45, 45), (35, 140, 65), (200, 45, 45), (35, 140, 65))
 #: points per drawn segment of the smooth curve through a part's five points
 _SMOOTH = 6
+#: the shortest GIF frame delay viewers honour (ms): browsers play 0 and 10 ms as 100 ms
+GIF_MIN_DELAY = 20
 _MARGIN = 0.08
 
 
@@ -160,10 +162,25 @@ def _temp_beside(path: Path) -> Path:
 
 
 def gif_durations(count: int, fps: float) -> list[int]:
-    """Per-frame durations in ms on GIF's 10 ms grid whose running total stays on the
-    project's clock (30 fps: 30, 30, 40, ... averaging 33.3 ms)."""
-    ends = np.round(np.arange(1, count + 1) * 100.0 / fps) * 10
-    return np.diff(np.concatenate([[0.0], ends])).astype(int).tolist()
+    """Per-picture durations in ms on GIF's 10 ms grid whose running total stays on the
+    project's clock (30 fps: 30, 30, 40, ... averaging 33.3 ms). No frame is shorter than
+    `GIF_MIN_DELAY`: browsers and most viewers play a 0 or 10 ms GIF frame as 100 ms, so above
+    50 fps a picture that would start less than 20 ms after the last one shown is left out
+    (its duration 0) and the clock still holds."""
+    if count <= 0:
+        return []
+    starts = np.round(np.arange(count + 1) * 100.0 / fps).astype(int)  # centiseconds
+    step = GIF_MIN_DELAY // 10
+    shown = [0]
+    for i in range(1, count):
+        if starts[i] - starts[shown[-1]] >= step:
+            shown.append(i)
+    if len(shown) > 1 and starts[count] - starts[shown[-1]] < step:
+        shown.pop()  # the last would be too short: the one before lasts to the end
+    durations = [0] * count
+    for a, b in zip(shown, [*shown[1:], count], strict=True):
+        durations[a] = 10 * max(step, int(starts[b] - starts[a]))
+    return durations
 
 
 def _gif_palette(first: Image.Image) -> Image.Image:
@@ -211,7 +228,7 @@ def write_gif(
     progress: Progress | None = None,
 ) -> bool:
     """A looping animated GIF of `count` pictures at `fps`, one GIF frame per picture (a held
-    pose keeps all its frames); False when cancelled (nothing written).
+    pose keeps all its frames; above 50 fps only the pictures `gif_durations` keeps); False when cancelled (nothing written).
 
     Written a frame at a time with Pillow's GIF encoder (`GifImagePlugin.getheader` and
     `getdata`), each frame cropped to what changed since the last: Pillow's `save_all` keeps
@@ -232,12 +249,15 @@ def write_gif(
             fp.write(b"".join(header))
             previous: np.ndarray | None = None
             for i, frame in enumerate(itertools.chain([first], frames)):
+                duration = durations[min(i, len(durations) - 1)]
+                if duration == 0:
+                    continue  # above 50 fps: shown within 20 ms of the last frame
                 current = np.asarray(frame)
                 box = _changed_box(previous, current)
                 data = GifImagePlugin.getdata(
                     frame.crop(box),
                     offset=box[:2],
-                    duration=durations[min(i, len(durations) - 1)],
+                    duration=duration,
                     disposal=1,
                 )
                 fp.write(b"".join(data))

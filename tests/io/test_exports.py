@@ -373,6 +373,28 @@ def test_gif_durations_keep_the_clock():
     assert sum(d) == 10_000 and set(d) <= {30, 40}
 
 
+@pytest.mark.parametrize("fps", [51, 60, 120, 240])
+def test_a_fast_project_gif_has_no_frame_viewers_slow_down(fps, tmp_path):
+    """Browsers play a GIF frame of 0 or 10 ms as 100 ms: a 60 fps project's GIF had every
+    third frame at 10 ms (a 120 fps one frames of 0 ms) and played in stutters, several times
+    too slow. Every frame now lasts 20 ms or more and the clock still holds."""
+    from PIL import Image
+
+    count = 3 * fps  # three seconds
+    d = gif_durations(count, fps)
+    assert len(d) == count and sum(d) == 3000
+    assert min(x for x in d if x) >= 20 and d[0] > 0
+    pictures = [Image.new("RGB", (32, 24), (255, 255 * (k % 2), 255)) for k in range(count)]
+    out = tmp_path / "fast.gif"
+    assert write_gif(out, iter(pictures), count, fps)
+    with Image.open(out) as gif:
+        written = []
+        for k in range(gif.n_frames):
+            gif.seek(k)
+            written.append(gif.info["duration"])
+    assert min(written) >= 20 and sum(written) == 3000
+
+
 def test_mp4_is_h264_with_every_frame_at_the_fps_and_shows_the_figure(anim, tmp_path):
     av = pytest.importorskip("av")
     out = tmp_path / "jacks.mp4"
