@@ -40,6 +40,14 @@ def _kind(path: Path) -> str:
     return shown(ext) or "(no extension)"
 
 
+def _is_empty(path: Path) -> bool:
+    """A regular file of 0 bytes (not a FIFO or a device, which also stat as 0)."""
+    try:
+        return path.is_file() and path.stat().st_size == 0
+    except OSError:
+        return False
+
+
 def load_avatar(path: str | os.PathLike[str]) -> Avatar:
     """Read a .gltf, .glb, .vrm or .md5mesh file. Raises AvatarError.
 
@@ -71,7 +79,11 @@ def load_avatar(path: str | os.PathLike[str]) -> Avatar:
                 raise AvatarError(
                     f"{label} is not an avatar format StickAnimator reads ({kind}); use .gltf, .glb, .vrm or .md5mesh."
                 )
-    except (GltfFormatError, Md5FormatError, UnreadableFile) as exc:
+    except (GltfFormatError, Md5FormatError) as exc:
+        if _is_empty(path):  # not "its JSON is not valid" for an empty .glb
+            raise AvatarError(f"{label} is empty (0 bytes).") from None
+        raise AvatarError(f"{label} {exc}.") from None
+    except UnreadableFile as exc:
         raise AvatarError(f"{label} {exc}.") from None
     except MemoryError:
         raise AvatarError(f"{label} is too large for the memory available.") from None

@@ -83,6 +83,8 @@ def read_bvh(path: str | os.PathLike) -> BVHMotion:
 
 def parse_bvh(text: str, name: str = "the BVH file") -> BVHMotion:
     tokens = text.split()
+    if not tokens:
+        raise BVHError(f"{name} is empty")
     pos = 0
 
     def take() -> str:

@@ -166,6 +166,14 @@ def test_data_uris_are_capped(tmp_path, monkeypatch):
     assert "embedded data" in refusal(path)
 
 
+@pytest.mark.parametrize("name", ["hero.glb", "hero.gltf", "hero.vrm", "hero.md5mesh"])
+def test_an_empty_file_is_called_empty(tmp_path, name):
+    """An empty .glb was refused as 'not a glTF file (its JSON is not valid: Expecting value,
+    line 1)', a JSON error for a binary format; it is now called empty."""
+    (tmp_path / name).write_bytes(b"")
+    assert refusal(tmp_path / name) == f"{name} is empty (0 bytes)."
+
+
 def test_an_oversized_avatar_is_refused_before_it_is_read(tmp_path, monkeypatch):
     doc, blob = skinned_triangle()
     path = tmp_path / "hero.glb"

@@ -140,6 +140,15 @@ def test_import_bvh_refuses_a_bad_clip(tmp_path, capsys):
     assert not (tmp_path / "x.stick").exists()
 
 
+def test_import_bvh_calls_an_empty_clip_empty(tmp_path, capsys):
+    """An empty .bvh was said to 'end in the middle of its hierarchy'."""
+    empty = tmp_path / "empty.bvh"
+    empty.write_text("\n")
+    assert main(["import-bvh", str(empty), "-o", str(tmp_path / "x.stick")]) == 2
+    assert capsys.readouterr().err.strip() == "stickanimator: empty.bvh is empty"
+    assert not (tmp_path / "x.stick").exists()
+
+
 # -- File ▸ Export -----------------------------------------------------------------------------
 @pytest.mark.parametrize(
     "label",
