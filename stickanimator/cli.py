@@ -152,8 +152,8 @@ def cmd_export(args: argparse.Namespace) -> int:
     from . import cli_exports
 
     avatars = args.avatar or [None]
-    for avatar_path in avatars:
-        target = out if len(avatars) == 1 else cli_exports.per_avatar_path(out, avatar_path)
+    targets = [out] if len(avatars) == 1 else cli_exports.per_avatar_paths(out, avatars)
+    for avatar_path, target in zip(avatars, targets, strict=True):
         try:
             cli_exports.export_one(anim, target, avatar_path, frames, args, _bar(target))
         except OSError as exc:

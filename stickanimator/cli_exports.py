@@ -47,6 +47,20 @@ def per_avatar_path(out: Path, avatar_path: str | None) -> Path:
     return out.with_name(f"{out.stem}_{label}{out.suffix}")
 
 
+def per_avatar_paths(out: Path, avatar_paths: list[str | None]) -> list[Path]:
+    """One file per --avatar (`per_avatar_path`), numbered where two avatars share a name
+    (a/hero.glb and b/hero.vrm: OUT_hero.ext, OUT_hero_2.ext), so none overwrites another."""
+    targets: list[Path] = []
+    for avatar_path in avatar_paths:
+        target = first = per_avatar_path(out, avatar_path)
+        n = 2
+        while target in targets:
+            target = first.with_name(f"{first.stem}_{n}{first.suffix}")
+            n += 1
+        targets.append(target)
+    return targets
+
+
 def posed_avatar(
     anim: Animation, avatar_path: str | None = None, frames: slice | None = None
 ) -> PosedAvatar:

@@ -65,6 +65,33 @@ def test_one_file_per_avatar(tmp_path):
     ]
 
 
+@pytest.mark.assets
+def test_two_avatars_with_one_name_each_get_a_file(tmp_path):
+    """--avatar a/hero.glb --avatar b/hero.vrm wrote both to wave_hero.glb: the second
+    overwrote the first and one export was lost. They are now numbered."""
+    for folder, source in (
+        ("a", asset("gltf", "rigged_figure.glb")),
+        ("b", asset("vrm", "cryptovoxels.vrm")),
+    ):
+        (tmp_path / folder).mkdir()
+        (tmp_path / folder / f"hero{source.suffix}").write_bytes(source.read_bytes())
+    out = tmp_path / "wave.glb"
+    args = ["export", str(WAVE), "-o", str(out), "--frames", "0:5"]
+    args += [
+        "--avatar",
+        str(tmp_path / "a" / "hero.glb"),
+        "--avatar",
+        str(tmp_path / "b" / "hero.vrm"),
+    ]
+    assert main(args) == 0
+    written = sorted(p.name for p in tmp_path.glob("*.glb"))
+    assert written == ["wave_hero.glb", "wave_hero_2.glb"]
+    from pygltflib import GLTF2
+
+    nodes = [len(GLTF2().load(str(tmp_path / name)).nodes) for name in written]
+    assert nodes[0] != nodes[1]  # the two rigs, not one written twice
+
+
 def test_bad_export_requests_are_one_sentence(tmp_path, capsys):
     assert main(["export", str(WAVE), "-o", str(tmp_path / "x.avi")]) == 2
     assert "use one of .json, .glb" in capsys.readouterr().err
