@@ -46,6 +46,9 @@ class KeyHandles(pg.ScatterPlotItem):
                 ev.ignore()
                 return
             self._frame = int(round(hits[0].pos().x()))
+            # the axes hold still during the drag: refitting them to the previewed curve
+            # would move the value under the mouse, and the key away from it
+            self._panel.plot.plotItem.vb.disableAutoRange()
         if self._frame is None:
             ev.ignore()
             return
@@ -56,6 +59,17 @@ class KeyHandles(pg.ScatterPlotItem):
             self._panel.commit_drag(frame, self.channel, value)
         else:
             self._panel.preview_drag(self._frame, self.channel, value)
+
+
+class StillLegend(pg.LegendItem):
+    """The x/y legend, fixed in the plot's corner: pyqtgraph's own moves with the mouse, and
+    it took the drags meant for the key marks under it."""
+
+    def hoverEvent(self, ev) -> None:  # noqa: N802 (pyqtgraph's name)
+        pass  # claims no drag, so a press over it reaches the key marks
+
+    def mouseDragEvent(self, ev) -> None:  # noqa: N802 (pyqtgraph's name)
+        ev.ignore()
 
 
 class CurvesPanel(QWidget, DocumentView):
@@ -74,7 +88,9 @@ class CurvesPanel(QWidget, DocumentView):
         self.plot.showGrid(x=True, y=True, alpha=0.2)
         self.plot.setLabel("bottom", "frame")
         self.plot.setLabel("left", "canvas units")
-        self.plot.addLegend(offset=(6, 6))
+        legend = StillLegend(offset=(6, 6))
+        legend.setParentItem(self.plot.plotItem.vb)
+        self.plot.plotItem.legend = legend  # as addLegend does: named curves are listed
         self.plot.setMouseEnabled(x=True, y=False)
         self.curve_x = self.plot.plot(pen=pg.mkPen((200, 60, 40), width=2), name="x")
         self.curve_y = self.plot.plot(pen=pg.mkPen((40, 90, 200), width=2), name="y")
@@ -154,6 +170,7 @@ class CurvesPanel(QWidget, DocumentView):
     def commit_drag(self, frame: int, channel: int, value: float) -> None:
         """The drag's release: one `move_point` on the document (one undo step)."""
         self._preview = None
+        self.plot.enableAutoRange(axis="y", enable=True)  # held still during the drag
         moved = self._dragged_point(frame, channel, value)
         if moved is None:
             self._rebuild()

@@ -63,3 +63,68 @@ def test_dragging_a_key_in_the_curves_panel_edits_it_with_a_live_preview(qtbot, 
     assert dumps_project(doc.project) == before
     doc.undo_stack.redo()
     assert dumps_project(doc.project) == after
+
+
+def test_a_dragged_key_stays_under_the_mouse_past_the_curves_top(qtbot, window):
+    """The y axis fits the curves, and it refitted during a drag: a key dragged above the
+    highest value grew the axis, so the same mouse position meant a larger value and the key
+    ran away from the mouse (dragged 60 pixels up, it landed far above where it was let
+    go). The axis now holds still while a key is dragged and fits again on release."""
+    draw_figure(qtbot, window, FIGURE)
+    doc = window.doc
+    doc.paste_keys({40: doc.key(0).with_point("left_arm", 4, (60.0, 100.0))})
+    window.state.set_selection(("left_arm", 4))
+    window.curves_dock.show()
+    window.curves_dock.raise_()
+    curves = window.curves
+    qtbot.waitUntil(lambda: len(curves.keys_y.getData()[0]) == 2, timeout=3000)
+    qtbot.wait(30)
+    top = float(np.nanmax(curves.curve_y.getData()[1]))
+    start = plot_pixel(curves, 40, 100.0)
+    end = QPoint(start.x(), max(start.y() - 60, 2))
+    wanted = value_at(curves, end)  # the value under the mouse where it is let go
+    assert wanted > top  # above the curves' highest point: the axis would grow
+    viewport = curves.plot.viewport()
+    qtbot.mousePress(viewport, Qt.MouseButton.LeftButton, pos=start)
+    for t in np.linspace(0, 1, 9)[1:]:
+        qtbot.wait(15)  # pyqtgraph drops moves closer than 1/mouseRateLimit (10 ms) apart
+        qtbot.mouseMove(
+            viewport, pos=QPoint(start.x(), round(start.y() + (end.y() - start.y()) * t))
+        )
+    assert value_at(curves, end) == pytest.approx(wanted, abs=0.5)  # the axis held still
+    qtbot.mouseRelease(viewport, Qt.MouseButton.LeftButton, pos=end)
+    assert doc.key(40).part("left_arm")[4][1] == pytest.approx(wanted, abs=1.0)
+    qtbot.waitUntil(lambda: curves.plot.plotItem.vb.state["autoRange"][1] is not False)
+
+
+def test_a_key_under_the_legend_is_dragged_not_the_legend(qtbot, window):
+    """The x/y legend sits in the plot's top-left corner and claimed every drag that began
+    over it: the first drag on a key there (an early key, high up) moved the legend and
+    left the key where it was."""
+    draw_figure(qtbot, window, FIGURE)
+    doc = window.doc
+    doc.paste_keys({14: doc.key(0).with_point("left_arm", 4, (60.0, 100.0))})
+    window.state.set_selection(("left_arm", 4))
+    window.curves_dock.show()
+    window.curves_dock.raise_()
+    curves = window.curves
+    qtbot.waitUntil(lambda: len(curves.keys_x.getData()[0]) == 2, timeout=3000)
+    qtbot.wait(30)
+    legend = curves.plot.plotItem.legend
+    x_value = doc.key(14).part("left_arm")[4][0]
+    start = plot_pixel(curves, 14, x_value)
+    assert legend.sceneBoundingRect().contains(curves.plot.mapToScene(start))
+    legend_at = legend.pos()
+    viewport = curves.plot.viewport()
+    qtbot.mouseMove(viewport, pos=start)  # the hover before the press
+    qtbot.wait(20)
+    qtbot.mousePress(viewport, Qt.MouseButton.LeftButton, pos=start)
+    for step in range(1, 9):
+        qtbot.wait(15)
+        qtbot.mouseMove(viewport, pos=QPoint(start.x(), start.y() + 3 * step))
+    end = QPoint(start.x(), start.y() + 24)
+    wanted = value_at(curves, end)
+    qtbot.mouseRelease(viewport, Qt.MouseButton.LeftButton, pos=end)
+    assert legend.pos() == legend_at
+    assert doc.key(14).part("left_arm")[4][0] == pytest.approx(wanted, abs=1.0)
+    assert wanted < x_value - 10
