@@ -8,6 +8,7 @@ Bad input is refused with one sentence: `ExportError` here, or the layers' own e
 from __future__ import annotations
 
 import argparse
+import shlex
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -157,7 +158,7 @@ def _export_pictures(
         from .ui import render
 
         posed = posed_avatar(anim, avatar_path, frames)
-        command = " ".join(["stickanimator", *sys.argv[1:]]) if sys.argv[1:] else "stickanimator"
+        command = shlex.join(["stickanimator", *sys.argv[1:]])  # pasted into a shell as is
         no_gl = render.gui_application(command)
         return render.posed_pictures(
             posed.avatar, posed.mapping, posed.motion.world_matrices, size, no_gl

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import shlex
 import shutil
 import subprocess
 import sys
@@ -188,6 +189,22 @@ def test_without_a_display_a_range_is_told_the_range_command(tmp_path):
     assert len(lines) == 1 and "Traceback" not in result.stderr, result.stderr
     assert f"xvfb-run -a stickanimator render {WAVE} --frames 0:3 -o {out}" in lines[0], lines[0]
     assert not list(tmp_path.glob("r_*.png"))
+
+
+def test_without_a_display_an_export_suggests_a_command_a_shell_takes(tmp_path):
+    """A project or output with a space in its name: the suggested command quotes it
+    (`xvfb-run -a stickanimator export my walk.stick ...` ran `export my`)."""
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    env["QT_QPA_PLATFORM"] = "offscreen"
+    project = tmp_path / "my walk.stick"
+    project.write_bytes(WAVE.read_bytes())
+    out = tmp_path / "my walk.gif"
+    args = ["export", project, "-o", out, "--view", "avatar", "--frames", "0:2"]
+    result = run(*args, env=env)
+    assert result.returncode == 2, result.stderr
+    command = shlex.join(["stickanimator", *map(str, args)])
+    assert f"xvfb-run -a {command}" in result.stderr, result.stderr
+    assert not out.exists()
 
 
 BLOCK_GUI = """
