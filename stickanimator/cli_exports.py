@@ -8,6 +8,7 @@ Bad input is refused with one sentence: `ExportError` here, or the layers' own e
 from __future__ import annotations
 
 import argparse
+import shlex
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -45,6 +46,20 @@ def per_avatar_path(out: Path, avatar_path: str | None) -> Path:
     """OUT.ext -> OUT_AVATAR.ext, for one file per --avatar."""
     label = Path(avatar_path).stem if avatar_path else "default"
     return out.with_name(f"{out.stem}_{label}{out.suffix}")
+
+
+def per_avatar_paths(out: Path, avatar_paths: list[str | None]) -> list[Path]:
+    """One file per --avatar (`per_avatar_path`), numbered where two avatars share a name
+    (a/hero.glb and b/hero.vrm: OUT_hero.ext, OUT_hero_2.ext), so none overwrites another."""
+    targets: list[Path] = []
+    for avatar_path in avatar_paths:
+        target = first = per_avatar_path(out, avatar_path)
+        n = 2
+        while target in targets:
+            target = first.with_name(f"{first.stem}_{n}{first.suffix}")
+            n += 1
+        targets.append(target)
+    return targets
 
 
 def posed_avatar(
@@ -143,7 +158,7 @@ def _export_pictures(
         from .ui import render
 
         posed = posed_avatar(anim, avatar_path, frames)
-        command = " ".join(["stickanimator", *sys.argv[1:]]) if sys.argv[1:] else "stickanimator"
+        command = shlex.join(["stickanimator", *sys.argv[1:]])  # pasted into a shell as is
         no_gl = render.gui_application(command)
         return render.posed_pictures(
             posed.avatar, posed.mapping, posed.motion.world_matrices, size, no_gl

@@ -65,6 +65,33 @@ def test_one_file_per_avatar(tmp_path):
     ]
 
 
+@pytest.mark.assets
+def test_two_avatars_with_one_name_each_get_a_file(tmp_path):
+    """--avatar a/hero.glb --avatar b/hero.vrm wrote both to wave_hero.glb: the second
+    overwrote the first and one export was lost. They are now numbered."""
+    for folder, source in (
+        ("a", asset("gltf", "rigged_figure.glb")),
+        ("b", asset("vrm", "cryptovoxels.vrm")),
+    ):
+        (tmp_path / folder).mkdir()
+        (tmp_path / folder / f"hero{source.suffix}").write_bytes(source.read_bytes())
+    out = tmp_path / "wave.glb"
+    args = ["export", str(WAVE), "-o", str(out), "--frames", "0:5"]
+    args += [
+        "--avatar",
+        str(tmp_path / "a" / "hero.glb"),
+        "--avatar",
+        str(tmp_path / "b" / "hero.vrm"),
+    ]
+    assert main(args) == 0
+    written = sorted(p.name for p in tmp_path.glob("*.glb"))
+    assert written == ["wave_hero.glb", "wave_hero_2.glb"]
+    from pygltflib import GLTF2
+
+    nodes = [len(GLTF2().load(str(tmp_path / name)).nodes) for name in written]
+    assert nodes[0] != nodes[1]  # the two rigs, not one written twice
+
+
 def test_bad_export_requests_are_one_sentence(tmp_path, capsys):
     assert main(["export", str(WAVE), "-o", str(tmp_path / "x.avi")]) == 2
     assert "use one of .json, .glb" in capsys.readouterr().err
@@ -137,6 +164,15 @@ def test_import_bvh_refuses_a_bad_clip(tmp_path, capsys):
     assert main(["import-bvh", str(bad), "-o", str(tmp_path / "x.stick")]) == 2
     err = capsys.readouterr().err
     assert err.startswith("stickanimator: bad.bvh") and "Traceback" not in err
+    assert not (tmp_path / "x.stick").exists()
+
+
+def test_import_bvh_calls_an_empty_clip_empty(tmp_path, capsys):
+    """An empty .bvh was said to 'end in the middle of its hierarchy'."""
+    empty = tmp_path / "empty.bvh"
+    empty.write_text("\n")
+    assert main(["import-bvh", str(empty), "-o", str(tmp_path / "x.stick")]) == 2
+    assert capsys.readouterr().err.strip() == "stickanimator: empty.bvh is empty"
     assert not (tmp_path / "x.stick").exists()
 
 
@@ -258,3 +294,27 @@ def test_file_export_of_the_range_for_motion_formats(window, answers, tmp_path):
     mp4 = {e.label: e for e in EXPORTS}["MP4 Video (Stick Figure)…"]
     assert not window.files.run_export(mp4, tmp_path / "odd.mp4", ExportOptions(size=(201, 150)))
     assert "even sides" in answers.errors[-1]  # shown to the user in plain words
+
+
+def test_exported_stick_figure_has_the_editors_side_colours():
+    """A GIF, MP4 or PNG of the stick figure paints the left limbs in the sketch's left colour
+    (red) and the right ones in its right colour (green), not the other way about."""
+    from stickanimator.io.video_export import StickPainter
+    from stickanimator.ui.sketch_tools import LEFT_SIDE, RIGHT_SIDE
+
+    line = np.linspace(0.0, 1.0, 5)[:, None]
+    neck, pelvis = np.array([0.0, 100.0]), np.array([0.0, 0.0])
+    parts = np.stack(
+        [
+            neck + line * (pelvis - neck),
+            neck + line * np.array([100.0, -40.0]),  # left arm to the screen's right
+            neck + line * np.array([-100.0, -40.0]),  # right arm to the screen's left
+            pelvis + line * np.array([60.0, -100.0]),
+            pelvis + line * np.array([-60.0, -100.0]),
+        ]
+    )[None]
+    painter = StickPainter(parts, np.array([[0.0, 125.0]]), np.array([25.0]), np.zeros((1, 2)))
+    picture = painter.draw(0)
+    for k, side in ((1, LEFT_SIDE), (2, RIGHT_SIDE), (3, LEFT_SIDE), (4, RIGHT_SIDE)):
+        x, y = painter._xy(parts[0, k, 3])
+        assert picture.getpixel((round(x), round(y))) == side.getRgb()[:3], k

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import shlex
 import shutil
 import subprocess
 import sys
@@ -173,6 +174,36 @@ def test_without_a_display_it_says_how_to_run_it(tmp_path, platform):
     assert len(lines) == 1 and "Traceback" not in result.stderr, result.stderr
     assert "display with OpenGL" in lines[0]
     assert f"xvfb-run -a stickanimator render {WAVE} --frame 3 -o {out}" in lines[0]
+    assert not out.exists()
+
+
+def test_without_a_display_a_range_is_told_the_range_command(tmp_path):
+    """`render --frames 0:3` on a machine without a screen: the command it suggests renders
+    the same range, not one frame to a file named after the pattern."""
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    env["QT_QPA_PLATFORM"] = "offscreen"
+    out = tmp_path / "r_%04d.png"
+    result = run("render", WAVE, "--frames", "0:3", "-o", out, env=env)
+    assert result.returncode == 2, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in result.stderr, result.stderr
+    assert f"xvfb-run -a stickanimator render {WAVE} --frames 0:3 -o {out}" in lines[0], lines[0]
+    assert not list(tmp_path.glob("r_*.png"))
+
+
+def test_without_a_display_an_export_suggests_a_command_a_shell_takes(tmp_path):
+    """A project or output with a space in its name: the suggested command quotes it
+    (`xvfb-run -a stickanimator export my walk.stick ...` ran `export my`)."""
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    env["QT_QPA_PLATFORM"] = "offscreen"
+    project = tmp_path / "my walk.stick"
+    project.write_bytes(WAVE.read_bytes())
+    out = tmp_path / "my walk.gif"
+    args = ["export", project, "-o", out, "--view", "avatar", "--frames", "0:2"]
+    result = run(*args, env=env)
+    assert result.returncode == 2, result.stderr
+    command = shlex.join(["stickanimator", *map(str, args)])
+    assert f"xvfb-run -a {command}" in result.stderr, result.stderr
     assert not out.exists()
 
 
