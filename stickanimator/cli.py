@@ -153,6 +153,9 @@ def cmd_export(args: argparse.Namespace) -> int:
 
     avatars = args.avatar or [None]
     targets = [out] if len(avatars) == 1 else cli_exports.per_avatar_paths(out, avatars)
+    if len(avatars) > 1:  # every avatar usable before any file is written: all or none
+        for avatar_path in avatars:
+            anim.avatar_session.use_file(avatar_path)
     for avatar_path, target in zip(avatars, targets, strict=True):
         try:
             cli_exports.export_one(anim, target, avatar_path, frames, args, _bar(target))

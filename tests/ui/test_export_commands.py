@@ -92,6 +92,20 @@ def test_two_avatars_with_one_name_each_get_a_file(tmp_path):
     assert nodes[0] != nodes[1]  # the two rigs, not one written twice
 
 
+@pytest.mark.assets
+def test_a_batch_with_an_unusable_avatar_writes_nothing(tmp_path, capsys):
+    """A non-humanoid --avatar after a good one: the good one's file used to be written and the
+    batch to stop half way; every avatar is now checked before any file is written."""
+    out = tmp_path / "wave.glb"
+    args = ["export", str(WAVE), "-o", str(out), "--frames", "0:5"]
+    args += ["--avatar", str(asset("gltf", "rigged_figure.glb"))]
+    args += ["--avatar", str(asset("gltf", "Fox.glb"))]
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert "Fox.glb is not a humanoid" in err and err.count("\n") == 1
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_bad_export_requests_are_one_sentence(tmp_path, capsys):
     assert main(["export", str(WAVE), "-o", str(tmp_path / "x.avi")]) == 2
     assert "use one of .json, .glb" in capsys.readouterr().err
