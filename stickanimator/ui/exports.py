@@ -252,6 +252,7 @@ def import_motion_dialog(window) -> None:
     try:
         report = import_motion(Path(clip), target_path)
     except (OSError, ValueError) as exc:
+        window.statusBar().clearMessage()  # not "Tracing …" under the error for 8 s
         window.show_error(f"Could not import {Path(clip).name}: {exc}")
         return
     if window.files.open_path(target_path):

@@ -229,6 +229,26 @@ def test_file_import_motion_opens_the_traced_project(window, tmp_path, monkeypat
     assert "from the clip" in window.statusBar().currentMessage()
 
 
+def test_file_import_motion_of_a_bad_clip_says_so_and_stops_tracing(
+    window, answers, tmp_path, monkeypatch
+):
+    """A clip that cannot be read: one sentence, no project written, and the status bar no
+    longer says it is tracing (it did, for 8 s, under the error)."""
+    from PySide6.QtWidgets import QFileDialog
+
+    from stickanimator.ui.exports import import_motion_dialog
+
+    clip = tmp_path / "broken.bvh"
+    clip.write_text("HIERARCHY\nROOT Hips\n{\n")
+    target = tmp_path / "broken.stick"
+    monkeypatch.setattr(QFileDialog, "getOpenFileName", lambda *a, **k: (str(clip), ""))
+    monkeypatch.setattr(QFileDialog, "getSaveFileName", lambda *a, **k: (str(target), ""))
+    import_motion_dialog(window)
+    assert len(answers.errors) == 1 and "Could not import broken.bvh" in answers.errors[0]
+    assert not target.exists()
+    assert "Tracing" not in window.statusBar().currentMessage()
+
+
 def test_cancelled_png_sequence_leaves_no_pictures(window, tmp_path):
     window.doc.open(WAVE)
     export = {e.label: e for e in EXPORTS}["PNG Sequence (Stick Figure)…"]
