@@ -101,6 +101,10 @@ def parse_frames(text: str | None, frame_count: int) -> slice:
         b = int(b_text) if b_text.strip() else frame_count
     except ValueError:
         raise BadInput(f"--frames must look like A:B with whole numbers, got {text!r}") from None
+    if 0 <= a <= frame_count and 0 <= b <= frame_count and b <= a:
+        raise BadInput(
+            f"--frames {text} holds no frame: A:B runs from frame A up to but not including B"
+        )
     if not (0 <= a < b <= frame_count):
         raise BadInput(f"--frames {text} is outside the animation's frames 0:{frame_count}")
     return slice(a, b)
