@@ -176,14 +176,6 @@ def read_image(path: str | os.PathLike) -> np.ndarray:
         raise MediaError(f"cannot read {path}: {exc.strerror or exc}") from None
 
 
-def video_info(path: str | os.PathLike) -> VideoInfo:
-    reader = _open_video(path)
-    try:
-        return _info(reader, path)
-    finally:
-        reader.close()
-
-
 def _open_video(path: str | os.PathLike) -> Any:
     if not Path(path).is_file():
         raise MediaError(f"{path} is not a file")
