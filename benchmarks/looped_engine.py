@@ -25,8 +25,8 @@ from stickanimator.core.lift import (
     drawing_noise,
     expected_depths,
     key_shares,
-    lengths_from_longest,
     sign_probabilities,
+    solve_lengths,
 )
 from stickanimator.core.proportions import upper_fraction
 
@@ -145,9 +145,13 @@ def looped_frames(keys: dict, frame_count: int, proportions: str = "adult") -> n
 
     key_at = [int(f) for f in x if int(f) < frame_count]
     key_rows = [measured[f][1] for f in key_at]
-    true = lengths_from_longest(
+    solved, steady = solve_lengths(
         np.array(longest), proportions, np.array(key_rows), noise, np.array(key_at)
-    ).tolist()
+    )
+    true = solved.tolist()
+    # each bone's noise for its depth: none for the torso, nor for a bone drawn the same in
+    # several keys (steady), which lies flat where drawn so (lift.depth_noise)
+    bone_noise = [0.0, 0.0] + [0.0 if steady[b] else noise for b in range(2, 10)]
     # the keys' signs (a per-key guess from the pose prior; its table lookup is not per frame)
     signs = automatic_signs(poses2d[key_at], np.array(key_rows), np.array(true))
     # turned sideways, forward shows less and across the body more (a lookup per key)
@@ -165,14 +169,16 @@ def looped_frames(keys: dict, frame_count: int, proportions: str = "adult") -> n
     for frame, (_, lens, _) in enumerate(measured):
         row = [math.sqrt(max(true[b] ** 2 - lens[b] ** 2, 0.0)) for b in range(10)]
         for b in (2, 4, 6, 8):
-            if noise > 0 and lens[b + 1] >= 0:  # drawn bent by a hand: the mean depth
-                row[b] = float(expected_depths(lens[b], true[b], noise))
-                row[b + 1] = float(expected_depths(lens[b + 1], true[b + 1], noise))
+            if lens[b + 1] >= 0:  # drawn bent by a hand: the mean depth
+                for c in (b, b + 1):
+                    if bone_noise[c] > 0:
+                        row[c] = float(expected_depths(lens[c], true[c], bone_noise[c]))
             if lens[b + 1] < 0:  # a limb drawn straight: its shortfall shared by its bones
                 share = _between_keys(key_at, [s[b // 2] for s in key_share], frame)
                 drawn, reach = lens[b], true[b] + true[b + 1]
-                if noise > 0:  # by a hand: shortened as a whole, for its mean depth
-                    whole = float(expected_depths(drawn, reach, noise))
+                whole_noise = min(bone_noise[b], bone_noise[b + 1])
+                if whole_noise > 0:  # by a hand: shortened as a whole, for its mean depth
+                    whole = float(expected_depths(drawn, reach, whole_noise))
                     drawn = math.sqrt(max(reach * reach - whole * whole, 0.0))
                 deficit = max(reach - drawn, 0.0)
                 du = min(

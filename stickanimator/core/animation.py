@@ -30,13 +30,14 @@ from .interpolate import (
 from .lift import (
     Measure,
     bone_signs_at_keys,
+    depth_noise,
     drawing_noise,
-    lengths_from_longest,
     lift_parts,
     limb_depths,
     measure,
     measure_limbs,
     signed_depths,
+    solve_lengths,
     torso_depths,
     torso_rows,
 )
@@ -45,6 +46,8 @@ from .proportions import upper_fraction
 
 #: Frames per block of the running maxima of drawn bone lengths.
 _BLOCK = 256
+#: True lengths (10,) and each bone's depth noise (10,) (lift.solve_lengths, lift.depth_noise).
+_Solved = tuple[np.ndarray, np.ndarray]
 
 
 def edit_kind(
@@ -109,6 +112,17 @@ def noise_moved(m: Measure | None, ka: KeyArrays) -> bool:
     return m is not None and drawing_noise(ka.parts) != m.noise
 
 
+def influence(all_frames: list[int], changed: list[int], frame_count: int) -> tuple[int, int]:
+    """[lo, hi) frames of `frame_count` a change of the keys at `changed` (of `all_frames`, the
+    keys' frames before and after it) can affect: two keys either side (PCHIP's slopes use
+    each key's neighbours), or the whole held start/end."""
+    lo_i = int(np.searchsorted(all_frames, changed[0])) - 2
+    hi_i = int(np.searchsorted(all_frames, changed[-1])) + 2
+    lo = all_frames[lo_i] if lo_i >= 0 else 0
+    hi = all_frames[hi_i] + 1 if hi_i < len(all_frames) else frame_count
+    return max(lo, 0), min(hi, frame_count)
+
+
 class Evaluator:
     """Frames of an animation, cached. Keys are a mapping frame -> Pose."""
 
@@ -140,7 +154,7 @@ class Evaluator:
             other._stick3d = np.array(self._stick3d.transpose(3, 1, 2, 0)).transpose(3, 1, 2, 0)
         other._measure = None if self._measure is None else copied_measure(self._measure)
         other._facings = self._facings.copy()
-        for name in ("_lengths", "_block_max"):
+        for name in ("_lengths", "_block_max", "_depth_noise"):
             value = getattr(self, name)
             setattr(other, name, None if value is None else value.copy())
         return other
@@ -209,6 +223,7 @@ class Evaluator:
         self._measure: Measure | None = None
         self._lengths: np.ndarray | None = None
         self._block_max: np.ndarray | None = None
+        self._depth_noise = np.zeros(10)  # each bone's, with the lengths (lift.depth_noise)
 
     def set_keys(
         self, keys: Mapping[int, Pose], changed_frames: Iterable[int] | None = None
@@ -253,7 +268,7 @@ class Evaluator:
             self._invalidate()  # another key (of the edited one's run) turned with it
             return
         all_frames = sorted(set(old) | set(self._keys))
-        lo, hi = self._influence(all_frames, changed)
+        lo, hi = influence(all_frames, changed, self._frame_count)
         if hi <= lo:
             return
         window = self._window(lo, hi)
@@ -270,15 +285,6 @@ class Evaluator:
             # the keys inside a loop shape all of it (its ends see each other)
             looped = cyclic_keys(self.key_arrays, *self._cycle)
             self._update_range(*span, self.key_arrays, evaluate_from=looped)
-
-    def _influence(self, all_frames: list[int], changed: list[int]) -> tuple[int, int]:
-        """[lo, hi) frames a change at `changed` can affect: two keys either side (PCHIP's
-        slopes use each key's neighbours), or the whole held start/end."""
-        lo_i = int(np.searchsorted(all_frames, changed[0])) - 2
-        hi_i = int(np.searchsorted(all_frames, changed[-1])) + 2
-        lo = all_frames[lo_i] if lo_i >= 0 else 0
-        hi = all_frames[hi_i] + 1 if hi_i < len(all_frames) else self._frame_count
-        return max(lo, 0), min(hi, self._frame_count)
 
     def _window(self, lo: int, hi: int) -> KeyArrays:
         """The keys that decide frames [lo, hi): those inside plus two either side (every key
@@ -308,7 +314,7 @@ class Evaluator:
         if self._stick3d is None:
             f2d, frames, ka = self.frames2d, np.arange(self._frame_count), self.key_arrays
             self._measure = measure(f2d.parts, self._proportions, drawing_noise(ka.parts))
-            self._lengths = self._lengths_from_blocks(full=True)
+            self._lengths, self._depth_noise = self._lengths_from_blocks(full=True)
             self._stick3d = self._lift(f2d.parts, frames, self._measure, ka)
         return self._stick3d
 
@@ -319,9 +325,15 @@ class Evaluator:
         assert self._lengths is not None
         return self._lengths
 
-    def _lengths_from_blocks(self, full: bool = False, lo: int = 0, hi: int = 0) -> np.ndarray:
-        """True lengths from running maxima per block of frames; `full` rebuilds every block,
-        else only the blocks overlapping [lo, hi)."""
+    @property
+    def depth_noise(self) -> np.ndarray:
+        """(10,) the noise each bone's depth is read with (lift.depth_noise, lift.readings)."""
+        self.stick3d  # noqa: B018  (computes it with the lengths)
+        return self._depth_noise
+
+    def _lengths_from_blocks(self, full: bool = False, lo: int = 0, hi: int = 0) -> _Solved:
+        """True lengths and each bone's depth noise (lift.depth_noise) from running maxima per
+        block of frames; `full` rebuilds every block, else only the blocks overlapping [lo, hi)."""
         assert self._measure is not None
         lengths = self._measure.lengths
         n_blocks = -(-self._frame_count // _BLOCK)
@@ -334,17 +346,17 @@ class Evaluator:
                 self._block_max[b] = np.fmax.reduce(lengths[b * _BLOCK : (b + 1) * _BLOCK], axis=0)
         ka, longest = self.key_arrays, np.fmax.reduce(self._block_max, axis=0)
         rows = lengths[np.clip(ka.frames, 0, self._frame_count - 1)]
-        return lengths_from_longest(
-            longest, self._proportions, rows, self._measure.noise, ka.frames
-        )
+        noise = self._measure.noise
+        solved, steady = solve_lengths(longest, self._proportions, rows, noise, ka.frames)
+        return solved, depth_noise(noise, steady)
 
     def _refresh_lengths(self, lo: int, hi: int) -> np.ndarray:
         """Update the true lengths after frames [lo, hi) were re-measured; (10,) bool: the
-        bones whose length changed (their depth changes in every frame)."""
-        lengths = self._lengths_from_blocks(lo=lo, hi=hi)
+        bones whose length or depth noise changed (their depth changes in every frame)."""
+        lengths, noise = self._lengths_from_blocks(lo=lo, hi=hi)
         assert self._lengths is not None  # set by the full evaluation before any update
-        changed = _differ(lengths, self._lengths)
-        self._lengths = lengths
+        changed = _differ(lengths, self._lengths) | (noise != self._depth_noise)
+        self._lengths, self._depth_noise = lengths, noise
         return changed
 
     def _relift_changed(self, changed: np.ndarray) -> None:
@@ -442,7 +454,7 @@ class Evaluator:
         m = self._measure
         cols = bone_columns(p)
         frames, (signs, shares) = np.arange(lo, hi), self._key_signs(ka)
-        drawn, lengths, noise = m.lengths[lo:hi, cols], self._lengths[cols], m.noise
+        drawn, lengths, noise = m.lengths[lo:hi, cols], self._lengths[cols], self._depth_noise[cols]
         dz = signed_depths(drawn, lengths, frames, ka.frames, signs[:, cols], shares[:, [p]], noise)
         attach_z = self._stick3d[lo:hi, 0, ATTACH_POINT[PART_NAMES[p]], 2]
         arc, split = m.arc[lo:hi, p][:, None], m.split[lo:hi, p - 1][:, None]
@@ -467,7 +479,8 @@ class Evaluator:
         """Parts (n, 5, 5, 2) at `frames` with their measure `m` in 3D (n, 5, 5, 3)."""
         lengths = self._lengths
         assert lengths is not None
-        dz = signed_depths(m.lengths, lengths, frames, ka.frames, *self._key_signs(ka), m.noise)
+        signs = self._key_signs(ka)
+        dz = signed_depths(m.lengths, lengths, frames, ka.frames, *signs, self._depth_noise)
         return lift_parts(parts, m, dz, lengths)
 
     @property

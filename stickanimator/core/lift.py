@@ -261,6 +261,11 @@ def true_lengths(
 
 #: A bone whose drawn length varies less than this between keys is taken to be drawn flat.
 STEADY_SPREAD = 0.02
+#: ... and a limb whose reach varies less than that plus this many times the strokes' noise
+#: (`drawing_noise`): a hand's strokes jitter the length along a stroke by about the noise
+#: (chosen on the inner figure and the jittered flat test figure, docs/lifting.md, "Sixth
+#: round: magnitudes"). Such a bone lies flat where drawn at its length (`depth_noise`).
+STEADY_NOISE = 5.0
 #: Keys in a row drawing a bone at its longest are one look at it when they are less than this
 #: many frames apart (a third of a second): every frame a key, as traced video makes them,
 #: draws the same moment many times.
@@ -334,7 +339,30 @@ def lengths_from_longest(
     noise: float = 0.0,
     key_frames: np.ndarray | None = None,
 ) -> np.ndarray:
-    """(10,) true bone lengths from the drawn bone lengths at the keys (K, 10) (`Measure.lengths`;
+    """(10,) true bone lengths: `solve_lengths`'s, without which bones it found steady."""
+    return solve_lengths(longest, proportions, key_lengths, noise, key_frames)[0]
+
+
+def depth_noise(noise: float, steady: np.ndarray) -> np.ndarray:
+    """(10,) the noise each bone's depth is read with (`bone_depths`): the strokes' `noise`
+    for the limbs' bones, 0 for a bone `steady` (10,) bool (`solve_lengths`: drawn the same in
+    several keys, so taken at that length and lying flat where drawn so, noise or not) and
+    for the torso's (its noise is not measured)."""
+    out = np.where(np.asarray(steady, dtype=bool), 0.0, float(noise))
+    out[:2] = 0.0
+    return out
+
+
+def solve_lengths(
+    longest: np.ndarray,
+    proportions: str = "adult",
+    key_lengths: np.ndarray | None = None,
+    noise: float = 0.0,
+    key_frames: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """(10,) true bone lengths, and (10,) bool the bones taken at their drawn length because
+    they are drawn the same in several keys (steady: `depth_noise` lays them flat where drawn
+    so), from the drawn bone lengths at the keys (K, 10) (`Measure.lengths`;
     without keys, from each bone's longest drawing (10,) taken as one key), solved jointly.
 
     The same person is in every key. Each drawn length is at most its true length: a limb
@@ -359,8 +387,11 @@ def lengths_from_longest(
     NOISE_MARGIN times the noise (at most to NOISE_FLOOR of them): a bone drawn within that of
     its length lies flat. Not with a single key: there the proportions give the lengths, no
     longest of several drawings overshoots, and the margin would flatten every limb drawn a
-    little short of them. The torso's are kept (its noise is not measured). 0 for exact
-    strokes.
+    little short of them. The torso's are kept (its noise is not measured). A limb drawn the
+    same by such strokes has its reach within STEADY_NOISE times the noise more of its
+    longest: it is steady, and lies flat where drawn at its length (`depth_noise`: the plain
+    sqrt(L² − l²) instead of the mean over the lengths a noisy drawing allows, which is never
+    0). 0 for exact strokes.
 
     `key_frames` (K,), the keys' frames: keys in a row that draw a bone at its longest less
     than SEPARATE_FRAMES apart are one look at it (every frame a key, as traced video makes
@@ -388,8 +419,11 @@ def lengths_from_longest(
             close = (np.diff(np.asarray(key_frames, dtype=float)) < SEPARATE_FRAMES)[:, None]
             new_look[1:] &= ~(high[:-1] & close)
         at_top = new_look.sum(axis=0) >= 2
-        # drawn the same (within STEADY_SPREAD) in two or more keys
-        alike = (np.isfinite(drawn).sum(axis=0) >= 2) & (np.fmin.reduce(drawn, axis=0) >= near)
+        # drawn the same (within STEADY_SPREAD) in two or more keys; a limb's reach by a
+        # hand's strokes within STEADY_NOISE times their noise more
+        same = near.copy()
+        same[12:16] -= STEADY_NOISE * noise
+        alike = (np.isfinite(drawn).sum(axis=0) >= 2) & (np.fmin.reduce(drawn, axis=0) >= same)
         # each limb's own bounds, and the pair's (left and right are the same person)
         longest = top[:16]
         paired = np.fmax(longest[_LEFT], longest[_RIGHT])
@@ -418,7 +452,7 @@ def lengths_from_longest(
     if noisy:
         limbs = solved[2:]
         solved[2:] = np.fmax(limbs - NOISE_MARGIN * noise, NOISE_FLOOR * limbs)
-    return solved
+    return solved, steady
 
 
 #: Columns of the four limbs' longest drawings (upper, lower, chord, reach; 4 limbs each) and
@@ -600,6 +634,7 @@ def readings(
     proportions: str = "adult",
     noise: float = 0.0,
     turn: int | None = None,
+    bone_noise: np.ndarray | None = None,
 ) -> list[np.ndarray]:
     """The readings of one part of a key, most likely first: each is that part's per-segment
     depth flags (4,) int8 (+1 toward, -1 away), one per way its two bones (neck and trunk,
@@ -612,14 +647,17 @@ def readings(
     readings ordered by the depth error each makes on motion drawn like it (its bones' share
     of the shortfall as `key_shares` gives it). `turn` +1/-1: whether the key faces the viewer
     or turns its back, as the animation reads it (`Evaluator.key_turn`; by default from the
-    key's own limbs, `facing_at_keys`), so that reading 1 is what the view shows."""
+    key's own limbs, `facing_at_keys`), so that reading 1 is what the view shows.
+    `bone_noise` (10,): the noise each bone's depth is read with (`Evaluator.depth_noise`,
+    `depth_noise`: none for a bone drawn the same in several keys, which lies flat where drawn
+    so); by default `noise` for every bone."""
     parts = np.asarray(parts, dtype=float)[None]
     m = measure(parts, proportions, noise)
     facing = None if turn is None else np.array([turn], np.int8)
     torso, upper, lower, rule, costs = sign_probabilities(parts, m.lengths, lengths, facing)
     rule_p = np.where(rule[0] > 0, RULE_CONFIDENCE, 1.0 - RULE_CONFIDENCE)
     first, second = (0, 1) if part == 0 else (2 * part, 2 * part + 1)
-    abs_dz = bone_depths(m.lengths, lengths, noise=noise)[0]
+    abs_dz = bone_depths(m.lengths, lengths, noise=noise if bone_noise is None else bone_noise)[0]
     flat = ~(abs_dz > 1e-6 * np.asarray(lengths, dtype=float))
     choices: list[tuple[float, int, int]] = []
     straight = part > 0 and m.lengths[0, second] < 0
@@ -778,7 +816,7 @@ def bone_depths(
     drawn: np.ndarray,
     lengths: np.ndarray,
     shares: np.ndarray | None = None,
-    noise: float = 0.0,
+    noise: float | np.ndarray = 0.0,
 ) -> np.ndarray:
     """|dz| (n, B) of B bones from their drawn lengths (n, B) (`Measure.lengths` columns) and
     true lengths (B,): sqrt(L² − l²); for a limb drawn straight (its lower column holds minus
@@ -790,13 +828,15 @@ def bone_depths(
     steep near l = L that its value at a noisy l overstates the depth), and one drawn straight
     is shortened as a whole alike, for its reach, before its bones share it; it applies to
     the limbs' columns of all ten bones (the torso's noise is not measured), else to every
-    pair (one limb's)."""
+    pair (one limb's). `noise` may be per bone (B,) (`depth_noise`): a bone with none keeps
+    sqrt(L² − l²), and a straight limb is shortened whole only if both its bones have some."""
     drawn = np.asarray(drawn, dtype=float)
     lengths = np.asarray(lengths, dtype=float)
+    per_bone = np.broadcast_to(np.asarray(noise, dtype=float), drawn.shape[-1:])
     with np.errstate(invalid="ignore"):
         abs_dz = np.sqrt(np.maximum(lengths**2 - drawn**2, 0.0))
         chord = drawn[:, 0::2]  # a straight limb's length along its stroke
-        if noise > 0.0 and drawn.shape[-1] >= 2:
+        if drawn.shape[-1] >= 2 and (per_bone > 0.0).any():
             chord = chord.copy()
             first = 2 if drawn.shape[-1] == N_BONES else 0
             for col in range(first, drawn.shape[-1], 2):
@@ -804,12 +844,15 @@ def bone_depths(
                 if not (l_up > 0 and l_lo > 0):
                     continue
                 bent = drawn[:, col + 1] >= 0
-                for c, length in ((col, l_up), (col + 1, l_lo)):
-                    expected = expected_depths(drawn[:, c], length, noise)
-                    abs_dz[:, c] = np.where(bent, expected, abs_dz[:, c])
-                reach = l_up + l_lo
-                whole = expected_depths(chord[:, col // 2], reach, noise)
-                chord[:, col // 2] = np.sqrt(np.maximum(reach * reach - whole * whole, 0.0))
+                n_up, n_lo = float(per_bone[col]), float(per_bone[col + 1])
+                for c, length, n in ((col, l_up, n_up), (col + 1, l_lo, n_lo)):
+                    if n > 0.0:
+                        expected = expected_depths(drawn[:, c], length, n)
+                        abs_dz[:, c] = np.where(bent, expected, abs_dz[:, c])
+                if n_up > 0.0 and n_lo > 0.0:
+                    reach = l_up + l_lo
+                    whole = expected_depths(chord[:, col // 2], reach, max(n_up, n_lo))
+                    chord[:, col // 2] = np.sqrt(np.maximum(reach * reach - whole * whole, 0.0))
         abs_dz[np.isnan(drawn)] = np.nan
         if drawn.shape[-1] >= 2:
             lo = drawn[:, 1::2]
@@ -831,10 +874,10 @@ def signed_depths(
     key_frames: np.ndarray,
     key_signs: np.ndarray,
     key_shares: np.ndarray | None = None,
-    noise: float = 0.0,
+    noise: float | np.ndarray = 0.0,
 ) -> np.ndarray:
     """Signed depths dz (n, B) of B bones (`bone_depths` of their drawn lengths (n, B) and true
-    lengths (B,), the limbs' strokes' `noise`), at `frames` (n,), with signs made consistent
+    lengths (B,), the limbs' strokes' `noise`, or each bone's: `depth_noise`), at `frames` (n,), with signs made consistent
     over time from the keys' signs (K, B) by `signs_over_time`, and a straight limb's shares
     (K, B / 2) (`key_shares`) linear in time between the keys."""
     shares = None
@@ -959,11 +1002,13 @@ def lift(
     at = np.clip(np.searchsorted(frames, key_frames), 0, len(frames) - 1)
     noise = drawing_noise(np.asarray(parts)[at])
     m = measure(parts, proportions, noise)
-    lengths = true_lengths(m.lengths, proportions, m.lengths[at], noise, key_frames)
+    longest = np.fmax.reduce(m.lengths, axis=0)
+    lengths, steady = solve_lengths(longest, proportions, m.lengths[at], noise, key_frames)
     key_signs, shares = bone_signs_at_keys(
         key_depth, m.split[at], m.arc[at], np.asarray(parts)[at], m.lengths[at], lengths
     )
-    dz = signed_depths(m.lengths, lengths, frames, key_frames, key_signs, shares, noise)
+    per_bone = depth_noise(noise, steady)
+    dz = signed_depths(m.lengths, lengths, frames, key_frames, key_signs, shares, per_bone)
     return lift_parts(parts, m, dz, lengths)
 
 

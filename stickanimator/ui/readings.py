@@ -66,8 +66,9 @@ class ReadingsController(Controller):
         ev = doc.evaluator
         noise = drawing_noise(ev.key_arrays.parts)
         turn = ev.key_turn(self.window.state.frame)
+        lengths, proportions = ev.true_lengths, doc.settings.proportions
         return readings(
-            pose.parts, ev.true_lengths, PART_INDEX[part], doc.settings.proportions, noise, turn
+            pose.parts, lengths, PART_INDEX[part], proportions, noise, turn, ev.depth_noise
         )
 
     def shown_index(self, options: list[np.ndarray]) -> int | None:

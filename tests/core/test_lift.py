@@ -6,6 +6,7 @@ from stickanimator.core.lift import (
     DEFAULT_SIGNS,
     STRAIGHT_TOLERANCE,
     bone_depths,
+    depth_noise,
     drawing_noise,
     facing_at_keys,
     lengths_from_longest,
@@ -351,6 +352,30 @@ def test_with_noise_a_bent_limbs_depth_is_its_mean_over_the_lengths_the_drawing_
     assert 0 < upper[4] < 0.2 * 40.0  # drawn at its length: a little depth, not none
     # a limb alone (its two columns, as the engine's one-limb path passes them) alike
     assert np.array_equal(bone_depths(drawn[:, 2:4], lengths[2:4], noise=0.5), noisy[:, 2:4])
+
+
+def test_a_bone_drawn_the_same_in_several_keys_keeps_the_foreshortening_s_depth_with_noise():
+    """Each bone's noise for its depth (lift.depth_noise): none for the torso and for a steady
+    bone (drawn the same in several keys), which keeps sqrt(L² − l²), so 0 where drawn at its
+    length; the others take the mean over the lengths their noisy drawing allows, as with one
+    noise for all. A limb drawn straight is shortened whole only if neither bone is steady."""
+    steady = np.zeros(10, dtype=bool)
+    steady[[0, 4, 5, 6]] = True
+    assert np.array_equal(depth_noise(0.5, steady), [0, 0, 0.5, 0.5, 0, 0, 0, 0.5, 0.5, 0.5])
+    lengths = np.array([20.0, 60.0, 40.0, 50.0, 40.0, 50.0, 40.0, 50.0, 55.0, 55.0])
+    drawn = np.tile(lengths, (4, 1))
+    drawn[:, [2, 4]] = [[20.0], [36.0], [40.0], [44.0]]  # both upper arms, drawn bent
+    drawn[:, 8], drawn[:, 9] = [60.0, 100.0, 108.0, 110.0], [-60.0, -100.0, -108.0, -110.0]
+    taylor = bone_depths(drawn, lengths)
+    noisy = bone_depths(drawn, lengths, noise=0.5)
+    mixed = bone_depths(drawn, lengths, noise=depth_noise(0.5, steady))
+    assert np.array_equal(mixed[:, 4:6], taylor[:, 4:6])  # the steady left arm: no mean
+    assert mixed[2, 4] == 0.0 and noisy[2, 4] > 0.0  # drawn at its length: flat
+    assert np.array_equal(mixed[:, 2:4], noisy[:, 2:4])  # the right arm as with one noise
+    assert np.array_equal(mixed[:, 8:], noisy[:, 8:])  # the right leg, straight: shortened
+    drawn[:, 6], drawn[:, 7] = drawn[:, 8], drawn[:, 9]  # the left leg drawn so: one steady
+    mixed = bone_depths(drawn, lengths, noise=depth_noise(0.5, steady))
+    assert np.array_equal(mixed[:, 6:8], bone_depths(drawn, lengths)[:, 6:8])
 
 
 def test_edits_of_noisy_keys_update_like_evaluating_everything():

@@ -405,6 +405,66 @@ def test_a_limb_drawn_at_full_length_by_a_shaky_hand_has_little_depth():
     assert depth.max() < 0.25 * 90  # 0.18 (0.46)
 
 
+def _flat_by_a_shaky_hand(sigma: float, seed: int = 1, count: int = 3):
+    """The test figure drawn flat (the same pose) in `count` keys 12 frames apart, its limb
+    points jittered by `sigma` canvas units (the figure is about 250 high), and its engine."""
+    keys = _jittered({12 * i: figure() for i in range(count)}, sigma, seed)
+    return keys, Evaluator(keys, 12 * count)
+
+
+@pytest.mark.parametrize("sigma", [1.0, 2.0, 4.0])
+def test_a_figure_drawn_flat_by_a_shaky_hand_stays_flat(sigma):
+    """The same pose in three keys, its limb points jittered by 1-4 units: each limb is drawn
+    the same (within its strokes' noise) in every key, so it is taken at that length and lies
+    flat where drawn at it (lift.depth_noise), noise or not; and each part offers one depth
+    reading. With the mean depth over the lengths a noisy drawing allows (never 0) each limb
+    reached 4-12 % of its length out of the picture plane and offered four readings. (Where
+    the noise is read at under half the jitter, e.g. seed 0 at 2 and 4 units, a limb can still
+    read deep: docs/lifting.md.)"""
+    keys, ev = _flat_by_a_shaky_hand(sigma)
+    noise = drawing_noise(ev.key_arrays.parts)
+    assert noise > 0
+    for f, pose in keys.items():
+        lifted = ev.stick3d[f]
+        for p in range(5):
+            drawn = np.linalg.norm(np.diff(pose.parts[p], axis=0), axis=1).sum()
+            length = np.linalg.norm(np.diff(lifted[p], axis=0), axis=1).sum()
+            assert length == pytest.approx(drawn, rel=0.02)
+            assert np.ptp(lifted[p, :, 2]) < 0.005 * drawn
+            options = readings(pose.parts, ev.true_lengths, p, "adult", noise, None, ev.depth_noise)
+            assert len(options) == 1, (f, PART_NAMES[p])
+
+
+def test_edits_of_a_figure_drawn_flat_by_a_shaky_hand_update_like_evaluating_everything():
+    """Which bones are drawn the same in several keys (and so lie flat: lift.depth_noise) is
+    solved with the lengths: every edit path (one limb, the torso) keeps it as a fresh
+    evaluation has it, also when an edit makes a limb no longer drawn the same (shortened in
+    one key) and when it is drawn the same again."""
+    keys, ev = _flat_by_a_shaky_hand(1.0, count=4)
+    ev.stick3d  # noqa: B018
+    rng = np.random.default_rng(5)
+    flats = set()
+    for step in range(12):
+        k = 12 * int(rng.integers(4))
+        pose = ev.keys[k]
+        part = ("left_arm", "torso", "right_leg", "left_arm")[step % 4]
+        if step % 4 == 3:  # the left arm's hand drawn in to 0.85 of the arm, or back out
+            root, hand = pose.part(part)[0], pose.part(part)[4]
+            shrink = 0.85 if step % 8 == 3 else 1.0 / 0.85
+            pose = pose.with_point(part, 4, root + shrink * (hand - root))
+        else:
+            for i in range(1, 5):
+                pose = pose.with_point(part, i, pose.part(part)[i] + rng.normal(0, 0.5, 2))
+        current = dict(ev.keys)
+        current[k] = pose
+        ev.set_keys(current, [k])
+        fresh = Evaluator(current, 48)
+        assert np.array_equal(ev.depth_noise, fresh.depth_noise)
+        assert np.allclose(ev.stick3d, fresh.stick3d, atol=1e-6, equal_nan=True)
+        flats.add(tuple(ev.depth_noise == 0))
+    assert len(flats) > 1  # some edit changed which bones lie flat
+
+
 def test_the_drawings_noise_is_rounded_so_that_small_edits_leave_the_lengths():
     """Moving points a little (here: the whole jitter 2 % larger) leaves the noise, and so
     every limb's length, as it was (NOISE_STEPS a doubling): a changed length re-lifts every

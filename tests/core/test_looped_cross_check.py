@@ -38,3 +38,24 @@ def test_the_engines_agree_on_keys_drawn_by_a_shaky_hand():
     ours = Evaluator(keys, count).stick3d
     assert np.allclose(ours[..., :2], looped[..., :2], atol=1e-9)
     assert np.allclose(ours[..., 2], looped[..., 2], atol=1e-5)
+
+
+def test_the_engines_agree_on_a_figure_drawn_flat_by_a_shaky_hand():
+    """Limbs drawn the same in several keys by a shaky hand lie flat where drawn at their
+    length (lift.depth_noise), bent or straight, while the limbs drawn otherwise keep the mean
+    depth over the lengths their noisy drawing allows: the reference engine alike."""
+    from stickanimator.core.lift import drawing_noise
+
+    from .figures import figure
+    from .test_lift_sparse import _jittered, _traced_arm
+
+    keys = {12 * i: _traced_arm(figure(), 40.0, 50.0, 60.0) for i in range(3)}
+    keys[36] = _traced_arm(figure(-20.0, -160.0, left_leg=(60.0, -70.0)), 40.0, 50.0, 75.0)
+    keys = _jittered(keys, 1.0, seed=2)
+    count = 50
+    ev = Evaluator(keys, count)
+    looped = looped_frames(keys, count)
+    assert drawing_noise(ev.key_arrays.parts) > 0
+    assert (ev.depth_noise[2:] == 0).any() and (ev.depth_noise[2:] > 0).any()
+    assert np.allclose(ev.stick3d[..., :2], looped[..., :2], atol=1e-9)
+    assert np.allclose(ev.stick3d[..., 2], looped[..., 2], atol=1e-5)
