@@ -433,6 +433,10 @@ def test_a_figure_drawn_flat_by_a_shaky_hand_stays_flat(sigma):
             assert np.ptp(lifted[p, :, 2]) < 0.005 * drawn
             options = readings(pose.parts, ev.true_lengths, p, "adult", noise, None, ev.depth_noise)
             assert len(options) == 1, (f, PART_NAMES[p])
+    # lift.lift (every frame given, the keys among them) alike
+    frames = np.arange(len(ev.frames2d.parts))
+    alone = lift.lift(ev.frames2d.parts, frames, np.array(sorted(keys)), ev.key_arrays.depth)
+    assert np.ptp(alone[..., 2], axis=-1).max() < 0.005 * 80.0
 
 
 def test_edits_of_a_figure_drawn_flat_by_a_shaky_hand_update_like_evaluating_everything():
