@@ -73,7 +73,7 @@ def _accumulate_view(prior: PosePrior, motion, yaw: float) -> None:
     )
     np.add.at(
         prior.lower,
-        (kind, c.lo_sector, c.lo_band, side[:, 2::2], side[:, 3::2]),
+        (kind, c.lo_sector, side[:, 2::2], side[:, 3::2]),
         weight[:, 3::2],
     )
     # the neck's and the trunk's true depth against the foreshortening's (PosePrior.torso_scale)

@@ -8,8 +8,10 @@ heavier side of a cell minimises the expected depth error. A cell is, per bone:
   it is (drawn / true length, 4 bands);
 - a limb's upper bone (arm or leg): its first segment's direction, its foreshortening, and
   how the limb bends in the drawing (the last segment's direction relative to the first's);
-- a limb's lower bone: its last segment's direction relative to the first's (8 sectors), its
-  foreshortening, and the sign chosen for the upper bone (the elbow and knee are hinges).
+- a limb's lower bone: its last segment's direction relative to the first's (the bend) and
+  the sign chosen for the upper bone (the elbow and knee are hinges); not its own
+  foreshortening, which on the performers left out in turn decided worse than the bend alone
+  (docs/lifting.md, "Sixth round: signs after the new measure").
 
 Everything is looked up in a canonical frame, a figure facing the viewer with the limb on its
 left: a right limb is mirrored (x -> -x), and a figure that turns its back
@@ -71,8 +73,8 @@ DATA_FILE = "pose_prior.json"
 @dataclass(frozen=True)
 class PosePrior:
     """Depth mass per cell, last axis (away, toward): torso (2 bones, sectors, bands, 2),
-    upper (2 kinds arm/leg, sectors, bands, bend sectors, 2), lower (2 kinds, sectors, bands, 2 upper
-    signs away/toward, 2). For limbs drawn straight, `straight` (2 kinds, sectors, bands,
+    upper (2 kinds arm/leg, sectors, bands, bend sectors, 2), lower (2 kinds, bend sectors, 2
+    upper signs away/toward, 2). For limbs drawn straight, `straight` (2 kinds, sectors, bands,
     len(SHARES), 4 sign pairs (`SIGN_PAIRS`)) the depth error each reading of such a drawing
     makes, summed over the mocap frames of the cell (in units of the limb's reach), and
     `straight_count` (2, sectors, bands) how many frames that is; `given` and `given_count`
@@ -93,15 +95,14 @@ class PosePrior:
     subjects: tuple[str, ...]
 
     def coarse(self) -> tuple[np.ndarray, ...]:
-        """The tables summed over what a cell may fall back from: the torso and the lower
-        bone without their band, the upper bone without its band, and without its bend."""
+        """The tables summed over what a cell may fall back from: the torso without its band,
+        the upper bone without its band, and without its bend."""
         cached = self.__dict__.get("_coarse")
         if cached is None:
             cached = (
                 self.torso.sum(2),
                 self.upper.sum(2),
                 self.upper.sum((2, 3)),
-                self.lower.sum(2),
             )
             object.__setattr__(self, "_coarse", cached)
         return cached
@@ -120,7 +121,7 @@ class PosePrior:
         return json.dumps(
             {
                 "format": "stickanimator-pose-prior",
-                "version": 3,
+                "version": 4,
                 "subjects": list(self.subjects),
                 "sectors": N_SECTORS,
                 "ratio_edges": list(RATIO_EDGES),
@@ -140,8 +141,8 @@ class PosePrior:
     @staticmethod
     def from_json(text: str) -> PosePrior:
         d = json.loads(text)
-        if d.get("format") != "stickanimator-pose-prior" or d.get("version") != 3:
-            raise ValueError("not a version 3 StickAnimator pose prior")
+        if d.get("format") != "stickanimator-pose-prior" or d.get("version") != 4:
+            raise ValueError("not a version 4 StickAnimator pose prior")
         prior = PosePrior(
             np.array(d["torso"], dtype=float),
             np.array(d["upper"], dtype=float),
@@ -156,7 +157,7 @@ class PosePrior:
         shapes = {
             "torso": (2, N_SECTORS, N_BANDS, 2),
             "upper": (2, N_SECTORS, N_BANDS, N_SECTORS, 2),
-            "lower": (2, N_SECTORS, N_BANDS, 2, 2),
+            "lower": (2, N_SECTORS, 2, 2),
             "straight": (2, N_SECTORS, N_BANDS, len(SHARES), len(SIGN_PAIRS)),
             "straight_count": (2, N_SECTORS, N_BANDS),
             "given": (2, N_SECTORS, N_BANDS, len(SHARES), len(SIGN_PAIRS)),
@@ -173,7 +174,7 @@ class PosePrior:
         return PosePrior(
             np.zeros((2, N_SECTORS, N_BANDS, 2)),
             np.zeros((2, N_SECTORS, N_BANDS, N_SECTORS, 2)),
-            np.zeros((2, N_SECTORS, N_BANDS, 2, 2)),
+            np.zeros((2, N_SECTORS, 2, 2)),
             np.zeros((2, N_SECTORS, N_BANDS, len(SHARES), len(SIGN_PAIRS))),
             np.zeros((2, N_SECTORS, N_BANDS)),
             np.zeros((2, N_SECTORS, N_BANDS, len(SHARES), len(SIGN_PAIRS))),
@@ -193,15 +194,14 @@ def load_prior() -> PosePrior:
 @dataclass(frozen=True)
 class Cells:
     """Where each key's bones fall in the tables, and the canonical frame: torso sector and
-    band (K, 2) each; per limb (K, 4) the upper's sector and band, the lower's relative sector
-    and band; zflip (K,) +1 or -1 (canonical sign times zflip is the real sign)."""
+    band (K, 2) each; per limb (K, 4) the upper's sector and band and the lower's relative
+    sector (the bend); zflip (K,) +1 or -1 (canonical sign times zflip is the real sign)."""
 
     torso_sector: np.ndarray
     torso_band: np.ndarray
     up_sector: np.ndarray
     up_band: np.ndarray
     lo_sector: np.ndarray
-    lo_band: np.ndarray
     zflip: np.ndarray
 
 
@@ -263,11 +263,8 @@ def cells(
         straight = lo < 0
         reach = lengths[2::2] + lengths[3::2]
         up_ratio = np.where(straight, up / reach, up / lengths[2::2])
-        lo_ratio = np.where(straight, up / reach, lo / lengths[3::2])
     zflip = np.where(back, -1, 1).astype(np.int8)
-    return Cells(
-        torso_sector, torso_band, up_sector, _band(up_ratio), lo_sector, _band(lo_ratio), zflip
-    )
+    return Cells(torso_sector, torso_band, up_sector, _band(up_ratio), lo_sector, zflip)
 
 
 def _probability(*masses: np.ndarray) -> np.ndarray:
@@ -291,15 +288,15 @@ def _probability(*masses: np.ndarray) -> np.ndarray:
 def _cell_probabilities(prior: PosePrior) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """P(toward) of every cell, worked out once per prior (an edit looks a key's cells up in
     them): torso (2, sectors, bands), upper (2, sectors, bands, bend sectors), lower
-    (2, bend sectors, bands, 2). Each is `_probability` of the cell and the cells it falls
+    (2, bend sectors, 2). Each is `_probability` of the cell and the cells it falls
     back to, element by element, so a lookup gives exactly what the cell's own sum would."""
     cached = prior.__dict__.get("_cell_probabilities")
     if cached is None:
-        torso_c, upper_c, upper_cc, lower_c = prior.coarse()
+        torso_c, upper_c, upper_cc = prior.coarse()
         cached = (
             _probability(prior.torso, torso_c[:, :, None]),
             _probability(prior.upper, upper_c[:, :, None], upper_cc[:, :, None, None]),
-            _probability(prior.lower, lower_c[:, :, None]),
+            _probability(prior.lower),
         )
         object.__setattr__(prior, "_cell_probabilities", cached)
     return cached
@@ -318,7 +315,7 @@ def probabilities(prior: PosePrior, c: Cells) -> tuple[np.ndarray, np.ndarray, n
     return (
         torso_p[tb, c.torso_sector, c.torso_band],
         upper_p[kind, c.up_sector, c.up_band, c.lo_sector],
-        lower_p[kind, c.lo_sector, c.lo_band],
+        lower_p[kind, c.lo_sector],
     )
 
 
