@@ -65,20 +65,27 @@ def test_dragging_a_key_in_the_curves_panel_edits_it_with_a_live_preview(qtbot, 
     assert dumps_project(doc.project) == after
 
 
-def test_a_dragged_key_stays_under_the_mouse_past_the_curves_top(qtbot, window):
-    """The y axis fits the curves, and it refitted during a drag: a key dragged above the
-    highest value grew the axis, so the same mouse position meant a larger value and the key
-    ran away from the mouse (dragged 60 pixels up, it landed far above where it was let
-    go). The axis now holds still while a key is dragged and fits again on release."""
+def _left_hand_keyed_at(qtbot, window, frame: int):
+    """The figure drawn, a second key at `frame` with the left hand moved, the hand selected
+    and the Curves panel showing its two keys: (document, panel)."""
     draw_figure(qtbot, window, FIGURE)
     doc = window.doc
-    doc.paste_keys({40: doc.key(0).with_point("left_arm", 4, (60.0, 100.0))})
+    doc.paste_keys({frame: doc.key(0).with_point("left_arm", 4, (60.0, 100.0))})
     window.state.set_selection(("left_arm", 4))
     window.curves_dock.show()
     window.curves_dock.raise_()
     curves = window.curves
     qtbot.waitUntil(lambda: len(curves.keys_y.getData()[0]) == 2, timeout=3000)
     qtbot.wait(30)
+    return doc, curves
+
+
+def test_a_dragged_key_stays_under_the_mouse_past_the_curves_top(qtbot, window):
+    """The y axis fits the curves, and it refitted during a drag: a key dragged above the
+    highest value grew the axis, so the same mouse position meant a larger value and the key
+    ran away from the mouse (dragged 60 pixels up, it landed far above where it was let
+    go). The axis now holds still while a key is dragged and fits again on release."""
+    doc, curves = _left_hand_keyed_at(qtbot, window, 40)
     top = float(np.nanmax(curves.curve_y.getData()[1]))
     start = plot_pixel(curves, 40, 100.0)
     end = QPoint(start.x(), max(start.y() - 60, 2))
@@ -101,15 +108,7 @@ def test_a_key_under_the_legend_is_dragged_not_the_legend(qtbot, window):
     """The x/y legend sits in the plot's top-left corner and claimed every drag that began
     over it: the first drag on a key there (an early key, high up) moved the legend and
     left the key where it was."""
-    draw_figure(qtbot, window, FIGURE)
-    doc = window.doc
-    doc.paste_keys({14: doc.key(0).with_point("left_arm", 4, (60.0, 100.0))})
-    window.state.set_selection(("left_arm", 4))
-    window.curves_dock.show()
-    window.curves_dock.raise_()
-    curves = window.curves
-    qtbot.waitUntil(lambda: len(curves.keys_x.getData()[0]) == 2, timeout=3000)
-    qtbot.wait(30)
+    doc, curves = _left_hand_keyed_at(qtbot, window, 14)
     legend = curves.plot.plotItem.legend
     x_value = doc.key(14).part("left_arm")[4][0]
     start = plot_pixel(curves, 14, x_value)
