@@ -23,15 +23,18 @@ def value_at(curves, pixel: QPoint) -> float:
     return curves.plot.plotItem.vb.mapSceneToView(curves.plot.mapToScene(pixel)).y()
 
 
+def press_and_drag(qtbot, viewport, start: QPoint, end: QPoint) -> None:
+    """Press at `start` and move to `end` in eight steps, not yet released."""
+    qtbot.mousePress(viewport, Qt.MouseButton.LeftButton, pos=start)
+    for t in np.linspace(0, 1, 9)[1:]:
+        qtbot.wait(15)  # pyqtgraph drops moves closer than 1/mouseRateLimit (10 ms) apart
+        qtbot.mouseMove(
+            viewport, pos=QPoint(start.x(), round(start.y() + (end.y() - start.y()) * t))
+        )
+
+
 def test_dragging_a_key_in_the_curves_panel_edits_it_with_a_live_preview(qtbot, window):
-    draw_figure(qtbot, window, FIGURE)
-    doc = window.doc
-    doc.paste_keys({40: doc.key(0).with_point("left_arm", 4, (60.0, 100.0))})
-    window.state.set_selection(("left_arm", 4))
-    window.curves_dock.show()
-    window.curves_dock.raise_()
-    curves = window.curves
-    qtbot.waitUntil(lambda: len(curves.keys_y.getData()[0]) == 2, timeout=3000)
+    doc, curves = _left_hand_keyed_at(qtbot, window, 40)
     curves.plot.plotItem.vb.disableAutoRange()
     curves.plot.setYRange(-50, 200, padding=0)
     qtbot.wait(30)
@@ -40,12 +43,7 @@ def test_dragging_a_key_in_the_curves_panel_edits_it_with_a_live_preview(qtbot, 
     start = plot_pixel(curves, 40, 100.0)
     end = QPoint(start.x(), start.y() - 40)  # up: a larger y
     viewport = curves.plot.viewport()
-    qtbot.mousePress(viewport, Qt.MouseButton.LeftButton, pos=start)
-    for t in np.linspace(0, 1, 9)[1:]:
-        qtbot.wait(15)  # pyqtgraph drops moves closer than 1/mouseRateLimit (10 ms) apart
-        qtbot.mouseMove(
-            viewport, pos=QPoint(start.x(), round(start.y() + (end.y() - start.y()) * t))
-        )
+    press_and_drag(qtbot, viewport, start, end)
     target = value_at(curves, end)
     assert target > 110
     # live: the curve shows the new value, the document is not edited yet
@@ -92,12 +90,7 @@ def test_a_dragged_key_stays_under_the_mouse_past_the_curves_top(qtbot, window):
     wanted = value_at(curves, end)  # the value under the mouse where it is let go
     assert wanted > top  # above the curves' highest point: the axis would grow
     viewport = curves.plot.viewport()
-    qtbot.mousePress(viewport, Qt.MouseButton.LeftButton, pos=start)
-    for t in np.linspace(0, 1, 9)[1:]:
-        qtbot.wait(15)  # pyqtgraph drops moves closer than 1/mouseRateLimit (10 ms) apart
-        qtbot.mouseMove(
-            viewport, pos=QPoint(start.x(), round(start.y() + (end.y() - start.y()) * t))
-        )
+    press_and_drag(qtbot, viewport, start, end)
     assert value_at(curves, end) == pytest.approx(wanted, abs=0.5)  # the axis held still
     qtbot.mouseRelease(viewport, Qt.MouseButton.LeftButton, pos=end)
     assert doc.key(40).part("left_arm")[4][1] == pytest.approx(wanted, abs=1.0)
@@ -117,11 +110,8 @@ def test_a_key_under_the_legend_is_dragged_not_the_legend(qtbot, window):
     viewport = curves.plot.viewport()
     qtbot.mouseMove(viewport, pos=start)  # the hover before the press
     qtbot.wait(20)
-    qtbot.mousePress(viewport, Qt.MouseButton.LeftButton, pos=start)
-    for step in range(1, 9):
-        qtbot.wait(15)
-        qtbot.mouseMove(viewport, pos=QPoint(start.x(), start.y() + 3 * step))
     end = QPoint(start.x(), start.y() + 24)
+    press_and_drag(qtbot, viewport, start, end)
     wanted = value_at(curves, end)
     qtbot.mouseRelease(viewport, Qt.MouseButton.LeftButton, pos=end)
     assert legend.pos() == legend_at
