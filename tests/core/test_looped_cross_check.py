@@ -9,15 +9,18 @@ from stickanimator.core.animation import Evaluator
 from .test_interpolate import random_keys
 
 
+def assert_engines_agree(ours: np.ndarray, looped: np.ndarray) -> None:
+    """The vectorised and looped engines' 3D frames: x and y to rounding; depth to 1e-5,
+    since sqrt(L² - l²) turns rounding of 1e-14 in a bone lying flat into ~1e-6."""
+    assert np.allclose(ours[..., :2], looped[..., :2], atol=1e-9)
+    assert np.allclose(ours[..., 2], looped[..., 2], atol=1e-5)
+
+
 def test_vectorised_and_looped_engines_agree():
     rng = np.random.default_rng(17)
     keys = random_keys(rng, count=12)
     count = max(keys) + 15
-    looped = looped_frames(keys, count)
-    ours = Evaluator(keys, count).stick3d
-    assert np.allclose(ours[..., :2], looped[..., :2], atol=1e-9)
-    # depth: sqrt(L² - l²) turns rounding of 1e-14 in a bone lying flat into ~1e-6
-    assert np.allclose(ours[..., 2], looped[..., 2], atol=1e-5)
+    assert_engines_agree(Evaluator(keys, count).stick3d, looped_frames(keys, count))
 
 
 def test_the_engines_agree_on_keys_drawn_by_a_shaky_hand():
@@ -34,10 +37,7 @@ def test_the_engines_agree_on_keys_drawn_by_a_shaky_hand():
         keys[f] = pose
     assert drawing_noise(np.stack([p.parts for p in keys.values()])) > 0
     count = max(keys) + 15
-    looped = looped_frames(keys, count)
-    ours = Evaluator(keys, count).stick3d
-    assert np.allclose(ours[..., :2], looped[..., :2], atol=1e-9)
-    assert np.allclose(ours[..., 2], looped[..., 2], atol=1e-5)
+    assert_engines_agree(Evaluator(keys, count).stick3d, looped_frames(keys, count))
 
 
 def test_the_engines_agree_on_a_figure_drawn_flat_by_a_shaky_hand():
@@ -54,8 +54,6 @@ def test_the_engines_agree_on_a_figure_drawn_flat_by_a_shaky_hand():
     keys = _jittered(keys, 1.0, seed=2)
     count = 50
     ev = Evaluator(keys, count)
-    looped = looped_frames(keys, count)
     assert drawing_noise(ev.key_arrays.parts) > 0
     assert (ev.depth_noise[2:] == 0).any() and (ev.depth_noise[2:] > 0).any()
-    assert np.allclose(ev.stick3d[..., :2], looped[..., :2], atol=1e-9)
-    assert np.allclose(ev.stick3d[..., 2], looped[..., 2], atol=1e-5)
+    assert_engines_agree(ev.stick3d, looped_frames(keys, count))
