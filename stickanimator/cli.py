@@ -229,6 +229,7 @@ def cmd_render(args: argparse.Namespace) -> int:
     except ValueError:
         raise BadInput(f"--frame must be a whole number, got {args.frame!r}") from None
     # Qt, the document and OpenGL load only for this command
+    from . import cli_exports
     from .io.video_export import MAX_SIDE, MIN_SIDE
     from .ui import render
 
@@ -237,7 +238,7 @@ def cmd_render(args: argparse.Namespace) -> int:
     from .io.stickfile import StickFileError
 
     try:
-        render.render_png(args.project, frame, out, size)
+        render.render_png(args.project, frame, out, size, warn=cli_exports.warn)
     except StickFileError as exc:
         raise BadInput(f"{args.project}: {exc}") from None
     _progress(f"wrote {out}\n")
@@ -245,6 +246,7 @@ def cmd_render(args: argparse.Namespace) -> int:
 
 
 def _render_range(args: argparse.Namespace, out: Path) -> int:
+    from . import cli_exports
     from .io.video_export import MAX_SIDE, MIN_SIDE, sequence_pattern
     from .ui import render
 
@@ -266,7 +268,9 @@ def _render_range(args: argparse.Namespace, out: Path) -> int:
         _progress(f"rendering {int(round(fraction * count))}/{count}")
         return True
 
-    written = render.render_range(args.project, frames, pattern, size, progress)
+    written = render.render_range(
+        args.project, frames, pattern, size, progress, warn=cli_exports.warn
+    )
     _progress(f"wrote {len(written)} pictures {pattern}\n")
     return EXIT_OK
 

@@ -35,7 +35,7 @@ class PosedAvatar:
     motion: AvatarMotion
 
 
-def _warn(sentence: str) -> None:
+def warn(sentence: str) -> None:
     from .io.limits import shown
 
     # a warning may quote a file's name: no terminal escapes reach stderr
@@ -73,7 +73,7 @@ def posed_avatar(
     session = anim.avatar_session
     session.use_file(avatar_path)  # None: the project's own
     if avatar_path is None and session.error:
-        _warn(f"{session.error} Exported on the default avatar instead.")
+        warn(f"{session.error} Exported on the default avatar instead.")
     loaded, motion = session.loaded, session.motion(frames)  # frames None: every frame
     if loaded is None or motion is None:  # not even the built-in avatar: a broken install
         raise AvatarError(session.error or "The default avatar cannot be loaded.")

@@ -13,7 +13,7 @@ import logging
 import os
 import shlex
 import sys
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -50,12 +50,14 @@ def render_png(
     frame: int,
     output: str | os.PathLike,
     size: tuple[int, int] = DEFAULT_SIZE,
+    warn: Callable[[str], None] | None = None,
 ) -> Path:
     """Write `output`, a `size` = (width, height) pixel PNG of the project's avatar posed at
     `frame` (0..duration-1), as the app's 3D view shows it (the document's avatar session).
-    Raises io.stickfile.StickFileError for a project that cannot be read, and RenderError
-    (one sentence) for its avatar, the frame, the output, and when no display with OpenGL 3.3
-    is available."""
+    A project avatar that cannot be used is drawn as the app shows it, on the default avatar,
+    and `warn` is told why (one sentence), as `export` does. Raises io.stickfile.StickFileError
+    for a project that cannot be read, and RenderError (one sentence) for the frame, the
+    output, and when no display with OpenGL 3.3 is available."""
     output = Path(output)
     width, height = size
     with _quiet_qt():
@@ -67,8 +69,7 @@ def render_png(
                     f"--frame {frame} is outside the animation's frames 0..{doc.frame_count - 1}"
                 )
             session = doc.avatar_session
-            if session.error:
-                raise RenderError(f"{project}: {session.error}")
+            _warn_fallback(session.error, warn)
             loaded, motion = session.loaded, session.motion_at(frame)
             if loaded is None or motion is None:
                 raise RuntimeError("the avatar code is not available (a broken installation)")
@@ -82,6 +83,12 @@ def render_png(
     if not image.save(str(output)):  # PNG: the suffix (the CLI allows only .png)
         raise RenderError(f"cannot write {output}")
     return output
+
+
+def _warn_fallback(error: str | None, warn: Callable[[str], None] | None) -> None:
+    """The project's avatar could not be used (`error`): the session shows the default one."""
+    if error and warn is not None:
+        warn(f"{error} Rendered on the default avatar instead.")
 
 
 def _open_document(project: str | os.PathLike) -> ProjectDocument:
@@ -307,9 +314,10 @@ def render_range(
     pattern: str,
     size: tuple[int, int] = DEFAULT_SIZE,
     progress=None,
+    warn: Callable[[str], None] | None = None,
 ) -> list[Path]:
-    """`render --frames A:B -o out_%04d.png`: one PNG per frame, numbered by frame. Raises
-    as `render_png` does."""
+    """`render --frames A:B -o out_%04d.png`: one PNG per frame, numbered by frame. Warns and
+    raises as `render_png` does."""
     from ..io.video_export import write_png_sequence
 
     with _quiet_qt():
@@ -321,8 +329,7 @@ def render_range(
                     f"--frames {frames.start}:{frames.stop} is outside the animation's frames "
                     f"0:{doc.frame_count}"
                 )
-            if doc.avatar_session.error:
-                raise RenderError(f"{project}: {doc.avatar_session.error}")
+            _warn_fallback(doc.avatar_session.error, warn)
             no_gl = _no_gl_sentence(app, project, frames, Path(pattern), size)
             pictures = avatar_pictures(doc, frames, size, no_gl)
             count = frames.stop - frames.start

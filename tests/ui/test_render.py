@@ -126,6 +126,21 @@ def test_the_projects_avatar_is_found_next_to_the_project_with_its_mapping(rende
     assert changed_share(rendered(20, project=swapped), default) > 0.01  # overrides applied
 
 
+def test_a_missing_project_avatar_renders_on_the_default_with_a_warning(rendered, tmp_path):
+    """As the app shows it and as `export` writes it: the default avatar, and the reason."""
+    lost = write_project(tmp_path, {"path": "gone.glb", "mapping": {}})
+    out = tmp_path / "lost.png"
+    result = run("render", lost, "--frame", 20, "-o", out)
+    assert result.returncode == 0, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and "warning" in lines[0], result.stderr
+    assert "gone.glb" in lines[0] and "default avatar" in lines[0], lines[0]
+    assert np.abs(pixels(out) - rendered(20)).max() <= 2  # the default avatar, as the app shows
+    frames = run("render", lost, "--frames", "3:5", "-o", tmp_path / "r_%04d.png")
+    assert frames.returncode == 0 and "default avatar" in frames.stderr, frames.stderr
+    assert sorted(p.name for p in tmp_path.glob("r_*.png")) == ["r_0003.png", "r_0004.png"]
+
+
 @pytest.mark.parametrize(
     "args, words",
     [
@@ -139,13 +154,10 @@ def test_the_projects_avatar_is_found_next_to_the_project_with_its_mapping(rende
         (["--frame", "3", "-o", "{tmp}/no/such/folder/x.png"], "does not exist"),
         (["--frame", "3", "--project", "{tmp}/missing.stick"], "missing.stick"),
         (["--frame", "3", "--project", "{tmp}/broken.stick"], "JSON"),
-        (["--frame", "3", "--project", "{tmp}/lost-avatar.stick"], "not found"),
     ],
 )
 def test_bad_input_exits_2_with_one_line(tmp_path, args, words):
     (tmp_path / "broken.stick").write_text("{not json")
-    lost = write_project(tmp_path, {"path": "gone.glb", "mapping": {}})
-    lost.rename(tmp_path / "lost-avatar.stick")
     args = [a.replace("{tmp}", str(tmp_path)) for a in args]
     project = WAVE
     if "--project" in args:
