@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
+    from ..api import Animation
     from ..core.retarget import AvatarMotion
     from ..document.document import ProjectDocument
 
@@ -213,10 +214,11 @@ EXPORTS = (
 )
 
 
-def import_motion(clip: Path, target: Path, every: int = 15) -> str:
-    """Trace a BVH clip into a project saved as `target` (io.bvh_import); the one-line
-    report of how close the re-lifted animation comes to the clip. Raises ValueError (the
-    BVH reader's and tracer's errors are ValueErrors) or OSError with one sentence."""
+def traced_motion(clip: Path, every: int = 15) -> tuple[Animation, str]:
+    """A BVH clip traced into an animation with a key every `every` frames (io.bvh_import),
+    and the one-line report of how close the re-lifted animation comes to the clip. Raises
+    ValueError (the BVH reader's and tracer's errors are ValueErrors) or OSError with one
+    sentence."""
     from ..api import Animation
     from ..io.bvh import read_bvh
     from ..io.bvh_import import project_from_trace, relift_error, trace
@@ -224,15 +226,15 @@ def import_motion(clip: Path, target: Path, every: int = 15) -> str:
     traced = trace(read_bvh(clip))
     anim = Animation(project_from_trace(traced, every))
     err = relift_error(traced, anim.stick3d())
-    anim.save(target)
-    return (
+    return anim, (
         f"Imported {clip.name}: {len(anim.project.keys)} keys; the animation is "
         f"{err['mean_3d']:.1f} % of the figure's height from the clip on average."
     )
 
 
 def import_motion_dialog(window) -> None:
-    """File ▸ Import Motion (BVH): pick a clip, pick where its project goes, open it."""
+    """File ▸ Import Motion (BVH): pick a clip, trace it, pick where its project goes, open
+    it. A clip that cannot be read is said so before anything is asked of its project."""
     from PySide6.QtWidgets import QApplication, QFileDialog
 
     clip, _ = QFileDialog.getOpenFileName(
@@ -240,6 +242,15 @@ def import_motion_dialog(window) -> None:
     )
     if not clip:
         return
+    window.show_message(f"Tracing {Path(clip).name}…")
+    QApplication.processEvents()
+    try:
+        anim, report = traced_motion(Path(clip))
+    except (OSError, ValueError) as exc:
+        window.statusBar().clearMessage()  # not "Tracing …" under the error for 8 s
+        window.show_error(f"Could not import {Path(clip).name}: {exc}")
+        return
+    window.statusBar().clearMessage()
     suggestion = str(Path(clip).with_suffix(".stick"))
     target, _ = QFileDialog.getSaveFileName(
         window, "Save the Imported Motion as a Project", suggestion, "StickAnimator (*.stick)"
@@ -247,13 +258,10 @@ def import_motion_dialog(window) -> None:
     if not target:
         return
     target_path = Path(target if target.lower().endswith(".stick") else target + ".stick")
-    window.show_message(f"Tracing {Path(clip).name}…")
-    QApplication.processEvents()
     try:
-        report = import_motion(Path(clip), target_path)
-    except (OSError, ValueError) as exc:
-        window.statusBar().clearMessage()  # not "Tracing …" under the error for 8 s
-        window.show_error(f"Could not import {Path(clip).name}: {exc}")
+        anim.save(target_path)
+    except OSError as exc:
+        window.show_error(f"Could not save {target_path.name}: {exc.strerror or exc}")
         return
     if window.files.open_path(target_path):
         window.show_message(report)

@@ -232,8 +232,9 @@ def test_file_import_motion_opens_the_traced_project(window, tmp_path, monkeypat
 def test_file_import_motion_of_a_bad_clip_says_so_and_stops_tracing(
     window, answers, tmp_path, monkeypatch
 ):
-    """A clip that cannot be read: one sentence, no project written, and the status bar no
-    longer says it is tracing (it did, for 8 s, under the error)."""
+    """A clip that cannot be read: one sentence, before anything is asked of its project (it
+    asked where to save first), no project written, and the status bar no longer says it is
+    tracing (it did, for 8 s, under the error)."""
     from PySide6.QtWidgets import QFileDialog
 
     from stickanimator.ui.exports import import_motion_dialog
@@ -241,12 +242,35 @@ def test_file_import_motion_of_a_bad_clip_says_so_and_stops_tracing(
     clip = tmp_path / "broken.bvh"
     clip.write_text("HIERARCHY\nROOT Hips\n{\n")
     target = tmp_path / "broken.stick"
+    asked = []
+    monkeypatch.setattr(QFileDialog, "getOpenFileName", lambda *a, **k: (str(clip), ""))
+    monkeypatch.setattr(
+        QFileDialog, "getSaveFileName", lambda *a, **k: asked.append(a) or (str(target), "")
+    )
+    import_motion_dialog(window)
+    assert len(answers.errors) == 1 and "Could not import broken.bvh" in answers.errors[0]
+    assert asked == []
+    assert not target.exists()
+    assert "Tracing" not in window.statusBar().currentMessage()
+
+
+@pytest.mark.assets
+def test_file_import_motion_that_cannot_be_saved_says_so_and_keeps_the_open_project(
+    window, answers, tmp_path, monkeypatch
+):
+    from PySide6.QtWidgets import QFileDialog
+
+    from stickanimator.ui.exports import import_motion_dialog
+
+    window.doc.open(WAVE)
+    keys = window.doc.key_frames()
+    clip = asset("bvh", "cmu_02_01_walk.bvh")
+    target = tmp_path / "gone" / "walk.stick"  # its folder was removed meanwhile
     monkeypatch.setattr(QFileDialog, "getOpenFileName", lambda *a, **k: (str(clip), ""))
     monkeypatch.setattr(QFileDialog, "getSaveFileName", lambda *a, **k: (str(target), ""))
     import_motion_dialog(window)
-    assert len(answers.errors) == 1 and "Could not import broken.bvh" in answers.errors[0]
-    assert not target.exists()
-    assert "Tracing" not in window.statusBar().currentMessage()
+    assert len(answers.errors) == 1 and "Could not save walk.stick" in answers.errors[0]
+    assert window.doc.key_frames() == keys and not target.exists()
 
 
 def test_cancelled_png_sequence_leaves_no_pictures(window, tmp_path):
