@@ -21,6 +21,7 @@ from PySide6.QtWidgets import (
     QDialog,
     QDialogButtonBox,
     QFormLayout,
+    QLabel,
     QMessageBox,
     QRadioButton,
     QSpinBox,
@@ -318,7 +319,7 @@ class ExportOptionsDialog(QDialog):
     ) -> None:
         super().__init__(parent)
         self.setWindowTitle(title)
-        self._count, self._playback = frame_count, playback
+        self._count, self._playback, self._even = frame_count, playback, even
         first, last = playback
         self.whole = QRadioButton(f"Whole animation (frames 0–{frame_count - 1})")
         self.range = QRadioButton(f"Playback range (frames {first}–{last})")
@@ -344,6 +345,10 @@ class ExportOptionsDialog(QDialog):
                     box.editingFinished.connect(lambda b=box: b.setValue(b.value() // 2 * 2))
             form.addRow("Width", self.width_box)
             form.addRow("Height", self.height_box)
+            if even:  # said, not done silently: 641 becomes 640 when the box is left
+                note = QLabel("MP4 needs even sides: an odd one is rounded down by 1 pixel.")
+                note.setWordWrap(True)
+                form.addRow("", note)
         finish_form_dialog(self, form, "Export")
 
     def options(self) -> ExportOptions:
@@ -354,4 +359,6 @@ class ExportOptionsDialog(QDialog):
         size = None
         if self.width_box is not None and self.height_box is not None:
             size = (self.width_box.value(), self.height_box.value())
+            if self._even:  # also where Enter exported before the box was left
+                size = (size[0] // 2 * 2, size[1] // 2 * 2)
         return ExportOptions(frames, size)

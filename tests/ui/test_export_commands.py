@@ -354,6 +354,31 @@ def test_file_export_of_the_range_for_motion_formats(window, answers, tmp_path):
     assert "even sides" in answers.errors[-1]  # shown to the user in plain words
 
 
+def test_the_mp4_size_box_says_why_an_odd_side_becomes_even(qtbot):
+    """MP4 needs even sides: 641 typed becomes 640 when the box is left, and the dialog
+    says so in words (it changed without one); a GIF's dialog has no such note."""
+    from PySide6.QtWidgets import QLabel
+
+    from stickanimator.ui.dialogs import ExportOptionsDialog
+
+    def notes(dialog):
+        return [w.text() for w in dialog.findChildren(QLabel) if "even" in w.text()]
+
+    mp4 = ExportOptionsDialog("MP4", 90, (0, 89), (640, 480), even=True)
+    qtbot.addWidget(mp4)
+    mp4.show()
+    qtbot.waitExposed(mp4)
+    mp4.width_box.selectAll()
+    qtbot.keyClicks(mp4.width_box, "641")
+    assert mp4.options().size == (640, 480)  # exported even, had Enter been pressed now
+    mp4.width_box.editingFinished.emit()  # the box left
+    assert mp4.width_box.value() == 640
+    assert notes(mp4) and "rounded down" in notes(mp4)[0]
+    gif = ExportOptionsDialog("GIF", 90, (0, 89), (641, 480))
+    qtbot.addWidget(gif)
+    assert notes(gif) == [] and gif.options().size == (641, 480)
+
+
 def test_exported_stick_figure_has_the_editors_side_colours():
     """A GIF, MP4 or PNG of the stick figure paints the left limbs in the sketch's left colour
     (red) and the right ones in its right colour (green), not the other way about."""
