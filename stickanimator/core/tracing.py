@@ -15,8 +15,8 @@ Per frame, a key is made as a user would draw it over the picture:
 A part whose landmarks are not clearly seen is left undrawn, with a message.
 
 Over a clip the landmarks are smoothed in time (Savitzky-Golay) before keys are made, and keys
-go where the motion changes most: the frame farthest from what the keys so far interpolate,
-until every frame is within a tolerance.
+go where the motion changes most: the frame farthest from the app's own in-between of the
+keys so far, until every traced frame is within a tolerance of what the app will show.
 
 Axes: image landmarks are pixels, x right, y down. World landmarks are MediaPipe's: metres,
 origin between the hips, x to the image's right, y down, z *away from* the camera. The project
@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.signal import savgol_filter
 
+from .interpolate import evaluate
 from .pose import DEPTH_AUTO, DEPTH_AWAY, DEPTH_TOWARD, N_POINTS, N_SEGMENTS, PART_NAMES, Pose
 from .strokes import resample_polyline
 
@@ -511,21 +512,19 @@ def _bridgeable(ok: np.ndarray, max_gap: int) -> np.ndarray:
     return out
 
 
-def _features(frames: list[TracedKey | None], height: float) -> np.ndarray:
+def _features(poses: list[Pose | None]) -> np.ndarray:
     """(F, D) what a key must reproduce: every part's points and the head centre, over the
     figure's height; NaN where not traced."""
-    out = np.full((len(frames), len(PART_NAMES) * N_POINTS * 2 + 2), np.nan)
-    for i, key in enumerate(frames):
-        if key is not None and key.pose is not None:
-            out[i, :-2] = key.pose.parts.reshape(-1) / height
-            out[i, -2:] = key.pose.head_center / height
+    out = np.full((len(poses), len(PART_NAMES) * N_POINTS * 2 + 2), np.nan)
+    for i, pose in enumerate(poses):
+        if pose is not None:
+            out[i, :-2] = pose.parts.reshape(-1) / CANVAS_FIGURE_HEIGHT
+            out[i, -2:] = pose.head_center / CANVAS_FIGURE_HEIGHT
     return out
 
 
-def choose_keys(
-    features: np.ndarray, every: int | None = None, tolerance: float = KEY_TOLERANCE
-) -> list[int]:
-    """Key frames where the motion changes most: start from the first and last traced frames
+def _extremes(features: np.ndarray, every: int | None, tolerance: float) -> list[int]:
+    """Key frames at the motion's extremes: start from the first and last traced frames
     (and every `every`-th traced frame when given), then add, again and again, the frame
     farthest from the linear interpolation of the keys around it, until every frame is within
     `tolerance` (the features' units; the largest of a frame's coordinates counts). Frames
@@ -562,6 +561,47 @@ def choose_keys(
         keys.add(worst_frame)
 
 
+def choose_keys(
+    poses: list[Pose | None], every: int | None = None, tolerance: float = KEY_TOLERANCE
+) -> list[int]:
+    """Key frames where the motion changes most, within `tolerance` of the figure's height
+    of what the app will show: the motion's extremes (`_extremes`: the first and last traced
+    frames, every `every`-th when given, then the frames farthest from the keys' linear
+    in-between); then, round by round, every stretch between two keys where the engine's own
+    in-between (`interpolate.evaluate`, the spline the app draws, which a linear measure
+    does not bound) strays from a traced frame by more than `tolerance` (a frame's worst
+    point or head centre) gets its farthest frame as a key, until every traced frame is
+    within it. Frames without a traced torso are never keys and never measured; a part not
+    traced in a frame is not measured there."""
+    traced = {
+        i: pose
+        for i, pose in enumerate(poses)
+        if pose is not None and np.isfinite(pose.parts[0]).all()
+    }
+    if not traced:
+        return []
+    usable = list(traced)
+    frames = np.array(usable)
+    truth = np.stack([traced[f].parts for f in usable])
+    heads = np.stack([traced[f].head_center for f in usable])
+    keys = set(_extremes(_features(poses), every, tolerance))
+    while True:
+        ordered = sorted(keys)
+        shown = evaluate({f: traced[f] for f in ordered}, frames)
+        points = np.linalg.norm(shown.parts - truth, axis=-1).reshape(len(frames), -1)
+        off = np.fmax(
+            np.fmax.reduce(points, axis=1), np.linalg.norm(shown.head_center - heads, axis=-1)
+        )
+        off /= CANVAS_FIGURE_HEIGHT
+        far = (off > tolerance) & ~np.isin(frames, ordered)  # NaN (not measured) is never far
+        if not far.any():
+            return ordered
+        stretch = np.searchsorted(ordered, frames)  # between which two keys each frame lies
+        for g in np.unique(stretch[far]):
+            inside = np.nonzero(far & (stretch == g))[0]
+            keys.add(int(frames[inside[np.argmax(off[inside])]]))
+
+
 def trace_clip(
     landmarks: Landmarks,
     every: int | None = None,
@@ -593,7 +633,7 @@ def trace_clip(
                 landmarks.image[i], landmarks.world[i], landmarks.visibility[i], placement, label
             )
         )
-    chosen = choose_keys(_features(frames, CANVAS_FIGURE_HEIGHT), every, tolerance)
+    chosen = choose_keys([k.pose if k is not None else None for k in frames], every, tolerance)
     keys = {f: k for f in chosen if (k := frames[f]) is not None and k.pose is not None}
     messages = _summary(frames, keys)
     return ClipTrace(keys, frames, messages)

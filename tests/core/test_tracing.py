@@ -4,6 +4,7 @@ video extra."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from stickanimator.core import tracing as tr
 from stickanimator.core.pose import DEPTH_AWAY, DEPTH_TOWARD
@@ -199,6 +200,21 @@ def test_keys_go_to_the_extremes_of_the_motion():
     assert len(keys) < 20  # a few keys, not every frame
     every = sorted(tr.trace_clip(lm, every=30).keys)
     assert {0, 30, 60} <= set(every) and len(every) > 4
+
+
+@pytest.mark.parametrize("noise", [0.0, 3.0])
+def test_every_traced_frame_is_within_the_tolerance_of_what_the_app_shows(noise):
+    """The keys are chosen on the app's own in-betweens: each traced frame's points lie within
+    KEY_TOLERANCE of the figure's height of the animation the keys make (measured on the
+    keys' linear in-between, the app's spline strayed 4.9 % and 6.0 % here)."""
+    from stickanimator.core.animation import Evaluator
+
+    lm, _ = waving(noise=noise)
+    trace = tr.trace_clip(lm)
+    shown = Evaluator({f: k.pose for f, k in trace.keys.items()}, lm.frame_count).frames2d
+    for f, frame in enumerate(trace.frames):
+        off = np.linalg.norm(shown.parts[f] - frame.pose.parts, axis=-1).max()
+        assert off <= tr.KEY_TOLERANCE * tr.CANVAS_FIGURE_HEIGHT + 1e-9, (f, off)
 
 
 def test_frames_without_a_person_are_never_keys():
