@@ -232,8 +232,9 @@ def test_file_import_motion_opens_the_traced_project(window, tmp_path, monkeypat
 def test_file_import_motion_of_a_bad_clip_says_so_and_stops_tracing(
     window, answers, tmp_path, monkeypatch
 ):
-    """A clip that cannot be read: one sentence, no project written, and the status bar no
-    longer says it is tracing (it did, for 8 s, under the error)."""
+    """A clip that cannot be read: one sentence, before anything is asked of its project (it
+    asked where to save first), no project written, and the status bar no longer says it is
+    tracing (it did, for 8 s, under the error)."""
     from PySide6.QtWidgets import QFileDialog
 
     from stickanimator.ui.exports import import_motion_dialog
@@ -241,12 +242,35 @@ def test_file_import_motion_of_a_bad_clip_says_so_and_stops_tracing(
     clip = tmp_path / "broken.bvh"
     clip.write_text("HIERARCHY\nROOT Hips\n{\n")
     target = tmp_path / "broken.stick"
+    asked = []
+    monkeypatch.setattr(QFileDialog, "getOpenFileName", lambda *a, **k: (str(clip), ""))
+    monkeypatch.setattr(
+        QFileDialog, "getSaveFileName", lambda *a, **k: asked.append(a) or (str(target), "")
+    )
+    import_motion_dialog(window)
+    assert len(answers.errors) == 1 and "Could not import broken.bvh" in answers.errors[0]
+    assert asked == []
+    assert not target.exists()
+    assert "Tracing" not in window.statusBar().currentMessage()
+
+
+@pytest.mark.assets
+def test_file_import_motion_that_cannot_be_saved_says_so_and_keeps_the_open_project(
+    window, answers, tmp_path, monkeypatch
+):
+    from PySide6.QtWidgets import QFileDialog
+
+    from stickanimator.ui.exports import import_motion_dialog
+
+    window.doc.open(WAVE)
+    keys = window.doc.key_frames()
+    clip = asset("bvh", "cmu_02_01_walk.bvh")
+    target = tmp_path / "gone" / "walk.stick"  # its folder was removed meanwhile
     monkeypatch.setattr(QFileDialog, "getOpenFileName", lambda *a, **k: (str(clip), ""))
     monkeypatch.setattr(QFileDialog, "getSaveFileName", lambda *a, **k: (str(target), ""))
     import_motion_dialog(window)
-    assert len(answers.errors) == 1 and "Could not import broken.bvh" in answers.errors[0]
-    assert not target.exists()
-    assert "Tracing" not in window.statusBar().currentMessage()
+    assert len(answers.errors) == 1 and "Could not save walk.stick" in answers.errors[0]
+    assert window.doc.key_frames() == keys and not target.exists()
 
 
 def test_cancelled_png_sequence_leaves_no_pictures(window, tmp_path):
@@ -328,6 +352,31 @@ def test_file_export_of_the_range_for_motion_formats(window, answers, tmp_path):
     mp4 = {e.label: e for e in EXPORTS}["MP4 Video (Stick Figure)…"]
     assert not window.files.run_export(mp4, tmp_path / "odd.mp4", ExportOptions(size=(201, 150)))
     assert "even sides" in answers.errors[-1]  # shown to the user in plain words
+
+
+def test_the_mp4_size_box_says_why_an_odd_side_becomes_even(qtbot):
+    """MP4 needs even sides: 641 typed becomes 640 when the box is left, and the dialog
+    says so in words (it changed without one); a GIF's dialog has no such note."""
+    from PySide6.QtWidgets import QLabel
+
+    from stickanimator.ui.dialogs import ExportOptionsDialog
+
+    def notes(dialog):
+        return [w.text() for w in dialog.findChildren(QLabel) if "even" in w.text()]
+
+    mp4 = ExportOptionsDialog("MP4", 90, (0, 89), (640, 480), even=True)
+    qtbot.addWidget(mp4)
+    mp4.show()
+    qtbot.waitExposed(mp4)
+    mp4.width_box.selectAll()
+    qtbot.keyClicks(mp4.width_box, "641")
+    assert mp4.options().size == (640, 480)  # exported even, had Enter been pressed now
+    mp4.width_box.editingFinished.emit()  # the box left
+    assert mp4.width_box.value() == 640
+    assert notes(mp4) and "rounded down" in notes(mp4)[0]
+    gif = ExportOptionsDialog("GIF", 90, (0, 89), (641, 480))
+    qtbot.addWidget(gif)
+    assert notes(gif) == [] and gif.options().size == (641, 480)
 
 
 def test_exported_stick_figure_has_the_editors_side_colours():
