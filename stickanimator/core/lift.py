@@ -591,12 +591,107 @@ def _automatic(
     lo_p = np.where(up > 0, lower[..., 1], lower[..., 0])
     signs[:, 2::2] = up
     signs[:, 3::2] = choose(lo_p, rule[:, 3::2])
+    signs[:, 2:] = _hinged(
+        signs[:, 2:], upper, lower, rule, key_parts, key_lengths, lengths, facing
+    )
     # a limb drawn straight: the reading that errs least on motion drawn like it
     best = _PAIR_SIGNS[np.argmin(costs[0].min(axis=2), axis=-1)]  # (K, 4, 2)
     straight = (np.asarray(key_lengths, dtype=float)[:, 3::2] < 0)[..., None]
     limbs = signs[:, 2:].reshape(-1, 4, 2)
     signs[:, 2:] = np.where(straight, best, limbs).reshape(-1, 8)
     return signs, costs
+
+
+#: How likely the fixed rule's sign is taken to be where the pose prior has no data (for
+#: ordering the readings of `readings`, and a bent limb's pairs in `_hinged`).
+RULE_CONFIDENCE = 0.6
+
+
+#: Which way each limb's elbow or knee flexes about the screen's left-right axis, for a figure
+#: facing the viewer (+z toward it, y up): a knee takes the shin back from the thigh, an elbow
+#: the forearm forward from the upper arm (`hinge_bends`).
+FLEXION = np.array([-1.0, -1.0, 1.0, 1.0])
+
+
+def hinge_bends(
+    key_parts: np.ndarray,
+    key_lengths: np.ndarray,
+    lengths: np.ndarray,
+    facing: np.ndarray,
+) -> np.ndarray:
+    """(K, 4 limbs, 4 sign pairs) how each bent limb's elbow or knee would bend about the
+    screen's left-right axis for each of its bones' sign pairs (SIGN_PAIRS, in the keys' own
+    frame; `facing` (K,) +1/-1): the cross product of the upper and lower bones' 3D directions
+    from their drawn vertical reach and the foreshortening's |dz| = sqrt(L² − l²), in units
+    of the bones' lengths, times FLEXION, so that it is positive where the joint flexes the
+    way it can and negative where the pair bends it backwards (a knee or elbow straightened
+    past straight). The elbow or knee is where the stroke's drawn bone lengths put it (the
+    triangle on the stroke's chord, on the side the stroke bends). NaN for limbs drawn
+    straight or not drawn."""
+    parts = np.asarray(key_parts, dtype=float)[:, 1:]  # (K, 4, 5, 2)
+    rows = np.asarray(key_lengths, dtype=float)
+    lengths = np.asarray(lengths, dtype=float)
+    l1, l2 = rows[:, 2::2], rows[:, 3::2]
+    p0, p4 = parts[:, :, 0], parts[:, :, 4]
+    c = p4 - p0
+    chord = np.maximum(np.hypot(c[..., 0], c[..., 1]), 1e-12)
+    inner = parts[:, :, 1:4] - p0[:, :, None]
+    cross = c[..., None, 0] * inner[..., 1] - c[..., None, 1] * inner[..., 0]  # (K, 4, 3)
+    far = np.take_along_axis(cross, np.abs(cross).argmax(-1)[..., None], -1)[..., 0]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        along = (l1**2 - l2**2 + chord**2) / (2.0 * chord)
+        off = np.sqrt(np.maximum(l1**2 - along**2, 0.0)) * np.where(far < 0, -1.0, 1.0)
+        # the elbow's height above the shoulder: along the chord, then off it to the bend's side
+        ty = (along * c[..., 1] + off * c[..., 0]) / chord
+        sy = c[..., 1] - ty
+        dz_up = np.sqrt(np.maximum(lengths[2::2] ** 2 - l1**2, 0.0))
+        dz_lo = np.sqrt(np.maximum(lengths[3::2] ** 2 - l2**2, 0.0))
+    front = np.asarray(facing, dtype=float)[:, None]
+    a, b = _PAIR_SIGNS[:, 0].astype(float), _PAIR_SIGNS[:, 1].astype(float)
+    bend = (
+        ty[..., None] * (b * (dz_lo * front)[..., None])
+        - (a * (dz_up * front)[..., None]) * (sy[..., None])
+    )
+    bend = bend / (lengths[2::2] * lengths[3::2])[:, None]
+    bend = bend * FLEXION[:, None]
+    return np.where((l2 >= 0)[..., None], bend, np.nan)
+
+
+def _hinged(
+    limbs: np.ndarray,
+    upper: np.ndarray,
+    lower: np.ndarray,
+    rule: np.ndarray,
+    key_parts: np.ndarray,
+    key_lengths: np.ndarray,
+    lengths: np.ndarray,
+    facing: np.ndarray | None,
+) -> np.ndarray:
+    """The limbs' signs (K, 8) with each bent limb whose chosen pair bends its elbow or knee
+    backwards (`hinge_bends` < 0) given the likeliest pair that does not (P(upper) times
+    P(lower | upper), the rule's at RULE_CONFIDENCE where the prior has no data); kept where
+    every pair does."""
+    k = len(limbs)
+    facing = facing_at_keys(key_parts) if facing is None else np.asarray(facing)
+    bends = hinge_bends(key_parts, key_lengths, lengths, facing)  # (K, 4, 4)
+    pairs = limbs.reshape(k, 4, 2)
+    chosen = (pairs[..., 0] < 0) * 2 + (pairs[..., 1] < 0)
+    rule_p = np.where(rule[:, 2:] > 0, RULE_CONFIDENCE, 1.0 - RULE_CONFIDENCE).reshape(k, 4, 2)
+    p_up = np.where(np.isnan(upper), rule_p[..., 0], upper)[..., None]
+    p_lo = np.where(np.isnan(lower), rule_p[..., 1, None], lower)  # (K, 4, 2 given away/toward)
+    a, b = _PAIR_SIGNS[:, 0], _PAIR_SIGNS[:, 1]
+    lo_given = np.where(a > 0, p_lo[..., 1, None], p_lo[..., 0, None])
+    like = np.where(a > 0, p_up, 1.0 - p_up) * np.where(b > 0, lo_given, 1.0 - lo_given)
+    # pairs that tie are told apart in the canonical frame, so that a figure turned round
+    # gets the turned-round pair
+    canonical = np.where((facing < 0)[:, None], _FLIPPED_PAIRS, np.arange(len(SIGN_PAIRS)))
+    like = like - 1e-12 * canonical[:, None, :]
+    ok = bends >= 0.0
+    backwards = np.take_along_axis(bends, chosen[..., None], -1)[..., 0] < 0.0
+    swap = backwards & ok.any(-1)
+    best = np.argmax(np.where(ok, like, -1.0), axis=-1)
+    new = np.where(swap[..., None], _PAIR_SIGNS[best], pairs)
+    return new.reshape(k, 8).astype(limbs.dtype)
 
 
 def key_shares(
@@ -620,11 +715,6 @@ def key_shares(
     out = np.broadcast_to(alike, (len(key_signs), 5)).copy()
     out[:, 1:] = np.where(straight, best, out[:, 1:])
     return out
-
-
-#: How likely the fixed rule's sign is taken to be where the pose prior has no data (for
-#: ordering the readings of `readings`).
-RULE_CONFIDENCE = 0.6
 
 
 def readings(
@@ -675,9 +765,23 @@ def readings(
                 like = -float(costs[0][0, part - 1, :, SIGN_PAIRS.index((s_a, s_b))].min())
             choices.append((float(like), s_a, s_b))
     auto = automatic_signs(parts, m.lengths, lengths, facing)[0]
+    # an elbow or knee bent backwards is unlikely whatever the cells say (`hinge_bends`)
+    bends = hinge_bends(
+        parts, m.lengths, lengths, facing_at_keys(parts) if facing is None else facing
+    )
+    backwards = {
+        pair: part > 0 and bool(bends[0, part - 1, i] < 0.0) for i, pair in enumerate(SIGN_PAIRS)
+    }
     # the automatic guess first (it may differ from the likeliest product where probabilities
-    # tie), then by likelihood
-    choices.sort(key=lambda c: (not (c[1] == auto[first] and c[2] == auto[second]), -c[0]))
+    # tie or its hinge says otherwise), then the pairs that bend the joint as it bends, then
+    # by likelihood
+    choices.sort(
+        key=lambda c: (
+            not (c[1] == auto[first] and c[2] == auto[second]),
+            backwards[(c[1], c[2])],
+            -c[0],
+        )
+    )
     out: list[np.ndarray] = []
     seen: set[tuple[int, int]] = set()
     for _, s_a, s_b in choices:
