@@ -646,14 +646,12 @@ def hinge_bends(
         sy = c[..., 1] - ty
         dz_up = np.sqrt(np.maximum(lengths[2::2] ** 2 - l1**2, 0.0))
         dz_lo = np.sqrt(np.maximum(lengths[3::2] ** 2 - l2**2, 0.0))
-    front = np.asarray(facing, dtype=float)[:, None]
-    a, b = _PAIR_SIGNS[:, 0].astype(float), _PAIR_SIGNS[:, 1].astype(float)
-    bend = (
-        ty[..., None] * (b * (dz_lo * front)[..., None])
-        - (a * (dz_up * front)[..., None]) * (sy[..., None])
-    )
-    bend = bend / (lengths[2::2] * lengths[3::2])[:, None]
-    bend = bend * FLEXION[:, None]
+        front = np.asarray(facing, dtype=float)[:, None]
+        ty, sy = ty[..., None], sy[..., None]
+        z_up, z_lo = (dz_up * front)[..., None], (dz_lo * front)[..., None]
+        # (t × s) · x for the pairs' 3D bones t = (., ty, a z_up), s = (., sy, b z_lo)
+        bend = ty * (_PAIR_SIGNS[:, 1] * z_lo) - (_PAIR_SIGNS[:, 0] * z_up) * sy
+        bend *= (FLEXION / (lengths[2::2] * lengths[3::2]))[:, None]
     return np.where((l2 >= 0)[..., None], bend, np.nan)
 
 

@@ -493,3 +493,95 @@ def test_a_single_noisy_key_keeps_the_proportions_lengths():
     assert np.array_equal(lengths_from_longest(row[0], "adult", row, noise=4.0), exact)
     two = np.concatenate([row, row])
     assert np.all(lengths_from_longest(row[0], "adult", two, noise=4.0)[2:] < exact[2:])
+
+
+def _bent_limbs_key(limbs: dict[int, tuple]) -> tuple[np.ndarray, np.ndarray]:
+    """One key's parts (1, 5, 5, 2) and true lengths (10,) for limbs given in 3D (part ->
+    root, elbow or knee, end; y up, z toward the viewer), each traced as a user traces it: 5
+    points equally spaced along its drawn line; the torso drawn straight, 95 long."""
+    parts = np.zeros((1, 5, 5, 2))
+    parts[0, 0] = [(0.0, 95.0), (0.0, 71.25), (0.0, 47.5), (0.0, 23.75), (0.0, 0.0)]
+    lengths = np.array([23.75, 71.25] + [0.0] * 8)
+    for p, joints in limbs.items():
+        a, k, e = (np.asarray(j, dtype=float) for j in joints)
+        l1, l2 = np.linalg.norm(k[:2] - a[:2]), np.linalg.norm(e[:2] - k[:2])
+        for i, s in enumerate(np.linspace(0.0, l1 + l2, 5)):
+            parts[0, p, i] = a[:2] + (k[:2] - a[:2]) * min(s / l1, 1.0)
+            parts[0, p, i] += (e[:2] - k[:2]) * max((s - l1) / l2, 0.0)
+        lengths[2 * p : 2 * p + 2] = np.linalg.norm(k - a), np.linalg.norm(e - k)
+    return parts, lengths
+
+
+def _leg(thigh_deg: float, shin_deg: float) -> tuple:
+    """A left leg from the hip, its thigh and shin tilted toward the viewer by these angles
+    from hanging straight down (negative: away), a little splayed so that it draws bent."""
+
+    def bone(deg: float, across: float) -> np.ndarray:
+        a = np.radians(deg)
+        return 45.0 * np.array([across, -np.cos(a), np.sin(a)]) / np.hypot(1.0, across)
+
+    hip = np.array([0.0, 0.0, 0.0])
+    knee = hip + bone(thigh_deg, 0.3)
+    return hip, knee, knee + bone(shin_deg, -0.2)
+
+
+@pytest.mark.parametrize(
+    ("thigh_deg", "shin_deg", "pair"),
+    [(40.0, -30.0, (1, -1)), (40.0, 10.0, (1, 1)), (-10.0, -50.0, (-1, -1))],
+)
+def test_a_knee_flexes_one_way_and_its_depths_mirrored_bend_it_backwards(thigh_deg, shin_deg, pair):
+    """`hinge_bends` reads the knee's bend from both bones' drawn reach and foreshortening:
+    the true depths flex it (the shin back from the thigh), the same depths both reversed
+    straighten it past straight; a figure turned round reads the turned-round pair alike."""
+    from stickanimator.core.lift import hinge_bends
+    from stickanimator.core.pose_prior import SIGN_PAIRS
+
+    parts, lengths = _bent_limbs_key({3: _leg(thigh_deg, shin_deg)})
+    m = measure(parts)
+    assert m.lengths[0, 7] > 0  # drawn bent
+    bends = hinge_bends(parts, m.lengths, lengths, np.array([1]))[0, 2]
+    flipped = (-pair[0], -pair[1])
+    assert bends[SIGN_PAIRS.index(pair)] > 0.05
+    assert bends[SIGN_PAIRS.index(flipped)] == pytest.approx(-bends[SIGN_PAIRS.index(pair)])
+    turned = parts * [-1.0, 1.0]
+    back = hinge_bends(turned, m.lengths, lengths, np.array([-1]))[0, 2]
+    assert back[SIGN_PAIRS.index(flipped)] == pytest.approx(bends[SIGN_PAIRS.index(pair)])
+    # the left and right arms are not drawn: no bend to read
+    assert np.isnan(hinge_bends(parts, m.lengths, lengths, np.array([1]))[0, :2]).all()
+
+
+def _raised_arm() -> tuple:
+    """A left arm raised overhead, the elbow bent so that the forearm goes behind the head
+    (upper arm toward the viewer, forearm away), as elbows bend."""
+    shoulder = np.array([0.0, 71.25, 0.0])
+    elbow = shoulder + 30.0 * np.array([0.4, np.cos(0.5), np.sin(0.5)]) / np.hypot(1.0, 0.4)
+    return shoulder, elbow, elbow + 28.0 * np.array([-0.3, np.cos(0.9), -np.sin(0.9)])
+
+
+def test_without_the_priors_data_a_raised_arm_does_not_bend_its_elbow_backwards(monkeypatch):
+    """With no mocap for a drawing the rule's signs apply (upper arm away, forearm forward):
+    right for an arm hanging down, but for an arm raised overhead that bends the elbow
+    backwards. The guess then takes the likeliest pair that flexes it, and Next Depth
+    Reading offers the pairs that flex it before the ones that do not."""
+    from stickanimator.core.lift import hinge_bends, rule_signs
+    from stickanimator.core.pose_prior import SIGN_PAIRS
+
+    monkeypatch.setattr(lift, "load_prior", lambda: PosePrior.empty())
+    hanging = (
+        np.array([0.0, 71.25, 0.0]),
+        np.array([-8.0, 43.0, -9.0]),
+        np.array([-12.0, 20.0, 9.0]),
+    )
+    parts, lengths = _bent_limbs_key({1: _raised_arm(), 2: hanging})
+    m = measure(parts)
+    assert (m.lengths[0, [3, 5]] > 0).all()  # both arms drawn bent
+    rule = rule_signs(parts, m.lengths, lengths)[0]
+    signs = automatic_signs(parts, m.lengths, lengths)[0]
+    bends = hinge_bends(parts, m.lengths, lengths, np.array([1]))[0]
+    assert tuple(rule[2:4]) == (-1, 1) and bends[0, SIGN_PAIRS.index((-1, 1))] < 0
+    assert bends[0, SIGN_PAIRS.index((int(signs[2]), int(signs[3])))] > 0
+    assert tuple(signs[4:6]) == tuple(rule[4:6])  # the hanging arm keeps the rule's pair
+    options = readings(parts[0], lengths, PART_INDEX["left_arm"])
+    pairs = [(int(o[0]), int(o[-1])) for o in options]
+    assert pairs[0] == (int(signs[2]), int(signs[3])) and len(pairs) == 4
+    assert [bends[0, SIGN_PAIRS.index(p)] > 0 for p in pairs] == [True, True, False, False]
