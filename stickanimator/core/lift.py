@@ -613,6 +613,37 @@ RULE_CONFIDENCE = 0.6
 FLEXION = np.array([-1.0, -1.0, 1.0, 1.0])
 
 
+def _hinge_terms(
+    key_parts: np.ndarray, key_lengths: np.ndarray, lengths: np.ndarray, facing: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Each limb's (K, 4) upper and lower bones' drawn vertical reach ty, sy and |dz| toward
+    the viewer in the canonical frame z_up, z_lo (the foreshortening's sqrt(L² − l²), times
+    `facing`), each scaled by FLEXION over the bones' lengths so that the elbow or knee's bend
+    is ty (b z_lo) − (a z_up) sy for signs a, b (`hinge_bends`). The elbow or knee is where
+    the drawn bone lengths put it: the triangle on the stroke's chord, on the side the stroke
+    bends (a two-bone stroke lies on one side of its chord)."""
+    parts = key_parts[:, 1:]  # (K, 4, 5, 2)
+    l1, l2 = key_lengths[:, 2::2], key_lengths[:, 3::2]
+    chord = parts[:, :, 4] - parts[:, :, 0]
+    cx, cy = chord[..., 0], chord[..., 1]
+    inner = (parts[:, :, 1:4] - parts[:, :, :1]).sum(2)  # the inner points' crosses, summed
+    side = cx * inner[..., 1] - cy * inner[..., 0]
+    # no errstate (it costs more than the rest): floors keep the divisions finite, and NaN
+    # (a limb not drawn) passes through without a warning
+    chord2 = np.maximum(cx * cx + cy * cy, 1e-300)
+    l1s, l2s = l1 * l1, l2 * l2
+    along = 0.5 * (l1s - l2s + chord2)  # times the chord's length
+    off = np.copysign(np.sqrt(np.maximum(l1s * chord2 - along * along, 0.0)), side)
+    # the elbow's height above the shoulder: along the chord, then off it to the bend's side
+    ty = (along * cy + off * cx) / chord2
+    sy = cy - ty
+    up, lo = lengths[2::2], lengths[3::2]
+    scale = facing[:, None] * (FLEXION / np.maximum(up * lo, 1e-300))
+    z_up = np.sqrt(np.maximum(up * up - l1s, 0.0)) * scale
+    z_lo = np.sqrt(np.maximum(lo * lo - l2s, 0.0)) * scale
+    return ty, sy, z_up, z_lo
+
+
 def hinge_bends(
     key_parts: np.ndarray,
     key_lengths: np.ndarray,
@@ -625,34 +656,17 @@ def hinge_bends(
     from their drawn vertical reach and the foreshortening's |dz| = sqrt(L² − l²), in units
     of the bones' lengths, times FLEXION, so that it is positive where the joint flexes the
     way it can and negative where the pair bends it backwards (a knee or elbow straightened
-    past straight). The elbow or knee is where the stroke's drawn bone lengths put it (the
-    triangle on the stroke's chord, on the side the stroke bends). NaN for limbs drawn
-    straight or not drawn."""
-    parts = np.asarray(key_parts, dtype=float)[:, 1:]  # (K, 4, 5, 2)
+    past straight). NaN for limbs drawn straight or not drawn."""
     rows = np.asarray(key_lengths, dtype=float)
-    lengths = np.asarray(lengths, dtype=float)
-    l1, l2 = rows[:, 2::2], rows[:, 3::2]
-    p0, p4 = parts[:, :, 0], parts[:, :, 4]
-    c = p4 - p0
-    chord = np.maximum(np.hypot(c[..., 0], c[..., 1]), 1e-12)
-    inner = parts[:, :, 1:4] - p0[:, :, None]
-    cross = c[..., None, 0] * inner[..., 1] - c[..., None, 1] * inner[..., 0]  # (K, 4, 3)
-    far = np.take_along_axis(cross, np.abs(cross).argmax(-1)[..., None], -1)[..., 0]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        along = (l1**2 - l2**2 + chord**2) / (2.0 * chord)
-        off = np.sqrt(np.maximum(l1**2 - along**2, 0.0)) * np.where(far < 0, -1.0, 1.0)
-        # the elbow's height above the shoulder: along the chord, then off it to the bend's side
-        ty = (along * c[..., 1] + off * c[..., 0]) / chord
-        sy = c[..., 1] - ty
-        dz_up = np.sqrt(np.maximum(lengths[2::2] ** 2 - l1**2, 0.0))
-        dz_lo = np.sqrt(np.maximum(lengths[3::2] ** 2 - l2**2, 0.0))
-        front = np.asarray(facing, dtype=float)[:, None]
-        ty, sy = ty[..., None], sy[..., None]
-        z_up, z_lo = (dz_up * front)[..., None], (dz_lo * front)[..., None]
-        # (t × s) · x for the pairs' 3D bones t = (., ty, a z_up), s = (., sy, b z_lo)
-        bend = ty * (_PAIR_SIGNS[:, 1] * z_lo) - (_PAIR_SIGNS[:, 0] * z_up) * sy
-        bend *= (FLEXION / (lengths[2::2] * lengths[3::2]))[:, None]
-    return np.where((l2 >= 0)[..., None], bend, np.nan)
+    ty, sy, z_up, z_lo = _hinge_terms(
+        np.asarray(key_parts, dtype=float),
+        rows,
+        np.asarray(lengths, dtype=float),
+        np.asarray(facing, dtype=float),
+    )
+    a, b = _PAIR_SIGNS[:, 0], _PAIR_SIGNS[:, 1]
+    bend = ty[..., None] * (b * z_lo[..., None]) - (a * z_up[..., None]) * sy[..., None]
+    return np.where((rows[:, 3::2] >= 0)[..., None], bend, np.nan)
 
 
 def _hinged(
@@ -669,27 +683,30 @@ def _hinged(
     backwards (`hinge_bends` < 0) given the likeliest pair that does not (P(upper) times
     P(lower | upper), the rule's at RULE_CONFIDENCE where the prior has no data); kept where
     every pair does."""
+    parts = np.asarray(key_parts, dtype=float)
+    rows = np.asarray(key_lengths, dtype=float)
+    facing = facing_at_keys(parts) if facing is None else np.asarray(facing)
+    ty, sy, z_up, z_lo = _hinge_terms(parts, rows, np.asarray(lengths, dtype=float), facing)
+    a, b = limbs[:, 0::2], limbs[:, 1::2]
+    backwards = (ty * (b * z_lo) - (a * z_up) * sy < 0.0) & (rows[:, 3::2] >= 0)
+    if not backwards.any():  # the usual case: every guess flexes its joints
+        return limbs
     k = len(limbs)
-    facing = facing_at_keys(key_parts) if facing is None else np.asarray(facing)
-    bends = hinge_bends(key_parts, key_lengths, lengths, facing)  # (K, 4, 4)
-    pairs = limbs.reshape(k, 4, 2)
-    chosen = (pairs[..., 0] < 0) * 2 + (pairs[..., 1] < 0)
-    rule_p = np.where(rule[:, 2:] > 0, RULE_CONFIDENCE, 1.0 - RULE_CONFIDENCE).reshape(k, 4, 2)
-    p_up = np.where(np.isnan(upper), rule_p[..., 0], upper)[..., None]
-    p_lo = np.where(np.isnan(lower), rule_p[..., 1, None], lower)  # (K, 4, 2 given away/toward)
-    a, b = _PAIR_SIGNS[:, 0], _PAIR_SIGNS[:, 1]
-    lo_given = np.where(a > 0, p_lo[..., 1, None], p_lo[..., 0, None])
-    like = np.where(a > 0, p_up, 1.0 - p_up) * np.where(b > 0, lo_given, 1.0 - lo_given)
+    rule_p = np.where(rule[:, 2:] > 0, RULE_CONFIDENCE, 1.0 - RULE_CONFIDENCE)
+    p_up = np.where(np.isnan(upper), rule_p[:, 0::2], upper)[..., None]
+    p_lo = np.where(np.isnan(lower), rule_p[:, 1::2, None], lower)  # (K, 4, 2: given away/toward)
+    pa, pb = _PAIR_SIGNS[:, 0], _PAIR_SIGNS[:, 1]
+    lo_given = np.where(pa > 0, p_lo[..., 1, None], p_lo[..., 0, None])
+    like = np.where(pa > 0, p_up, 1.0 - p_up) * np.where(pb > 0, lo_given, 1.0 - lo_given)
     # pairs that tie are told apart in the canonical frame, so that a figure turned round
     # gets the turned-round pair
     canonical = np.where((facing < 0)[:, None], _FLIPPED_PAIRS, np.arange(len(SIGN_PAIRS)))
     like = like - 1e-12 * canonical[:, None, :]
+    bends = ty[..., None] * (pb * z_lo[..., None]) - (pa * z_up[..., None]) * sy[..., None]
     ok = bends >= 0.0
-    backwards = np.take_along_axis(bends, chosen[..., None], -1)[..., 0] < 0.0
-    swap = backwards & ok.any(-1)
-    best = np.argmax(np.where(ok, like, -1.0), axis=-1)
-    new = np.where(swap[..., None], _PAIR_SIGNS[best], pairs)
-    return new.reshape(k, 8).astype(limbs.dtype)
+    best = _PAIR_SIGNS[np.argmax(np.where(ok, like, -1.0), axis=-1)]  # (K, 4, 2)
+    swap = (backwards & ok.any(-1))[..., None]
+    return np.where(swap, best, limbs.reshape(k, 4, 2)).reshape(k, 8).astype(limbs.dtype)
 
 
 def key_shares(

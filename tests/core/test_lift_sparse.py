@@ -498,10 +498,11 @@ def test_a_single_noisy_key_keeps_the_proportions_lengths():
 def _bent_limbs_key(limbs: dict[int, tuple]) -> tuple[np.ndarray, np.ndarray]:
     """One key's parts (1, 5, 5, 2) and true lengths (10,) for limbs given in 3D (part ->
     root, elbow or knee, end; y up, z toward the viewer), each traced as a user traces it: 5
-    points equally spaced along its drawn line; the torso drawn straight, 95 long."""
-    parts = np.zeros((1, 5, 5, 2))
+    points equally spaced along its drawn line; the torso drawn straight, 95 long; the other
+    limbs not drawn."""
+    parts = np.full((1, 5, 5, 2), np.nan)
     parts[0, 0] = [(0.0, 95.0), (0.0, 71.25), (0.0, 47.5), (0.0, 23.75), (0.0, 0.0)]
-    lengths = np.array([23.75, 71.25] + [0.0] * 8)
+    lengths = np.array([23.75, 71.25] + [np.nan] * 8)
     for p, joints in limbs.items():
         a, k, e = (np.asarray(j, dtype=float) for j in joints)
         l1, l2 = np.linalg.norm(k[:2] - a[:2]), np.linalg.norm(e[:2] - k[:2])
