@@ -14,7 +14,8 @@ drawn the same in several keys taken as it is, and the proportions as a prior.
 Depth signs come from the keys' flags (+1: the segment's far end comes toward the viewer) or
 are guessed from the key's drawing by a pose prior fitted on motion capture
 (`automatic_signs`, `core/pose_prior.py`), with the previous fixed rule (`rule_signs`) where
-the prior has no data and for the torso; the torso's depths are the foreshortening's times
+the prior has no data and for the torso, and a bent limb's two signs kept from bending its
+elbow or knee backwards (`hinge_bends`); the torso's depths are the foreshortening's times
 the share the mocap gives them (`PosePrior.torso_scale`); `readings` lists a part's alternatives, most likely first, for the
 user to cycle through. Between two keys whose signs differ, the sign changes where |dz| is
 smallest, i.e. where the bone is flattest, so depth never jumps. Method and figures:
@@ -566,7 +567,9 @@ def automatic_signs(
     (K, 5, 5, 2), drawn bone lengths (K, 10) and true lengths (10,). Each limb bone takes the
     side on which the pose prior (`pose_prior`, fitted on CMU mocap) puts more depth for a
     bone drawn like it, a lower bone given its upper bone's sign; where the prior has no data,
-    the fixed rule (`rule_signs`). The torso's two bones take the fixed rule's signs. A limb's
+    the fixed rule (`rule_signs`). A bent limb whose two signs would bend its elbow or knee
+    backwards (`hinge_bends`, from both bones' foreshortening) takes the likeliest pair that
+    flexes it instead. The torso's two bones take the fixed rule's signs. A limb's
     guess depends on its own drawing, its lengths and the figure's facing only, the torso's on
     the torso only."""
     return _automatic(key_parts, key_lengths, lengths, facing)[0]
@@ -747,7 +750,9 @@ def readings(
     (10,) the animation's true lengths (`Evaluator.true_lengths`), `noise` its keys'
     `drawing_noise` (how bent a stroke must be to have its own elbow or knee). The first is
     the automatic guess; readings that differ only in the sign of a bone lying flat look the
-    same in 3D and are given once. Likelihoods are the pose prior's (a lower bone given its upper bone's sign),
+    same in 3D and are given once. After the first, a bent limb's pairs that flex its elbow or
+    knee (`hinge_bends`) come before those that bend it backwards, each by likelihood: the pose
+    prior's (a lower bone given its upper bone's sign),
     the fixed rule's at RULE_CONFIDENCE where it has no data; a limb drawn straight has its
     readings ordered by the depth error each makes on motion drawn like it (its bones' share
     of the shortfall as `key_shares` gives it). `turn` +1/-1: whether the key faces the viewer
