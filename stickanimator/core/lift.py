@@ -619,10 +619,10 @@ FLEXION = np.array([-1.0, -1.0, 1.0, 1.0])
 def _hinge_terms(
     key_parts: np.ndarray, key_lengths: np.ndarray, lengths: np.ndarray, facing: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Each limb's (K, 4) upper and lower bones' drawn vertical reach ty, sy and |dz| toward
-    the viewer in the canonical frame z_up, z_lo (the foreshortening's sqrt(L² − l²), times
-    `facing`), each scaled by FLEXION over the bones' lengths so that the elbow or knee's bend
-    is ty (b z_lo) − (a z_up) sy for signs a, b (`hinge_bends`). The elbow or knee is where
+    """Each limb's (K, 4) upper and lower bones' drawn vertical reach ty, sy, and their depths
+    toward the viewer z_up, z_lo: the foreshortening's sqrt(L² − l²) times `facing` (the
+    canonical frame) and FLEXION over the product of the bones' lengths, so that the elbow or
+    knee's bend is ty (b z_lo) − (a z_up) sy for signs a, b (`hinge_bends`). The elbow or knee is where
     the drawn bone lengths put it: the triangle on the stroke's chord, on the side the stroke
     bends (a two-bone stroke lies on one side of its chord)."""
     parts = key_parts[:, 1:]  # (K, 4, 5, 2)
