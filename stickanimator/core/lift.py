@@ -622,9 +622,9 @@ def _hinge_terms(
     """Each limb's (K, 4) upper and lower bones' drawn vertical reach ty, sy, and their depths
     toward the viewer z_up, z_lo: the foreshortening's sqrt(L² − l²) times `facing` (the
     canonical frame) and FLEXION over the product of the bones' lengths, so that the elbow or
-    knee's bend is ty (b z_lo) − (a z_up) sy for signs a, b (`hinge_bends`). The elbow or knee is where
-    the drawn bone lengths put it: the triangle on the stroke's chord, on the side the stroke
-    bends (a two-bone stroke lies on one side of its chord)."""
+    knee's bend is ty (b z_lo) − (a z_up) sy for signs a, b (`hinge_bends`). The elbow or
+    knee is where the drawn bone lengths put it: the triangle on the stroke's chord, on the
+    side the stroke bends (a two-bone stroke lies on one side of its chord)."""
     parts = key_parts[:, 1:]  # (K, 4, 5, 2)
     l1, l2 = key_lengths[:, 2::2], key_lengths[:, 3::2]
     chord = parts[:, :, 4] - parts[:, :, 0]
