@@ -14,7 +14,8 @@ drawn the same in several keys taken as it is, and the proportions as a prior.
 Depth signs come from the keys' flags (+1: the segment's far end comes toward the viewer) or
 are guessed from the key's drawing by a pose prior fitted on motion capture
 (`automatic_signs`, `core/pose_prior.py`), with the previous fixed rule (`rule_signs`) where
-the prior has no data and for the torso; the torso's depths are the foreshortening's times
+the prior has no data and for the torso, and a bent limb's two signs kept from bending its
+elbow or knee backwards (`hinge_bends`); the torso's depths are the foreshortening's times
 the share the mocap gives them (`PosePrior.torso_scale`); `readings` lists a part's alternatives, most likely first, for the
 user to cycle through. Between two keys whose signs differ, the sign changes where |dz| is
 smallest, i.e. where the bone is flattest, so depth never jumps. Method and figures:
@@ -566,7 +567,9 @@ def automatic_signs(
     (K, 5, 5, 2), drawn bone lengths (K, 10) and true lengths (10,). Each limb bone takes the
     side on which the pose prior (`pose_prior`, fitted on CMU mocap) puts more depth for a
     bone drawn like it, a lower bone given its upper bone's sign; where the prior has no data,
-    the fixed rule (`rule_signs`). The torso's two bones take the fixed rule's signs. A limb's
+    the fixed rule (`rule_signs`). A bent limb whose two signs would bend its elbow or knee
+    backwards (`hinge_bends`, from both bones' foreshortening) takes the likeliest pair that
+    flexes it instead. The torso's two bones take the fixed rule's signs. A limb's
     guess depends on its own drawing, its lengths and the figure's facing only, the torso's on
     the torso only."""
     return _automatic(key_parts, key_lengths, lengths, facing)[0]
@@ -591,12 +594,122 @@ def _automatic(
     lo_p = np.where(up > 0, lower[..., 1], lower[..., 0])
     signs[:, 2::2] = up
     signs[:, 3::2] = choose(lo_p, rule[:, 3::2])
+    signs[:, 2:] = _hinged(
+        signs[:, 2:], upper, lower, rule, key_parts, key_lengths, lengths, facing
+    )
     # a limb drawn straight: the reading that errs least on motion drawn like it
     best = _PAIR_SIGNS[np.argmin(costs[0].min(axis=2), axis=-1)]  # (K, 4, 2)
     straight = (np.asarray(key_lengths, dtype=float)[:, 3::2] < 0)[..., None]
     limbs = signs[:, 2:].reshape(-1, 4, 2)
     signs[:, 2:] = np.where(straight, best, limbs).reshape(-1, 8)
     return signs, costs
+
+
+#: How likely the fixed rule's sign is taken to be where the pose prior has no data (for
+#: ordering the readings of `readings`, and a bent limb's pairs in `_hinged`).
+RULE_CONFIDENCE = 0.6
+
+
+#: Which way each limb's elbow or knee flexes about the screen's left-right axis, for a figure
+#: facing the viewer (+z toward it, y up): a knee takes the shin back from the thigh, an elbow
+#: the forearm forward from the upper arm (`hinge_bends`).
+FLEXION = np.array([-1.0, -1.0, 1.0, 1.0])
+
+
+def _hinge_terms(
+    key_parts: np.ndarray, key_lengths: np.ndarray, lengths: np.ndarray, facing: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Each limb's (K, 4) upper and lower bones' drawn vertical reach ty, sy, and their depths
+    toward the viewer z_up, z_lo: the foreshortening's sqrt(L² − l²) times `facing` (the
+    canonical frame) and FLEXION over the product of the bones' lengths, so that the elbow or
+    knee's bend is ty (b z_lo) − (a z_up) sy for signs a, b (`hinge_bends`). The elbow or
+    knee is where the drawn bone lengths put it: the triangle on the stroke's chord, on the
+    side the stroke bends (a two-bone stroke lies on one side of its chord)."""
+    parts = key_parts[:, 1:]  # (K, 4, 5, 2)
+    l1, l2 = key_lengths[:, 2::2], key_lengths[:, 3::2]
+    chord = parts[:, :, 4] - parts[:, :, 0]
+    cx, cy = chord[..., 0], chord[..., 1]
+    inner = (parts[:, :, 1:4] - parts[:, :, :1]).sum(2)  # the inner points' crosses, summed
+    side = cx * inner[..., 1] - cy * inner[..., 0]
+    # no errstate (it costs more than the rest): floors keep the divisions finite, and NaN
+    # (a limb not drawn) passes through without a warning
+    chord2 = np.maximum(cx * cx + cy * cy, 1e-300)
+    l1s, l2s = l1 * l1, l2 * l2
+    along = 0.5 * (l1s - l2s + chord2)  # times the chord's length
+    off = np.copysign(np.sqrt(np.maximum(l1s * chord2 - along * along, 0.0)), side)
+    # the elbow's height above the shoulder: along the chord, then off it to the bend's side
+    ty = (along * cy + off * cx) / chord2
+    sy = cy - ty
+    up, lo = lengths[2::2], lengths[3::2]
+    scale = facing[:, None] * (FLEXION / np.maximum(up * lo, 1e-300))
+    z_up = np.sqrt(np.maximum(up * up - l1s, 0.0)) * scale
+    z_lo = np.sqrt(np.maximum(lo * lo - l2s, 0.0)) * scale
+    return ty, sy, z_up, z_lo
+
+
+def hinge_bends(
+    key_parts: np.ndarray,
+    key_lengths: np.ndarray,
+    lengths: np.ndarray,
+    facing: np.ndarray,
+) -> np.ndarray:
+    """(K, 4 limbs, 4 sign pairs) how each bent limb's elbow or knee would bend about the
+    screen's left-right axis for each of its bones' sign pairs (SIGN_PAIRS, in the keys' own
+    frame; `facing` (K,) +1/-1): the cross product of the upper and lower bones' 3D directions
+    from their drawn vertical reach and the foreshortening's |dz| = sqrt(L² − l²), in units
+    of the bones' lengths, times FLEXION, so that it is positive where the joint flexes the
+    way it can and negative where the pair bends it backwards (a knee or elbow straightened
+    past straight). NaN for limbs drawn straight or not drawn."""
+    rows = np.asarray(key_lengths, dtype=float)
+    ty, sy, z_up, z_lo = _hinge_terms(
+        np.asarray(key_parts, dtype=float),
+        rows,
+        np.asarray(lengths, dtype=float),
+        np.asarray(facing, dtype=float),
+    )
+    a, b = _PAIR_SIGNS[:, 0], _PAIR_SIGNS[:, 1]
+    bend = ty[..., None] * (b * z_lo[..., None]) - (a * z_up[..., None]) * sy[..., None]
+    return np.where((rows[:, 3::2] >= 0)[..., None], bend, np.nan)
+
+
+def _hinged(
+    limbs: np.ndarray,
+    upper: np.ndarray,
+    lower: np.ndarray,
+    rule: np.ndarray,
+    key_parts: np.ndarray,
+    key_lengths: np.ndarray,
+    lengths: np.ndarray,
+    facing: np.ndarray | None,
+) -> np.ndarray:
+    """The limbs' signs (K, 8) with each bent limb whose chosen pair bends its elbow or knee
+    backwards (`hinge_bends` < 0) given the likeliest pair that does not (P(upper) times
+    P(lower | upper), the rule's at RULE_CONFIDENCE where the prior has no data); kept where
+    every pair does."""
+    parts = np.asarray(key_parts, dtype=float)
+    rows = np.asarray(key_lengths, dtype=float)
+    facing = facing_at_keys(parts) if facing is None else np.asarray(facing)
+    ty, sy, z_up, z_lo = _hinge_terms(parts, rows, np.asarray(lengths, dtype=float), facing)
+    a, b = limbs[:, 0::2], limbs[:, 1::2]
+    backwards = (ty * (b * z_lo) - (a * z_up) * sy < 0.0) & (rows[:, 3::2] >= 0)
+    if not backwards.any():  # the usual case: every guess flexes its joints
+        return limbs
+    k = len(limbs)
+    rule_p = np.where(rule[:, 2:] > 0, RULE_CONFIDENCE, 1.0 - RULE_CONFIDENCE)
+    p_up = np.where(np.isnan(upper), rule_p[:, 0::2], upper)[..., None]
+    p_lo = np.where(np.isnan(lower), rule_p[:, 1::2, None], lower)  # (K, 4, 2: given away/toward)
+    pa, pb = _PAIR_SIGNS[:, 0], _PAIR_SIGNS[:, 1]
+    lo_given = np.where(pa > 0, p_lo[..., 1, None], p_lo[..., 0, None])
+    like = np.where(pa > 0, p_up, 1.0 - p_up) * np.where(pb > 0, lo_given, 1.0 - lo_given)
+    # pairs that tie are told apart in the canonical frame, so that a figure turned round
+    # gets the turned-round pair
+    canonical = np.where((facing < 0)[:, None], _FLIPPED_PAIRS, np.arange(len(SIGN_PAIRS)))
+    like = like - 1e-12 * canonical[:, None, :]
+    bends = ty[..., None] * (pb * z_lo[..., None]) - (pa * z_up[..., None]) * sy[..., None]
+    ok = bends >= 0.0
+    best = _PAIR_SIGNS[np.argmax(np.where(ok, like, -1.0), axis=-1)]  # (K, 4, 2)
+    swap = (backwards & ok.any(-1))[..., None]
+    return np.where(swap, best, limbs.reshape(k, 4, 2)).reshape(k, 8).astype(limbs.dtype)
 
 
 def key_shares(
@@ -622,11 +735,6 @@ def key_shares(
     return out
 
 
-#: How likely the fixed rule's sign is taken to be where the pose prior has no data (for
-#: ordering the readings of `readings`).
-RULE_CONFIDENCE = 0.6
-
-
 def readings(
     parts: np.ndarray,
     lengths: np.ndarray,
@@ -642,7 +750,9 @@ def readings(
     (10,) the animation's true lengths (`Evaluator.true_lengths`), `noise` its keys'
     `drawing_noise` (how bent a stroke must be to have its own elbow or knee). The first is
     the automatic guess; readings that differ only in the sign of a bone lying flat look the
-    same in 3D and are given once. Likelihoods are the pose prior's (a lower bone given its upper bone's sign),
+    same in 3D and are given once. After the first, a bent limb's pairs that flex its elbow or
+    knee (`hinge_bends`) come before those that bend it backwards, each by likelihood: the pose
+    prior's (a lower bone given its upper bone's sign),
     the fixed rule's at RULE_CONFIDENCE where it has no data; a limb drawn straight has its
     readings ordered by the depth error each makes on motion drawn like it (its bones' share
     of the shortfall as `key_shares` gives it). `turn` +1/-1: whether the key faces the viewer
@@ -675,9 +785,23 @@ def readings(
                 like = -float(costs[0][0, part - 1, :, SIGN_PAIRS.index((s_a, s_b))].min())
             choices.append((float(like), s_a, s_b))
     auto = automatic_signs(parts, m.lengths, lengths, facing)[0]
+    # an elbow or knee bent backwards is unlikely whatever the cells say (`hinge_bends`)
+    bends = hinge_bends(
+        parts, m.lengths, lengths, facing_at_keys(parts) if facing is None else facing
+    )
+    backwards = {
+        pair: part > 0 and bool(bends[0, part - 1, i] < 0.0) for i, pair in enumerate(SIGN_PAIRS)
+    }
     # the automatic guess first (it may differ from the likeliest product where probabilities
-    # tie), then by likelihood
-    choices.sort(key=lambda c: (not (c[1] == auto[first] and c[2] == auto[second]), -c[0]))
+    # tie or its hinge says otherwise), then the pairs that bend the joint as it bends, then
+    # by likelihood
+    choices.sort(
+        key=lambda c: (
+            not (c[1] == auto[first] and c[2] == auto[second]),
+            backwards[(c[1], c[2])],
+            -c[0],
+        )
+    )
     out: list[np.ndarray] = []
     seen: set[tuple[int, int]] = set()
     for _, s_a, s_b in choices:
