@@ -117,18 +117,21 @@ def test_an_avatar_that_fails_to_load_is_checked_before_the_swap(qapp, tmp_path,
 
 
 def test_render_with_an_unreadable_avatar_path_says_one_sentence(tmp_path):
+    """A project avatar whose path cannot even be read (a name too long for the file system):
+    one warning saying so, and the render made on the default avatar, as the app shows it."""
     path = saved_project(tmp_path, "hero.stick", avatar=str(tmp_path / ("b" * 300 + ".glb")))
     env = dict(os.environ, STICKANIMATOR_AUTOSAVE_DIR=str(tmp_path / "autosave"))
-    env.setdefault("QT_QPA_PLATFORM", "offscreen")
+    out = tmp_path / "x.png"
     result = subprocess.run(
         [sys.executable, "-m", "stickanimator", "render", str(path), "--frame", "0", "-o",
-         str(tmp_path / "x.png")],
+         str(out)],
         capture_output=True, text=True, timeout=120, env=env,
     )  # fmt: skip
     lines = [line for line in result.stderr.splitlines() if line.strip()]
-    assert result.returncode == 2, result.stderr
+    assert result.returncode == 0, result.stderr
     assert "Traceback" not in result.stderr and len(lines) == 1
-    assert "could not be read" in lines[0]
+    assert "could not be read" in lines[0] and "default avatar" in lines[0]
+    assert out.stat().st_size > 1000
 
 
 # -- 2. recover writes before it deletes ------------------------------------------------------
