@@ -4,7 +4,7 @@ points, with plain floats and `math`. It computes what `core.animation.Evaluator
 made consistent between keys) for complete keys without depth flags, so the benchmark
 compares the same work, and a test checks that both give the same numbers (a cross-check of
 two methods). The keys' guessed signs, and the share of a straight limb's shortfall its
-upper bone takes, come from core.lift (automatic_signs, key_shares): table lookups per key,
+upper bone takes, come from core.lift (automatic_signs, key_shares, bent_shares): table lookups per key,
 not per frame.
 """
 
@@ -22,6 +22,7 @@ from stickanimator.core.lift import (
     STRAIGHT_NOISE,
     STRAIGHT_TOLERANCE,
     automatic_signs,
+    bent_shares,
     drawing_noise,
     expected_depths,
     key_shares,
@@ -163,7 +164,10 @@ def looped_frames(keys: dict, frame_count: int, proportions: str = "adult") -> n
     )
     signs = turned_signs(signs, yaw)
     costs = sign_probabilities(poses2d[key_at], np.array(key_rows), np.array(true))[-1]
-    key_share = key_shares(signs, np.array(key_rows), np.array(true), costs).tolist()
+    key_share = key_shares(signs, np.array(key_rows), np.array(true), costs)
+    # a straight limb's stroke that still bends: the share its bend measures (a lookup per key)
+    key_share = bent_shares(key_share, poses2d[key_at], np.array(key_rows), np.array(true), noise)
+    key_share = key_share.tolist()
     key_signs = signs.tolist()
     abs_dz = []
     for frame, (_, lens, _) in enumerate(measured):

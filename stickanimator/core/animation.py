@@ -29,6 +29,7 @@ from .interpolate import (
 )
 from .lift import (
     Measure,
+    bent_shares,
     bone_signs_at_keys,
     depth_noise,
     drawing_noise,
@@ -464,16 +465,17 @@ class Evaluator:
 
     def _key_signs(self, ka: KeyArrays) -> tuple[np.ndarray, np.ndarray]:
         """(K, 10) the bones' signs at the keys in `ka`, from their flags, their drawing, the
-        cached measure and the true lengths, and (K, 5) straight limbs' shares (lift.key_shares)."""
+        cached measure and the true lengths, and (K, 5) straight limbs' shares (lift.key_shares, lift.bent_shares)."""
         assert self._measure is not None and self._lengths is not None
         m = self._measure
         at = np.clip(ka.frames, 0, self._frame_count - 1)
         every = self.key_arrays
         rows = np.searchsorted(every.frames, ka.frames)
         facing, yaw = self._facings.turns(every)[rows], self._facings.depth_yaw(every)[rows]
-        return bone_signs_at_keys(
+        signs, shares = bone_signs_at_keys(
             ka.depth, m.split[at], m.arc[at], ka.parts, m.lengths[at], self._lengths, facing, yaw
         )
+        return signs, bent_shares(shares, ka.parts, m.lengths[at], self._lengths, m.noise)
 
     def _lift(self, parts: np.ndarray, frames: np.ndarray, m: Measure, ka: KeyArrays) -> np.ndarray:
         """Parts (n, 5, 5, 2) at `frames` with their measure `m` in 3D (n, 5, 5, 3)."""

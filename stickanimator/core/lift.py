@@ -740,6 +740,54 @@ def bone_signs_at_keys(
     return signs, key_shares(signs, key_lengths, lengths, costs)
 
 
+#: A limb drawn straight whose stroke still bends a little takes the share of its shortfall
+#: that bend measures, weighted by stray² / (stray² + (BEND_NOISE × noise)²) (`bent_shares`):
+#: a stray of a few times the strokes' noise is a real bend. Chosen on the inner figure
+#: (docs/lifting.md, "Seventh round").
+BEND_NOISE = 2.0
+
+
+def bent_shares(
+    shares: np.ndarray,
+    key_parts: np.ndarray,
+    key_lengths: np.ndarray,
+    lengths: np.ndarray,
+    noise: float = 0.0,
+) -> np.ndarray:
+    """(K, 5) each bone pair's share of a straight limb's shortfall at the keys (`shares`,
+    `key_shares`: the pose prior's for the bones' signs), moved towards the share the
+    stroke's own bend measures: the keys' limbs (`key_parts` (K, 5, 5, 2)) read bent however
+    slightly (`_limb_rows` with no tolerance) give each bone a drawn length, and each bone's
+    shortfall from its true length (`lengths` (10,)) is its part of the whole. The weight is
+    stray² / (stray² + (BEND_NOISE × noise)²) of the stroke's farthest inner point's stray
+    from its chord: 1 on exact strokes (a traced limb's slightest bend gives its knee away),
+    less where the strokes' `noise` (`drawing_noise`) could make that bend. Limbs drawn bent
+    (`key_lengths` (K, 10), `Measure.lengths`), drawn at their full reach, or with no bend at
+    all (or one of rounding only) keep `shares`."""
+    shares = np.array(shares, dtype=float)
+    rows = np.asarray(key_lengths, dtype=float)
+    if len(rows) == 0:
+        return shares
+    xy = _rows(np.asarray(key_parts, dtype=float)[:, 1:])  # (2, 4 limbs, 5, K)
+    x, y = xy[0], xy[1]
+    _, _, up, lo = _limb_rows(x, y, np.full(4, 0.5), tolerance=0.0)
+    cx, cy = x[:, 4] - x[:, 0], y[:, 4] - y[:, 0]
+    chord = np.maximum(_norm(cx, cy), 1e-12)
+    stray = np.abs((x[:, 1:4] - x[:, :1]) * cy[:, None] - (y[:, 1:4] - y[:, :1]) * cx[:, None])
+    far = np.max(stray, axis=1).T / chord.T  # (K, 4)
+    lengths = np.asarray(lengths, dtype=float)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        d_up = np.maximum(lengths[2::2] - up.T, 0.0)
+        d_lo = np.maximum(lengths[3::2] - lo.T, 0.0)
+        measured = d_up / (d_up + d_lo)
+        weight = far * far / (far * far + (BEND_NOISE * noise) ** 2)
+        use = (rows[:, 3::2] < 0) & (lo.T >= 0) & (d_up + d_lo > 0) & np.isfinite(measured)
+        use &= far > 1e-9 * chord.T  # a stray by rounding only is no bend (drawing_noise)
+    limbs = shares[:, 1:]
+    shares[:, 1:] = np.where(use, limbs + np.where(use, weight, 0.0) * (measured - limbs), limbs)
+    return shares
+
+
 #: Between two keys whose signs differ, a bone that comes within this fraction of its length
 #: of lying flat changes side there; one that never does turns over gradually instead.
 FLAT_FRACTION = 0.05
@@ -1007,6 +1055,7 @@ def lift(
     key_signs, shares = bone_signs_at_keys(
         key_depth, m.split[at], m.arc[at], np.asarray(parts)[at], m.lengths[at], lengths
     )
+    shares = bent_shares(shares, np.asarray(parts)[at], m.lengths[at], lengths, noise)
     per_bone = depth_noise(noise, steady)
     dz = signed_depths(m.lengths, lengths, frames, key_frames, key_signs, shares, per_bone)
     return lift_parts(parts, m, dz, lengths)
