@@ -5,6 +5,7 @@ from stickanimator.core.animation import Evaluator
 from stickanimator.core.lift import (
     DEFAULT_SIGNS,
     STRAIGHT_TOLERANCE,
+    bent_shares,
     bone_depths,
     depth_noise,
     drawing_noise,
@@ -422,3 +423,57 @@ def test_with_noise_a_straight_limb_is_shortened_as_a_whole_for_its_mean_depth()
     assert np.all(np.diff(noisy) < 0)
     assert noisy[0] == pytest.approx(exact[0], rel=0.02)
     assert noisy[3] < exact[3] and 0 < noisy[4] < 0.2 * 90.0
+
+
+def _figure_with_left_arm(arm: np.ndarray):
+    """The test figure with its left arm's points (5, 2), relative to the shoulder, replaced."""
+    pose = figure()
+    shoulder = pose.part("left_arm")[0]
+    for k in range(1, 5):
+        pose = pose.with_point("left_arm", k, shoulder + arm[k])
+    return pose
+
+
+def test_a_straight_limb_takes_the_share_its_stroke_s_slight_bend_measures():
+    """An arm of 40 + 40 drawn 30 + 40 long with a bend of half a degree strays 0.2 % of its
+    length from its chord: it reads straight, but on exact strokes that bend says where its
+    elbow is and so which bone falls short (all of it the upper arm here); with noise the
+    measured share weighs stray² / (stray² + (BEND_NOISE × noise)²) against the prior's.
+    Limbs drawn bent, or exactly straight, keep the prior's share."""
+    arm = _arm_points(30.0, 40.0, 0.5)
+    pose = _figure_with_left_arm(arm)
+    parts = pose.parts[None]
+    rows = measure(parts).lengths
+    assert rows[0, 3] < 0  # read straight
+    chord = arm[4] - arm[0]
+    off = arm[1:4] - arm[0]
+    stray = np.max(np.abs(chord[0] * off[:, 1] - chord[1] * off[:, 0])) / np.linalg.norm(chord)
+    lengths = np.full(10, 40.0)
+    prior = np.array([[np.nan, 0.25, 0.5, 0.5, 0.5]])
+    exact = bent_shares(prior, parts, rows, lengths)
+    assert exact[0, 1] == pytest.approx(1.0)
+    assert np.array_equal(exact[0, 2:], prior[0, 2:])  # the other limbs are exactly straight
+    half = bent_shares(prior, parts, rows, lengths, noise=stray / 2.0)
+    assert half[0, 1] == pytest.approx(0.25 + 0.5 * 0.75)
+    assert bent_shares(prior, parts, rows, lengths, noise=100 * stray)[0, 1] == pytest.approx(
+        0.25, abs=1e-3
+    )
+    bent = _figure_with_left_arm(_arm_points(30.0, 40.0, 20.0)).parts[None]
+    assert np.array_equal(
+        bent_shares(prior, bent, measure(bent).lengths, lengths), prior, equal_nan=True
+    )
+
+
+def test_an_arm_drawn_almost_straight_gets_the_depth_of_its_foreshortened_bone():
+    """The same arm drawn bent at full length (40 + 40) in two keys, then almost straight with
+    its upper arm foreshortened to 30 and pointing at the viewer (the user's flags): the upper
+    arm takes all of the shortfall, sqrt(40² − 30²) deep, and the forearm lies flat."""
+    full = _figure_with_left_arm(_arm_points(40.0, 40.0, 90.0))
+    short = _figure_with_left_arm(_arm_points(30.0, 40.0, 0.5))
+    for seg in range(4):
+        short = short.with_depth("left_arm", seg, 1)
+    ev = Evaluator({0: full, 10: full, 20: short}, 21)
+    assert ev.true_lengths[2:4] == pytest.approx([40.0, 40.0])
+    z = ev.stick3d[20, PART_INDEX["left_arm"], :, 2]
+    assert z[4] - z[0] == pytest.approx(np.sqrt(40.0**2 - 30.0**2), rel=1e-3)
+    assert z[4] - z[2] == pytest.approx(0.0, abs=1e-3 * 40.0)  # points 2-4 on the forearm
