@@ -6,7 +6,8 @@ longer than L). Limbs have two bones, split at the elbow or knee: on a bent stro
 lines through its first and last segments meet (exact for a traced limb, wherever between the
 five points the joint lies); a limb drawn straight is lifted as a whole, its shortfall from
 its reach shared between its bones as the pose prior reads such strokes (`key_shares`; from
-the front a bent knee draws straight). True lengths are solved over the keys
+the front a bent knee draws straight), or as the stroke's slight bend measures where it has
+one (`bent_shares`). True lengths are solved over the keys
 (`lengths_from_longest`): each drawn length at most its true length, the same person in every
 key, left equal to right unless each side is drawn at its own longest in two keys, a length
 drawn the same in several keys taken as it is, and the proportions as a prior.
