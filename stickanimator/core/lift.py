@@ -769,23 +769,32 @@ def bent_shares(
     rows = np.asarray(key_lengths, dtype=float)
     if len(rows) == 0:
         return shares
-    xy = _rows(np.asarray(key_parts, dtype=float)[:, 1:])  # (2, 4 limbs, 5, K)
-    x, y = xy[0], xy[1]
-    _, _, up, lo = _limb_rows(x, y, np.full(4, 0.5), tolerance=0.0)
-    cx, cy = x[:, 4] - x[:, 0], y[:, 4] - y[:, 0]
-    chord = np.maximum(_norm(cx, cy), 1e-12)
-    stray = np.abs((x[:, 1:4] - x[:, :1]) * cy[:, None] - (y[:, 1:4] - y[:, :1]) * cx[:, None])
-    far = np.max(stray, axis=1).T / chord.T  # (K, 4)
+    limbs = np.asarray(key_parts, dtype=float)[:, 1:]
+    x, y = limbs[..., 0], limbs[..., 1]  # (K, 4, 5)
+    cx, cy = x[..., 4] - x[..., 0], y[..., 4] - y[..., 0]
+    span = cx * cx + cy * cy  # the chord squared
+    # the inner points' distances from the chord, times the chord
+    off = (x[..., 1:4] - x[..., :1]) * cy[..., None] - (y[..., 1:4] - y[..., :1]) * cx[..., None]
+    np.abs(off, out=off)
+    far = np.maximum(np.maximum(off[..., 0], off[..., 1]), off[..., 2])
+    with np.errstate(invalid="ignore"):
+        # read straight, and bent by more than rounding (1e-9 of the chord: drawing_noise)
+        pick = (rows[:, 3::2] < 0) & (far > 1e-9 * span)
+    if not pick.any():
+        return shares
+    k, limb = np.nonzero(pick)
+    # those limbs read bent however slightly: where their end segments' lines meet
+    _, _, up, lo = _limb_rows(x[k, limb].T[None], y[k, limb].T[None], np.ones(1), tolerance=0.0)
+    stray = far[k, limb] / np.sqrt(span[k, limb])
     lengths = np.asarray(lengths, dtype=float)
     with np.errstate(invalid="ignore", divide="ignore"):
-        d_up = np.maximum(lengths[2::2] - up.T, 0.0)
-        d_lo = np.maximum(lengths[3::2] - lo.T, 0.0)
+        d_up = np.maximum(lengths[2 + 2 * limb] - up[0], 0.0)
+        d_lo = np.maximum(lengths[3 + 2 * limb] - lo[0], 0.0)
         measured = d_up / (d_up + d_lo)
-        weight = far * far / (far * far + (BEND_NOISE * noise) ** 2)
-        use = (rows[:, 3::2] < 0) & (lo.T >= 0) & (d_up + d_lo > 0) & np.isfinite(measured)
-        use &= far > 1e-9 * chord.T  # a stray by rounding only is no bend (drawing_noise)
-    limbs = shares[:, 1:]
-    shares[:, 1:] = np.where(use, limbs + np.where(use, weight, 0.0) * (measured - limbs), limbs)
+        weight = stray * stray / (stray * stray + (BEND_NOISE * noise) ** 2)
+        ok = (lo[0] >= 0) & (d_up + d_lo > 0) & np.isfinite(measured)
+    k, col = k[ok], limb[ok] + 1
+    shares[k, col] += weight[ok] * (measured[ok] - shares[k, col])
     return shares
 
 
