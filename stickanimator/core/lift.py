@@ -6,7 +6,8 @@ longer than L). Limbs have two bones, split at the elbow or knee: on a bent stro
 lines through its first and last segments meet (exact for a traced limb, wherever between the
 five points the joint lies); a limb drawn straight is lifted as a whole, its shortfall from
 its reach shared between its bones as the pose prior reads such strokes (`key_shares`; from
-the front a bent knee draws straight). True lengths are solved over the keys
+the front a bent knee draws straight), or as the stroke's slight bend measures where it has
+one (`bent_shares`). True lengths are solved over the keys
 (`lengths_from_longest`): each drawn length at most its true length, the same person in every
 key, left equal to right unless each side is drawn at its own longest in two keys, a length
 drawn the same in several keys taken as it is, and the proportions as a prior.
@@ -864,6 +865,63 @@ def bone_signs_at_keys(
     return signs, key_shares(signs, key_lengths, lengths, costs)
 
 
+#: A limb drawn straight whose stroke still bends a little takes the share of its shortfall
+#: that bend measures, weighted by stray² / (stray² + (BEND_NOISE × noise)²) (`bent_shares`):
+#: a stray of a few times the strokes' noise is a real bend. Chosen on the inner figure
+#: (docs/lifting.md, "Seventh round").
+BEND_NOISE = 2.0
+
+
+def bent_shares(
+    shares: np.ndarray,
+    key_parts: np.ndarray,
+    key_lengths: np.ndarray,
+    lengths: np.ndarray,
+    noise: float = 0.0,
+) -> np.ndarray:
+    """(K, 5) each bone pair's share of a straight limb's shortfall at the keys (`shares`,
+    `key_shares`: the pose prior's for the bones' signs), moved towards the share the
+    stroke's own bend measures: the keys' limbs (`key_parts` (K, 5, 5, 2)) read bent however
+    slightly (`_limb_rows` with no tolerance) give each bone a drawn length, and each bone's
+    shortfall from its true length (`lengths` (10,)) is its part of the whole. The weight is
+    stray² / (stray² + (BEND_NOISE × noise)²) of the stroke's farthest inner point's stray
+    from its chord: 1 on exact strokes (a traced limb's slightest bend gives its knee away),
+    less where the strokes' `noise` (`drawing_noise`) could make that bend. Limbs drawn bent
+    (`key_lengths` (K, 10), `Measure.lengths`), drawn at their full reach, or with no bend at
+    all (or one of rounding only) keep `shares`."""
+    shares = np.array(shares, dtype=float)
+    rows = np.asarray(key_lengths, dtype=float)
+    if len(rows) == 0:
+        return shares
+    limbs = np.asarray(key_parts, dtype=float)[:, 1:]
+    x, y = limbs[..., 0], limbs[..., 1]  # (K, 4, 5)
+    cx, cy = x[..., 4] - x[..., 0], y[..., 4] - y[..., 0]
+    span = cx * cx + cy * cy  # the chord squared
+    # the inner points' distances from the chord, times the chord
+    off = (x[..., 1:4] - x[..., :1]) * cy[..., None] - (y[..., 1:4] - y[..., :1]) * cx[..., None]
+    np.abs(off, out=off)
+    far = np.maximum(np.maximum(off[..., 0], off[..., 1]), off[..., 2])
+    with np.errstate(invalid="ignore"):
+        # read straight, and bent by more than rounding (1e-9 of the chord: drawing_noise)
+        pick = (rows[:, 3::2] < 0) & (far > 1e-9 * span)
+    if not pick.any():
+        return shares
+    k, limb = np.nonzero(pick)
+    # those limbs read bent however slightly: where their end segments' lines meet
+    _, _, up, lo = _limb_rows(x[k, limb].T[None], y[k, limb].T[None], np.ones(1), tolerance=0.0)
+    stray = far[k, limb] / np.sqrt(span[k, limb])
+    lengths = np.asarray(lengths, dtype=float)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        d_up = np.maximum(lengths[2 + 2 * limb] - up[0], 0.0)
+        d_lo = np.maximum(lengths[3 + 2 * limb] - lo[0], 0.0)
+        measured = d_up / (d_up + d_lo)
+        weight = stray * stray / (stray * stray + (BEND_NOISE * noise) ** 2)
+        ok = (lo[0] >= 0) & (d_up + d_lo > 0) & np.isfinite(measured)
+    k, col = k[ok], limb[ok] + 1
+    shares[k, col] += weight[ok] * (measured[ok] - shares[k, col])
+    return shares
+
+
 #: Between two keys whose signs differ, a bone that comes within this fraction of its length
 #: of lying flat changes side there; one that never does turns over gradually instead.
 FLAT_FRACTION = 0.05
@@ -1131,6 +1189,7 @@ def lift(
     key_signs, shares = bone_signs_at_keys(
         key_depth, m.split[at], m.arc[at], np.asarray(parts)[at], m.lengths[at], lengths
     )
+    shares = bent_shares(shares, np.asarray(parts)[at], m.lengths[at], lengths, noise)
     per_bone = depth_noise(noise, steady)
     dz = signed_depths(m.lengths, lengths, frames, key_frames, key_signs, shares, per_bone)
     return lift_parts(parts, m, dz, lengths)
