@@ -266,7 +266,9 @@ def _reading(
     decisive = (np.abs(arms) > ARM_SPREAD) & (np.abs(legs) > LEG_SPREAD) & (arms * legs > 0)
     swing = _swinging(side, spread)
     if profile is None:
-        profile = (np.abs(side) >= PROFILE_EVIDENCE) | swing
+        # both pairs spread wider than the body the same way round: seen from the front or
+        # behind, whatever the bends say (a wave's L-shaped arm), unless a stride's
+        profile = ((np.abs(side) >= PROFILE_EVIDENCE) & ~decisive) | swing
     own = np.full(k, np.nan) if explicit is None else np.asarray(explicit, dtype=float)
     set_ = np.isfinite(own)
     flat = profile & ((np.abs(in_plane) >= PROFILE_EVIDENCE) | swing)
@@ -443,7 +445,8 @@ def guess_facing(
 
     parts: (K, 5, 5, 2) canvas units, NaN for undrawn parts. eyes: (K, 2) in [-1, 1] or None.
     explicit: (K,) the user's yaw, NaN where not set (it bounds the runs of `turned_back`).
-    Turned sideways when the bends agree on a side (`sideways_evidence`): profile when the
+    Turned sideways when the bends agree on a side (`sideways_evidence`) and the limbs do not
+    lie wider than the body the same way round (`front_evidence`'s decisive keys): profile when the
     bent limbs are drawn at full length (`in_plane_evidence`), else three-quarter; otherwise
     the eyes; otherwise front or back, by the limbs' sides pooled over the run of keys
     (`turned_back`). A run between two profile keys facing the same side whose sides say

@@ -72,6 +72,28 @@ def test_a_symmetric_front_figure_faces_the_viewer_and_swapped_names_turn_its_ba
     assert yaw[0] == BACK and confidence[0] > 0
 
 
+def test_a_wave_drawn_from_the_front_faces_the_viewer():
+    """A key drawn in the app with the mouse: one arm out to the side with its forearm up (an
+    L), the other hanging a little bent, the legs apart. It read as turned 45° (the two
+    elbows' bends say "sideways"), though both pairs of limbs lie wider than the body the same
+    way round, which a figure seen from the side does not show. Its mirror image faces the
+    viewer too."""
+    key = np.array(
+        [
+            [[-1, 95], [-1, 60], [-1, 25], [-1, -10], [-1, -45]],
+            [[-1, 60], [27, 67], [66, 58], [74, 94], [79, 133]],
+            [[-1, 60], [-19, 57], [-37, 26], [-45, -9], [-51, -45]],
+            [[-1, -45], [10, -83], [19, -123], [22, -164], [24, -205]],
+            [[-1, -45], [-10, -83], [-19, -124], [-23, -164], [-26, -205]],
+        ],
+        dtype=float,
+    )
+    mirrored = key[[0, 2, 1, 4, 3]] * np.array([-1.0, 1.0])
+    for drawn in (key, mirrored):
+        yaw, _ = guess_facing(drawn[None])
+        assert yaw[0] == FRONT, yaw
+
+
 def test_a_glance_turns_the_head_only_and_eyes_pushed_all_the_way_turn_the_body():
     key = front_key()[None]
     yaw, _ = guess_facing(key, np.array([[0.5, 0.0]]))  # a glance at a waving hand

@@ -238,7 +238,10 @@ def test_limb_edits_that_turn_keys_sideways_update_like_evaluating_everything():
         current[k] = p.with_part(leg, new)
         ev.set_keys(current, [k])
         fresh = Evaluator(current, count)
-        assert np.allclose(ev.stick3d, fresh.stick3d, atol=1e-6)
+        # 1e-4, not 1e-6: an edit can move a solved length by an ulp (2e-14), which the
+        # engine takes as unchanged (`animation._differ`), and sqrt(L² - l²) turns it into
+        # 1.5e-6 of depth on a bone drawn at its length
+        assert np.allclose(ev.stick3d, fresh.stick3d, atol=1e-4)
         after = dict(zip(sorted(current), fresh.key_facing.tolist(), strict=True))
         own += before[k] != after[k]
         others += any(before[f] != after[f] for f in before if f != k)
