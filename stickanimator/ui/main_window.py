@@ -104,6 +104,7 @@ class MainWindow(QMainWindow):
         self.sketch.message.connect(self.show_message)
         self.sketch.previewChanged.connect(self.avatar_control.on_preview)
         self.sketch.previewEnded.connect(self.avatar_control.end_preview)
+        self.sketch.previewEnded.connect(self.readings.drag_ended)
         self.sketch.editStarted.connect(self.player.pause)
         self.reference = ReferenceController(self)  # the picture under the sketch, tracing
         self.progress: QProgressDialog | None = None  # a long trace's progress, while it runs

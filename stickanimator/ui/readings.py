@@ -24,14 +24,34 @@ class ReadingsController(Controller):
     def __init__(self, window: MainWindow) -> None:
         super().__init__(window)
         self._said_for: tuple[str, int] | None = None
+        self._after_drag = False  # a part was chosen by pressing a point: say it on release
         window.state.selectionChanged.connect(self._on_selection)
 
     def _on_selection(self, selection: tuple[str, int] | None) -> None:
         """A part is chosen: say which of its readings is shown, when it has several (once
-        per part and frame, not on every point of it)."""
+        per part and frame, not on every point of it). A press on a point chooses it and
+        starts a drag that may change its readings, so that is said when the drag ends
+        (`drag_ended`), of the pose the drag left."""
         if selection is None or not self.has_document:
             self._said_for = None
+            self._after_drag = False
             return
+        sketch = getattr(self.window, "sketch", None)
+        if sketch is not None and sketch.dragging:
+            self._after_drag = True
+            return
+        self._say_readings(selection)
+
+    def drag_ended(self) -> None:
+        """The sketch's drag is over (released or cancelled): say the chosen part's readings."""
+        if not self._after_drag:
+            return
+        self._after_drag = False
+        selection = self.window.state.selection
+        if selection is not None and self.has_document:
+            self._say_readings(selection)
+
+    def _say_readings(self, selection: tuple[str, int]) -> None:
         said = (selection[0], self.window.state.frame)
         if said == self._said_for:
             return

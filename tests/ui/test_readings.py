@@ -105,3 +105,29 @@ def test_bad_flags_are_refused_with_a_sentence(qtbot, window):
     result = window.doc.set_part_depths(0, "left_arm", [1, 2, 0, 0])
     assert not result.accepted and "-1, 0 or 1" in result.reason
     assert not window.doc.set_part_depths(0, "tail", [0, 0, 0, 0]).accepted
+
+
+def test_a_drag_that_changes_a_part_says_the_readings_it_left(qtbot, window):
+    """Pressing a hand chooses the arm and drags it: the status bar says how many readings
+    the arm has once the drag is over, not how many it had before the drag (the arm at a new
+    key, its forearm turned about the elbow, reads fewer ways than the arm it came from)."""
+    from .conftest import drag
+
+    draw_figure(qtbot, window)
+    doc, view = window.doc, window.sketch
+    window.state.set_frame(30)  # an in-between: the drag makes it a key
+    qtbot.wait(20)
+    window.state.set_selection(("left_arm", 4))
+    before = len(window.readings.readings())  # the arm as it was, before the drag
+    window.state.set_selection(None)
+    hand = doc.pose_at(30).part("left_arm")[4]
+    drag(qtbot, view.viewport(), [view_pos(view, hand), view_pos(view, (90, 70))])
+    qtbot.wait(20)
+    assert doc.is_key(30) and window.state.selection == ("left_arm", 4)
+    options = window.readings.readings()
+    assert 1 < len(options) != before
+    assert window.statusBar().currentMessage() == (
+        f"Left arm: depth reading 1 of {len(options)}; R shows the next."
+    )
+    qtbot.keyClick(window, Qt.Key.Key_R)  # and R agrees with it
+    assert window.statusBar().currentMessage() == (f"Left arm: depth reading 2 of {len(options)}.")
