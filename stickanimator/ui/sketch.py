@@ -433,11 +433,18 @@ class SketchView(QGraphicsView, DocumentView):
         )
         self._hint.setText(text)
         self._hint.setVisible(bool(text))
-        if text and self._pose is not None:
-            centre, r = self._pose.head_center, self._pose.head_radius
-            top = scene_from_canvas((centre[0], centre[1] + r))
-            width = self._hint.boundingRect().width()
-            self._hint.setPos(top.x() - width / 2, top.y() - 34)
+        self._place_hint()
+
+    def _place_hint(self) -> None:
+        """Centre the hint 34 pixels above the head. It ignores the zoom, so its width is in
+        pixels, turned into scene units at the zoom shown (again on every zoom)."""
+        if not self._hint.isVisible() or self._pose is None:
+            return
+        centre, r = self._pose.head_center, self._pose.head_radius
+        top = scene_from_canvas((centre[0], centre[1] + r))
+        pixels = self._pixels()
+        width = self._hint.boundingRect().width()
+        self._hint.setPos(top.x() - width / 2 * pixels, top.y() - 34 * pixels)
 
     def _update_onion(self, frame: int) -> None:
         """Show the keys either side faintly; playback crosses many frames between two keys,
@@ -455,6 +462,7 @@ class SketchView(QGraphicsView, DocumentView):
     def reset_view(self) -> None:
         self.resetTransform()
         self.centerOn(scene_from_canvas((0.0, 20.0)))
+        self._place_hint()
 
     def paintEvent(self, event) -> None:  # noqa: N802
         self.paint_count += 1
@@ -474,6 +482,7 @@ class SketchView(QGraphicsView, DocumentView):
         current = self.transform().m11()
         factor = min(max(current * factor, 0.1), 20.0) / current
         self.scale(factor, factor)
+        self._place_hint()
 
     def wheelEvent(self, event) -> None:  # noqa: N802
         self.zoom_by(1.0015 ** event.angleDelta().y())

@@ -106,3 +106,27 @@ def test_after_the_first_pose_the_hint_says_how_to_make_the_next_key(qtbot, wind
     window.doc.duplicate_key(0, 30)
     window.sketch.refresh()
     assert not hint.isVisible()
+
+
+@pytest.mark.parametrize("key", ["ZoomIn", "ZoomOut"])
+def test_the_hint_stays_centred_above_the_head_at_every_zoom(qtbot, window, key):
+    """The hint keeps its size on screen; zooming the sketch (Ctrl++ / Ctrl+-) must not
+    push it off to one side of the head or onto it."""
+    from PySide6.QtCore import Qt
+
+    from .conftest import view_pos
+
+    view, hint = window.sketch, window.sketch._hint
+    code = Qt.Key.Key_Plus if key == "ZoomIn" else Qt.Key.Key_Minus
+    for _ in range(3):
+        qtbot.keyClick(window, code, Qt.KeyboardModifier.ControlModifier)
+    scale = view.transform().m11()
+    assert (scale > 1.5) if key == "ZoomIn" else (scale < 0.7)
+    assert hint.isVisible() and "body" in hint.text()
+    pose = view.pose
+    top = view_pos(view, (pose.head_center[0], pose.head_center[1] + pose.head_radius))
+    left_top = view.mapFromScene(hint.pos())
+    rect = hint.boundingRect()
+    assert abs(left_top.x() + rect.width() / 2 - top.x()) <= 2  # centred on the head
+    bottom = left_top.y() + rect.height()
+    assert 0 < top.y() - bottom <= 34  # above the head, not on it
