@@ -465,7 +465,7 @@ class Evaluator:
 
     def _key_signs(self, ka: KeyArrays) -> tuple[np.ndarray, np.ndarray]:
         """(K, 10) the bones' signs at the keys in `ka`, from their flags, their drawing, the
-        cached measure and the true lengths, and (K, 5) straight limbs' shares (lift.bent_shares)."""
+        cached measure and the true lengths, and (K, 5) straight limbs' shares (`bent_shares`)."""
         assert self._measure is not None and self._lengths is not None
         m = self._measure
         at = np.clip(ka.frames, 0, self._frame_count - 1)
