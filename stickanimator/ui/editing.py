@@ -37,6 +37,9 @@ class EditController(Controller):
         return [state.frame] if self.doc.is_key(state.frame) else []
 
     def add_key(self) -> None:
+        """K: the playhead's pose becomes a key. Playback stops first, as for an edit in the
+        sketch: the key is the frame on screen, and the playhead stays on it."""
+        self.window.player.pause()
         frame = self.window.state.frame
         self.report(self.doc.add_key(frame), f"Frame {frame} is now a key.")
 
@@ -66,6 +69,7 @@ class EditController(Controller):
         would land past the end and says so."""
         if not self.clipboard:
             return
+        self.window.player.pause()  # from the frame on screen, as `add_key`
         start = self.window.state.frame
         poses = {start + off: pose for off, pose in self.clipboard.items()}
         result = self.doc.paste_keys(poses)

@@ -439,3 +439,19 @@ def test_drawing_while_playing_pauses_first(qtbot, window):
     draw_figure(qtbot, window, FIGURE[:1])
     assert not window.player.playing
     assert window.doc.key_frames() == [window.state.frame]
+
+
+def test_k_while_playing_pauses_and_keys_the_frame_on_screen(qtbot, window):
+    """K during playback: as an edit in the sketch, playback stops first, and the key is the
+    frame the playhead shows (it kept playing, and the playhead ran on past the new key)."""
+    draw_figure(qtbot, window, FIGURE[:1])
+    clock = window.player.clock = FakeClock()
+    window.named_actions["play"].trigger()
+    clock.now = 1000  # one second of a 30 fps project
+    qtbot.waitUntil(lambda: window.state.frame == 30, timeout=3000)
+    qtbot.keyClick(window.sketch.viewport(), Qt.Key.Key_K)
+    assert not window.player.playing
+    assert 30 in window.doc.key_frames() and window.state.frame == 30
+    clock.now = 2000
+    qtbot.wait(100)
+    assert window.state.frame == 30
