@@ -583,6 +583,7 @@ def _automatic(
     facing: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """`automatic_signs`, and the straight readings' costs it looked at (`sign_probabilities`)."""
+    facing = facing_at_keys(key_parts) if facing is None else np.asarray(facing)
     _, upper, lower, rule, costs = sign_probabilities(key_parts, key_lengths, lengths, facing)
     # the torso keeps the rule's signs (head forward of the shoulders, the trunk upright with
     # the hips a little forward, leaning forward past TRUNK_EXTENSION_DEG), not the prior's
@@ -648,6 +649,12 @@ def _hinge_terms(
     return ty, sy, z_up, z_lo
 
 
+def _bend(ty: np.ndarray, sy: np.ndarray, z_up: np.ndarray, z_lo: np.ndarray, a, b) -> np.ndarray:
+    """The elbow or knee's bend for the bones' signs `a`, `b` (broadcast), from
+    `_hinge_terms`: positive where the joint flexes the way it can (`hinge_bends`)."""
+    return ty * (b * z_lo) - (a * z_up) * sy
+
+
 def hinge_bends(
     key_parts: np.ndarray,
     key_lengths: np.ndarray,
@@ -669,7 +676,7 @@ def hinge_bends(
         np.asarray(facing, dtype=float),
     )
     a, b = _PAIR_SIGNS[:, 0], _PAIR_SIGNS[:, 1]
-    bend = ty[..., None] * (b * z_lo[..., None]) - (a * z_up[..., None]) * sy[..., None]
+    bend = _bend(ty[..., None], sy[..., None], z_up[..., None], z_lo[..., None], a, b)
     return np.where((rows[:, 3::2] >= 0)[..., None], bend, np.nan)
 
 
@@ -681,18 +688,17 @@ def _hinged(
     key_parts: np.ndarray,
     key_lengths: np.ndarray,
     lengths: np.ndarray,
-    facing: np.ndarray | None,
+    facing: np.ndarray,
 ) -> np.ndarray:
     """The limbs' signs (K, 8) with each bent limb whose chosen pair bends its elbow or knee
     backwards (`hinge_bends` < 0) given the likeliest pair that does not (P(upper) times
     P(lower | upper), the rule's at RULE_CONFIDENCE where the prior has no data); kept where
-    every pair does."""
+    every pair does. `facing` (K,) +1/-1."""
     parts = np.asarray(key_parts, dtype=float)
     rows = np.asarray(key_lengths, dtype=float)
-    facing = facing_at_keys(parts) if facing is None else np.asarray(facing)
     ty, sy, z_up, z_lo = _hinge_terms(parts, rows, np.asarray(lengths, dtype=float), facing)
     a, b = limbs[:, 0::2], limbs[:, 1::2]
-    backwards = (ty * (b * z_lo) - (a * z_up) * sy < 0.0) & (rows[:, 3::2] >= 0)
+    backwards = (_bend(ty, sy, z_up, z_lo, a, b) < 0.0) & (rows[:, 3::2] >= 0)
     if not backwards.any():  # the usual case: every guess flexes its joints
         return limbs
     k = len(limbs)
@@ -706,7 +712,7 @@ def _hinged(
     # gets the turned-round pair
     canonical = np.where((facing < 0)[:, None], _FLIPPED_PAIRS, np.arange(len(SIGN_PAIRS)))
     like = like - 1e-12 * canonical[:, None, :]
-    bends = ty[..., None] * (pb * z_lo[..., None]) - (pa * z_up[..., None]) * sy[..., None]
+    bends = _bend(ty[..., None], sy[..., None], z_up[..., None], z_lo[..., None], pa, pb)
     ok = bends >= 0.0
     best = _PAIR_SIGNS[np.argmax(np.where(ok, like, -1.0), axis=-1)]  # (K, 4, 2)
     swap = (backwards & ok.any(-1))[..., None]
@@ -764,7 +770,7 @@ def readings(
     so); by default `noise` for every bone."""
     parts = np.asarray(parts, dtype=float)[None]
     m = measure(parts, proportions, noise)
-    facing = None if turn is None else np.array([turn], np.int8)
+    facing = facing_at_keys(parts) if turn is None else np.array([turn], np.int8)
     torso, upper, lower, rule, costs = sign_probabilities(parts, m.lengths, lengths, facing)
     rule_p = np.where(rule[0] > 0, RULE_CONFIDENCE, 1.0 - RULE_CONFIDENCE)
     first, second = (0, 1) if part == 0 else (2 * part, 2 * part + 1)
@@ -787,9 +793,7 @@ def readings(
             choices.append((float(like), s_a, s_b))
     auto = automatic_signs(parts, m.lengths, lengths, facing)[0]
     # an elbow or knee bent backwards is unlikely whatever the cells say (`hinge_bends`)
-    bends = hinge_bends(
-        parts, m.lengths, lengths, facing_at_keys(parts) if facing is None else facing
-    )
+    bends = hinge_bends(parts, m.lengths, lengths, facing)
     backwards = {
         pair: part > 0 and bool(bends[0, part - 1, i] < 0.0) for i, pair in enumerate(SIGN_PAIRS)
     }
